@@ -1,0 +1,58 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Space-time demo problems shared by the ompl_st demo, its tests and its benchmark.
+#pragma once
+
+#include <ompl/base/ProblemDefinition.h>
+#include <ompl/base/SpaceInformation.h>
+#include <ompl/geometric/PathGeometric.h>
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "ompl_st/SpaceTimeStateSpace.h"
+
+namespace ompl_st::demo
+{
+    /** \brief Ground truth of a problem: is configuration q free at time t. */
+    using FreeSpacePredicate = std::function<bool(const std::vector<double> &q, double t)>;
+
+    struct DemoProblem
+    {
+        std::string name;
+        std::string description;
+        SpaceTimeStateSpacePtr space;
+        ompl::base::SpaceInformationPtr si;      // validity checker + SpaceTimeMotionValidator set up
+        ompl::base::ProblemDefinitionPtr pdef;   // start state + goal (GoalState or TimedGoal)
+        std::vector<double> start;               // start configuration
+        double startTime{0.0};
+        std::vector<double> goal;                // goal configuration
+        double goalTimeLo{0.0};                  // arrival window (goalTimeHi may be +inf)
+        double goalTimeHi{0.0};
+        double lowerBoundArrival{0.0};           // start time + minimal travel time (or window start)
+        double bestKnownArrival{0.0};            // best arrival known (analytic or measured, documented)
+        double baselineArrival{0.0};             // the fixed arrival time a fixed-time planner is given
+        FreeSpacePredicate isFree;
+    };
+
+    /** \brief Names accepted by makeProblem(), in benchmark order. */
+    std::vector<std::string> problemNames();
+
+    /** \brief Builds a fresh problem (new SpaceInformation and ProblemDefinition each call).
+        Throws std::invalid_argument for an unknown name. */
+    DemoProblem makeProblem(const std::string &name);
+
+    struct PathCheck
+    {
+        bool valid{false};
+        std::string reason;  // empty when valid
+    };
+
+    /** \brief Independent validation of a planner's path, not using the planner's motion validator:
+        starts at the start state, time strictly increasing, per-joint velocity limits on every
+        segment (relative tolerance 1e-6), ground-truth isFree() on states interpolated every
+        \a timeStep seconds and at least every \a spaceStep of spatial distance, ends at the goal
+        configuration (1e-6) inside the goal's time window. */
+    PathCheck validatePath(const DemoProblem &problem, const ompl::geometric::PathGeometric &path,
+                           double timeStep = 1e-3, double spaceStep = 1e-3);
+}  // namespace ompl_st::demo

@@ -1,0 +1,111 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include <ompl/base/Planner.h>
+#include <ompl/geometric/PathGeometric.h>
+
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "ompl_st/SpaceTimeStateSpace.h"
+
+namespace ompl_st
+{
+    /** \brief Bidirectional space-time RRT (the paper's Alg. 3), with an optional anytime mode that
+        keeps lowering the arrival time (ST-RRT*-style pruning and goal-tree rewiring, the paper's
+        ref. [62]).
+
+        Requirements: the SpaceInformation's state space is an ompl_st::SpaceTimeStateSpace and its
+        motion validator should be an ompl_st::SpaceTimeMotionValidator (setup() installs one if the
+        default DiscreteMotionValidator is still in place).
+
+        Goals: any ompl::base::GoalSampleableRegion over the space-time space; the planner chooses
+        the arrival time and overwrites the time of sampled goal states (so a plain GoalState works).
+        With an ompl_st::TimedGoal, its window bounds the arrival time and goal configurations are
+        requested lazily at the times the planner samples (goal_sampler(t) in Alg. 3).
+
+        Algorithm (one iteration):
+          1. update_bounds: goal times are sampled in [t_lo, t_ub]. t_lo is the earliest arrival
+             (start time + minimal travel time to the nearest known goal configuration, clipped to
+             the goal window), t_ub = t_lo + factor * growth^k * (t_lo - t_start) for batch k.
+             A batch lasts `batch_size` iterations; t_ub grows only while no solution exists.
+          2. with probability goal_bias (always while the goal tree is empty) sample a goal time in
+             the current batch's range and add a goal root (q_g, t).
+          3. sample q uniformly, then t in the part of [t_start, t_ub] from which q is reachable
+             from the start and from which some known goal is reachable (conditional sampling).
+          4. extend tree A towards (q, t) by at most `range` (distance of Eq. 5; the goal tree
+             extends backwards in time), then connect tree B to the new vertex; swap A and B.
+        First-solution mode returns at the first connection. Anytime mode (optimize = true) then
+        shrinks t_ub below the best arrival, prunes vertices that cannot improve it, rewires the goal
+        tree to the earliest goal root, and returns when the termination condition fires.
+        Every solution is added to the ProblemDefinition as soon as it is found (cost = arrival
+        time), so exact-solution termination conditions work.
+
+        Nearest neighbours: vertices are indexed by time; see SpaceTimeStateSpace for why the
+        time-ordered scan is exact for the directed distance.
+    */
+    class STRRT : public ompl::base::Planner
+    {
+    public:
+        explicit STRRT(const ompl::base::SpaceInformationPtr &si);
+        ~STRRT() override;
+
+        ompl::base::PlannerStatus solve(const ompl::base::PlannerTerminationCondition &ptc) override;
+        void clear() override;
+        void setup() override;
+        void getPlannerData(ompl::base::PlannerData &data) const override;
+
+        /** \brief Maximum Eq. 5 distance of one extension step (0: 0.2 * spatial extent). */
+        void setRange(double range);
+        double getRange() const;
+        /** \brief Probability of adding a goal root in an iteration. */
+        void setGoalBias(double p);
+        double getGoalBias() const;
+        /** \brief lambda of Eq. 5 (sets it on the state space). */
+        void setLambda(double lambda);
+        double getLambda() const;
+        /** \brief First batch: goal times up to t_lo + factor * (t_lo - t_start). */
+        void setInitialTimeBoundFactor(double factor);
+        double getInitialTimeBoundFactor() const;
+        /** \brief Factor by which the batch's time range grows while no solution is found. */
+        void setTimeBoundGrowth(double growth);
+        double getTimeBoundGrowth() const;
+        /** \brief Iterations per batch of goal times. */
+        void setBatchSize(unsigned int iterations);
+        unsigned int getBatchSize() const;
+        /** \brief Anytime mode (keep improving the arrival time until the termination condition). */
+        void setOptimize(bool optimize);
+        bool getOptimize() const;
+        /** \brief Rewire radius factor for the goal tree in anytime mode (times range). */
+        void setRewireFactor(double factor);
+        double getRewireFactor() const;
+        /** \brief Retime each solution greedily to its earliest feasible arrival before reporting it. */
+        void setRetimeSolutions(bool retime);
+        bool getRetimeSolutions() const;
+        /** \brief Seed of this planner's random numbers; 0 draws from OMPL's global RNG. */
+        void setSeed(std::uint32_t seed);
+        std::uint32_t getSeed() const;
+
+        /** \brief Arrival time of the best solution found so far (+inf if none). */
+        double getBestArrivalTime() const;
+        /** \brief One entry per improved solution: seconds since solve() started and arrival time. */
+        struct Improvement
+        {
+            double elapsed;
+            double arrival;
+        };
+        const std::vector<Improvement> &getSolutionHistory() const;
+        /** \brief Iterations of the last solve() call. */
+        std::uint64_t getIterations() const;
+        /** \brief The time bound of the current batch (upper end of sampled goal times). */
+        double getCurrentTimeBound() const;
+
+    private:
+        struct Impl;
+        std::unique_ptr<Impl> impl_;
+    };
+
+    using STRRTPtr = std::shared_ptr<STRRT>;
+}  // namespace ompl_st

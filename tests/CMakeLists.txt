@@ -1,0 +1,31 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One executable per layer, one source file per unit under tests/<layer>/.
+function(stamp_add_test_suite name dir)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
+  if(NOT sources)
+    return()
+  endif()
+  add_executable(${name} ${sources})
+  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main stamp_warnings)
+  target_compile_definitions(${name} PRIVATE STAMP_RESOURCE_DIR="${PROJECT_SOURCE_DIR}/resources")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+stamp_add_test_suite(ompl_st_tests ompl_st stamp::ompl_st ompl_st_demo_problems)
+if(TARGET stamp::scene)
+  stamp_add_test_suite(scene_tests scene stamp::scene)
+endif()
+
+# The installed package must be usable by another CMake project: install this build into a
+# scratch prefix, then configure, build and run tests/consumer against it.
+if(NOT STAMP_SANITIZE)
+  add_test(NAME installed_package_consumer
+    COMMAND ${CMAKE_COMMAND}
+      -DBUILD_DIR=${PROJECT_BINARY_DIR}
+      -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+      -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_check
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/check_consumer.cmake)
+  set_tests_properties(installed_package_consumer PROPERTIES TIMEOUT 600)
+endif()

@@ -17,11 +17,13 @@ install(DIRECTORY include/ompl_st DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
 # Demo problems (1-D, 2-D door, 7-D arm, ...) shared by the demo, the tests and the benchmarks.
 file(GLOB OMPL_ST_DEMO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/demos/problems/*.cpp)
-add_library(ompl_st_demo_problems STATIC ${OMPL_ST_DEMO_SOURCES})
-target_include_directories(ompl_st_demo_problems PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/demos)
-target_link_libraries(ompl_st_demo_problems PUBLIC ompl_st PRIVATE stamp_warnings)
+if(OMPL_ST_DEMO_SOURCES)
+  add_library(ompl_st_demo_problems STATIC ${OMPL_ST_DEMO_SOURCES})
+  target_include_directories(ompl_st_demo_problems PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/demos)
+  target_link_libraries(ompl_st_demo_problems PUBLIC ompl_st PRIVATE stamp_warnings)
+endif()
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/demos/ompl_st_demo.cpp)
+if(TARGET ompl_st_demo_problems AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/demos/ompl_st_demo.cpp)
   add_executable(ompl_st_demo demos/ompl_st_demo.cpp)
   target_link_libraries(ompl_st_demo PRIVATE ompl_st_demo_problems stamp_warnings)
 endif()

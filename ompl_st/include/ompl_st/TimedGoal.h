@@ -31,7 +31,7 @@ namespace ompl_st
 
         isSatisfied(y): t in the window and q within the threshold of a configuration known to be a
         goal (a fixed one, or one the sampler returned) - the planner's own goal roots are exactly
-        such states. canSample() is true as soon as a fixed goal exists or a sampler is set; a lazy
+        such states. canSample() (maxSampleCount() > 0) is true as soon as a fixed goal exists or a sampler is set; a lazy
         sampler that has nothing yet makes sampleAtTime() return false, never throw.
     */
     class TimedGoal : public ompl::base::GoalSampleableRegion
@@ -77,7 +77,7 @@ namespace ompl_st
         // ompl::base::GoalSampleableRegion
         void sampleGoal(ompl::base::State *st) const override;
         unsigned int maxSampleCount() const override;
-        bool canSample() const override;
+        bool couldSample() const override;
         double distanceGoal(const ompl::base::State *st) const override;
         bool isSatisfied(const ompl::base::State *st) const override;
         void print(std::ostream &out) const override;

@@ -1,0 +1,986 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Bidirectional space-time RRT: the paper's Algorithm 3 (Sec. IV-C), plus an anytime mode in the
+// spirit of ST-RRT* (the paper's ref. [62]): progressive time bounds, conditional sampling,
+// pruning and goal-tree rewiring.
+#include "ompl_st/STRRT.h"
+
+#include <ompl/base/goals/GoalSampleableRegion.h>
+#include <ompl/base/objectives/PathLengthOptimizationObjective.h>
+#include <ompl/tools/config/SelfConfig.h>
+#include <ompl/util/Exception.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <functional>
+#include <sstream>
+#include <unordered_map>
+
+#include "ompl_st/SpaceTimeMotionValidator.h"
+#include "ompl_st/SpaceTimePathSimplifier.h"
+#include "ompl_st/TimedGoal.h"
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+
+namespace ompl_st
+{
+    namespace
+    {
+        constexpr double kInf = std::numeric_limits<double>::infinity();
+
+        // Access to the RNG of an OMPL state sampler, so that a planner seed makes the spatial
+        // samples reproducible too. Naming the protected members through a derived class yields
+        // pointers-to-member of the base, which may then be applied to any sampler object.
+        struct SamplerSeeder : ob::CompoundStateSampler
+        {
+            static void reseed(ob::StateSampler &sampler, std::uint32_t seed)
+            {
+                ompl::RNG ob::StateSampler::*rng = &SamplerSeeder::rng_;
+                (sampler.*rng).setLocalSeed(seed);
+                if (auto *compound = dynamic_cast<ob::CompoundStateSampler *>(&sampler))
+                {
+                    std::vector<ob::StateSamplerPtr> ob::CompoundStateSampler::*subs = &SamplerSeeder::samplers_;
+                    std::uint32_t k = 1;
+                    for (auto &sub : compound->*subs)
+                        reseed(*sub, seed * 2654435761u + k++);
+                }
+            }
+        };
+
+        /** Cost of a space-time path = its duration; used to rank solutions in the ProblemDefinition
+            (arrival time minus start time). */
+        class DurationObjective : public ob::OptimizationObjective
+        {
+        public:
+            explicit DurationObjective(const ob::SpaceInformationPtr &si) : ob::OptimizationObjective(si)
+            {
+                description_ = "Duration (space-time arrival)";
+            }
+            ob::Cost stateCost(const ob::State *) const override
+            {
+                return identityCost();
+            }
+            ob::Cost motionCost(const ob::State *s1, const ob::State *s2) const override
+            {
+                return ob::Cost(SpaceTimeStateSpace::getStateTime(s2) - SpaceTimeStateSpace::getStateTime(s1));
+            }
+        };
+    }  // namespace
+
+    struct STRRT::Impl
+    {
+        struct Vertex
+        {
+            ob::State *state{nullptr};
+            Vertex *parent{nullptr};  // start tree: earlier vertex; goal tree: later vertex (towards its root)
+            std::vector<Vertex *> children;
+            Vertex *root{nullptr};    // goal tree: the goal root this vertex leads to
+            bool goalTree{false};
+            double time{0.0};
+        };
+
+        enum class Growth
+        {
+            Trapped,
+            Advanced,
+            Reached
+        };
+
+        /** Vertices sorted by time. Nearest queries for the directed Eq. 5 distance scan outwards
+            from the query time and stop once (1 - lambda) * |dt| exceeds the best distance found:
+            exact, since every finite distance is at least that. */
+        struct Tree
+        {
+            std::vector<std::pair<double, Vertex *>> byTime;
+            std::vector<Vertex *> roots;
+            bool goalTree{false};
+
+            void add(Vertex *v)
+            {
+                auto it = std::upper_bound(byTime.begin(), byTime.end(), v->time,
+                                           [](double t, const std::pair<double, Vertex *> &e) { return t < e.first; });
+                byTime.insert(it, {v->time, v});
+            }
+            std::size_t size() const
+            {
+                return byTime.size();
+            }
+        };
+
+        explicit Impl(STRRT *owner) : planner(owner)
+        {
+        }
+
+        STRRT *planner;
+        const SpaceTimeStateSpace *space{nullptr};
+        ob::StateSamplerPtr spatialSampler;
+        ompl::RNG rng;
+
+        // Parameters
+        double range{0.0};
+        double goalBias{0.05};
+        double timeBoundFactor{1.5};
+        double timeBoundGrowth{1.5};
+        unsigned int batchSize{256};
+        bool optimize{false};
+        double rewireFactor{1.5};
+        bool retimeSolutions{true};
+        std::uint32_t seed{0};
+
+        // State of the search
+        Tree startTree, goalTree;
+        std::vector<Vertex *> allVertices;
+        std::vector<const ob::State *> goalConfigurations;  // spatial parts of goal roots (owned by roots)
+        double startTime{0.0};
+        double bestArrival{kInf};
+        og::PathGeometricPtr bestPath;
+        std::vector<Improvement> history;
+        std::uint64_t iterations{0};
+        unsigned int batch{0};
+        unsigned int iterationsInBatch{0};
+        double timeLowest{kInf};  // earliest possible arrival (over known goal configurations)
+        double timeUpper{kInf};   // upper end of goal times of the current batch
+        bool setupDone{false};
+        bool seeded{false};
+        std::chrono::steady_clock::time_point solveStart;
+
+        ob::SpaceInformationPtr si() const
+        {
+            return planner->getSpaceInformation();
+        }
+
+        void freeAll()
+        {
+            for (Vertex *v : allVertices)
+            {
+                if (v->state != nullptr)
+                    planner->si_->freeState(v->state);
+                delete v;
+            }
+            allVertices.clear();
+            startTree = Tree{};
+            goalTree = Tree{};
+            goalTree.goalTree = true;
+            goalConfigurations.clear();
+            bestArrival = kInf;
+            bestPath.reset();
+            history.clear();
+            iterations = 0;
+            batch = 0;
+            iterationsInBatch = 0;
+            timeLowest = kInf;
+            timeUpper = kInf;
+            seeded = false;
+        }
+
+        Vertex *newVertex(const ob::State *state, bool goal)
+        {
+            auto *v = new Vertex;
+            v->state = planner->si_->cloneState(state);
+            v->goalTree = goal;
+            v->time = SpaceTimeStateSpace::getStateTime(state);
+            allVertices.push_back(v);
+            return v;
+        }
+
+        static void attach(Vertex *child, Vertex *parent)
+        {
+            child->parent = parent;
+            parent->children.push_back(child);
+            if (child->goalTree)
+                child->root = parent->root;
+        }
+
+        // ---------------------------------------------------------------------------------------
+        // Nearest neighbours (directed)
+
+        /** Start tree: argmin_v d(v, target) over vertices v earlier than the target. */
+        Vertex *nearestForward(const Tree &tree, const ob::State *target, double &bestDist) const
+        {
+            const double tq = SpaceTimeStateSpace::getStateTime(target);
+            const double w = 1.0 - space->getLambda();
+            bestDist = kInf;
+            Vertex *best = nullptr;
+            auto it = std::upper_bound(tree.byTime.begin(), tree.byTime.end(), tq,
+                                       [](double t, const std::pair<double, Vertex *> &e) { return t < e.first; });
+            while (it != tree.byTime.begin())
+            {
+                --it;
+                if (w * (tq - it->first) >= bestDist)
+                    break;
+                const double d = space->distance(it->second->state, target);
+                if (d < bestDist)
+                {
+                    bestDist = d;
+                    best = it->second;
+                }
+            }
+            return best;
+        }
+
+        /** Goal tree: argmin_v d(target, v) over vertices v later than the target. */
+        Vertex *nearestBackward(const Tree &tree, const ob::State *target, double &bestDist) const
+        {
+            const double tq = SpaceTimeStateSpace::getStateTime(target);
+            const double w = 1.0 - space->getLambda();
+            bestDist = kInf;
+            Vertex *best = nullptr;
+            auto it = std::lower_bound(tree.byTime.begin(), tree.byTime.end(), tq,
+                                       [](const std::pair<double, Vertex *> &e, double t) { return e.first < t; });
+            for (; it != tree.byTime.end(); ++it)
+            {
+                if (w * (it->first - tq) >= bestDist)
+                    break;
+                if (optimize && it->second->root->time >= bestArrival)
+                    continue;  // leads only to goals no better than the best solution
+                const double d = space->distance(target, it->second->state);
+                if (d < bestDist)
+                {
+                    bestDist = d;
+                    best = it->second;
+                }
+            }
+            return best;
+        }
+
+        // ---------------------------------------------------------------------------------------
+        // Time bounds (Alg. 3, update_bounds)
+
+        double minTravelToGoals(const ob::State *spatial) const
+        {
+            double best = kInf;
+            for (const ob::State *g : goalConfigurations)
+                best = std::min(best, space->minTravelTimeSpatial(spatial, g));
+            return best;
+        }
+
+        double goalWindowLo() const
+        {
+            double lo = space->getMinTime();
+            if (auto *tg = dynamic_cast<const TimedGoal *>(planner->pdef_->getGoal().get()))
+                lo = std::max(lo, tg->getTimeLo());
+            return lo;
+        }
+
+        double goalWindowHi() const
+        {
+            double hi = space->getMaxTime();
+            if (auto *tg = dynamic_cast<const TimedGoal *>(planner->pdef_->getGoal().get()))
+                hi = std::min(hi, tg->getTimeHi());
+            return hi;
+        }
+
+        /** Time a robot needs to cross the whole space at full speed: the scale for time ranges
+            before any goal configuration is known. */
+        double crossingTime() const
+        {
+            return std::max(1e-6, space->getMaximumExtent() / space->getVMax());
+        }
+
+        void updateBounds()
+        {
+            const double windowLo = std::max(goalWindowLo(), startTime);
+            const double windowHi = goalWindowHi();
+            if (std::isfinite(bestArrival) && optimize)
+            {
+                // Anytime: only strictly better arrivals are of interest.
+                timeUpper = std::min(windowHi, bestArrival);
+                return;
+            }
+            double lowest = windowLo;
+            double travel = crossingTime();
+            if (!goalConfigurations.empty())
+            {
+                travel = kInf;
+                for (Vertex *root : startTree.roots)
+                    travel = std::min(travel, minTravelToGoals(SpaceTimeStateSpace::getSpaceComponent(root->state)));
+                lowest = std::max(windowLo, startTime + travel);
+            }
+            timeLowest = lowest;
+            // Batch k samples goal times up to t_lo + (factor * growth^k - 1) * duration scale, the
+            // duration scale being the earliest arrival's duration (time to cross the space if the
+            // goal is where the robot starts).
+            const double scale = std::max(lowest - startTime, std::max(travel, 1e-3 * crossingTime()));
+            const double factor = timeBoundFactor * std::pow(timeBoundGrowth, static_cast<double>(batch));
+            timeUpper = std::min(windowHi, lowest + (factor - 1.0) * scale);
+            timeUpper = std::max(timeUpper, std::min(windowHi, lowest));
+        }
+
+        // ---------------------------------------------------------------------------------------
+        // Sampling
+
+        /** Add a goal root at a time in [timeLowest, timeUpper] (Alg. 3 lines 4-7). */
+        bool addGoalRoot(ob::State *scratch)
+        {
+            const ob::Goal *goal = planner->pdef_->getGoal().get();
+            const auto *timed = dynamic_cast<const TimedGoal *>(goal);
+            const auto *sampleable = dynamic_cast<const ob::GoalSampleableRegion *>(goal);
+            if (sampleable == nullptr || !sampleable->canSample())
+                return false;
+            const double lo = std::isfinite(timeLowest) ? timeLowest : std::max(goalWindowLo(), startTime);
+            const double hi = std::max(lo, timeUpper);
+            if (optimize && std::isfinite(bestArrival) && !(lo < bestArrival))
+                return false;
+            double t = (hi > lo) ? rng.uniformReal(lo, hi) : lo;
+            if (optimize && std::isfinite(bestArrival) && t >= bestArrival)
+                t = lo + (bestArrival - lo) * rng.uniform01();
+            if (timed != nullptr)
+            {
+                if (!timed->sampleAtTime(t, scratch))
+                    return false;  // lazy sampler has nothing (yet)
+            }
+            else
+            {
+                // Generic goal: its sample carries a time of its own, which we overwrite (the
+                // planner chooses the arrival time).
+                sampleable->sampleGoal(scratch);
+                SpaceTimeStateSpace::setStateTime(scratch, t);
+            }
+            // The root must be reachable from some start root at that time.
+            bool reachable = false;
+            for (Vertex *root : startTree.roots)
+                reachable = reachable || space->isReachable(root->state, scratch);
+            if (!reachable)
+            {
+                // Move it to the earliest reachable time if that is still inside this batch.
+                double earliest = kInf;
+                for (Vertex *root : startTree.roots)
+                    earliest = std::min(earliest, root->time + space->minTravelTime(root->state, scratch));
+                if (timed != nullptr || !(earliest <= hi))
+                {
+                    // A time-conditioned goal is only a goal at the time it was sampled for, but
+                    // its configuration still informs the time bounds.
+                    rememberGoalConfiguration(scratch, nullptr);
+                    return false;
+                }
+                SpaceTimeStateSpace::setStateTime(scratch, earliest);
+            }
+            if (!planner->si_->satisfiesBounds(scratch) || !planner->si_->isValid(scratch))
+            {
+                rememberGoalConfiguration(scratch, nullptr);
+                return false;
+            }
+            Vertex *v = newVertex(scratch, true);
+            v->root = v;
+            goalTree.roots.push_back(v);
+            goalTree.add(v);
+            rememberGoalConfiguration(scratch, v);
+            return true;
+        }
+
+        std::vector<ob::State *> rejectedGoalConfigurations;  // owned copies (spatial states)
+
+        void rememberGoalConfiguration(const ob::State *st, Vertex *root)
+        {
+            const bool firstKnown = goalConfigurations.empty();
+            if (root != nullptr)
+                goalConfigurations.push_back(SpaceTimeStateSpace::getSpaceComponent(root->state));
+            else if (rejectedGoalConfigurations.size() < 64)
+            {
+                ob::State *copy = space->getSpaceComponentSpace()->cloneState(SpaceTimeStateSpace::getSpaceComponent(st));
+                rejectedGoalConfigurations.push_back(copy);
+                goalConfigurations.push_back(copy);
+            }
+            if (firstKnown && !goalConfigurations.empty())
+                updateBounds();
+        }
+
+        /** Alg. 3 lines 8-9: a configuration, then a time from which it can be reached from the start
+            and from which some known goal can be reached before the current time bound. */
+        bool sampleSpaceTime(ob::State *out)
+        {
+            ob::State *q = SpaceTimeStateSpace::getSpaceComponent(out);
+            for (int attempt = 0; attempt < 32; ++attempt)
+            {
+                spatialSampler->sampleUniform(q);
+                double tMin = kInf;
+                for (Vertex *root : startTree.roots)
+                    tMin = std::min(tMin, root->time + space->minTravelTimeSpatial(
+                                                           SpaceTimeStateSpace::getSpaceComponent(root->state), q));
+                double tMax = timeUpper;
+                if (!goalConfigurations.empty())
+                    tMax -= minTravelToGoals(q);
+                tMax = std::min(tMax, space->getMaxTime());
+                if (!(tMin <= tMax) || !std::isfinite(tMax))
+                    continue;
+                SpaceTimeStateSpace::setStateTime(out, tMax > tMin ? rng.uniformReal(tMin, tMax) : tMin);
+                if (planner->si_->isValid(out))
+                    return true;
+            }
+            return false;
+        }
+
+        // ---------------------------------------------------------------------------------------
+        // Tree growth
+
+        /** Extend \a tree towards \a target by at most range (forward in time for the start tree,
+            backward for the goal tree). */
+        Growth extend(Tree &tree, const ob::State *target, ob::State *scratch, Vertex *&added)
+        {
+            added = nullptr;
+            double d = kInf;
+            Vertex *near = tree.goalTree ? nearestBackward(tree, target, d) : nearestForward(tree, target, d);
+            if (near == nullptr || !std::isfinite(d))
+                return Growth::Trapped;
+            const bool reach = d <= range;
+            const ob::State *next = target;
+            if (!reach)
+            {
+                space->interpolate(near->state, target, range / d, scratch);
+                next = scratch;
+            }
+            const bool valid = tree.goalTree ? planner->si_->checkMotion(next, near->state) :
+                                               planner->si_->checkMotion(near->state, next);
+            if (!valid)
+                return Growth::Trapped;
+            Vertex *v = newVertex(next, tree.goalTree);
+            if (tree.goalTree && optimize)
+                chooseGoalParent(v, near);
+            else
+                attach(v, near);
+            tree.add(v);
+            if (tree.goalTree && optimize)
+                rewireGoalTree(v);
+            added = v;
+            return reach ? Growth::Reached : Growth::Advanced;
+        }
+
+        Growth connect(Tree &tree, const ob::State *target, ob::State *scratch, Vertex *&last)
+        {
+            Growth g = Growth::Advanced;
+            last = nullptr;
+            while (g == Growth::Advanced)
+            {
+                Vertex *added = nullptr;
+                g = extend(tree, target, scratch, added);
+                if (added != nullptr)
+                    last = added;
+            }
+            return g;
+        }
+
+        // ---------------------------------------------------------------------------------------
+        // Anytime mode: goal-tree rewiring and pruning
+
+        /** Vertices of the goal tree whose symmetric distance to v is at most r. */
+        void goalNeighbours(const Vertex *v, double r, std::vector<Vertex *> &out) const
+        {
+            out.clear();
+            const double w = 1.0 - space->getLambda();
+            const double dtMax = w > 0.0 ? r / w : kInf;
+            auto it = std::lower_bound(goalTree.byTime.begin(), goalTree.byTime.end(), v->time - dtMax,
+                                       [](const std::pair<double, Vertex *> &e, double t) { return e.first < t; });
+            for (; it != goalTree.byTime.end() && it->first <= v->time + dtMax; ++it)
+                if (it->second != v && space->symmetricDistance(it->second->state, v->state) <= r)
+                    out.push_back(it->second);
+        }
+
+        /** Parent of a new goal-tree vertex: among later neighbours it can reach, the one whose root
+            (arrival) is earliest. Cost in the goal tree is the arrival time of the root. */
+        void chooseGoalParent(Vertex *v, Vertex *defaultParent)
+        {
+            Vertex *best = defaultParent;
+            std::vector<Vertex *> nbrs;
+            goalNeighbours(v, rewireFactor * range, nbrs);
+            std::sort(nbrs.begin(), nbrs.end(), [](Vertex *a, Vertex *b) { return a->root->time < b->root->time; });
+            for (Vertex *u : nbrs)
+            {
+                if (u->root->time >= best->root->time)
+                    break;
+                if (u->time > v->time && space->isReachable(v->state, u->state) &&
+                    planner->si_->checkMotion(v->state, u->state))
+                {
+                    best = u;
+                    break;
+                }
+            }
+            attach(v, best);
+        }
+
+        static void setRootRecursively(Vertex *v, Vertex *root)
+        {
+            v->root = root;
+            for (Vertex *c : v->children)
+                setRootRecursively(c, root);
+        }
+
+        static void detachFromParent(Vertex *v)
+        {
+            if (v->parent == nullptr)
+                return;
+            auto &siblings = v->parent->children;
+            siblings.erase(std::remove(siblings.begin(), siblings.end(), v), siblings.end());
+            v->parent = nullptr;
+        }
+
+        void rewireGoalTree(Vertex *v)
+        {
+            std::vector<Vertex *> nbrs;
+            goalNeighbours(v, rewireFactor * range, nbrs);
+            for (Vertex *u : nbrs)
+            {
+                if (u->time >= v->time || u->root->time <= v->root->time || u->parent == nullptr)
+                    continue;
+                if (!space->isReachable(u->state, v->state) || !planner->si_->checkMotion(u->state, v->state))
+                    continue;
+                // v cannot be a descendant of u: descendants of u are earlier than u, v is later.
+                detachFromParent(u);
+                u->parent = v;
+                v->children.push_back(u);
+                setRootRecursively(u, v->root);
+            }
+        }
+
+        /** Remove vertices that cannot lead to an arrival earlier than the best one. */
+        void prune()
+        {
+            auto keepStart = [&](const Vertex *v)
+            {
+                if (v->parent == nullptr)
+                    return true;  // start roots stay
+                return v->time + minTravelToGoals(SpaceTimeStateSpace::getSpaceComponent(v->state)) < bestArrival;
+            };
+            auto keepGoal = [&](const Vertex *v) { return v->root->time < bestArrival; };
+            std::vector<Vertex *> survivors;
+            survivors.reserve(allVertices.size());
+            std::vector<Vertex *> doomed;
+            // A start-tree vertex that goes also takes its subtree (see the note on the triangle
+            // inequality of travel times in the class documentation); mark subtrees first.
+            std::vector<char> removeMark(allVertices.size(), 0);
+            std::unordered_map<Vertex *, std::size_t> index;
+            index.reserve(allVertices.size());
+            for (std::size_t i = 0; i < allVertices.size(); ++i)
+                index[allVertices[i]] = i;
+            std::function<void(Vertex *)> markSubtree = [&](Vertex *v)
+            {
+                removeMark[index[v]] = 1;
+                for (Vertex *c : v->children)
+                    markSubtree(c);
+            };
+            for (Vertex *v : allVertices)
+                if (!removeMark[index[v]] && !(v->goalTree ? keepGoal(v) : keepStart(v)))
+                    markSubtree(v);
+            for (std::size_t i = 0; i < allVertices.size(); ++i)
+            {
+                Vertex *v = allVertices[i];
+                if (removeMark[i])
+                    doomed.push_back(v);
+                else
+                    survivors.push_back(v);
+            }
+            if (doomed.empty())
+                return;
+            for (Vertex *v : doomed)
+                if (v->parent != nullptr && !removeMark[index[v->parent]])
+                    detachFromParent(v);
+            // Goal configurations of pruned roots are still goal configurations (they inform the
+            // time bounds), so keep copies of them.
+            for (Vertex *v : doomed)
+                if (v->goalTree && v->root == v && rejectedGoalConfigurations.size() < 4096)
+                    rejectedGoalConfigurations.push_back(
+                        space->getSpaceComponentSpace()->cloneState(SpaceTimeStateSpace::getSpaceComponent(v->state)));
+            rebuildIndexes(survivors);
+            for (Vertex *v : doomed)
+            {
+                planner->si_->freeState(v->state);
+                delete v;
+            }
+        }
+
+        void rebuildIndexes(std::vector<Vertex *> &survivors)
+        {
+            allVertices.swap(survivors);
+            startTree.byTime.clear();
+            startTree.roots.clear();
+            goalTree.byTime.clear();
+            goalTree.roots.clear();
+            goalConfigurations.clear();
+            for (Vertex *v : allVertices)
+            {
+                Tree &t = v->goalTree ? goalTree : startTree;
+                t.byTime.emplace_back(v->time, v);
+                if (v->parent == nullptr)
+                {
+                    t.roots.push_back(v);
+                    if (v->goalTree)
+                        goalConfigurations.push_back(SpaceTimeStateSpace::getSpaceComponent(v->state));
+                }
+            }
+            for (ob::State *g : rejectedGoalConfigurations)
+                goalConfigurations.push_back(g);
+            auto byTime = [](const std::pair<double, Vertex *> &a, const std::pair<double, Vertex *> &b)
+            { return a.first < b.first; };
+            std::stable_sort(startTree.byTime.begin(), startTree.byTime.end(), byTime);
+            std::stable_sort(goalTree.byTime.begin(), goalTree.byTime.end(), byTime);
+        }
+
+        // ---------------------------------------------------------------------------------------
+        // Solutions
+
+        og::PathGeometricPtr extractPath(Vertex *startSide, Vertex *goalSide) const
+        {
+            auto path = std::make_shared<og::PathGeometric>(planner->si_);
+            std::vector<const Vertex *> forward;
+            for (const Vertex *v = startSide; v != nullptr; v = v->parent)
+                forward.push_back(v);
+            std::reverse(forward.begin(), forward.end());
+            for (const Vertex *v : forward)
+                path->append(v->state);
+            // goalSide is the goal-tree copy of startSide's state: skip it, follow parents to the root.
+            for (const Vertex *v = goalSide->parent; v != nullptr; v = v->parent)
+                path->append(v->state);
+            return path;
+        }
+
+        bool isGoalAtTime(const ob::State *st) const
+        {
+            const ob::Goal *goal = planner->pdef_->getGoal().get();
+            if (auto *timed = dynamic_cast<const TimedGoal *>(goal))
+                return timed->isSatisfied(st);
+            const double t = SpaceTimeStateSpace::getStateTime(st);
+            return t >= space->getMinTime() && t <= space->getMaxTime();
+        }
+
+        void reportSolution(Vertex *startSide, Vertex *goalSide)
+        {
+            og::PathGeometricPtr path = extractPath(startSide, goalSide);
+            if (retimeSolutions)
+            {
+                SpaceTimePathSimplifier simplifier(planner->si_, seed != 0 ? seed + 7919u : 0u);
+                simplifier.retimeToEarliestArrival(*path, 1, [this](const ob::State *s) { return isGoalAtTime(s); });
+            }
+            const double arrival = SpaceTimePathSimplifier::arrivalTime(*path);
+            if (!(arrival < bestArrival))
+                return;
+            bestArrival = arrival;
+            bestPath = path;
+            const double elapsed =
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - solveStart).count();
+            history.push_back({elapsed, arrival});
+            ob::PlannerSolution solution(path);
+            solution.setPlannerName(planner->getName());
+            ob::OptimizationObjectivePtr objective = planner->pdef_->getOptimizationObjective();
+            if (!objective)
+                objective = std::make_shared<DurationObjective>(planner->si_);
+            solution.setOptimized(objective, ob::Cost(arrival - startTime), true);
+            planner->pdef_->addSolutionPath(solution);
+            OMPL_DEBUG("%s: solution with arrival time %.4f after %.4f s (%llu iterations)",
+                       planner->getName().c_str(), arrival, elapsed, static_cast<unsigned long long>(iterations));
+            if (optimize)
+            {
+                updateBounds();
+                prune();
+            }
+        }
+    };
+
+    // -------------------------------------------------------------------------------------------
+
+    STRRT::STRRT(const ob::SpaceInformationPtr &si) : ob::Planner(si, "STRRT"), impl_(std::make_unique<Impl>(this))
+    {
+        specs_.approximateSolutions = false;
+        specs_.optimizingPaths = true;
+        specs_.directed = true;
+        specs_.canReportIntermediateSolutions = true;
+
+        declareParam<double>("range", this, &STRRT::setRange, &STRRT::getRange, "0.:1.:10000.");
+        declareParam<double>("goal_bias", this, &STRRT::setGoalBias, &STRRT::getGoalBias, "0.:.05:1.");
+        declareParam<double>("lambda", this, &STRRT::setLambda, &STRRT::getLambda, "0.05:.05:1.");
+        declareParam<double>("time_bound_factor", this, &STRRT::setInitialTimeBoundFactor,
+                             &STRRT::getInitialTimeBoundFactor, "1.0:.05:10.");
+        declareParam<double>("time_bound_growth", this, &STRRT::setTimeBoundGrowth, &STRRT::getTimeBoundGrowth,
+                             "1.01:.05:10.");
+        declareParam<unsigned int>("batch_size", this, &STRRT::setBatchSize, &STRRT::getBatchSize, "1:1:100000");
+        declareParam<bool>("optimize", this, &STRRT::setOptimize, &STRRT::getOptimize, "0,1");
+        declareParam<double>("rewire_factor", this, &STRRT::setRewireFactor, &STRRT::getRewireFactor, "0.:.1:10.");
+        declareParam<bool>("retime_solutions", this, &STRRT::setRetimeSolutions, &STRRT::getRetimeSolutions, "0,1");
+        declareParam<unsigned int>("seed", this, &STRRT::setSeed, &STRRT::getSeed, "0:1:4294967295");
+
+        addPlannerProgressProperty("best cost REAL", [this] {
+            std::ostringstream s;
+            s << impl_->bestArrival;
+            return s.str();
+        });
+        addPlannerProgressProperty("iterations INTEGER", [this] { return std::to_string(impl_->iterations); });
+    }
+
+    STRRT::~STRRT()
+    {
+        impl_->freeAll();
+        for (ob::State *g : impl_->rejectedGoalConfigurations)
+            impl_->space->getSpaceComponentSpace()->freeState(g);
+    }
+
+    void STRRT::setup()
+    {
+        ob::Planner::setup();
+        impl_->space = dynamic_cast<const SpaceTimeStateSpace *>(si_->getStateSpace().get());
+        if (impl_->space == nullptr)
+            throw ompl::Exception(getName() + " needs an ompl_st::SpaceTimeStateSpace, got " +
+                                  si_->getStateSpace()->getName());
+        if (dynamic_cast<const SpaceTimeMotionValidator *>(si_->getMotionValidator().get()) == nullptr)
+        {
+            OMPL_INFORM("%s: installing ompl_st::SpaceTimeMotionValidator (time-aware motion checks)",
+                        getName().c_str());
+            si_->setMotionValidator(std::make_shared<SpaceTimeMotionValidator>(si_));
+        }
+        if (impl_->range <= 0.0)
+        {
+            // 20% of the spatial extent, traversed at full speed, in Eq. 5 units.
+            const double extent = impl_->space->getMaximumExtent();
+            const double lambda = impl_->space->getLambda();
+            impl_->range = 0.2 * extent * (lambda + (1.0 - lambda) / impl_->space->getVMax());
+        }
+        impl_->spatialSampler = impl_->space->getSpaceComponentSpace()->allocStateSampler();
+        impl_->goalTree.goalTree = true;
+        impl_->setupDone = true;
+    }
+
+    void STRRT::clear()
+    {
+        ob::Planner::clear();
+        impl_->freeAll();
+        for (ob::State *g : impl_->rejectedGoalConfigurations)
+            impl_->space->getSpaceComponentSpace()->freeState(g);
+        impl_->rejectedGoalConfigurations.clear();
+    }
+
+    ob::PlannerStatus STRRT::solve(const ob::PlannerTerminationCondition &ptc)
+    {
+        checkValidity();
+        Impl &m = *impl_;
+        m.solveStart = std::chrono::steady_clock::now();
+
+        if (!m.seeded)
+        {
+            if (m.seed != 0)
+            {
+                m.rng.setLocalSeed(m.seed);
+                SamplerSeeder::reseed(*m.spatialSampler, m.seed + 1u);
+            }
+            m.seeded = true;
+        }
+
+        auto *goal = dynamic_cast<ob::GoalSampleableRegion *>(pdef_->getGoal().get());
+        if (goal == nullptr)
+        {
+            OMPL_ERROR("%s: the goal must be a GoalSampleableRegion (e.g. GoalState or ompl_st::TimedGoal)",
+                       getName().c_str());
+            return ob::PlannerStatus::UNRECOGNIZED_GOAL_TYPE;
+        }
+
+        while (const ob::State *st = pis_.nextStart())
+        {
+            Impl::Vertex *v = m.newVertex(st, false);
+            m.startTree.roots.push_back(v);
+            m.startTree.add(v);
+        }
+        if (m.startTree.roots.empty())
+        {
+            OMPL_ERROR("%s: there are no valid start states", getName().c_str());
+            return ob::PlannerStatus::INVALID_START;
+        }
+        m.startTime = kInf;
+        for (auto *r : m.startTree.roots)
+            m.startTime = std::min(m.startTime, r->time);
+        if (m.history.empty())
+            m.bestArrival = kInf;
+        m.updateBounds();
+
+        ob::State *sample = si_->allocState();
+        ob::State *scratch = si_->allocState();
+        ob::State *goalScratch = si_->allocState();
+        Impl::Tree *treeA = &m.startTree;
+        Impl::Tree *treeB = &m.goalTree;
+        const bool hadSolution = std::isfinite(m.bestArrival);
+        const std::size_t historyBefore = m.history.size();
+        m.iterations = 0;
+
+        while (!ptc)
+        {
+            ++m.iterations;
+            // update_bounds: a new batch of goal times when this one gave nothing.
+            if (!std::isfinite(m.bestArrival) && ++m.iterationsInBatch >= m.batchSize)
+            {
+                m.iterationsInBatch = 0;
+                if (m.timeUpper < m.goalWindowHi())
+                    ++m.batch;
+                m.updateBounds();
+            }
+            if (m.goalTree.roots.empty() || m.rng.uniform01() < m.goalBias)
+                m.addGoalRoot(goalScratch);
+            if (m.goalTree.roots.empty())
+                continue;  // nothing to connect to yet (e.g. a lazy goal sampler that is still empty)
+
+            if (!m.sampleSpaceTime(sample))
+            {
+                std::swap(treeA, treeB);
+                continue;
+            }
+            Impl::Vertex *added = nullptr;
+            if (m.extend(*treeA, sample, scratch, added) != Impl::Growth::Trapped && added != nullptr)
+            {
+                Impl::Vertex *last = nullptr;
+                if (m.connect(*treeB, added->state, scratch, last) == Impl::Growth::Reached && last != nullptr)
+                {
+                    Impl::Vertex *startSide = treeA->goalTree ? last : added;
+                    Impl::Vertex *goalSide = treeA->goalTree ? added : last;
+                    m.reportSolution(startSide, goalSide);
+                    if (!m.optimize)
+                        break;
+                }
+            }
+            std::swap(treeA, treeB);
+        }
+
+        si_->freeState(sample);
+        si_->freeState(scratch);
+        si_->freeState(goalScratch);
+
+        const bool solvedNow = m.history.size() > historyBefore;
+        OMPL_DEBUG("%s: %llu iterations, %zu + %zu vertices, best arrival %f", getName().c_str(),
+                   static_cast<unsigned long long>(m.iterations), m.startTree.size(), m.goalTree.size(),
+                   m.bestArrival);
+        if (solvedNow || hadSolution)
+            return ob::PlannerStatus::EXACT_SOLUTION;
+        return ob::PlannerStatus::TIMEOUT;
+    }
+
+    void STRRT::getPlannerData(ob::PlannerData &data) const
+    {
+        ob::Planner::getPlannerData(data);
+        const Impl &m = *impl_;
+        for (const auto *v : m.allVertices)
+        {
+            if (v->parent == nullptr)
+            {
+                if (v->goalTree)
+                    data.addGoalVertex(ob::PlannerDataVertex(v->state, 2));
+                else
+                    data.addStartVertex(ob::PlannerDataVertex(v->state, 1));
+            }
+        }
+        for (const auto *v : m.allVertices)
+        {
+            if (v->parent == nullptr)
+                continue;
+            const int tag = v->goalTree ? 2 : 1;
+            // Edges point forward in time in both trees.
+            if (v->goalTree)
+                data.addEdge(ob::PlannerDataVertex(v->state, tag), ob::PlannerDataVertex(v->parent->state, tag));
+            else
+                data.addEdge(ob::PlannerDataVertex(v->parent->state, tag), ob::PlannerDataVertex(v->state, tag));
+        }
+        data.properties["iterations INTEGER"] = std::to_string(m.iterations);
+        std::ostringstream best;
+        best << m.bestArrival;
+        data.properties["best cost REAL"] = best.str();
+    }
+
+    void STRRT::setRange(double range)
+    {
+        impl_->range = range;
+    }
+    double STRRT::getRange() const
+    {
+        return impl_->range;
+    }
+    void STRRT::setGoalBias(double p)
+    {
+        impl_->goalBias = std::clamp(p, 0.0, 1.0);
+    }
+    double STRRT::getGoalBias() const
+    {
+        return impl_->goalBias;
+    }
+    void STRRT::setLambda(double lambda)
+    {
+        auto *space = dynamic_cast<SpaceTimeStateSpace *>(si_->getStateSpace().get());
+        if (space == nullptr)
+            throw ompl::Exception(getName() + ": lambda needs an ompl_st::SpaceTimeStateSpace");
+        space->setLambda(lambda);
+    }
+    double STRRT::getLambda() const
+    {
+        auto *space = dynamic_cast<const SpaceTimeStateSpace *>(si_->getStateSpace().get());
+        return space != nullptr ? space->getLambda() : 0.5;
+    }
+    void STRRT::setInitialTimeBoundFactor(double factor)
+    {
+        if (!(factor >= 1.0))
+            throw ompl::Exception(getName() + ": time_bound_factor must be >= 1");
+        impl_->timeBoundFactor = factor;
+    }
+    double STRRT::getInitialTimeBoundFactor() const
+    {
+        return impl_->timeBoundFactor;
+    }
+    void STRRT::setTimeBoundGrowth(double growth)
+    {
+        if (!(growth > 1.0))
+            throw ompl::Exception(getName() + ": time_bound_growth must be > 1");
+        impl_->timeBoundGrowth = growth;
+    }
+    double STRRT::getTimeBoundGrowth() const
+    {
+        return impl_->timeBoundGrowth;
+    }
+    void STRRT::setBatchSize(unsigned int iterations)
+    {
+        impl_->batchSize = std::max(1u, iterations);
+    }
+    unsigned int STRRT::getBatchSize() const
+    {
+        return impl_->batchSize;
+    }
+    void STRRT::setOptimize(bool optimize)
+    {
+        impl_->optimize = optimize;
+    }
+    bool STRRT::getOptimize() const
+    {
+        return impl_->optimize;
+    }
+    void STRRT::setRewireFactor(double factor)
+    {
+        impl_->rewireFactor = std::max(0.0, factor);
+    }
+    double STRRT::getRewireFactor() const
+    {
+        return impl_->rewireFactor;
+    }
+    void STRRT::setRetimeSolutions(bool retime)
+    {
+        impl_->retimeSolutions = retime;
+    }
+    bool STRRT::getRetimeSolutions() const
+    {
+        return impl_->retimeSolutions;
+    }
+    void STRRT::setSeed(std::uint32_t seed)
+    {
+        impl_->seed = seed;
+        impl_->seeded = false;
+    }
+    std::uint32_t STRRT::getSeed() const
+    {
+        return impl_->seed;
+    }
+    double STRRT::getBestArrivalTime() const
+    {
+        return impl_->bestArrival;
+    }
+    const std::vector<STRRT::Improvement> &STRRT::getSolutionHistory() const
+    {
+        return impl_->history;
+    }
+    std::uint64_t STRRT::getIterations() const
+    {
+        return impl_->iterations;
+    }
+    double STRRT::getCurrentTimeBound() const
+    {
+        return impl_->timeUpper;
+    }
+}  // namespace ompl_st

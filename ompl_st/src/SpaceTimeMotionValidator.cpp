@@ -1,0 +1,124 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "ompl_st/SpaceTimeMotionValidator.h"
+
+#include <ompl/util/Exception.h>
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+
+namespace ob = ompl::base;
+
+namespace ompl_st
+{
+    SpaceTimeMotionValidator::SpaceTimeMotionValidator(const ob::SpaceInformationPtr &si) : ob::MotionValidator(si)
+    {
+        init();
+    }
+
+    SpaceTimeMotionValidator::SpaceTimeMotionValidator(ob::SpaceInformation *si) : ob::MotionValidator(si)
+    {
+        init();
+    }
+
+    void SpaceTimeMotionValidator::init()
+    {
+        stSpace_ = dynamic_cast<const SpaceTimeStateSpace *>(si_->getStateSpace().get());
+        if (stSpace_ == nullptr)
+            throw ompl::Exception("SpaceTimeMotionValidator needs an ompl_st::SpaceTimeStateSpace, got " +
+                                  si_->getStateSpace()->getName());
+    }
+
+    void SpaceTimeMotionValidator::setTimeResolution(double dt)
+    {
+        timeResolution_ = dt > 0.0 ? dt : 0.0;
+    }
+
+    double SpaceTimeMotionValidator::getTimeResolution() const
+    {
+        if (timeResolution_ > 0.0)
+            return timeResolution_;
+        // Default: the time to cross one spatial checking segment at the (smallest) speed limit.
+        // Evaluated lazily because the checking resolution may change after construction.
+        return stSpace_->getSpaceComponentSpace()->getLongestValidSegmentLength() / stSpace_->getVMax();
+    }
+
+    unsigned int SpaceTimeMotionValidator::segmentCount(const ob::State *a, const ob::State *b) const
+    {
+        const unsigned int spatial = stSpace_->getSpaceComponentSpace()->validSegmentCount(
+            SpaceTimeStateSpace::getSpaceComponent(a), SpaceTimeStateSpace::getSpaceComponent(b));
+        const double dt = std::abs(SpaceTimeStateSpace::getStateTime(b) - SpaceTimeStateSpace::getStateTime(a));
+        const double temporal = std::ceil(dt / getTimeResolution());
+        const double n = std::max({1.0, static_cast<double>(spatial), temporal});
+        // Guard against absurd counts (e.g. a huge wait at a tiny resolution).
+        return static_cast<unsigned int>(std::min(n, 1e7));
+    }
+
+    bool SpaceTimeMotionValidator::checkMotion(const ob::State *s1, const ob::State *s2) const
+    {
+        if (!stSpace_->isReachable(s1, s2) || !si_->isValid(s2))
+        {
+            invalid_++;
+            return false;
+        }
+        const unsigned int n = segmentCount(s1, s2);
+        ob::State *test = si_->allocState();
+        bool ok = true;
+        // Check intermediate states by bisection (midpoints first): a collision is usually found
+        // with fewer checks than by a sweep. Every index 1..n-1 is checked exactly once.
+        std::deque<std::pair<unsigned int, unsigned int>> intervals;
+        intervals.emplace_back(0u, n);
+        while (ok && !intervals.empty())
+        {
+            const auto [lo, hi] = intervals.front();
+            intervals.pop_front();
+            if (hi - lo < 2)
+                continue;
+            const unsigned int mid = lo + (hi - lo) / 2;
+            stSpace_->interpolate(s1, s2, static_cast<double>(mid) / n, test);
+            if (!si_->isValid(test))
+                ok = false;
+            intervals.emplace_back(lo, mid);
+            intervals.emplace_back(mid, hi);
+        }
+        si_->freeState(test);
+        if (ok)
+            valid_++;
+        else
+            invalid_++;
+        return ok;
+    }
+
+    bool SpaceTimeMotionValidator::checkMotion(const ob::State *s1, const ob::State *s2,
+                                               std::pair<ob::State *, double> &lastValid) const
+    {
+        if (!stSpace_->isReachable(s1, s2))
+        {
+            // Constant-velocity motion: if the whole motion is too fast or goes back in time, so
+            // is every prefix of it; only s1 itself is valid.
+            if (lastValid.first != nullptr)
+                si_->copyState(lastValid.first, s1);
+            lastValid.second = 0.0;
+            invalid_++;
+            return false;
+        }
+        const unsigned int n = segmentCount(s1, s2);
+        ob::State *test = si_->allocState();
+        for (unsigned int j = 1; j <= n; ++j)
+        {
+            stSpace_->interpolate(s1, s2, static_cast<double>(j) / n, test);
+            if (!si_->isValid(test))
+            {
+                lastValid.second = static_cast<double>(j - 1) / n;
+                if (lastValid.first != nullptr)
+                    stSpace_->interpolate(s1, s2, lastValid.second, lastValid.first);
+                si_->freeState(test);
+                invalid_++;
+                return false;
+            }
+        }
+        si_->freeState(test);
+        valid_++;
+        return true;
+    }
+}  // namespace ompl_st

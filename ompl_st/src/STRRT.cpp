@@ -120,8 +120,8 @@ namespace ompl_st
         // Parameters
         double range{0.0};
         double goalBias{0.05};
-        double timeBoundFactor{1.5};
-        double timeBoundGrowth{1.5};
+        double timeBoundFactor{1.2};
+        double timeBoundGrowth{1.2};
         unsigned int batchSize{256};
         bool optimize{false};
         double rewireFactor{1.5};

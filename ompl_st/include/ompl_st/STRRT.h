@@ -52,6 +52,7 @@ namespace ompl_st
         explicit STRRT(const ompl::base::SpaceInformationPtr &si);
         ~STRRT() override;
 
+        using ompl::base::Planner::solve;  // keep solve(double seconds) visible
         ompl::base::PlannerStatus solve(const ompl::base::PlannerTerminationCondition &ptc) override;
         void clear() override;
         void setup() override;

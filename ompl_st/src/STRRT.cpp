@@ -131,7 +131,7 @@ namespace ompl_st
         // State of the search
         Tree startTree, goalTree;
         std::vector<Vertex *> allVertices;
-        std::vector<const ob::State *> goalConfigurations;  // spatial parts of goal roots (owned by roots)
+        std::vector<ob::State *> goalConfigurations;  // see rememberGoalConfiguration()
         double startTime{0.0};
         double bestArrival{kInf};
         og::PathGeometricPtr bestPath;
@@ -162,7 +162,7 @@ namespace ompl_st
             startTree = Tree{};
             goalTree = Tree{};
             goalTree.goalTree = true;
-            goalConfigurations.clear();
+            freeGoalConfigurations();
             bestArrival = kInf;
             bestPath.reset();
             history.clear();
@@ -369,21 +369,32 @@ namespace ompl_st
             return true;
         }
 
-        std::vector<ob::State *> rejectedGoalConfigurations;  // owned copies (spatial states)
+        /** Goal configurations seen so far (owned spatial states, distinct, at most
+            kMaxGoalConfigurations): they give the earliest arrival for the time bounds and the
+            conditional sampling, and stay goal configurations even when their roots are pruned. */
+        static constexpr std::size_t kMaxGoalConfigurations = 256;
 
-        void rememberGoalConfiguration(const ob::State *st, Vertex *root)
+        void rememberGoalConfiguration(const ob::State *st, Vertex * /*root*/)
         {
+            const ob::StateSpace *q = space->getSpaceComponentSpace().get();
+            const ob::State *spatial = SpaceTimeStateSpace::getSpaceComponent(st);
+            for (const ob::State *g : goalConfigurations)
+                if (q->distance(g, spatial) <= 1e-12)
+                    return;
+            if (goalConfigurations.size() >= kMaxGoalConfigurations)
+                return;
             const bool firstKnown = goalConfigurations.empty();
-            if (root != nullptr)
-                goalConfigurations.push_back(SpaceTimeStateSpace::getSpaceComponent(root->state));
-            else if (rejectedGoalConfigurations.size() < 64)
-            {
-                ob::State *copy = space->getSpaceComponentSpace()->cloneState(SpaceTimeStateSpace::getSpaceComponent(st));
-                rejectedGoalConfigurations.push_back(copy);
-                goalConfigurations.push_back(copy);
-            }
-            if (firstKnown && !goalConfigurations.empty())
+            goalConfigurations.push_back(q->cloneState(spatial));
+            if (firstKnown)
                 updateBounds();
+        }
+
+        void freeGoalConfigurations()
+        {
+            if (space != nullptr)
+                for (ob::State *g : goalConfigurations)
+                    space->getSpaceComponentSpace()->freeState(g);
+            goalConfigurations.clear();
         }
 
         /** Alg. 3 lines 8-9: a configuration, then a time from which it can be reached from the start
@@ -463,6 +474,16 @@ namespace ompl_st
         // ---------------------------------------------------------------------------------------
         // Anytime mode: goal-tree rewiring and pruning
 
+        /** RRT*-style shrinking radius: rewire_factor * range * (log n / n)^(1 / (d + 1)), with n the
+            goal tree's size and d + 1 the space-time dimension, so rewiring stays local as the tree
+            grows. */
+        double rewireRadius() const
+        {
+            const double n = static_cast<double>(std::max<std::size_t>(goalTree.size(), 2));
+            const double dim = static_cast<double>(space->getDimension());
+            return rewireFactor * range * std::min(1.0, std::pow(std::log(n) / n, 1.0 / dim) * 2.0);
+        }
+
         /** Vertices of the goal tree whose symmetric distance to v is at most r. */
         void goalNeighbours(const Vertex *v, double r, std::vector<Vertex *> &out) const
         {
@@ -482,7 +503,11 @@ namespace ompl_st
         {
             Vertex *best = defaultParent;
             std::vector<Vertex *> nbrs;
-            goalNeighbours(v, rewireFactor * range, nbrs);
+            goalNeighbours(v, rewireRadius(), nbrs);
+            // Only later vertices with an earlier root can improve on the default parent.
+            nbrs.erase(std::remove_if(nbrs.begin(), nbrs.end(),
+                                      [&](Vertex *u) { return u->time <= v->time || u->root->time >= best->root->time; }),
+                       nbrs.end());
             std::sort(nbrs.begin(), nbrs.end(), [](Vertex *a, Vertex *b) { return a->root->time < b->root->time; });
             for (Vertex *u : nbrs)
             {
@@ -517,7 +542,7 @@ namespace ompl_st
         void rewireGoalTree(Vertex *v)
         {
             std::vector<Vertex *> nbrs;
-            goalNeighbours(v, rewireFactor * range, nbrs);
+            goalNeighbours(v, rewireRadius(), nbrs);
             for (Vertex *u : nbrs)
             {
                 if (u->time >= v->time || u->root->time <= v->root->time || u->parent == nullptr)
@@ -574,12 +599,6 @@ namespace ompl_st
             for (Vertex *v : doomed)
                 if (v->parent != nullptr && !removeMark[index[v->parent]])
                     detachFromParent(v);
-            // Goal configurations of pruned roots are still goal configurations (they inform the
-            // time bounds), so keep copies of them.
-            for (Vertex *v : doomed)
-                if (v->goalTree && v->root == v && rejectedGoalConfigurations.size() < 4096)
-                    rejectedGoalConfigurations.push_back(
-                        space->getSpaceComponentSpace()->cloneState(SpaceTimeStateSpace::getSpaceComponent(v->state)));
             rebuildIndexes(survivors);
             for (Vertex *v : doomed)
             {
@@ -595,20 +614,13 @@ namespace ompl_st
             startTree.roots.clear();
             goalTree.byTime.clear();
             goalTree.roots.clear();
-            goalConfigurations.clear();
             for (Vertex *v : allVertices)
             {
                 Tree &t = v->goalTree ? goalTree : startTree;
                 t.byTime.emplace_back(v->time, v);
                 if (v->parent == nullptr)
-                {
                     t.roots.push_back(v);
-                    if (v->goalTree)
-                        goalConfigurations.push_back(SpaceTimeStateSpace::getSpaceComponent(v->state));
-                }
             }
-            for (ob::State *g : rejectedGoalConfigurations)
-                goalConfigurations.push_back(g);
             auto byTime = [](const std::pair<double, Vertex *> &a, const std::pair<double, Vertex *> &b)
             { return a.first < b.first; };
             std::stable_sort(startTree.byTime.begin(), startTree.byTime.end(), byTime);
@@ -708,8 +720,6 @@ namespace ompl_st
     STRRT::~STRRT()
     {
         impl_->freeAll();
-        for (ob::State *g : impl_->rejectedGoalConfigurations)
-            impl_->space->getSpaceComponentSpace()->freeState(g);
     }
 
     void STRRT::setup()
@@ -741,9 +751,6 @@ namespace ompl_st
     {
         ob::Planner::clear();
         impl_->freeAll();
-        for (ob::State *g : impl_->rejectedGoalConfigurations)
-            impl_->space->getSpaceComponentSpace()->freeState(g);
-        impl_->rejectedGoalConfigurations.clear();
     }
 
     ob::PlannerStatus STRRT::solve(const ob::PlannerTerminationCondition &ptc)

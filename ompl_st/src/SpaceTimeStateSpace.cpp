@@ -169,10 +169,16 @@ namespace ompl_st
     double SpaceTimeStateSpace::distance(const ob::State *a, const ob::State *b) const
     {
         // Eq. 5: finite only forward in time and within the velocity limits.
-        if (!isReachable(a, b))
+        const double dt = getStateTime(b) - getStateTime(a);
+        const double slack = kVelocitySlack * std::max(1.0, std::abs(getStateTime(b)));
+        if (dt < -slack)
             return std::numeric_limits<double>::infinity();
-        const double dt = std::max(0.0, getStateTime(b) - getStateTime(a));
-        return lambda_ * spaceDistance(a, b) + (1.0 - lambda_) * dt;
+        const double dq = spaceDistance(a, b);
+        // With a scalar limit the travel time follows from dq; avoid a second distance computation.
+        const double travel = vMaxPerDimension_.empty() ? dq / vMax_ : minTravelTime(a, b);
+        if (travel > dt + slack)
+            return std::numeric_limits<double>::infinity();
+        return lambda_ * dq + (1.0 - lambda_) * std::max(0.0, dt);
     }
 
     double SpaceTimeStateSpace::symmetricDistance(const ob::State *a, const ob::State *b) const

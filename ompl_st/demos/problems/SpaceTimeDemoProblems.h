@@ -2,6 +2,7 @@
 // Space-time demo problems shared by the ompl_st demo, its tests and its benchmark.
 #pragma once
 
+#include <ompl/base/Goal.h>
 #include <ompl/base/ProblemDefinition.h>
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/geometric/PathGeometric.h>
@@ -55,4 +56,19 @@ namespace ompl_st::demo
         configuration (1e-6) inside the goal's time window. */
     PathCheck validatePath(const DemoProblem &problem, const ompl::geometric::PathGeometric &path,
                            double timeStep = 1e-3, double spaceStep = 1e-3);
+
+    /** \brief A new goal equal to the one makeProblem() put into problem.pdef (a GoalState at
+        (goal, baselineArrival), whose time STRRT overwrites, or for "goal_window" a TimedGoal whose
+        lazy sampler starts empty again). Repeated runs on one ProblemDefinition (benchmarks) install
+        a fresh goal per run so that no run inherits the previous run's lazy-sampler state. */
+    ompl::base::GoalPtr makeGoal(const DemoProblem &problem);
+
+    /** \brief A plain GoalState at (goal, arrival): what a fixed-arrival-time planner is given. */
+    ompl::base::GoalPtr makeFixedTimeGoal(const DemoProblem &problem, double arrival);
+
+    /** \brief A hand-constructed path that validatePath() accepts (ground truth witness): it attains
+        bestKnownArrival where that value is derived analytically ("1d", "7d_door_window" up to 1e-6,
+        "goal_window") or by the waypoint search documented in the source ("2d_door", "start_100");
+        for "7d_ball" it is the wait-then-sweep path (arrival 1.5 + pi/2), which is not optimal. */
+    ompl::geometric::PathGeometric makeWitnessPath(const DemoProblem &problem);
 }  // namespace ompl_st::demo

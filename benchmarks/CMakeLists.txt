@@ -1,0 +1,4 @@
+# Benchmarks built on ompl::tools::Benchmark; logs are in OMPL's format (ompl_benchmark_statistics
+# turns them into an SQLite database for Planner Arena).
+add_executable(ompl_st_benchmark ompl_st_benchmark.cpp)
+target_link_libraries(ompl_st_benchmark PRIVATE ompl_st_demo_problems stamp_warnings)

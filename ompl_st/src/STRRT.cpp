@@ -16,6 +16,7 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "ompl_st/ArrivalTimeObjective.h"
 #include "ompl_st/SpaceTimeMotionValidator.h"
 #include "ompl_st/SpaceTimePathSimplifier.h"
 #include "ompl_st/TimedGoal.h"
@@ -48,24 +49,6 @@ namespace ompl_st
             }
         };
 
-        /** Cost of a space-time path = its duration; used to rank solutions in the ProblemDefinition
-            (arrival time minus start time). */
-        class DurationObjective : public ob::OptimizationObjective
-        {
-        public:
-            explicit DurationObjective(const ob::SpaceInformationPtr &si) : ob::OptimizationObjective(si)
-            {
-                description_ = "Duration (space-time arrival)";
-            }
-            ob::Cost stateCost(const ob::State *) const override
-            {
-                return identityCost();
-            }
-            ob::Cost motionCost(const ob::State *s1, const ob::State *s2) const override
-            {
-                return ob::Cost(SpaceTimeStateSpace::getStateTime(s2) - SpaceTimeStateSpace::getStateTime(s1));
-            }
-        };
     }  // namespace
 
     struct STRRT::Impl
@@ -672,10 +655,15 @@ namespace ompl_st
             history.push_back({elapsed, arrival});
             ob::PlannerSolution solution(path);
             solution.setPlannerName(planner->getName());
+            // Rank solutions by the user's objective if there is one, by arrival time otherwise.
             ob::OptimizationObjectivePtr objective = planner->pdef_->getOptimizationObjective();
-            if (!objective)
-                objective = std::make_shared<DurationObjective>(planner->si_);
-            solution.setOptimized(objective, ob::Cost(arrival - startTime), true);
+            if (objective)
+            {
+                const ob::Cost cost = path->cost(objective);
+                solution.setOptimized(objective, cost, objective->isSatisfied(cost));
+            }
+            else
+                solution.setOptimized(std::make_shared<ArrivalTimeObjective>(planner->si_), ob::Cost(arrival), true);
             planner->pdef_->addSolutionPath(solution);
             OMPL_DEBUG("%s: solution with arrival time %.4f after %.4f s (%llu iterations)",
                        planner->getName().c_str(), arrival, elapsed, static_cast<unsigned long long>(iterations));
@@ -711,6 +699,7 @@ namespace ompl_st
 
         addPlannerProgressProperty("best cost REAL", [this] {
             std::ostringstream s;
+            s.precision(17);
             s << impl_->bestArrival;
             return s.str();
         });
@@ -881,6 +870,7 @@ namespace ompl_st
         }
         data.properties["iterations INTEGER"] = std::to_string(m.iterations);
         std::ostringstream best;
+        best.precision(17);
         best << m.bestArrival;
         data.properties["best cost REAL"] = best.str();
     }

@@ -86,27 +86,44 @@ namespace ompl_st
     {
         std::vector<ob::State *> &states = path.getStates();
         unsigned int removed = 0;
+        ob::State *onLine = si_->allocState();
+        const double tolerance = 1e-9 * std::max(1.0, space_->getMaximumExtent());
         std::size_t i = std::max<std::size_t>(fixedPrefix, 1);
-        while (i + 1 < states.size())
+        while (i < states.size())
         {
-            // Drop state i if its neighbours connect directly (covers duplicates and collinear points).
-            if (si_->checkMotion(states[i - 1], states[i + 1]))
+            const ob::State *prev = states[i - 1];
+            const bool duplicate = space_->symmetricDistance(prev, states[i]) <= tolerance;
+            bool collinear = false;
+            if (!duplicate && i + 1 < states.size())
+            {
+                // Is state i where the straight space-time motion prev -> next is at time t_i?
+                const double t0 = SpaceTimeStateSpace::getStateTime(prev);
+                const double t2 = SpaceTimeStateSpace::getStateTime(states[i + 1]);
+                const double t1 = SpaceTimeStateSpace::getStateTime(states[i]);
+                if (t2 > t0)
+                {
+                    space_->interpolate(prev, states[i + 1], (t1 - t0) / (t2 - t0), onLine);
+                    collinear = space_->symmetricDistance(onLine, states[i]) <= tolerance &&
+                                si_->checkMotion(prev, states[i + 1]);
+                }
+            }
+            // A duplicate of the final state must keep the later copy (the path's end).
+            if ((duplicate && i + 1 < states.size()) || collinear)
             {
                 si_->freeState(states[i]);
                 states.erase(states.begin() + static_cast<std::ptrdiff_t>(i));
                 ++removed;
             }
+            else if (duplicate && i - 1 >= fixedPrefix)
+            {
+                si_->freeState(states[i - 1]);
+                states.erase(states.begin() + static_cast<std::ptrdiff_t>(i - 1));
+                ++removed;
+            }
             else
                 ++i;
         }
-        // A trailing duplicate of the last state (same configuration and time) is redundant too.
-        while (states.size() >= 2 && states.size() > fixedPrefix + 1 &&
-               si_->distance(states[states.size() - 2], states.back()) == 0.0)
-        {
-            si_->freeState(states[states.size() - 2]);
-            states.erase(states.end() - 2);
-            ++removed;
-        }
+        si_->freeState(onLine);
         return removed;
     }
 

@@ -41,8 +41,9 @@ namespace ompl_st
         bool retimeToEarliestArrival(ompl::geometric::PathGeometric &path, std::size_t fixedPrefix = 0,
                                      const GoalCheck &isGoal = {}, unsigned int candidatesPerState = 16) const;
 
-        /** \brief Removes consecutive duplicates and waypoints that lie on the straight space-time line
-            between their neighbours when dropping them keeps the path valid. */
+        /** \brief Removes consecutive duplicates (same configuration and time) and waypoints that lie
+            on the straight space-time line between their neighbours (when that motion validates):
+            the geometric path and its timing stay the same. */
         unsigned int removeRedundantStates(ompl::geometric::PathGeometric &path, std::size_t fixedPrefix = 0) const;
 
         /** \brief Every motion valid (time monotonic, velocities, validity) and every state valid. */

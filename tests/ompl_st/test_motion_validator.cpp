@@ -1,0 +1,226 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Unit tests of ompl_st::SpaceTimeMotionValidator: time direction, velocity limits, moving obstacles
+// met while waiting (time resolution), the lastValid overload and the segment count.
+#include <gtest/gtest.h>
+
+#include <ompl/base/ScopedState.h>
+#include <ompl/base/SpaceInformation.h>
+
+#include <cmath>
+#include <random>
+
+#include "ompl_st/SpaceTimeMotionValidator.h"
+#include "ompl_st/SpaceTimeStateSpace.h"
+#include "st_test_util.h"
+
+namespace ob = ompl::base;
+using ompl_st::SpaceTimeMotionValidator;
+using ompl_st::SpaceTimeStateSpace;
+
+namespace
+{
+    // q in [0, 10], |dq/dt| <= 1. An obstacle of half-width 0.5 moves along q with centre c(t) = t:
+    // (q, t) is in collision iff |q - t| < 0.5. Spatial resolution 0.01 * 10 = 0.1, so the default
+    // time resolution is 0.1 / 1 = 0.1 s.
+    class SpaceTimeMotionValidatorTest : public ::testing::Test
+    {
+    protected:
+        void SetUp() override
+        {
+            space_ = std::make_shared<SpaceTimeStateSpace>(st_test::realSpace(1, 0.0, 10.0), 1.0);
+            si_ = std::make_shared<ob::SpaceInformation>(space_);
+            si_->setStateValidityChecker(
+                [](const ob::State *s)
+                {
+                    const double q = SpaceTimeStateSpace::getSpaceComponent(s)
+                                         ->as<ob::RealVectorStateSpace::StateType>()
+                                         ->values[0];
+                    return std::abs(q - SpaceTimeStateSpace::getStateTime(s)) >= 0.5;
+                });
+            mv_ = std::make_shared<SpaceTimeMotionValidator>(si_);
+            si_->setMotionValidator(mv_);
+            si_->setup();
+        }
+
+        ob::ScopedState<> st(double q, double t) const
+        {
+            ob::ScopedState<> s(space_);
+            s[0] = q;
+            s[1] = t;
+            return s;
+        }
+
+        // Both overloads, which must agree.
+        bool both(const ob::ScopedState<> &a, const ob::ScopedState<> &b)
+        {
+            const bool plain = mv_->checkMotion(a.get(), b.get());
+            ob::ScopedState<> last(space_);
+            std::pair<ob::State *, double> lastValid{last.get(), -1.0};
+            const bool withLast = mv_->checkMotion(a.get(), b.get(), lastValid);
+            EXPECT_EQ(plain, withLast) << "the two checkMotion overloads disagree";
+            if (withLast)
+            {
+                EXPECT_EQ(lastValid.second, -1.0) << "lastValid must not be touched on success";
+            }
+            return plain && withLast;
+        }
+
+        std::shared_ptr<SpaceTimeStateSpace> space_;
+        ob::SpaceInformationPtr si_;
+        std::shared_ptr<SpaceTimeMotionValidator> mv_;
+    };
+}  // namespace
+
+TEST_F(SpaceTimeMotionValidatorTest, ValidMotionsPassBothOverloads)
+{
+    // Ahead of the obstacle: from 9 to 7 in 2 s at exactly the speed limit.
+    EXPECT_TRUE(both(st(9, 0), st(7, 2)));
+    // Waiting where the obstacle never comes during the wait.
+    EXPECT_TRUE(both(st(9, 0), st(9, 8)));
+    // Zero-duration, zero-length motion.
+    EXPECT_TRUE(both(st(9, 1), st(9, 1)));
+    // Behind the obstacle.
+    EXPECT_TRUE(both(st(0, 2), st(1, 3)));
+}
+
+TEST_F(SpaceTimeMotionValidatorTest, BackwardsInTimeIsInvalid)
+{
+    EXPECT_FALSE(both(st(9, 5), st(9, 4)));
+    EXPECT_FALSE(both(st(9, 5), st(8.5, 4)));
+    EXPECT_FALSE(both(st(9, 5), st(8, 5)));  // instantaneous jump
+
+    ob::ScopedState<> last(space_);
+    std::pair<ob::State *, double> lastValid{last.get(), -1.0};
+    EXPECT_FALSE(mv_->checkMotion(st(9, 5).get(), st(9, 4).get(), lastValid));
+    EXPECT_EQ(lastValid.second, 0.0);
+    EXPECT_TRUE(space_->equalStates(last.get(), st(9, 5).get()));
+}
+
+TEST_F(SpaceTimeMotionValidatorTest, VelocityViolationIsInvalid)
+{
+    EXPECT_FALSE(both(st(9, 0), st(6, 2)));  // 1.5 per second
+    EXPECT_FALSE(both(st(9, 0), st(7, 1.9)));
+    ob::ScopedState<> last(space_);
+    std::pair<ob::State *, double> lastValid{last.get(), -1.0};
+    EXPECT_FALSE(mv_->checkMotion(st(9, 0).get(), st(6, 2).get(), lastValid));
+    EXPECT_EQ(lastValid.second, 0.0);
+}
+
+TEST_F(SpaceTimeMotionValidatorTest, InvalidEndStateIsInvalid)
+{
+    // At t = 5 the obstacle is centred on q = 5.
+    EXPECT_FALSE(both(st(8, 2), st(5, 5)));
+}
+
+TEST_F(SpaceTimeMotionValidatorTest, ObstacleCrossingAWaitingRobotIsDetected)
+{
+    // Same configuration, different times: no spatial resolution would ever catch this; the
+    // obstacle sweeps over q = 5 during t in (4.5, 5.5).
+    EXPECT_FALSE(both(st(5, 0), st(5, 10)));
+    // Almost waiting: 0.05 of motion is below one spatial segment.
+    EXPECT_FALSE(both(st(5, 0), st(5.05, 10)));
+    // The same waits before the obstacle arrives are fine.
+    EXPECT_TRUE(both(st(5, 0), st(5, 4.4)));
+    EXPECT_TRUE(both(st(5, 5.6), st(5, 10)));
+}
+
+TEST_F(SpaceTimeMotionValidatorTest, LastValidOfAWaitingRobot)
+{
+    const double contact = 4.5;  // |5 - t| < 0.5 from t = 4.5 on
+    const double res = mv_->getTimeResolution();
+    ASSERT_NEAR(res, 0.1, 1e-12);
+    ob::ScopedState<> last(space_);
+    std::pair<ob::State *, double> lastValid{last.get(), -1.0};
+    ASSERT_FALSE(mv_->checkMotion(st(5, 0).get(), st(5, 10).get(), lastValid));
+    const double tLast = 10.0 * lastValid.second;
+    EXPECT_LE(tLast, contact + 1e-9);
+    EXPECT_GE(tLast, contact - res - 1e-9);
+    // The reported state is the state at that fraction, and is valid.
+    EXPECT_NEAR(SpaceTimeStateSpace::getStateTime(last.get()), tLast, 1e-9);
+    EXPECT_DOUBLE_EQ(last[0], 5.0);
+    EXPECT_TRUE(si_->isValid(last.get()));
+
+    // lastValid.first may be null (OMPL allows it): only the fraction is reported.
+    std::pair<ob::State *, double> fractionOnly{nullptr, -1.0};
+    ASSERT_FALSE(mv_->checkMotion(st(5, 0).get(), st(5, 10).get(), fractionOnly));
+    EXPECT_DOUBLE_EQ(fractionOnly.second, lastValid.second);
+}
+
+TEST_F(SpaceTimeMotionValidatorTest, LastValidOfAMovingRobot)
+{
+    // Robot q(t) = 8 - 0.6 t meets the obstacle edge t + 0.5 at t = 7.5 / 1.6.
+    const double contact = 7.5 / 1.6;
+    const double res = mv_->getTimeResolution();
+    ob::ScopedState<> last(space_);
+    std::pair<ob::State *, double> lastValid{last.get(), -1.0};
+    ASSERT_FALSE(mv_->checkMotion(st(8, 0).get(), st(2, 10).get(), lastValid));
+    ASSERT_GE(lastValid.second, 0.0);
+    ASSERT_LT(lastValid.second, 1.0);
+    const double tLast = SpaceTimeStateSpace::getStateTime(last.get());
+    EXPECT_NEAR(tLast, 10.0 * lastValid.second, 1e-9);
+    EXPECT_LE(tLast, contact + 1e-9);
+    EXPECT_GE(tLast, contact - res - 1e-9);
+    EXPECT_NEAR(last[0], 8.0 - 0.6 * tLast, 1e-9);
+    EXPECT_TRUE(si_->isValid(last.get()));
+    // The prefix up to the last valid state is itself a valid motion.
+    EXPECT_TRUE(mv_->checkMotion(st(8, 0).get(), last.get()));
+}
+
+TEST_F(SpaceTimeMotionValidatorTest, OverloadsAgreeOnRandomMotions)
+{
+    std::mt19937 gen(7);
+    std::uniform_real_distribution<double> q(0.0, 10.0), t(0.0, 12.0);
+    int valid = 0, invalid = 0;
+    for (int i = 0; i < 500; ++i)
+    {
+        auto a = st(q(gen), t(gen)), b = st(q(gen), t(gen));
+        if (!si_->isValid(a.get()))
+            continue;
+        (both(a, b) ? valid : invalid)++;
+    }
+    EXPECT_GT(valid, 10);
+    EXPECT_GT(invalid, 10);
+}
+
+TEST_F(SpaceTimeMotionValidatorTest, TimeResolutionControlsSegmentCount)
+{
+    auto a = st(5, 0), b = st(5, 10);
+    const unsigned int defaultCount = mv_->segmentCount(a.get(), b.get());
+    EXPECT_GE(defaultCount, 100u);  // 10 s at 0.1 s
+    EXPECT_LE(defaultCount, 101u);
+
+    mv_->setTimeResolution(0.5);
+    EXPECT_DOUBLE_EQ(mv_->getTimeResolution(), 0.5);
+    EXPECT_EQ(mv_->segmentCount(a.get(), b.get()), 20u);
+    mv_->setTimeResolution(0.0625);
+    EXPECT_EQ(mv_->segmentCount(a.get(), b.get()), 160u);
+    // The spatial resolution still applies to fast motions: 9 of distance at 0.1 in 9 s at 2 s.
+    mv_->setTimeResolution(2.0);
+    EXPECT_EQ(mv_->segmentCount(st(0, 0).get(), st(9, 9).get()),
+              space_->getSpaceComponentSpace()->validSegmentCount(
+                  SpaceTimeStateSpace::getSpaceComponent(st(0, 0).get()),
+                  SpaceTimeStateSpace::getSpaceComponent(st(9, 9).get())));
+    // <= 0 restores the default.
+    mv_->setTimeResolution(0.0);
+    EXPECT_NEAR(mv_->getTimeResolution(), 0.1, 1e-12);
+    EXPECT_EQ(mv_->segmentCount(a.get(), b.get()), defaultCount);
+    mv_->setTimeResolution(-3.0);
+    EXPECT_NEAR(mv_->getTimeResolution(), 0.1, 1e-12);
+}
+
+TEST_F(SpaceTimeMotionValidatorTest, TimeResolutionIsUsedByCheckMotion)
+{
+    // With samples only every 2 s (t = 2, 4, 6, 8, 10) the 1 s long pass of the obstacle over a
+    // waiting robot falls between two samples; the default resolution catches it.
+    mv_->setTimeResolution(2.0);
+    EXPECT_TRUE(mv_->checkMotion(st(5, 0).get(), st(5, 10).get()));
+    mv_->setTimeResolution(0.0);
+    EXPECT_FALSE(mv_->checkMotion(st(5, 0).get(), st(5, 10).get()));
+}
+
+TEST(SpaceTimeMotionValidatorConstruction, NeedsASpaceTimeStateSpace)
+{
+    auto si = std::make_shared<ob::SpaceInformation>(st_test::realSpace(2, 0.0, 1.0));
+    EXPECT_ANY_THROW(SpaceTimeMotionValidator mv(si));
+    EXPECT_ANY_THROW(SpaceTimeMotionValidator mv(si.get()));
+}

@@ -1,0 +1,313 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Tests of ompl_st::SpaceTimePathSimplifier on hand-made paths of the "2d_door" demo problem:
+// [0, 10]^2, vmax 1, start (0.5, 5), goal (9.5, 5); a wall x in [2.9, 3.1] whose door
+// y in [4.5, 5.5] opens at t = 3; a disc of radius 0.5 at x = 6 moving up, y(t) = -1 + t.
+#include <gtest/gtest.h>
+
+#include <ompl/base/SpaceInformation.h>
+#include <ompl/geometric/PathGeometric.h>
+#include <ompl/util/Console.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "ompl_st/SpaceTimeMotionValidator.h"
+#include "ompl_st/SpaceTimePathSimplifier.h"
+#include "problems/SpaceTimeDemoProblems.h"
+#include "st_test_util.h"
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+using ompl_st::SpaceTimePathSimplifier;
+using ompl_st::demo::DemoProblem;
+using st_test::makePath;
+using st_test::timeOf;
+
+namespace
+{
+    using Waypoints = std::vector<std::vector<double>>;
+
+    // Goes straight along y = 5. Waits at (2, 5) from 2 to 3.5 although leaving at ~1.83 would
+    // do (reaching x = 2.9 right when the door opens), then waits at (5, 5) until 8 so that the
+    // disc passes (it crosses y = 5 around t = 6).
+    const Waypoints kWaitingPath = {{0.5, 5, 0.0}, {2.0, 5, 2.0}, {2.0, 5, 3.5}, {4.0, 5, 5.5},
+                                    {5.0, 5, 6.5}, {5.0, 5, 8.0}, {9.5, 5, 12.5}};
+
+    // A detour through (1.5, 8) and (7, 2): plenty of room for shortcuts.
+    const Waypoints kZigZagPath = {{0.5, 5, 0.0}, {1.5, 8, 3.2}, {2.5, 5, 6.4}, {3.5, 5, 7.4},
+                                   {5.0, 5, 8.9}, {7.0, 2, 12.6}, {9.5, 5, 16.6}};
+
+    // Partial path that is (almost) as early as the door allows: at x = 2.5 by t = 2 at full speed,
+    // waits until 2.65 and crosses x = 2.9 at t = 3.05, then on at full speed to (3.5, 5) at 3.65.
+    // No path along y = 5 can be at x = 3.5 before 3 + 0.6 = 3.6.
+    const Waypoints kDoorPath = {{0.5, 5, 0.0}, {2.5, 5, 2.0}, {2.5, 5, 2.65}, {3.5, 5, 3.65}};
+
+    class SpaceTimePathSimplifierTest : public ::testing::Test
+    {
+    protected:
+        void SetUp() override
+        {
+            ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+            p_ = ompl_st::demo::makeProblem("2d_door");
+        }
+
+        og::PathGeometric path(const Waypoints &w) const
+        {
+            return makePath(p_.si, w);
+        }
+
+        /** Ground truth for a possibly partial path (validatePath insists on ending at the goal). */
+        std::string groundTruth(const og::PathGeometric &path) const
+        {
+            return st_test::checkPathDense(path, {1.0, 1.0}, p_.isFree, 1e-3);
+        }
+
+        void expectValidFullPath(const og::PathGeometric &path) const
+        {
+            const auto check = ompl_st::demo::validatePath(p_, path);
+            EXPECT_TRUE(check.valid) << check.reason << "\n" << st_test::describe(*p_.space, path);
+        }
+
+        static void expectTimeMonotonic(const og::PathGeometric &path)
+        {
+            for (std::size_t i = 1; i < path.getStateCount(); ++i)
+                EXPECT_LE(timeOf(path.getState(i - 1)), timeOf(path.getState(i))) << "at state " << i;
+        }
+
+        void expectPrefixKept(const og::PathGeometric &before, const og::PathGeometric &after, std::size_t k) const
+        {
+            ASSERT_GE(after.getStateCount(), k);
+            for (std::size_t i = 0; i < k; ++i)
+                EXPECT_TRUE(st_test::bitIdentical(*p_.space, before.getState(i), after.getState(i)))
+                    << "fixed state " << i << " changed\n"
+                    << st_test::describe(*p_.space, after);
+        }
+
+        void expectEndpointsKept(const og::PathGeometric &before, const og::PathGeometric &after) const
+        {
+            EXPECT_TRUE(st_test::bitIdentical(*p_.space, before.getState(0), after.getState(0)));
+            EXPECT_TRUE(st_test::bitIdentical(*p_.space, before.getState(before.getStateCount() - 1),
+                                              after.getState(after.getStateCount() - 1)));
+        }
+
+        double length(const og::PathGeometric &path) const
+        {
+            return st_test::spatialLength(*p_.space, path);
+        }
+
+        DemoProblem p_;
+    };
+}  // namespace
+
+TEST_F(SpaceTimePathSimplifierTest, HandMadePathsAreValid)
+{
+    // Preconditions of the other tests: the hand-made paths are valid by ground truth and for the
+    // simplifier's (the SpaceInformation's) checks.
+    SpaceTimePathSimplifier simplifier(p_.si, 1);
+    for (const Waypoints *w : {&kWaitingPath, &kZigZagPath})
+    {
+        const og::PathGeometric pth = path(*w);
+        expectValidFullPath(pth);
+        EXPECT_TRUE(simplifier.isValid(pth)) << st_test::describe(*p_.space, pth);
+    }
+    const og::PathGeometric door = path(kDoorPath);
+    EXPECT_EQ(groundTruth(door), "");
+    EXPECT_TRUE(simplifier.isValid(door));
+}
+
+TEST_F(SpaceTimePathSimplifierTest, ArrivalTime)
+{
+    EXPECT_DOUBLE_EQ(SpaceTimePathSimplifier::arrivalTime(path(kWaitingPath)), 12.5);
+    EXPECT_DOUBLE_EQ(SpaceTimePathSimplifier::arrivalTime(path(kZigZagPath)), 16.6);
+    EXPECT_TRUE(std::isnan(SpaceTimePathSimplifier::arrivalTime(og::PathGeometric(p_.si))));
+}
+
+TEST_F(SpaceTimePathSimplifierTest, IsValidRejectsBadPaths)
+{
+    SpaceTimePathSimplifier simplifier(p_.si, 1);
+    // 2 units in 1 s at vmax 1.
+    EXPECT_FALSE(simplifier.isValid(path({{0.5, 5, 0}, {2.5, 5, 1}})));
+    // Back in time.
+    EXPECT_FALSE(simplifier.isValid(path({{0.5, 5, 1}, {1.0, 5, 0.5}})));
+    EXPECT_FALSE(simplifier.isValid(path({{0.5, 5, 0}, {1.0, 5, 1}, {1.0, 5, 0.9}})));
+    // Through the door before it opens.
+    EXPECT_FALSE(simplifier.isValid(path({{2.5, 5, 0}, {3.5, 5, 1}})));
+    // Into the wall away from the door.
+    EXPECT_FALSE(simplifier.isValid(path({{2.5, 2, 5}, {3.0, 2, 6}})));
+    // Waiting at x = 6, y = 5 while the disc passes.
+    EXPECT_FALSE(simplifier.isValid(path({{6.0, 5, 4}, {6.0, 5, 7}})));
+    // The same positions, later, are fine.
+    EXPECT_TRUE(simplifier.isValid(path({{2.5, 5, 3}, {3.5, 5, 4}})));
+    EXPECT_TRUE(simplifier.isValid(path({{6.0, 5, 7}, {6.0, 5, 9}})));
+}
+
+TEST_F(SpaceTimePathSimplifierTest, ShortcutKeepsValidityEndpointsAndShortens)
+{
+    for (std::uint32_t seed = 1; seed <= 20; ++seed)
+    {
+        SCOPED_TRACE("seed " + std::to_string(seed));
+        SpaceTimePathSimplifier simplifier(p_.si, seed);
+        const og::PathGeometric original = path(kZigZagPath);
+        og::PathGeometric pth = original;
+        const unsigned int applied = simplifier.shortcut(pth, 0, 100);
+        EXPECT_GT(applied, 0u);
+        expectValidFullPath(pth);
+        EXPECT_TRUE(simplifier.isValid(pth));
+        expectTimeMonotonic(pth);
+        expectEndpointsKept(original, pth);
+        EXPECT_LT(length(pth), length(original) - 1e-6);
+        // Shortcuts never add length: the straight line is at most the path it replaces.
+        const double l1 = length(pth);
+        simplifier.shortcut(pth, 0, 50);
+        EXPECT_LE(length(pth), l1 + 1e-9);
+        expectValidFullPath(pth);
+        // Shortcutting does not retime the goal state.
+        EXPECT_DOUBLE_EQ(SpaceTimePathSimplifier::arrivalTime(pth), 16.6);
+    }
+}
+
+TEST_F(SpaceTimePathSimplifierTest, ShortcutKeepsTheFixedPrefix)
+{
+    for (std::uint32_t seed = 1; seed <= 10; ++seed)
+    {
+        SCOPED_TRACE("seed " + std::to_string(seed));
+        SpaceTimePathSimplifier simplifier(p_.si, seed);
+        const og::PathGeometric original = path(kZigZagPath);
+        og::PathGeometric pth = original;
+        simplifier.shortcut(pth, 3, 100);
+        expectPrefixKept(original, pth, 3);
+        expectEndpointsKept(original, pth);
+        expectValidFullPath(pth);
+        expectTimeMonotonic(pth);
+        EXPECT_LE(length(pth), length(original) + 1e-9);
+        // The detour through (1.5, 8) is in the prefix and stays.
+        EXPECT_DOUBLE_EQ(pth.getState(1)->as<ob::CompoundState>()
+                             ->as<ob::RealVectorStateSpace::StateType>(0)
+                             ->values[1],
+                         8.0);
+    }
+    // A prefix covering the whole path leaves it untouched.
+    SpaceTimePathSimplifier simplifier(p_.si, 3);
+    const og::PathGeometric original = path(kZigZagPath);
+    og::PathGeometric pth = original;
+    EXPECT_EQ(simplifier.shortcut(pth, original.getStateCount(), 100), 0u);
+    ASSERT_EQ(pth.getStateCount(), original.getStateCount());
+    expectPrefixKept(original, pth, original.getStateCount());
+}
+
+TEST_F(SpaceTimePathSimplifierTest, RetimeLowersAnUnnecessaryWait)
+{
+    SpaceTimePathSimplifier simplifier(p_.si, 1);
+    const og::PathGeometric original = path(kWaitingPath);
+    og::PathGeometric pth = original;
+    EXPECT_TRUE(simplifier.retimeToEarliestArrival(pth));
+    const double t = SpaceTimePathSimplifier::arrivalTime(pth);
+    EXPECT_LT(t, 12.5);
+    // Along y = 5 nothing can arrive before 3 (door) + 6.6 (from x = 2.9 to 9.5 at speed 1).
+    EXPECT_GE(t, 9.6 - 1e-3);
+    expectValidFullPath(pth);
+    expectTimeMonotonic(pth);
+    EXPECT_TRUE(st_test::bitIdentical(*p_.space, original.getState(0), pth.getState(0)));
+}
+
+TEST_F(SpaceTimePathSimplifierTest, RetimeKeepsTheGeometricPath)
+{
+    // SpaceTimePathSimplifier.h: "Configurations are unchanged, so the geometric path stays the
+    // same; only waiting is removed". The zig-zag has corners that could be cut validly: retiming
+    // must not cut them (that is shortcut()'s job).
+    SpaceTimePathSimplifier simplifier(p_.si, 1);
+    const og::PathGeometric original = path(kZigZagPath);
+    og::PathGeometric pth = original;
+    simplifier.retimeToEarliestArrival(pth);
+    expectValidFullPath(pth);
+    EXPECT_NEAR(length(pth), length(original), 1e-9) << st_test::describe(*p_.space, pth);
+}
+
+TEST_F(SpaceTimePathSimplifierTest, RetimeCannotBeatTheDoor)
+{
+    SpaceTimePathSimplifier simplifier(p_.si, 1);
+    const og::PathGeometric original = path(kDoorPath);
+    og::PathGeometric pth = original;
+    simplifier.retimeToEarliestArrival(pth);
+    const double t = SpaceTimePathSimplifier::arrivalTime(pth);
+    EXPECT_LE(t, 3.65 + 1e-12);
+    EXPECT_GE(t, 3.6 - 1e-3) << "arrived at x = 3.5 before the door allows\n" << st_test::describe(*p_.space, pth);
+    EXPECT_EQ(groundTruth(pth), "") << st_test::describe(*p_.space, pth);
+    EXPECT_TRUE(simplifier.isValid(pth));
+    expectEndpointsKept(original, pth);  // the last state keeps its time here
+}
+
+TEST_F(SpaceTimePathSimplifierTest, RetimeKeepsTheFixedPrefix)
+{
+    SpaceTimePathSimplifier simplifier(p_.si, 1);
+    const og::PathGeometric original = path(kWaitingPath);
+    og::PathGeometric pth = original;
+    simplifier.retimeToEarliestArrival(pth, 3);
+    // States 0..2 (including the unnecessary wait until 3.5) stay exactly as they are.
+    expectPrefixKept(original, pth, 3);
+    EXPECT_LE(SpaceTimePathSimplifier::arrivalTime(pth), 12.5);
+    expectValidFullPath(pth);
+    expectTimeMonotonic(pth);
+    // The whole path fixed: nothing may change.
+    og::PathGeometric all = original;
+    EXPECT_FALSE(simplifier.retimeToEarliestArrival(all, original.getStateCount()));
+    ASSERT_EQ(all.getStateCount(), original.getStateCount());
+    expectPrefixKept(original, all, original.getStateCount());
+}
+
+TEST_F(SpaceTimePathSimplifierTest, RetimeRespectsTheGoalCheck)
+{
+    SpaceTimePathSimplifier simplifier(p_.si, 1);
+    unsigned int calls = 0;
+    const auto notBefore11 = [&calls](const ob::State *s)
+    {
+        ++calls;
+        return timeOf(s) >= 11.0;
+    };
+    og::PathGeometric pth = path(kWaitingPath);
+    simplifier.retimeToEarliestArrival(pth, 0, notBefore11);
+    EXPECT_GT(calls, 0u);
+    const double t = SpaceTimePathSimplifier::arrivalTime(pth);
+    EXPECT_GE(t, 11.0);
+    EXPECT_LE(t, 12.5);
+    expectValidFullPath(pth);
+
+    // A goal that is satisfied at no other time: the arrival stays.
+    og::PathGeometric fixedArrival = path(kWaitingPath);
+    simplifier.retimeToEarliestArrival(fixedArrival, 0, [](const ob::State *s) { return timeOf(s) == 12.5; });
+    EXPECT_DOUBLE_EQ(SpaceTimePathSimplifier::arrivalTime(fixedArrival), 12.5);
+    expectValidFullPath(fixedArrival);
+}
+
+TEST_F(SpaceTimePathSimplifierTest, RemoveRedundantStates)
+{
+    SpaceTimePathSimplifier simplifier(p_.si, 1);
+    // (1.5, 5, 1) and (2, 5, 1.5) are on the space-time line between their neighbours, and the
+    // latter is duplicated: all three go.
+    og::PathGeometric pth = path({{0.5, 5, 0}, {1.5, 5, 1}, {2.0, 5, 1.5}, {2.0, 5, 1.5}, {2.5, 5, 2}});
+    EXPECT_EQ(simplifier.removeRedundantStates(pth), 3u) << st_test::describe(*p_.space, pth);
+    ASSERT_EQ(pth.getStateCount(), 2u);
+    EXPECT_EQ(st_test::reals(*p_.space, pth.getState(0)), (std::vector<double>{0.5, 5, 0}));
+    EXPECT_EQ(st_test::reals(*p_.space, pth.getState(1)), (std::vector<double>{2.5, 5, 2}));
+    EXPECT_TRUE(simplifier.isValid(pth));
+    // With a fixed prefix of 3 only the duplicate after it can go.
+    og::PathGeometric prefixed = path({{0.5, 5, 0}, {1.5, 5, 1}, {2.0, 5, 1.5}, {2.0, 5, 1.5}, {2.5, 5, 2}});
+    EXPECT_EQ(simplifier.removeRedundantStates(prefixed, 3), 1u);
+    EXPECT_EQ(prefixed.getStateCount(), 4u);
+    EXPECT_EQ(st_test::reals(*p_.space, prefixed.getState(1)), (std::vector<double>{1.5, 5, 1}));
+}
+
+TEST_F(SpaceTimePathSimplifierTest, RemoveRedundantStatesKeepsCorners)
+{
+    // SpaceTimePathSimplifier.h: only duplicates and waypoints on the straight space-time line
+    // between their neighbours are removed. (1.5, 8, 3.2) is a spatial corner and (2.5, 5, 2) a
+    // space-time corner (a wait follows); both must stay even though their neighbours connect.
+    SpaceTimePathSimplifier simplifier(p_.si, 1);
+    og::PathGeometric corner = path({{0.5, 5, 0}, {1.5, 8, 3.2}, {2.5, 5, 6.4}});
+    EXPECT_EQ(simplifier.removeRedundantStates(corner), 0u);
+    EXPECT_EQ(corner.getStateCount(), 3u);
+    og::PathGeometric wait = path({{0.5, 5, 0}, {2.5, 5, 2}, {2.5, 5, 3.5}});
+    EXPECT_EQ(simplifier.removeRedundantStates(wait), 0u);
+    EXPECT_EQ(wait.getStateCount(), 3u);
+}

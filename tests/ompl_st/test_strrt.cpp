@@ -1,0 +1,470 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Tests of the ompl_st::STRRT planner on the space-time demo problems. Every path is re-validated
+// by ompl_st::demo::validatePath (ground-truth free space, independent of the planner's own checks).
+#include <gtest/gtest.h>
+
+#include <ompl/base/PlannerData.h>
+#include <ompl/base/PlannerTerminationCondition.h>
+#include <ompl/base/ScopedState.h>
+#include <ompl/base/goals/GoalState.h>
+#include <ompl/geometric/SimpleSetup.h>
+#include <ompl/tools/benchmark/Benchmark.h>
+#include <ompl/util/Console.h>
+
+#include <chrono>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "ompl_st/STRRT.h"
+#include "ompl_st/TimedGoal.h"
+#include "problems/SpaceTimeDemoProblems.h"
+#include "st_test_util.h"
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+using ompl_st::STRRT;
+using ompl_st::demo::DemoProblem;
+using ompl_st::demo::makeProblem;
+using ompl_st::demo::validatePath;
+using st_test::kInf;
+
+namespace
+{
+    const std::vector<std::string> kProblems = {"1d", "2d_door", "7d_ball", "7d_door_window", "goal_window", "start_100"};
+
+    struct QuietOmpl
+    {
+        QuietOmpl()
+        {
+            ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+        }
+    };
+    const QuietOmpl quiet;
+
+    std::shared_ptr<STRRT> makePlanner(const DemoProblem &p, std::uint32_t seed, bool optimize = false)
+    {
+        auto planner = std::make_shared<STRRT>(p.si);
+        planner->setSeed(seed);
+        planner->setOptimize(optimize);
+        planner->setProblemDefinition(p.pdef);
+        planner->setup();
+        return planner;
+    }
+
+    std::vector<double> spatialReals(const DemoProblem &p, const ob::State *s)
+    {
+        std::vector<double> q;
+        p.space->getSpaceComponentSpace()->copyToReals(q, ompl_st::SpaceTimeStateSpace::getSpaceComponent(s));
+        return q;
+    }
+
+    double maxAbsDiff(const std::vector<double> &a, const std::vector<double> &b)
+    {
+        if (a.size() != b.size())
+            return kInf;
+        double m = 0.0;
+        for (std::size_t i = 0; i < a.size(); ++i)
+            m = std::max(m, std::abs(a[i] - b[i]));
+        return m;
+    }
+
+    const og::PathGeometric &solutionPath(const DemoProblem &p)
+    {
+        return *p.pdef->getSolutionPath()->as<og::PathGeometric>();
+    }
+
+    double arrival(const og::PathGeometric &path)
+    {
+        return st_test::timeOf(path.getState(path.getStateCount() - 1));
+    }
+
+    /** Everything a reported solution must satisfy. */
+    void expectGoodSolution(const DemoProblem &p, const og::PathGeometric &path)
+    {
+        ASSERT_GE(path.getStateCount(), 2u);
+        const auto check = validatePath(p, path);
+        EXPECT_TRUE(check.valid) << check.reason << "\n" << st_test::describe(*p.space, path);
+        const double t = arrival(path);
+        EXPECT_GE(t, p.lowerBoundArrival - 1e-9);
+        EXPECT_GE(t, p.goalTimeLo - 1e-9);
+        EXPECT_LE(t, p.goalTimeHi + 1e-9);
+        EXPECT_NEAR(st_test::timeOf(path.getState(0)), p.startTime, 1e-12);
+        EXPECT_LE(maxAbsDiff(spatialReals(p, path.getState(path.getStateCount() - 1)), p.goal), 1e-6);
+    }
+
+    bool samePath(const ob::StateSpace &space, const og::PathGeometric &a, const og::PathGeometric &b)
+    {
+        if (a.getStateCount() != b.getStateCount())
+            return false;
+        for (std::size_t i = 0; i < a.getStateCount(); ++i)
+            if (!st_test::bitIdentical(space, a.getState(i), b.getState(i)))
+                return false;
+        return true;
+    }
+
+    class STRRTOnProblem : public ::testing::TestWithParam<std::string>
+    {
+    };
+}  // namespace
+
+TEST(STRRTProblems, AllDemoProblemsExist)
+{
+    const auto names = ompl_st::demo::problemNames();
+    for (const auto &n : kProblems)
+    {
+        EXPECT_NE(std::find(names.begin(), names.end(), n), names.end()) << n;
+        EXPECT_NO_THROW(makeProblem(n)) << n;
+    }
+    EXPECT_THROW(makeProblem("no_such_problem"), std::invalid_argument);
+}
+
+TEST_P(STRRTOnProblem, FirstSolutionWithinOneSecond)
+{
+    for (std::uint32_t seed : {1u, 2u, 3u})
+    {
+        SCOPED_TRACE("seed " + std::to_string(seed));
+        DemoProblem p = makeProblem(GetParam());
+        auto planner = makePlanner(p, seed);
+        const ob::PlannerStatus status = planner->solve(ob::timedPlannerTerminationCondition(1.0));
+        ASSERT_TRUE(status == ob::PlannerStatus::EXACT_SOLUTION) << status.asString();
+        ASSERT_TRUE(p.pdef->hasExactSolution());
+        const og::PathGeometric &path = solutionPath(p);
+        expectGoodSolution(p, path);
+        EXPECT_DOUBLE_EQ(planner->getBestArrivalTime(), arrival(path));
+        EXPECT_EQ(planner->getSolutionHistory().size(), 1u);
+        EXPECT_EQ(p.pdef->getSolutionCount(), 1u);
+        EXPECT_GT(planner->getIterations(), 0u);
+    }
+}
+
+TEST_P(STRRTOnProblem, AnytimeImprovesAndStaysValid)
+{
+    const std::uint32_t seed = 11;
+    double firstArrival = kInf;
+    {
+        DemoProblem p = makeProblem(GetParam());
+        auto planner = makePlanner(p, seed);
+        ASSERT_TRUE(planner->solve(ob::timedPlannerTerminationCondition(1.0)) == ob::PlannerStatus::EXACT_SOLUTION);
+        firstArrival = arrival(solutionPath(p));
+    }
+    DemoProblem p = makeProblem(GetParam());
+    auto planner = makePlanner(p, seed, true);
+    const ob::PlannerStatus status = planner->solve(ob::timedPlannerTerminationCondition(0.5));
+    ASSERT_TRUE(status == ob::PlannerStatus::EXACT_SOLUTION) << status.asString();
+    const og::PathGeometric &best = solutionPath(p);
+    expectGoodSolution(p, best);
+    const double t = arrival(best);
+    EXPECT_LE(t, firstArrival + 1e-9) << "anytime mode ended later than first-solution mode";
+    EXPECT_DOUBLE_EQ(planner->getBestArrivalTime(), t);
+
+    // Improvements are strictly decreasing, each one is in the problem definition.
+    const auto &history = planner->getSolutionHistory();
+    ASSERT_FALSE(history.empty());
+    for (std::size_t i = 1; i < history.size(); ++i)
+    {
+        EXPECT_LT(history[i].arrival, history[i - 1].arrival);
+        EXPECT_GE(history[i].elapsed, history[i - 1].elapsed);
+    }
+    EXPECT_DOUBLE_EQ(history.back().arrival, t);
+    EXPECT_EQ(p.pdef->getSolutionCount(), history.size());
+    // Every intermediate solution is a valid path too.
+    for (const auto &sol : p.pdef->getSolutions())
+    {
+        SCOPED_TRACE("intermediate solution");
+        expectGoodSolution(p, *sol.path_->as<og::PathGeometric>());
+    }
+}
+
+TEST_P(STRRTOnProblem, SolutionCostIsArrivalTime)
+{
+    // STRRT.h: "Every solution is added to the ProblemDefinition as soon as it is found
+    // (cost = arrival time)". The "best cost REAL" progress property reports the same quantity.
+    DemoProblem p = makeProblem(GetParam());
+    auto planner = makePlanner(p, 5);
+    ASSERT_TRUE(planner->solve(ob::timedPlannerTerminationCondition(1.0)) == ob::PlannerStatus::EXACT_SOLUTION);
+    const auto solutions = p.pdef->getSolutions();
+    ASSERT_EQ(solutions.size(), 1u);
+    const double t = arrival(*solutions[0].path_->as<og::PathGeometric>());
+    EXPECT_NEAR(solutions[0].cost_.value(), t, 1e-9);
+    const auto &props = planner->getPlannerProgressProperties();
+    ASSERT_EQ(props.count("best cost REAL"), 1u);
+    EXPECT_NEAR(std::stod(props.at("best cost REAL")()), solutions[0].cost_.value(), 1e-6);
+}
+
+INSTANTIATE_TEST_SUITE_P(STRRTDemo, STRRTOnProblem, ::testing::ValuesIn(kProblems),
+                         [](const ::testing::TestParamInfo<std::string> &info) { return info.param; });
+
+TEST(STRRT, AnytimeOn1dApproachesTheOptimum)
+{
+    DemoProblem p = makeProblem("1d");
+    auto planner = makePlanner(p, 3, true);
+    ASSERT_TRUE(planner->solve(ob::timedPlannerTerminationCondition(0.5)) == ob::PlannerStatus::EXACT_SOLUTION);
+    const og::PathGeometric &path = solutionPath(p);
+    expectGoodSolution(p, path);
+    // Optimum: 1 / 0.2 = 5 s.
+    EXPECT_GE(arrival(path), 5.0 - 1e-9);
+    EXPECT_LE(arrival(path), 5.0 * 1.02);
+}
+
+TEST(STRRT, SolutionIsInTheProblemDefinitionAsSoonAsFound)
+{
+    // Anytime mode would run until the deadline; the exact-solution condition must stop it right
+    // after the first solution, which therefore has to be in the pdef already.
+    DemoProblem p = makeProblem("2d_door");
+    auto planner = makePlanner(p, 4, true);
+    const ob::PlannerTerminationCondition deadline = ob::timedPlannerTerminationCondition(30.0);
+    const ob::PlannerStatus status = planner->solve(
+        ob::plannerOrTerminationCondition(deadline, ob::exactSolnPlannerTerminationCondition(p.pdef)));
+    ASSERT_TRUE(status == ob::PlannerStatus::EXACT_SOLUTION) << status.asString();
+    EXPECT_FALSE(deadline()) << "solve() only returned at the deadline";
+    EXPECT_EQ(planner->getSolutionHistory().size(), 1u);
+    EXPECT_EQ(p.pdef->getSolutionCount(), 1u);
+    expectGoodSolution(p, solutionPath(p));
+}
+
+TEST(STRRT, ParametersAreDeclared)
+{
+    DemoProblem p = makeProblem("2d_door");
+    STRRT planner(p.si);
+    for (const char *name :
+         {"range", "goal_bias", "lambda", "time_bound_factor", "time_bound_growth", "batch_size", "optimize", "seed"})
+        EXPECT_TRUE(planner.params().hasParam(name)) << name;
+
+    EXPECT_TRUE(planner.params().setParam("range", "2.5"));
+    EXPECT_DOUBLE_EQ(planner.getRange(), 2.5);
+    EXPECT_TRUE(planner.params().setParam("goal_bias", "0.25"));
+    EXPECT_DOUBLE_EQ(planner.getGoalBias(), 0.25);
+    EXPECT_TRUE(planner.params().setParam("lambda", "0.75"));
+    EXPECT_DOUBLE_EQ(planner.getLambda(), 0.75);
+    EXPECT_DOUBLE_EQ(p.space->getLambda(), 0.75);  // lambda lives on the state space
+    EXPECT_TRUE(planner.params().setParam("time_bound_factor", "3"));
+    EXPECT_DOUBLE_EQ(planner.getInitialTimeBoundFactor(), 3.0);
+    EXPECT_TRUE(planner.params().setParam("time_bound_growth", "2"));
+    EXPECT_DOUBLE_EQ(planner.getTimeBoundGrowth(), 2.0);
+    EXPECT_TRUE(planner.params().setParam("batch_size", "64"));
+    EXPECT_EQ(planner.getBatchSize(), 64u);
+    EXPECT_TRUE(planner.params().setParam("optimize", "1"));
+    EXPECT_TRUE(planner.getOptimize());
+    EXPECT_TRUE(planner.params().setParam("seed", "42"));
+    EXPECT_EQ(planner.getSeed(), 42u);
+}
+
+TEST(STRRT, ProgressPropertiesExist)
+{
+    DemoProblem p = makeProblem("1d");
+    auto planner = makePlanner(p, 6);
+    const auto &props = planner->getPlannerProgressProperties();
+    ASSERT_EQ(props.count("best cost REAL"), 1u);
+    ASSERT_EQ(props.count("iterations INTEGER"), 1u);
+    EXPECT_EQ(std::stod(props.at("best cost REAL")()), kInf);  // nothing found yet
+    ASSERT_TRUE(planner->solve(ob::timedPlannerTerminationCondition(1.0)) == ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_EQ(std::stoull(props.at("iterations INTEGER")()), planner->getIterations());
+    EXPECT_TRUE(std::isfinite(std::stod(props.at("best cost REAL")())));
+}
+
+TEST(STRRT, PlannerDataMarksStartAndGoal)
+{
+    DemoProblem p = makeProblem("2d_door");
+    auto planner = makePlanner(p, 8);
+    ASSERT_TRUE(planner->solve(ob::timedPlannerTerminationCondition(1.0)) == ob::PlannerStatus::EXACT_SOLUTION);
+    ob::PlannerData data(p.si);
+    planner->getPlannerData(data);
+    EXPECT_GE(data.numVertices(), 3u);
+    EXPECT_GE(data.numEdges(), 2u);
+    ASSERT_GE(data.numStartVertices(), 1u);
+    ASSERT_GE(data.numGoalVertices(), 1u);
+    const ob::State *start = data.getStartVertex(0).getState();
+    EXPECT_NEAR(st_test::timeOf(start), p.startTime, 1e-12);
+    EXPECT_LE(maxAbsDiff(spatialReals(p, start), p.start), 1e-12);
+    const auto *timed = dynamic_cast<const ompl_st::TimedGoal *>(p.pdef->getGoal().get());
+    for (unsigned int i = 0; i < data.numGoalVertices(); ++i)
+    {
+        const ob::State *g = data.getGoalVertex(i).getState();
+        EXPECT_LE(maxAbsDiff(spatialReals(p, g), p.goal), 1e-6);
+        EXPECT_GE(st_test::timeOf(g), p.goalTimeLo - 1e-9);
+        EXPECT_LE(st_test::timeOf(g), p.goalTimeHi + 1e-9);
+        if (timed != nullptr)
+        {
+            EXPECT_TRUE(timed->isSatisfied(g));
+        }
+    }
+    // Every edge goes forward in time within the velocity limits.
+    for (unsigned int i = 0; i < data.numVertices(); ++i)
+    {
+        std::vector<unsigned int> out;
+        data.getEdges(i, out);
+        for (unsigned int j : out)
+            EXPECT_TRUE(p.space->isReachable(data.getVertex(i).getState(), data.getVertex(j).getState()))
+                << "edge " << i << " -> " << j;
+    }
+    EXPECT_EQ(data.properties.count("iterations INTEGER"), 1u);
+}
+
+TEST(STRRT, SameSeedSamePath)
+{
+    for (const char *name : {"2d_door", "7d_ball"})
+    {
+        SCOPED_TRACE(name);
+        DemoProblem p1 = makeProblem(name), p2 = makeProblem(name);
+        auto a = makePlanner(p1, 77), b = makePlanner(p2, 77);
+        ASSERT_TRUE(a->solve(ob::timedPlannerTerminationCondition(1.0)) == ob::PlannerStatus::EXACT_SOLUTION);
+        ASSERT_TRUE(b->solve(ob::timedPlannerTerminationCondition(1.0)) == ob::PlannerStatus::EXACT_SOLUTION);
+        EXPECT_EQ(a->getIterations(), b->getIterations());
+        EXPECT_TRUE(samePath(*p1.space, solutionPath(p1), solutionPath(p2)))
+            << "first:\n" << st_test::describe(*p1.space, solutionPath(p1)) << "second:\n"
+            << st_test::describe(*p2.space, solutionPath(p2));
+    }
+}
+
+TEST(STRRT, ClearThenSolveAgain)
+{
+    DemoProblem p = makeProblem("2d_door");
+    auto planner = makePlanner(p, 9);
+    ASSERT_TRUE(planner->solve(ob::timedPlannerTerminationCondition(1.0)) == ob::PlannerStatus::EXACT_SOLUTION);
+    const og::PathGeometric first = solutionPath(p);
+
+    planner->clear();
+    p.pdef->clearSolutionPaths();
+    EXPECT_EQ(planner->getBestArrivalTime(), kInf);
+    EXPECT_TRUE(planner->getSolutionHistory().empty());
+    ob::PlannerData empty(p.si);
+    planner->getPlannerData(empty);
+    EXPECT_EQ(empty.numVertices(), 0u);
+
+    ASSERT_TRUE(planner->solve(ob::timedPlannerTerminationCondition(1.0)) == ob::PlannerStatus::EXACT_SOLUTION);
+    expectGoodSolution(p, solutionPath(p));
+    // clear() restarts the seeded random sequence: the same search again.
+    EXPECT_TRUE(samePath(*p.space, first, solutionPath(p)));
+
+    // Solving again without clear() keeps the solution (and does not duplicate start vertices).
+    ASSERT_TRUE(planner->solve(ob::timedPlannerTerminationCondition(0.1)) == ob::PlannerStatus::EXACT_SOLUTION);
+    ob::PlannerData data(p.si);
+    planner->getPlannerData(data);
+    EXPECT_EQ(data.numStartVertices(), 1u);
+}
+
+namespace
+{
+    /** Solve a problem that has no solution: no exact solution, and solve() returns about when told. */
+    void expectNoSolution(DemoProblem &p, double limit)
+    {
+        auto planner = makePlanner(p, 13);
+        const auto t0 = std::chrono::steady_clock::now();
+        ob::PlannerStatus status;
+        ASSERT_NO_THROW(status = planner->solve(ob::timedPlannerTerminationCondition(limit)));
+        const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        EXPECT_FALSE(status == ob::PlannerStatus::EXACT_SOLUTION) << status.asString();
+        EXPECT_FALSE(p.pdef->hasExactSolution());
+        EXPECT_EQ(planner->getBestArrivalTime(), kInf);
+        EXPECT_LT(elapsed, limit + 5.0) << "solve() did not honour its time limit";
+        ob::PlannerData data(p.si);
+        EXPECT_NO_THROW(planner->getPlannerData(data));
+    }
+}  // namespace
+
+TEST(STRRT, GoalInsidePermanentObstacleGivesNoSolution)
+{
+    // 2d_door: the wall x in [2.9, 3.1] is closed everywhere except the door y in [4.5, 5.5].
+    DemoProblem p = makeProblem("2d_door");
+    ob::ScopedState<> g(p.space);
+    g[0] = 3.0;
+    g[1] = 1.0;
+    g[2] = p.startTime + 20.0;
+    ASSERT_FALSE(p.isFree({3.0, 1.0}, 20.0));
+    p.pdef->setGoalState(g);
+    expectNoSolution(p, 0.3);
+
+    DemoProblem q = makeProblem("2d_door");
+    auto timed = std::make_shared<ompl_st::TimedGoal>(q.si);
+    timed->addConfiguration({3.0, 1.0});
+    timed->setTimeWindow(q.startTime, q.startTime + 50.0);
+    q.pdef->setGoal(timed);
+    expectNoSolution(q, 0.3);
+}
+
+TEST(STRRT, GoalWindowInThePastGivesNoSolution)
+{
+    // start_100 starts at t = 100; a window that closed long before cannot be reached.
+    DemoProblem p = makeProblem("start_100");
+    auto timed = std::make_shared<ompl_st::TimedGoal>(p.si);
+    timed->addConfiguration(p.goal);
+    timed->setTimeWindow(10.0, 20.0);
+    p.pdef->setGoal(timed);
+    expectNoSolution(p, 0.3);
+
+    // A window that closes before the earliest possible arrival (9 s of travel) likewise.
+    DemoProblem q = makeProblem("2d_door");
+    auto early = std::make_shared<ompl_st::TimedGoal>(q.si);
+    early->addConfiguration(q.goal);
+    early->setTimeWindow(q.startTime, q.startTime + 5.0);
+    q.pdef->setGoal(early);
+    expectNoSolution(q, 0.3);
+}
+
+TEST(STRRT, StartAtTime100)
+{
+    DemoProblem p = makeProblem("start_100");
+    EXPECT_DOUBLE_EQ(p.startTime, 100.0);
+    auto planner = makePlanner(p, 21);
+    ASSERT_TRUE(planner->solve(ob::timedPlannerTerminationCondition(1.0)) == ob::PlannerStatus::EXACT_SOLUTION);
+    const og::PathGeometric &path = solutionPath(p);
+    expectGoodSolution(p, path);
+    EXPECT_DOUBLE_EQ(st_test::timeOf(path.getState(0)), 100.0);
+    EXPECT_GE(arrival(path), 109.0 - 1e-9);  // 9 of distance at speed 1
+}
+
+TEST(STRRT, PlainGoalStateLetsThePlannerChooseTheArrival)
+{
+    DemoProblem p = makeProblem("2d_door");
+    ob::ScopedState<> g(p.space);
+    for (std::size_t i = 0; i < p.goal.size(); ++i)
+        g[i] = p.goal[i];
+    g[p.goal.size()] = p.startTime - 5.0;  // a meaningless time: the planner must pick its own
+    p.pdef->setGoalState(g);
+    // validatePath checks the arrival against the problem's window: any time after the start.
+    p.goalTimeLo = p.startTime;
+    p.goalTimeHi = kInf;
+    auto planner = makePlanner(p, 17);
+    ASSERT_TRUE(planner->solve(ob::timedPlannerTerminationCondition(1.0)) == ob::PlannerStatus::EXACT_SOLUTION);
+    const og::PathGeometric &path = solutionPath(p);
+    expectGoodSolution(p, path);
+    EXPECT_GE(arrival(path), p.startTime + 9.0 - 1e-9);
+    EXPECT_TRUE(std::isfinite(arrival(path)));
+}
+
+TEST(STRRT, WorksWithOmplBenchmark)
+{
+    DemoProblem p = makeProblem("1d");
+    og::SimpleSetup ss(p.si);
+    ss.setStartState(ob::ScopedState<>(p.space, p.pdef->getStartState(0)));
+    ss.setGoal(p.pdef->getGoal());
+    auto planner = std::make_shared<STRRT>(ss.getSpaceInformation());
+    planner->setSeed(5);
+    ss.setPlanner(planner);
+
+    ompl::tools::Benchmark benchmark(ss, "ompl_st_strrt_test");
+    benchmark.addPlanner(planner);
+    ompl::tools::Benchmark::Request request(1.0, 1e6, 3, 0.05, false, false, true);
+    benchmark.benchmark(request);
+    const auto &exp = benchmark.getRecordedExperimentData();
+    ASSERT_EQ(exp.planners.size(), 1u);
+    const auto &runs = exp.planners[0].runs;
+    ASSERT_EQ(runs.size(), 3u) << "a run threw (Benchmark drops runs whose result extraction fails)";
+    for (const auto &run : runs)
+    {
+        ASSERT_EQ(run.count("solved BOOLEAN"), 1u);
+        EXPECT_EQ(run.at("solved BOOLEAN"), "1");
+        ASSERT_EQ(run.count("correct solution BOOLEAN"), 1u);
+        EXPECT_EQ(run.at("correct solution BOOLEAN"), "1");
+        if (run.count("simplified correct solution BOOLEAN") != 0u)
+        {
+            EXPECT_EQ(run.at("simplified correct solution BOOLEAN"), "1");
+        }
+        ASSERT_EQ(run.count("graph states INTEGER"), 1u);
+        EXPECT_GT(std::stoul(run.at("graph states INTEGER")), 0u);
+        EXPECT_EQ(run.count("iterations INTEGER"), 1u);  // planner data properties are recorded
+    }
+    // Progress properties are sampled during the runs.
+    EXPECT_EQ(exp.planners[0].runsProgressData.size(), 3u);
+}

@@ -1,0 +1,472 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// CollisionWorld against hand-computed cases: distances, witness points, normals (and that the
+// normal is the gradient), margins, allowed contacts, self-collision, meshes.
+#include <stamp/scene/CollisionWorld.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+using namespace stamp::scene;
+
+namespace
+{
+    // Local shape makers (independent of the Geometry.h factories, which live with the robot
+    // model).
+    PlacedShape box(double x, double y, double z, const Eigen::Isometry3d &X = Eigen::Isometry3d::Identity())
+    {
+        PlacedShape s;
+        s.shape.type = Shape::Type::Box;
+        s.shape.size = Eigen::Vector3d(x, y, z);
+        s.X_parent_shape = X;
+        return s;
+    }
+    PlacedShape sphere(double r, const Eigen::Isometry3d &X = Eigen::Isometry3d::Identity())
+    {
+        PlacedShape s;
+        s.shape.type = Shape::Type::Sphere;
+        s.shape.radius = r;
+        s.X_parent_shape = X;
+        return s;
+    }
+    PlacedShape capsule(double r, double length, const Eigen::Isometry3d &X = Eigen::Isometry3d::Identity())
+    {
+        PlacedShape s;
+        s.shape.type = Shape::Type::Capsule;
+        s.shape.radius = r;
+        s.shape.length = length;
+        s.X_parent_shape = X;
+        return s;
+    }
+    PlacedShape cylinder(double r, double length, const Eigen::Isometry3d &X = Eigen::Isometry3d::Identity())
+    {
+        PlacedShape s;
+        s.shape.type = Shape::Type::Cylinder;
+        s.shape.radius = r;
+        s.shape.length = length;
+        s.X_parent_shape = X;
+        return s;
+    }
+    Eigen::Isometry3d at(double x, double y, double z)
+    {
+        Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+        X.translation() = Eigen::Vector3d(x, y, z);
+        return X;
+    }
+    Eigen::Isometry3d rotZ(double angle)
+    {
+        return Eigen::Isometry3d(Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()));
+    }
+
+    /** Two single-body groups A and B. */
+    struct Pair
+    {
+        CollisionWorld world;
+        GroupId ga, gb;
+        BodyId a, b;
+        Pair(const PlacedShape &sa, const Eigen::Isometry3d &Xa, const PlacedShape &sb, const Eigen::Isometry3d &Xb)
+        {
+            ga = world.addGroup("A", BodyKind::Part);
+            gb = world.addGroup("B", BodyKind::Part);
+            a = world.addBody(ga, "a", {sa}, Xa);
+            b = world.addBody(gb, "b", {sb}, Xb);
+        }
+    };
+
+    void expectConsistent(const DistanceResult &d)
+    {
+        EXPECT_NEAR(d.normal.norm(), 1.0, 1e-9);
+        EXPECT_NEAR(d.distance, d.normal.dot(d.pointA - d.pointB), 1e-6);
+    }
+
+    /** The normal must be the gradient of the distance w.r.t. translating body A. */
+    void expectNormalIsGradient(CollisionWorld &world, BodyId a, BodyId b, double tolerance)
+    {
+        const DistanceResult d0 = world.distance(a, b);
+        const Eigen::Isometry3d X0 = world.bodyPose(a);
+        const double h = 1e-5;
+        for (int axis = 0; axis < 3; ++axis)
+        {
+            Eigen::Isometry3d Xp = X0, Xm = X0;
+            Xp.translation()[axis] += h;
+            Xm.translation()[axis] -= h;
+            world.setBodyPose(a, Xp);
+            const double dp = world.distance(a, b).distance;
+            world.setBodyPose(a, Xm);
+            const double dm = world.distance(a, b).distance;
+            EXPECT_NEAR((dp - dm) / (2 * h), d0.normal[axis], tolerance) << "axis " << axis;
+        }
+        world.setBodyPose(a, X0);
+    }
+}  // namespace
+
+TEST(CollisionWorld, BoxBoxSeparatedExactDistanceAndWitnesses)
+{
+    Pair p(box(1, 1, 1), at(0, 0, 0), box(1, 1, 1), at(3, 0.2, 0));
+    const DistanceResult d = p.world.distance(p.a, p.b);
+    EXPECT_NEAR(d.distance, 2.0, 1e-9);
+    EXPECT_NEAR(d.pointA.x(), 0.5, 1e-9);
+    EXPECT_NEAR(d.pointB.x(), 2.5, 1e-9);
+    // Face-face: any pair on the overlapping face patch is a valid witness.
+    EXPECT_GE(d.pointA.y(), -0.3 - 1e-9);
+    EXPECT_LE(d.pointA.y(), 0.5 + 1e-9);
+    EXPECT_NEAR(d.pointA.y(), d.pointB.y(), 1e-9);
+    EXPECT_TRUE(d.normal.isApprox(Eigen::Vector3d(-1, 0, 0), 1e-9));  // from B towards A
+    expectConsistent(d);
+    EXPECT_FALSE(p.world.inCollision(p.a));
+    EXPECT_FALSE(p.world.inCollision(p.ga));
+}
+
+TEST(CollisionWorld, BoxBoxCornerDistance)
+{
+    // Corner (0.5, 0.5, 0.5) of A to corner (1.5, 1.5, 1.5) of B.
+    Pair p(box(1, 1, 1), at(0, 0, 0), box(1, 1, 1), at(2, 2, 2));
+    const DistanceResult d = p.world.distance(p.a, p.b);
+    EXPECT_NEAR(d.distance, std::sqrt(3.0), 1e-6);
+    EXPECT_TRUE(d.pointA.isApprox(Eigen::Vector3d(0.5, 0.5, 0.5), 1e-6));
+    EXPECT_TRUE(d.pointB.isApprox(Eigen::Vector3d(1.5, 1.5, 1.5), 1e-6));
+    EXPECT_TRUE(d.normal.isApprox(-Eigen::Vector3d::Ones().normalized(), 1e-6));
+    expectConsistent(d);
+}
+
+TEST(CollisionWorld, BoxBoxOverlapGivesNegativePenetration)
+{
+    Pair p(box(2, 2, 2), at(0, 0, 0), box(2, 2, 2), at(1.7, 0.5, 0));
+    const DistanceResult d = p.world.distance(p.a, p.b);
+    EXPECT_NEAR(d.distance, -0.3, 1e-6);
+    EXPECT_NEAR(d.pointA.x(), 1.0, 1e-6);  // A's face, inside B
+    EXPECT_NEAR(d.pointB.x(), 0.7, 1e-6);  // B's face, inside A
+    EXPECT_TRUE(d.normal.isApprox(Eigen::Vector3d(-1, 0, 0), 1e-6));
+    expectConsistent(d);
+    EXPECT_TRUE(p.world.inCollision(p.a));
+    EXPECT_TRUE(p.world.inCollision(p.gb));
+}
+
+TEST(CollisionWorld, SphereSphereSeparatedAndPenetrating)
+{
+    Pair p(sphere(1.0), at(0, 0, 0), sphere(1.0), at(3, 0, 0));
+    DistanceResult d = p.world.distance(p.a, p.b);
+    EXPECT_NEAR(d.distance, 1.0, 1e-12);
+    EXPECT_TRUE(d.pointA.isApprox(Eigen::Vector3d(1, 0, 0), 1e-12));
+    EXPECT_TRUE(d.pointB.isApprox(Eigen::Vector3d(2, 0, 0), 1e-12));
+    EXPECT_TRUE(d.normal.isApprox(Eigen::Vector3d(-1, 0, 0), 1e-12));
+
+    p.world.setBodyPose(p.b, at(1.5, 0, 0));
+    d = p.world.distance(p.a, p.b);
+    EXPECT_NEAR(d.distance, -0.5, 1e-12);  // -penetration depth
+    EXPECT_TRUE(d.pointA.isApprox(Eigen::Vector3d(1.0, 0, 0), 1e-12));
+    EXPECT_TRUE(d.pointB.isApprox(Eigen::Vector3d(0.5, 0, 0), 1e-12));
+    // The normal does not flip when the bodies start to penetrate.
+    EXPECT_TRUE(d.normal.isApprox(Eigen::Vector3d(-1, 0, 0), 1e-12));
+    expectConsistent(d);
+    EXPECT_TRUE(p.world.inCollision(p.a));
+}
+
+TEST(CollisionWorld, BoxSphereSeparatedAndPenetrating)
+{
+    Pair p(box(2, 2, 2), at(0, 0, 0), sphere(0.5), at(2.0, 0, 0));
+    DistanceResult d = p.world.distance(p.a, p.b);
+    EXPECT_NEAR(d.distance, 0.5, 1e-9);
+    EXPECT_TRUE(d.pointA.isApprox(Eigen::Vector3d(1, 0, 0), 1e-6));
+    EXPECT_TRUE(d.pointB.isApprox(Eigen::Vector3d(1.5, 0, 0), 1e-6));
+    EXPECT_TRUE(d.normal.isApprox(Eigen::Vector3d(-1, 0, 0), 1e-6));
+
+    p.world.setBodyPose(p.b, at(1.2, 0, 0));
+    d = p.world.distance(p.a, p.b);
+    EXPECT_NEAR(d.distance, -0.3, 1e-6);
+    EXPECT_NEAR(d.pointA.x(), 1.0, 1e-4);  // box face, inside the sphere
+    EXPECT_NEAR(d.pointB.x(), 0.7, 1e-4);  // deepest sphere point, inside the box
+    EXPECT_TRUE(d.normal.isApprox(Eigen::Vector3d(-1, 0, 0), 1e-3));
+    expectConsistent(d);
+
+    // Sphere centre inside the box: depth = distance to the nearest face + radius.
+    p.world.setBodyPose(p.b, at(0.8, 0, 0));
+    d = p.world.distance(p.a, p.b);
+    EXPECT_NEAR(d.distance, -(0.2 + 0.5), 1e-5);
+    EXPECT_TRUE(d.normal.isApprox(Eigen::Vector3d(-1, 0, 0), 1e-3));
+}
+
+TEST(CollisionWorld, CapsuleCapsuleExact)
+{
+    // Crossing capsules along x (at z = 0) and along y (at z = 0.5), radii 0.1 and 0.2.
+    const Eigen::Isometry3d alongX(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()));
+    const Eigen::Isometry3d alongY(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()));
+    Pair p(capsule(0.1, 2.0, alongX), at(0, 0, 0), capsule(0.2, 2.0, alongY), at(0.3, 0.4, 0.5));
+    DistanceResult d = p.world.distance(p.a, p.b);
+    EXPECT_NEAR(d.distance, 0.5 - 0.3, 1e-12);
+    EXPECT_TRUE(d.pointA.isApprox(Eigen::Vector3d(0.3, 0, 0.1), 1e-12));
+    EXPECT_TRUE(d.pointB.isApprox(Eigen::Vector3d(0.3, 0, 0.3), 1e-12));
+    EXPECT_TRUE(d.normal.isApprox(Eigen::Vector3d(0, 0, -1), 1e-12));
+
+    p.world.setBodyPose(p.b, at(0.3, 0.4, 0.25));
+    d = p.world.distance(p.a, p.b);
+    EXPECT_NEAR(d.distance, 0.25 - 0.3, 1e-12);
+    EXPECT_TRUE(d.normal.isApprox(Eigen::Vector3d(0, 0, -1), 1e-12));
+    expectConsistent(d);
+}
+
+TEST(CollisionWorld, CapsuleBoxAndCylinderBox)
+{
+    // Vertical capsule (radius 0.1, segment z in [-0.5, 0.5]) next to a unit box.
+    Pair p(capsule(0.1, 1.0), at(0.8, 0, 0), box(1, 1, 1), at(0, 0, 0));
+    DistanceResult d = p.world.distance(p.a, p.b);
+    EXPECT_NEAR(d.distance, 0.2, 1e-6);
+    EXPECT_TRUE(d.normal.isApprox(Eigen::Vector3d(1, 0, 0), 1e-6));
+    p.world.setBodyPose(p.a, at(0.55, 0, 0));
+    d = p.world.distance(p.a, p.b);
+    EXPECT_NEAR(d.distance, -0.05, 1e-6);
+    EXPECT_TRUE(d.normal.isApprox(Eigen::Vector3d(1, 0, 0), 1e-3));
+    expectConsistent(d);
+
+    Pair c(cylinder(0.2, 1.0), at(0, 0, 1.3), box(1, 1, 1), at(0, 0, 0));
+    d = c.world.distance(c.a, c.b);
+    EXPECT_NEAR(d.distance, 0.3, 1e-6);  // cylinder bottom at z = 0.8, box top at 0.5
+    EXPECT_TRUE(d.normal.isApprox(Eigen::Vector3d(0, 0, 1), 1e-6));
+}
+
+TEST(CollisionWorld, RotatedBoxAndMultiShapeBody)
+{
+    // A unit box turned 45 degrees about z reaches sqrt(2)/2 along x.
+    CollisionWorld world;
+    const GroupId g1 = world.addGroup("g1", BodyKind::Part);
+    const GroupId g2 = world.addGroup("g2", BodyKind::Static);
+    const BodyId a = world.addBody(g1, "a", {box(1, 1, 1, rotZ(M_PI / 4))}, at(0, 0, 0));
+    const BodyId b = world.addBody(g2, "b", {sphere(0.5)}, at(2, 0, 0));
+    EXPECT_NEAR(world.distance(a, b).distance, 2 - std::sqrt(0.5) - 0.5, 1e-6);
+
+    // A body of two spheres: the distance is the minimum over its shapes.
+    const BodyId c = world.addBody(g2, "c", {sphere(0.1, at(0, 0, 5)), sphere(0.1, at(0, 0, 1.0))}, at(0, 0, 0));
+    EXPECT_NEAR(world.distance(a, c).distance, 1.0 - 0.5 - 0.1, 1e-6);
+    EXPECT_EQ(world.minDistance(a).bodyB, c);
+}
+
+TEST(CollisionWorld, NormalIsTheDistanceGradient)
+{
+    const Eigen::Isometry3d tilt =
+        Eigen::Isometry3d(Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()));
+    {
+        Pair p(box(0.4, 0.3, 0.2), tilt * at(0.1, 0.2, 0.3), box(0.5, 0.25, 0.15), at(0.7, 0.3, 0.1));
+        expectNormalIsGradient(p.world, p.a, p.b, 1e-4);  // separated
+        p.world.setBodyPose(p.a, at(0.45, 0.32, 0.12) * tilt);
+        ASSERT_LT(p.world.distance(p.a, p.b).distance, 0.0);
+        expectNormalIsGradient(p.world, p.a, p.b, 1e-3);  // penetrating (EPA)
+    }
+    {
+        Pair p(capsule(0.05, 0.4), tilt * at(0, 0, 0), sphere(0.1), at(0.3, 0.1, 0.2));
+        expectNormalIsGradient(p.world, p.a, p.b, 1e-6);
+        p.world.setBodyPose(p.b, at(0.08, 0.05, 0.1));
+        ASSERT_LT(p.world.distance(p.a, p.b).distance, 0.0);
+        expectNormalIsGradient(p.world, p.a, p.b, 1e-6);
+    }
+}
+
+TEST(CollisionWorld, ClearanceMargin)
+{
+    Pair p(box(1, 1, 1), at(0, 0, 0), box(1, 1, 1), at(1.05, 0, 0));  // 5 cm apart
+    EXPECT_FALSE(p.world.inCollision(p.a, 0.0));
+    EXPECT_FALSE(p.world.inCollision(p.a, 0.04));
+    EXPECT_TRUE(p.world.inCollision(p.a, 0.06));
+    EXPECT_TRUE(p.world.inCollision(p.ga, 0.06));
+    EXPECT_EQ(p.world.collidingPairs(p.ga, 0.06).size(), 1u);
+    EXPECT_TRUE(p.world.collidingPairs(p.ga, 0.04).empty());
+
+    Pair s(sphere(0.5), at(0, 0, 0), capsule(0.5, 1.0), at(1.1, 0, 0));  // 10 cm apart (analytic path)
+    EXPECT_FALSE(s.world.inCollision(s.a, 0.09));
+    EXPECT_TRUE(s.world.inCollision(s.a, 0.11));
+    EXPECT_THROW(s.world.inCollision(s.a, -0.1), std::invalid_argument);
+}
+
+TEST(CollisionWorld, AllowedContacts)
+{
+    CollisionWorld world;
+    const GroupId robot = world.addGroup("robot", BodyKind::RobotLink);
+    const GroupId part = world.addGroup("part", BodyKind::Part);
+    const GroupId support = world.addGroup("support", BodyKind::Part);
+    const BodyId base = world.addBody(robot, "base", {box(0.5, 0.5, 0.2)}, at(5, 0, 0));
+    const BodyId gripper = world.addBody(robot, "gripper", {sphere(0.05)}, at(0, 0, 0.2));
+    const BodyId p = world.addBody(part, "p", {box(0.5, 0.25, 0.15)}, at(0, 0, 0.1));
+    const BodyId s = world.addBody(support, "s", {box(1, 1, 0.1)}, at(0, 0, 0.0));  // overlaps the part by 2.5 cm
+
+    EXPECT_TRUE(world.inCollision(gripper));
+    EXPECT_TRUE(world.inCollision(p));
+
+    // Gripper touching the part it holds: a body-group exclusion.
+    world.setAllowedContact(gripper, part);
+    EXPECT_TRUE(world.isContactAllowed(gripper, p));
+    EXPECT_TRUE(world.isContactAllowed(p, gripper));
+    EXPECT_FALSE(world.inCollision(gripper));
+    EXPECT_FALSE(world.inCollision(robot));
+    EXPECT_FALSE(world.isContactAllowed(base, p));
+
+    // Placed part resting on its support: group-group.
+    EXPECT_TRUE(world.inCollision(part));
+    world.setAllowedContact(part, support);
+    EXPECT_FALSE(world.inCollision(part));
+    EXPECT_FALSE(world.minDistance(part, 10.0).bodyB == s);
+
+    // Body-body, and removing an allowance again.
+    world.setAllowedContact(gripper, part, false);
+    EXPECT_TRUE(world.inCollision(gripper));
+    world.setAllowedContact(gripper, p);
+    EXPECT_FALSE(world.inCollision(gripper));
+    world.setAllowedContact(gripper, p, false);
+    EXPECT_TRUE(world.inCollision(gripper));
+
+    // Disabled bodies are ignored.
+    world.setBodyEnabled(p, false);
+    EXPECT_FALSE(world.inCollision(gripper));
+    world.setBodyEnabled(p, true);
+
+    // The explicit two-body distance ignores allowances.
+    world.setAllowedContact(gripper, p);
+    EXPECT_LT(world.distance(gripper, p).distance, 0.0);
+    world.clearAllowedContacts();
+    EXPECT_FALSE(world.isContactAllowed(gripper, p));
+}
+
+TEST(CollisionWorld, SelfCollisionWithExcludedLinkPairs)
+{
+    CollisionWorld world;
+    const GroupId robot = world.addGroup("arm", BodyKind::RobotLink);
+    EXPECT_TRUE(world.selfCollision(robot));
+    // A chain of capsules along x, each touching the next (adjacent links overlap at joints).
+    const Eigen::Isometry3d alongX(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()));
+    world.addBody(robot, "l0", {capsule(0.05, 0.4, alongX)}, at(0.0, 0, 1));
+    world.addBody(robot, "l1", {capsule(0.05, 0.4, alongX)}, at(0.45, 0, 1));
+    const BodyId l2 = world.addBody(robot, "l2", {capsule(0.05, 0.4, alongX)}, at(0.9, 0, 1));
+    EXPECT_TRUE(world.inCollision(robot));
+    world.setAllowedContacts(robot, {{"l0", "l1"}, {"l1", "l2"}});
+    EXPECT_FALSE(world.inCollision(robot));
+    EXPECT_GT(world.minDistance(robot).distance, 0.0);
+
+    // Fold l2 back onto l0: a non-adjacent self-collision.
+    world.setBodyPose(l2, at(0.05, 0, 1.05));
+    EXPECT_TRUE(world.inCollision(robot));
+    const auto pairs = world.collidingPairs(robot);
+    ASSERT_EQ(pairs.size(), 1u);
+    EXPECT_EQ(world.bodyName(pairs[0].a), "l0");
+    EXPECT_EQ(world.bodyName(pairs[0].b), "l2");
+    EXPECT_LT(world.minDistance(robot).distance, 0.0);
+    // A single link's query never looks at its own group.
+    EXPECT_FALSE(world.inCollision(l2));
+    world.setSelfCollision(robot, false);
+    EXPECT_FALSE(world.inCollision(robot));
+    EXPECT_THROW(world.setAllowedContacts(robot, {{"l0", "nope"}}), std::invalid_argument);
+}
+
+TEST(CollisionWorld, MinDistanceAndDistancesBelow)
+{
+    CollisionWorld world;
+    const GroupId robot = world.addGroup("robot", BodyKind::RobotLink);
+    const GroupId env = world.addGroup("env", BodyKind::Static);
+    world.setSelfCollision(robot, false);
+    const BodyId link = world.addBody(robot, "link", {sphere(0.1)}, at(0, 0, 0));
+    const BodyId near = world.addBody(env, "near", {box(0.2, 0.2, 0.2)}, at(0.5, 0, 0));  // 0.3
+    const BodyId mid = world.addBody(env, "mid", {box(0.2, 0.2, 0.2)}, at(0, 0.8, 0));    // 0.6
+    world.addBody(env, "far", {box(0.2, 0.2, 0.2)}, at(0, 0, 3.0));                      // 2.8
+
+    const DistanceResult d = world.minDistance(robot);
+    EXPECT_EQ(d.bodyA, link);
+    EXPECT_EQ(d.bodyB, near);
+    EXPECT_NEAR(d.distance, 0.3, 1e-9);
+    EXPECT_TRUE(d.normal.isApprox(Eigen::Vector3d(-1, 0, 0), 1e-9));
+
+    EXPECT_FALSE(world.minDistance(robot, 0.25).found());
+    EXPECT_TRUE(std::isinf(world.minDistance(robot, 0.25).distance));
+    EXPECT_TRUE(world.minDistance(robot, 0.35).found());
+
+    auto below = world.distancesBelow(robot, 1.0);
+    ASSERT_EQ(below.size(), 2u);
+    std::sort(below.begin(), below.end(),
+              [](const DistanceResult &x, const DistanceResult &y) { return x.distance < y.distance; });
+    EXPECT_EQ(below[0].bodyB, near);
+    EXPECT_EQ(below[1].bodyB, mid);
+    EXPECT_NEAR(below[1].distance, 0.6, 1e-9);
+    EXPECT_TRUE(world.distancesBelow(robot, 0.1).empty());
+}
+
+TEST(CollisionWorld, MovedBodiesAreSeenByTheBroadPhase)
+{
+    CollisionWorld world;
+    const GroupId parts = world.addGroup("parts", BodyKind::Part);
+    const GroupId robot = world.addGroup("robot", BodyKind::RobotLink);
+    std::vector<BodyId> ids;
+    for (int i = 0; i < 20; ++i)
+        ids.push_back(world.addBody(parts, "p" + std::to_string(i), {box(0.5, 0.25, 0.15)}, at(i, 0, 0)));
+    const BodyId link = world.addBody(robot, "link", {capsule(0.05, 0.3)}, at(0, 5, 0));
+    EXPECT_FALSE(world.inCollision(robot));
+    // Move the robot onto part 7, then move part 7 away, then bring part 3 to the robot.
+    world.setBodyPose(link, at(7, 0, 0));
+    EXPECT_TRUE(world.inCollision(robot));
+    world.setBodyPose(ids[7], at(7, 10, 0));
+    EXPECT_FALSE(world.inCollision(robot));
+    world.setBodyPose(ids[3], at(7, 0.1, 0));
+    EXPECT_TRUE(world.inCollision(robot));
+    EXPECT_EQ(world.minDistance(link).bodyB, ids[3]);
+}
+
+TEST(CollisionWorld, MeshBodies)
+{
+    // A unit cube as OBJ, read through assimp into a BVH model.
+    const std::filesystem::path dir = std::filesystem::temp_directory_path() / "stamp_test_collision_mesh";
+    std::filesystem::create_directories(dir);
+    const std::string path = (dir / "cube.obj").string();
+    {
+        std::ofstream f(path);
+        f << "v -0.5 -0.5 -0.5\nv 0.5 -0.5 -0.5\nv 0.5 0.5 -0.5\nv -0.5 0.5 -0.5\n"
+             "v -0.5 -0.5 0.5\nv 0.5 -0.5 0.5\nv 0.5 0.5 0.5\nv -0.5 0.5 0.5\n"
+             "f 1 3 2\nf 1 4 3\nf 5 6 7\nf 5 7 8\nf 1 2 6\nf 1 6 5\n"
+             "f 2 3 7\nf 2 7 6\nf 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\n";
+    }
+    PlacedShape mesh;
+    mesh.shape.type = Shape::Type::Mesh;
+    mesh.shape.meshPath = path;
+    mesh.shape.scale = Eigen::Vector3d(2, 2, 2);  // 2 m cube
+
+    Pair p(mesh, at(0, 0, 0), box(1, 1, 1), at(2.0, 0, 0));
+    DistanceResult d = p.world.distance(p.a, p.b);
+    EXPECT_NEAR(d.distance, 0.5, 1e-6);
+    EXPECT_TRUE(d.normal.isApprox(Eigen::Vector3d(-1, 0, 0), 1e-6));
+    EXPECT_FALSE(p.world.inCollision(p.a));
+    EXPECT_TRUE(p.world.inCollision(p.a, 0.6));
+
+    // Penetration with a mesh: FCL has no EPA for BVH models, the depth comes from contacts
+    // (an estimate). Check sign, rough depth and the normal direction.
+    p.world.setBodyPose(p.b, at(1.3, 0, 0));
+    EXPECT_TRUE(p.world.inCollision(p.a));
+    d = p.world.distance(p.a, p.b);
+    EXPECT_LT(d.distance, 0.0);
+    EXPECT_GT(d.distance, -0.5);
+    EXPECT_GT(-d.normal.x(), 0.9);
+    expectConsistent(d);
+
+    PlacedShape missing = mesh;
+    missing.shape.meshPath = (dir / "nope.stl").string();
+    CollisionWorld world;
+    const GroupId g = world.addGroup("g", BodyKind::Static);
+    EXPECT_THROW(world.addBody(g, "m", {missing}), std::runtime_error);
+    EXPECT_EQ(world.numBodies(), 0u);
+    std::filesystem::remove_all(dir);
+}
+
+TEST(CollisionWorld, RejectsBadInput)
+{
+    CollisionWorld world;
+    const GroupId g = world.addGroup("g", BodyKind::Static);
+    EXPECT_THROW(world.addGroup("g", BodyKind::Part), std::invalid_argument);
+    EXPECT_THROW(world.addBody(g, "b", {}), std::invalid_argument);
+    EXPECT_THROW(world.addBody(g, "b", {box(1, 0, 1)}), std::invalid_argument);
+    EXPECT_THROW(world.addBody(g, "b", {sphere(-1)}), std::invalid_argument);
+    EXPECT_THROW(world.addBody(g, "b", {capsule(0.1, std::nan(""))}), std::invalid_argument);
+    world.addBody(g, "b", {box(1, 1, 1)});
+    EXPECT_THROW(world.addBody(g, "b", {box(1, 1, 1)}), std::invalid_argument);
+    EXPECT_THROW(world.setBodyPose(BodyId{42}, at(0, 0, 0)), std::out_of_range);
+    EXPECT_THROW(world.setGroupPoses(g, {}), std::invalid_argument);
+    EXPECT_EQ(world.findGroup("g"), g);
+    EXPECT_FALSE(world.findGroup("h").valid());
+    EXPECT_FALSE(world.findBody(g, "c").valid());
+    EXPECT_THROW(world.distancesBelow(g, std::numeric_limits<double>::infinity()), std::invalid_argument);
+}

@@ -12,7 +12,7 @@
 //                 reversed distance, which OMPL's planners do not know about.)
 //
 // Extra per-run columns (postRunEvent): time to first solution, first / final arrival, time to
-// within 10% of the best known arrival (empty = never), valid (independent validatePath on the
+// within 10 percent of the best known travel time (nan = never), valid (independent validatePath on the
 // final path). Run i uses seed base + i (STRRT's "seed" parameter). OMPL's global RNG, used by RRT
 // and by the goals' samplers, is seeded once with the base seed before anything else.
 //
@@ -280,7 +280,9 @@ namespace ompl_st::demo
             });
             bench.setPostRunEvent([&](const ob::PlannerPtr &planner, ompl::tools::Benchmark::RunProperties &run) {
                 RunRecord r;
-                const double target = 1.1 * problem.bestKnownArrival;
+                // Within 10% of the best known travel time (durations, so that a start time of 100 s
+                // does not make every arrival "close").
+                const double target = problem.startTime + 1.1 * (problem.bestKnownArrival - problem.startTime);
                 if (const auto *st = dynamic_cast<const STRRT *>(planner.get()))
                 {
                     const auto &history = st->getSolutionHistory();
@@ -326,7 +328,8 @@ namespace ompl_st::demo
                 run["time to first solution REAL"] = str(r.firstTime);
                 run["first arrival REAL"] = str(r.firstArrival);
                 run["final arrival REAL"] = str(r.finalArrival);
-                run["time to within 10% REAL"] = str(r.within10);
+                // "%" would break ompl_benchmark_statistics (column names become SQL identifiers).
+                run["time to within 10 percent REAL"] = str(r.within10);
                 summary.planners.back().runs.push_back(r);
             });
 
@@ -353,8 +356,8 @@ namespace ompl_st::demo
                << o.runs << " runs per planner, " << o.time << " s per run, base seed " << o.seed << ".\n"
                << "Medians are over solved runs; first/best is (first arrival - start time) / "
                   "(best known - start time); % valid is over solved runs (independent validatePath); "
-                  "within 10%: final arrival <= 1.1 x best known.\n\n"
-               << "| problem | planner | success % | median time to first [s] | median first/best | "
+                  "within 10%: final travel time <= 1.1 x best known travel time.\n\n"
+               << "| problem | planner | success % | median time to first [ms] | median first/best | "
                   "median final arrival [s] | best known [s] | within 10% | % valid |\n"
                << "|---|---|---:|---:|---:|---:|---:|---:|---:|\n";
             for (const ProblemSummary &p : all)
@@ -369,13 +372,13 @@ namespace ompl_st::demo
                         ++solved;
                         valid += r.valid ? 1 : 0;
                         within += std::isfinite(r.within10) ? 1 : 0;
-                        firstTime.push_back(r.firstTime);
+                        firstTime.push_back(1e3 * r.firstTime);
                         ratio.push_back((r.firstArrival - p.startTime) / (p.bestKnown - p.startTime));
                         finalArrival.push_back(r.finalArrival);
                     }
                     const double n = static_cast<double>(pl.runs.size());
                     md << "| " << p.problem << " | " << pl.planner << " | " << cell(100.0 * solved / n, 0) << " | "
-                       << cell(median(firstTime), 3) << " | " << cell(median(ratio), 3) << " | "
+                       << cell(median(firstTime), 2) << " | " << cell(median(ratio), 3) << " | "
                        << cell(median(finalArrival), 3) << " | " << cell(p.bestKnown, 3) << " | "
                        << cell(100.0 * within / n, 0) << "% | "
                        << (solved > 0 ? cell(100.0 * valid / solved, 0) : std::string("-")) << " |\n";

@@ -56,14 +56,18 @@ namespace ompl_st::demo
         constexpr int kArmLinks = 7;
         constexpr double kLinkLength = 0.2;
         constexpr double kBallRadius = 0.2;
-        // The ball moves on the line x + y = 1.8 (1.273 m from the base, so it covers the outer
-        // 0.33 m of the reach around the diagonal) from upper left to lower right, i.e. against the
-        // arm's sweep direction: centre (0.9, 0.9) + (1.4, -1.4) (t - 1). It is within reach
-        // (|c| < 1.4 + 0.2) for t in (0.51, 1.49) and never touches the start or goal configuration
-        // (its line passes 0.283 m from the tips (1.4, 0) and (0, 1.4)).
+        // The ball moves on the line x + y = 0.9 (0.636 m from the base) in the arm's sweep direction,
+        // slower than the sweep: centre (0.45, 0.45) + 0.6 m/s (t - 0.45) (-1, 1) / sqrt(2). At t = 0 it
+        // is 0.259 m above the stretched start arm and moving away from it; it sits on the goal
+        // configuration (the +y axis) for t in (1.04, 1.98) and then leaves for good. It passes too
+        // close to the base for the arm to fold out of its way in time, so the arm has to sweep
+        // behind it and arrives only after it has left; the straight sweep (arrival pi/2) collides.
+        constexpr double kBallTimeOnDiagonal = 0.45;
+        constexpr double kBallSpeed = 0.6;
         std::array<double, 2> ballCentre(double t)
         {
-            return {0.9 + 1.4 * (t - 1.0), 0.9 - 1.4 * (t - 1.0)};
+            const double s = kBallSpeed * std::sqrt(0.5) * (t - kBallTimeOnDiagonal);
+            return {0.45 - s, 0.45 + s};
         }
         double segmentPointDistance(double ax, double ay, double bx, double by, double px, double py)
         {
@@ -90,8 +94,8 @@ namespace ompl_st::demo
         }
         // Spatial segment 0.0006 * 2 pi sqrt(7) = 0.00997 rad (Euclidean in joint space); a point of
         // the arm moves at most 0.00997 * 0.2 * sqrt(1 + 4 + ... + 49) = 0.0236 m per segment, the
-        // ball 1.98 m/s * 0.00997 s per time step; half of both is 0.022 < 0.03.
-        constexpr double kArmMargin = 0.03;
+        // ball 0.6 m/s * 0.00997 s per time step; half of both is 0.0148 < 0.02.
+        constexpr double kArmMargin = 0.02;
         constexpr double kArmResolution = 0.0006;
 
         // ---- 7d_door_window --------------------------------------------------------------------
@@ -219,11 +223,12 @@ namespace ompl_st::demo
             p.goalTimeHi = kInf;
             p.lowerBoundArrival = t0 + 9.0;  // straight-line distance at 1 m/s
             // Bounds: >= t0 + 9.6 (door reached at t0 + 3, then 6.6 m to the goal). Best known
-            // t0 + 9.6497: a verified witness (makeWitnessPath) from a random local search over
-            // paths door -> 3 waypoints -> goal at full speed, checked every 1 mm (it dips below
-            // y = 4.4 to pass behind the disc); ompl_st anytime runs did not beat it (see the
-            // benchmark's summary.md). Rounded up.
-            p.bestKnownArrival = t0 + 9.65;
+            // t0 + 9.65059: a witness (makeWitnessPath) from a random local search over paths
+            // door -> 3 waypoints -> goal at full speed, obstacles inflated by 0.5 mm, checked every
+            // 1 mm (it leaves the door at its bottom and dips to y = 4.395 to pass behind the disc;
+            // 9.6497 without the 0.5 mm). STRRT anytime, 10 s, seeds 1-3: 9.6994, 9.7055, 9.7039
+            // (its inflated model cannot go below ~9.688).
+            p.bestKnownArrival = t0 + 9.6506;
             p.baselineArrival = t0 + 15.0;  // ~1.5 x travel time, rounded up
             p.isFree = [t0](const std::vector<double> &q, double t) { return doorFree(q, t, t0, 0.0); };
             finish(p, [t0](const std::vector<double> &q, double t) { return doorFree(q, t, t0, kDoorMargin); },
@@ -236,7 +241,7 @@ namespace ompl_st::demo
             DemoProblem p;
             p.name = "7d_ball";
             p.description = "planar 7R arm (7 x 0.2 m), joints in [-pi,pi], v_max {1,1,1.2,1.2,1.5,1.5,1.5}; "
-                            "q1: 0 -> pi/2; ball r=0.2 on x+y=1.8, centre (0.9,0.9)+(1.4,-1.4)(t-1)";
+                            "q1: 0 -> pi/2; ball r=0.2 on x+y=0.9, centre (0.45,0.45)+0.6(t-0.45)(-1,1)/sqrt(2)";
             p.space = std::make_shared<SpaceTimeStateSpace>(makeBox(kArmLinks, -M_PI, M_PI),
                                                             std::vector<double>{1.0, 1.0, 1.2, 1.2, 1.5, 1.5, 1.5});
             p.start = std::vector<double>(kArmLinks, 0.0);
@@ -245,11 +250,14 @@ namespace ompl_st::demo
             p.startTime = 0.0;
             p.goalTimeLo = 0.0;
             p.goalTimeHi = kInf;
-            p.lowerBoundArrival = M_PI / 2.0;  // joint 1 at 1 rad/s; this straight sweep collides
-            // Waiting until the ball is out of reach (t = 1.49) and sweeping gives 3.071; folding the
-            // outer links lets the ball pass over the arm earlier. Measured: see the benchmark notes.
-            p.bestKnownArrival = 2.45;
-            p.baselineArrival = 4.0;  // ~1.5 x bestKnown, rounded up
+            p.lowerBoundArrival = M_PI / 2.0;  // joint 1 at 1 rad/s; the straight sweep collides
+            // Analytic: the goal configuration itself is in collision until the ball centre passes
+            // x = -0.2, at t* = 0.45 + 0.65 sqrt(2) / 0.6 = 1.982065; waiting 0.411268 s and then the
+            // straight sweep behind the ball arrives exactly then (bisection on validatePath, see
+            // makeWitnessPath). Arriving before the ball reaches the goal (t < 1.04) is impossible
+            // (the sweep alone takes pi/2). The planner's inflated model allows 2.029 at best.
+            p.bestKnownArrival = 1.98207;
+            p.baselineArrival = 3.0;  // 1.5 x 1.982, rounded up
             p.isFree = [](const std::vector<double> &q, double t) { return armBallDistance(q, t) >= kBallRadius; };
             finish(p,
                    [](const std::vector<double> &q, double t) {
@@ -508,10 +516,14 @@ namespace ompl_st::demo
             // Door reached at its opening time (slower than full speed before), then full speed
             // through the waypoints of the search result (see makeDoor()).
             const double t0 = p.startTime;
-            const std::vector<std::array<double, 2>> pts = {
-                {2.9, 4.50809}, {5.06725, 4.42032}, {5.65518, 4.39467}, {5.79277, 4.41484}, {9.5, 5.0}};
+            // (Searched with all obstacles inflated by 0.5 mm so that the rounded waypoints stay valid.)
+            const std::vector<std::array<double, 2>> pts = {{2.8995, 4.508816},
+                                                             {5.634890, 4.395682},
+                                                             {5.650896, 4.395414},
+                                                             {5.666776, 4.396560},
+                                                             {9.5, 5.0}};
             Waypoints w = {{p.start, t0}};
-            double t = t0 + 3.0;
+            double t = t0 + 3.0005;
             for (std::size_t i = 0; i < pts.size(); ++i)
             {
                 if (i > 0)
@@ -522,9 +534,9 @@ namespace ompl_st::demo
         }
         if (p.name == "7d_ball")
         {
-            // Wait until the ball has left the reach (t = 1.49), then the straight sweep.
+            // Wait, then the straight sweep right behind the ball (shortest valid wait 0.411268 s).
             std::vector<double> q0(kArmLinks, 0.0);
-            return pathOf(p, {{q0, 0.0}, {q0, 1.5}, {p.goal, 1.5 + M_PI / 2.0}});
+            return pathOf(p, {{q0, 0.0}, {q0, 0.4113}, {p.goal, 0.4113 + M_PI / 2.0}});
         }
         if (p.name == "7d_door_window")
         {

@@ -66,9 +66,10 @@ namespace ompl_st::demo
     /** \brief A plain GoalState at (goal, arrival): what a fixed-arrival-time planner is given. */
     ompl::base::GoalPtr makeFixedTimeGoal(const DemoProblem &problem, double arrival);
 
-    /** \brief A hand-constructed path that validatePath() accepts (ground truth witness): it attains
-        bestKnownArrival where that value is derived analytically ("1d", "7d_door_window" up to 1e-6,
-        "goal_window") or by the waypoint search documented in the source ("2d_door", "start_100");
-        for "7d_ball" it is the wait-then-sweep path (arrival 1.5 + pi/2), which is not optimal. */
+    /** \brief A hand-constructed path that validatePath() accepts (ground truth witness), arriving
+        at bestKnownArrival up to 1e-4 s: analytic optima for "1d", "7d_ball" (wait, then sweep
+        behind the ball), "7d_door_window" and "goal_window"; the waypoint search documented in the
+        source for "2d_door" and "start_100". Witnesses touch the true obstacles closer than the
+        planner's (slightly inflated) validity checker allows, so si->checkMotion may reject them. */
     ompl::geometric::PathGeometric makeWitnessPath(const DemoProblem &problem);
 }  // namespace ompl_st::demo

@@ -13,7 +13,9 @@ if(SCENE_SOURCES)
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(scene PUBLIC Eigen3::Eigen fcl ${urdfdom_LIBRARIES}
-                        PRIVATE ${ASSIMP_LIBRARIES} $<BUILD_INTERFACE:stamp_warnings>)
+                        PRIVATE ${ASSIMP_LIBRARIES} $<BUILD_INTERFACE:stamp_warnings>
+                        # TinyXML (urdfdom's XML parser) for the URDF pre-check that gives clear errors
+                        urdfdom::urdfdom_model)
   target_include_directories(scene SYSTEM PUBLIC ${urdfdom_INCLUDE_DIRS})
   target_compile_definitions(scene PRIVATE STAMP_RESOURCE_DIR="${PROJECT_SOURCE_DIR}/resources")
   install(TARGETS scene EXPORT stampTargets

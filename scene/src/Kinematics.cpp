@@ -1,0 +1,100 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Forward kinematics and point Jacobians. Both run in the optimizer's and collision checker's inner
+// loops, so they work in preallocated storage only (see Kinematics.h).
+#include <stamp/scene/Kinematics.h>
+
+#include <stdexcept>
+#include <string>
+
+namespace stamp::scene
+{
+    Kinematics::Kinematics(std::shared_ptr<const RobotModel> model, const Eigen::Isometry3d &X_world_base)
+      : model_(std::move(model)), X_world_base_(X_world_base)
+    {
+        if (!model_)
+            throw std::invalid_argument("Kinematics: null robot model");
+        q_ = Eigen::VectorXd::Zero(model_->dof());
+        X_world_link_.assign(model_->links().size(), Eigen::Isometry3d::Identity());
+        update(q_);
+    }
+
+    void Kinematics::update(const Eigen::Ref<const Eigen::VectorXd> &q)
+    {
+        if (q.size() != model_->dof())
+            throw std::invalid_argument("Kinematics::update: q has " + std::to_string(q.size()) + " entries, robot '" +
+                                        model_->name() + "' has " + std::to_string(model_->dof()) + " joints");
+        if (q.data() != q_.data())
+            q_ = q;  // same size: no reallocation
+        X_world_link_[0] = X_world_base_;
+        // joints() is in topological order, so each parent pose is ready when its child is computed.
+        for (const Joint &j : model_->joints())
+        {
+            const Eigen::Isometry3d &X_world_parent = X_world_link_[static_cast<std::size_t>(j.parentLink)];
+            Eigen::Isometry3d &X_world_child = X_world_link_[static_cast<std::size_t>(j.childLink)];
+            const Eigen::Matrix3d &R_wp = X_world_parent.linear();
+            const Eigen::Matrix3d &R_pj = j.X_parent_joint.linear();
+            switch (j.type)
+            {
+                case JointType::Fixed:
+                    X_world_child.linear().noalias() = R_wp * R_pj;
+                    X_world_child.translation().noalias() = X_world_parent * j.X_parent_joint.translation();
+                    break;
+                case JointType::Revolute:
+                case JointType::Continuous:
+                {
+                    const Eigen::Matrix3d R_jc = Eigen::AngleAxisd(q_[j.index], j.axis).toRotationMatrix();
+                    const Eigen::Matrix3d R_pc = R_pj * R_jc;
+                    X_world_child.linear().noalias() = R_wp * R_pc;
+                    X_world_child.translation().noalias() = X_world_parent * j.X_parent_joint.translation();
+                    break;
+                }
+                case JointType::Prismatic:
+                {
+                    const Eigen::Vector3d p_pc = j.X_parent_joint.translation() + R_pj * (q_[j.index] * j.axis);
+                    X_world_child.linear().noalias() = R_wp * R_pj;
+                    X_world_child.translation().noalias() = X_world_parent * p_pc;
+                    break;
+                }
+            }
+        }
+    }
+
+    void Kinematics::jacobian(int link, const Eigen::Vector3d &p_link, Eigen::Ref<Eigen::MatrixXd> J) const
+    {
+        if (link < 0 || link >= static_cast<int>(X_world_link_.size()))
+            throw std::invalid_argument("Kinematics::jacobian: link index " + std::to_string(link) + " out of range");
+        jacobianWorldPoint(link, X_world_link_[static_cast<std::size_t>(link)] * p_link, J);
+    }
+
+    void Kinematics::jacobianWorldPoint(int link, const Eigen::Vector3d &p_world, Eigen::Ref<Eigen::MatrixXd> J) const
+    {
+        if (link < 0 || link >= static_cast<int>(X_world_link_.size()))
+            throw std::invalid_argument("Kinematics::jacobian: link index " + std::to_string(link) + " out of range");
+        if (J.rows() != 6 || J.cols() != model_->dof())
+            throw std::invalid_argument("Kinematics::jacobian: J must be 6 x " + std::to_string(model_->dof()));
+        J.setZero();
+        const std::vector<Link> &links = model_->links();
+        const std::vector<Joint> &joints = model_->joints();
+        // Only the joints on the path root -> link move the point.
+        for (int l = link; links[static_cast<std::size_t>(l)].parentJoint >= 0;
+             l = links[static_cast<std::size_t>(l)].parentLink)
+        {
+            const Joint &j = joints[static_cast<std::size_t>(links[static_cast<std::size_t>(l)].parentJoint)];
+            if (j.index < 0)
+                continue;
+            // The child frame is the joint frame moved along/about the axis, so its pose carries the
+            // current axis direction and (for rotations) a point on the axis.
+            const Eigen::Isometry3d &X_world_child = X_world_link_[static_cast<std::size_t>(j.childLink)];
+            const Eigen::Vector3d a_world = X_world_child.linear() * j.axis;
+            if (j.type == JointType::Prismatic)
+            {
+                J.col(j.index).head<3>() = a_world;
+            }
+            else
+            {
+                J.col(j.index).head<3>() = a_world.cross(p_world - X_world_child.translation());
+                J.col(j.index).tail<3>() = a_world;
+            }
+        }
+    }
+}  // namespace stamp::scene

@@ -1,0 +1,13 @@
+# Microbenchmark of the robot model (issue 3): forward kinematics and Jacobians, Google Benchmark.
+# Included from benchmarks/CMakeLists.txt with include(${CMAKE_CURRENT_SOURCE_DIR}/scene.cmake);
+# paths are relative to this file, so the include location does not matter.
+if(TARGET stamp::scene)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    add_executable(scene_kinematics_benchmark ${CMAKE_CURRENT_LIST_DIR}/scene_kinematics_benchmark.cpp)
+    target_link_libraries(scene_kinematics_benchmark PRIVATE stamp::scene benchmark::benchmark stamp_warnings)
+    target_compile_definitions(scene_kinematics_benchmark PRIVATE STAMP_RESOURCE_DIR="${CMAKE_CURRENT_LIST_DIR}/../resources")
+  else()
+    message(STATUS "Google Benchmark not found: scene_kinematics_benchmark is not built")
+  endif()
+endif()

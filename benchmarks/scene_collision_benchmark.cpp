@@ -85,7 +85,7 @@ namespace
         X_world_links[5] = shoulder * trans(0.275, 0.0, 0.0) * alongX;           // upper arm
         const Eigen::Isometry3d elbow = shoulder * trans(0.55, 0.0, 0.0) * rot(-q[4], Eigen::Vector3d::UnitY());
         X_world_links[6] = elbow;                                                // elbow joint
-        X_world_links[7] = elbow * trans(0.25, 0.0, 0.0) * alongX;               // forearm
+        X_world_links[7] = elbow * trans(0.275, 0.0, 0.0) * alongX;              // forearm
         const Eigen::Isometry3d wrist = elbow * trans(0.5, 0.0, 0.0) * rot(q[5], Eigen::Vector3d::UnitX());
         X_world_links[8] = wrist * trans(0.04, 0.0, 0.0) * alongX;               // wrist
         X_world_links[9] = wrist * trans(0.11, 0.0, 0.0) * alongX;               // vacuum cup
@@ -97,8 +97,8 @@ namespace
         const std::vector<std::pair<std::string, PlacedShape>> links{
             {"base", box(0.6, 0.45, 0.25)},       {"bumper_front", box(0.04, 0.45, 0.1)},
             {"bumper_rear", box(0.04, 0.45, 0.1)}, {"mast", capsule(0.06, 0.5)},
-            {"shoulder", sphere(0.08)},           {"upper_arm", capsule(0.05, 0.45)},
-            {"elbow", sphere(0.06)},              {"forearm", capsule(0.04, 0.4)},
+            {"shoulder", sphere(0.08)},           {"upper_arm", capsule(0.05, 0.4)},
+            {"elbow", sphere(0.06)},              {"forearm", capsule(0.04, 0.35)},
             {"wrist", capsule(0.035, 0.08)},      {"cup", cylinder(0.05, 0.06)}};
         for (const auto &[linkName, shape] : links)
             world.addBody(g, linkName, {shape});
@@ -159,16 +159,17 @@ namespace
             {
                 // Inside the shell, facing it, arm reaching towards the parts: a realistic mix of
                 // free and colliding configurations with many near misses.
-                const double angle = 2 * M_PI * u(rng);
-                const double radius = 1.6 + 0.6 * u(rng);
+                const double angle = 0.6 * (u(rng) - 0.5);
+                const double radius = 0.9 + 0.6 * u(rng);
                 robotConfigs.push_back({radius * std::cos(angle), radius * std::sin(angle), angle + 0.4 * (u(rng) - 0.5),
                                         -0.6 + 1.6 * u(rng), -1.2 + 2.4 * u(rng), M_PI * u(rng)});
                 std::vector<Config> others(kOtherRobots);
                 for (int r = 0; r < kOtherRobots; ++r)
                 {
-                    // The others work around the shell, half inside, half outside.
+                    // The others work around the shell, half inside, half outside, the nearest
+                    // ones within arm's reach of the queried robot.
                     const double a = 2 * M_PI * (r + 1) / (kOtherRobots + 1) + 0.2 * (u(rng) - 0.5);
-                    const double rr = (r % 2 == 0 ? 1.8 : 4.0) + 0.3 * u(rng);
+                    const double rr = (r % 2 == 0 ? 1.4 : 3.8) + 0.4 * u(rng);
                     others[r] = {rr * std::cos(a), rr * std::sin(a), a + M_PI * u(rng), -0.6 + 1.6 * u(rng),
                                  -1.2 + 2.4 * u(rng), M_PI * u(rng)};
                 }

@@ -4,6 +4,7 @@
 #include "FclGeometry.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 #include <unordered_map>
@@ -17,6 +18,9 @@ namespace stamp::scene
         // Below this separation of the witness points the direction between them is noise and
         // the normal is taken from another source (contact normal or the shapes' centres).
         constexpr double kDegenerate = 1e-9;
+        // Neighbourhood radii of minimum-distance queries (see minDistanceQuery).
+        constexpr double kFirstSearchRadius = 0.25;
+        constexpr double kLastFiniteSearchRadius = 1e4;
 
         /** FCL's CollisionObject recomputes its world AABB from the bounding sphere for rotated
             geometry; this subclass lets us store a tight box instead (the broad-phase trees and
@@ -121,6 +125,84 @@ namespace stamp::scene
             c2 = p2 + t * d2;
         }
 
+        /** Closest point of the segment p(t) = a + t b, t in [0, 1], to the box [-h, h] (all in
+            the box frame): returns the squared distance and sets t. The squared distance is a
+            convex piecewise quadratic in t whose pieces change where a coordinate crosses a face
+            plane (at most 6 breakpoints), so each piece is minimized in closed form: exact and
+            cheaper than GJK for the capsule-vs-box pairs (robot links vs parts) that dominate. */
+        double closestSegmentBox(const Eigen::Vector3d &a, const Eigen::Vector3d &b, const Eigen::Vector3d &h, double &t)
+        {
+            std::array<double, 8> breaks;
+            std::size_t n = 0;
+            breaks[n++] = 0.0;
+            breaks[n++] = 1.0;
+            for (int i = 0; i < 3; ++i)
+            {
+                if (b[i] == 0.0)
+                    continue;
+                for (const double face : {h[i], -h[i]})
+                {
+                    const double tf = (face - a[i]) / b[i];
+                    if (tf > 0.0 && tf < 1.0)
+                        breaks[n++] = tf;
+                }
+            }
+            // Insertion sort: at most 8 values (std::sort here trips GCC's -Warray-bounds).
+            for (std::size_t i = 1; i < n; ++i)
+                for (std::size_t j = i; j > 0 && breaks[j] < breaks[j - 1]; --j)
+                    std::swap(breaks[j], breaks[j - 1]);
+            auto squaredDistance = [&](double tt) {
+                const Eigen::Vector3d q = a + tt * b;
+                return (q - q.cwiseMax(-h).cwiseMin(h)).squaredNorm();
+            };
+            double best = squaredDistance(0.0);
+            t = 0.0;
+            for (std::size_t k = 0; k + 1 < n; ++k)
+            {
+                const double lo = breaks[k];
+                const double hi = breaks[k + 1];
+                if (!(hi > lo))
+                    continue;
+                const double mid = 0.5 * (lo + hi);
+                // On this piece every coordinate is either inside its slab (no contribution) or
+                // beyond one face c_i: sum of (a_i + t b_i - c_i)^2 = A t^2 + B t + const.
+                double A = 0.0;
+                double B = 0.0;
+                for (int i = 0; i < 3; ++i)
+                {
+                    const double x = a[i] + mid * b[i];
+                    const double c = x > h[i] ? h[i] : (x < -h[i] ? -h[i] : std::numeric_limits<double>::quiet_NaN());
+                    if (std::isnan(c))
+                        continue;
+                    A += b[i] * b[i];
+                    B += 2.0 * b[i] * (a[i] - c);
+                }
+                const double tt = A > 0.0 ? std::clamp(-B / (2.0 * A), lo, hi) : lo;
+                const double f = squaredDistance(tt);
+                if (f < best)
+                {
+                    best = f;
+                    t = tt;
+                }
+            }
+            if (squaredDistance(1.0) < best)
+            {
+                t = 1.0;
+                best = squaredDistance(1.0);
+            }
+            return best;
+        }
+
+        /** A shape pair to compute a distance for, with the AABB lower bound of its distance. */
+        struct Candidate
+        {
+            double lowerBound;
+            std::uint32_t shapeA;
+            std::uint32_t shapeB;
+            BodyId bodyA;
+            BodyId bodyB;
+        };
+
         struct PairDistance
         {
             double distance{kInf};
@@ -143,6 +225,7 @@ namespace stamp::scene
             // Spheres and capsules are swept segments: their distance is computed exactly here
             // (cheaper than GJK/EPA, and EPA on curved surfaces only converges to a tolerance).
             bool sweptSphere{false};
+            bool isBox{false};
             Eigen::Vector3d segmentA{Eigen::Vector3d::Zero()};
             Eigen::Vector3d segmentB{Eigen::Vector3d::Zero()};
         };
@@ -185,6 +268,11 @@ namespace stamp::scene
         std::unordered_set<std::uint64_t> allowedBodyGroup;  // orderedKey(body, group)
         std::unordered_set<std::uint64_t> allowedGroups;     // pairKey(group, group)
         bool broadPhase{true};
+        // Scratch buffers reused by queries (no allocation per query once warm).
+        mutable std::vector<Candidate> candidateScratch;
+        mutable std::vector<std::uint32_t> nearbyScratch;
+        // Stands in for a whole group in broad-phase traversals (only its AABB is read).
+        std::unique_ptr<ShapeObject> proxy{std::make_unique<ShapeObject>(std::make_shared<fcl::Sphered>(1.0))};
 
         // ---- helpers ---------------------------------------------------------------------------
 
@@ -268,15 +356,6 @@ namespace stamp::scene
                    allowedGroups.count(pairKey(ga, gb)) != 0;
         }
 
-        /** Whether the pair (query shape's body, other shape's body) takes part in a query of the
-            query body's group against other groups. */
-        bool relevantOther(const ShapeEntry &query, const ShapeEntry &other) const
-        {
-            const Body &qb = bodies[query.body.value];
-            const Body &ob = bodies[other.body.value];
-            return ob.enabled && ob.group != qb.group && !allowed(query.body, other.body);
-        }
-
         // ---- narrow phase ----------------------------------------------------------------------
 
         static Eigen::Vector3d fallbackNormal(const ShapeEntry &a, const ShapeEntry &b)
@@ -323,9 +402,48 @@ namespace stamp::scene
             return true;
         }
 
+        /** Separation of a sphere/capsule axis from a box: false if the axis touches or enters
+            the box (then only EPA knows the penetration). Otherwise exact, with A = the swept
+            sphere: distance = axis distance - radius, also when negative (the capsule is the
+            axis grown by the radius, so its signed distance is the axis's minus the radius). */
+        static bool sweptBoxDistance(const ShapeEntry &sw, const ShapeEntry &bx, PairDistance &out)
+        {
+            const fcl::Transform3d &X_world_box = bx.object->getTransform();
+            const Eigen::Matrix3d &R = X_world_box.linear();
+            const Eigen::Vector3d &c = X_world_box.translation();
+            const Eigen::Vector3d a = R.transpose() * (sw.segmentA - c);
+            const Eigen::Vector3d d = R.transpose() * (sw.segmentB - sw.segmentA);
+            const Eigen::Vector3d h = 0.5 * bx.shape.size;
+            double t = 0.0;
+            const double axisDistance = std::sqrt(closestSegmentBox(a, d, h, t));
+            if (!(axisDistance > kDegenerate))
+                return false;
+            const Eigen::Vector3d q = a + t * d;
+            const Eigen::Vector3d onBox = q.cwiseMax(-h).cwiseMin(h);
+            out.normal = R * ((q - onBox) / axisDistance);
+            out.distance = axisDistance - sw.shape.radius;
+            out.pointB = X_world_box * onBox;
+            out.pointA = (R * q + c) - sw.shape.radius * out.normal;
+            return true;
+        }
+
         static PairDistance distanceBetween(const ShapeEntry &a, const ShapeEntry &b)
         {
             PairDistance out;
+            if (a.sweptSphere && b.isBox && sweptBoxDistance(a, b, out))
+                return out;
+            if (a.isBox && b.sweptSphere)
+            {
+                PairDistance swapped;
+                if (sweptBoxDistance(b, a, swapped))
+                {
+                    out.distance = swapped.distance;
+                    out.pointA = swapped.pointB;
+                    out.pointB = swapped.pointA;
+                    out.normal = -swapped.normal;
+                    return out;
+                }
+            }
             if (a.sweptSphere && b.sweptSphere)
             {
                 Eigen::Vector3d ca, cb;
@@ -399,6 +517,13 @@ namespace stamp::scene
 
         static bool collideBetween(const ShapeEntry &a, const ShapeEntry &b, double margin)
         {
+            if ((a.sweptSphere && b.isBox) || (a.isBox && b.sweptSphere))
+            {
+                PairDistance d;
+                // An axis inside the box is a collision whatever the margin.
+                return !(a.sweptSphere ? sweptBoxDistance(a, b, d) : sweptBoxDistance(b, a, d)) ||
+                       d.distance < margin;
+            }
             if (a.sweptSphere && b.sweptSphere)
             {
                 Eigen::Vector3d ca, cb;
@@ -420,86 +545,73 @@ namespace stamp::scene
 
         // ---- traversal -------------------------------------------------------------------------
 
-        /** Calls visit(other) for every shape whose AABB overlaps the query shape's AABB grown by
-            `grow` (every shape at all without the broad phase); visit returns true to stop.
-            Returns true if stopped. */
-        template <class Visit>
-        bool forEachOverlapping(const ShapeEntry &query, double grow, Visit &&visit) const
+        /** Indices of the enabled shapes of groups other than `group` whose AABBs overlap the
+            union of the query bodies' AABBs grown by `grow` (all of them without the broad
+            phase). One traversal per tree for the whole robot: far cheaper than one per link,
+            and the per-link filtering afterwards is a short loop of box tests. */
+        void gatherNearby(const std::vector<BodyId> &queryBodies, GroupId group, double grow,
+                          std::vector<std::uint32_t> &out) const
         {
-            if (!broadPhase)
-            {
-                for (const ShapeEntry &other : shapes)
-                    if (&other != &query && visit(other))
-                        return true;
-                return false;
-            }
-            struct Data
-            {
-                const Impl *world;
-                const ShapeEntry *query;
-                Visit *visit;
-                bool stopped;
-            } data{this, &query, &visit, false};
-            auto callback = [](fcl::CollisionObjectd *o1, fcl::CollisionObjectd *o2, void *raw) -> bool {
-                auto &d = *static_cast<Data *>(raw);
-                fcl::CollisionObjectd *other = o1 == d.query->object.get() ? o2 : o1;
-                const ShapeEntry &entry = d.world->shapes[reinterpret_cast<std::uintptr_t>(other->getUserData())];
-                if (&entry == d.query)
-                    return false;
-                d.stopped = (*d.visit)(entry);
-                return d.stopped;
+            out.clear();
+            auto keep = [&](std::uint32_t index) {
+                const Body &ob = bodies[shapes[index].body.value];
+                if (ob.enabled && ob.group != group)
+                    out.push_back(index);
             };
-            // The trees read the query's AABB; grow it for the margin, then restore it.
-            const fcl::AABBd original = query.object->getAABB();
-            if (grow > 0.0)
-                query.object->setAabb(inflated(original, grow));
-            fixedTree.manager.collide(query.object.get(), &data, callback);
-            if (!data.stopped)
-                movingTree.manager.collide(query.object.get(), &data, callback);
-            query.object->setAabb(original);
-            return data.stopped;
-        }
-
-        /** Nearest-first traversal for distance: visit(other) is called for shapes whose AABB
-            distance is below the current bound returned by bound(). */
-        template <class Visit, class Bound>
-        void forEachNear(const ShapeEntry &query, Visit &&visit, Bound &&bound) const
-        {
             if (!broadPhase)
             {
-                for (const ShapeEntry &other : shapes)
-                    if (&other != &query)
-                        visit(other);
+                for (std::uint32_t i = 0; i < shapes.size(); ++i)
+                    keep(i);
                 return;
             }
+            fcl::AABBd all;
+            bool empty = true;
+            for (BodyId bid : queryBodies)
+            {
+                const Body &qb = bodies[bid.value];
+                if (!qb.enabled)
+                    continue;
+                for (std::uint32_t si : qb.shapeIndices)
+                {
+                    const fcl::AABBd &box = shapes[si].object->getAABB();
+                    if (empty)
+                        all = box;
+                    else
+                        all += box;
+                    empty = false;
+                }
+            }
+            if (empty)
+                return;
+            // The trees only read the query object's AABB: a proxy carries the grown union.
+            proxy->setAabb(inflated(all, grow));
             struct Data
             {
-                const Impl *world;
-                const ShapeEntry *query;
-                Visit *visit;
-                Bound *bound;
-            } data{this, &query, &visit, &bound};
-            auto callback = [](fcl::CollisionObjectd *o1, fcl::CollisionObjectd *o2, void *raw, double &dist) -> bool {
+                const fcl::CollisionObjectd *proxy;
+                decltype(keep) *keepShape;
+            } data{proxy.get(), &keep};
+            auto callback = [](fcl::CollisionObjectd *o1, fcl::CollisionObjectd *o2, void *raw) -> bool {
                 auto &d = *static_cast<Data *>(raw);
-                fcl::CollisionObjectd *other = o1 == d.query->object.get() ? o2 : o1;
-                const ShapeEntry &entry = d.world->shapes[reinterpret_cast<std::uintptr_t>(other->getUserData())];
-                if (&entry != d.query)
-                    (*d.visit)(entry);
-                // The tree descends into nodes whose AABB distance is strictly below `dist`;
-                // AABB distances of overlapping boxes are 0, so keep the bound positive or a
-                // first penetration would hide deeper ones.
-                dist = std::max((*d.bound)(), 1e-9);
+                const fcl::CollisionObjectd *other = o1 == d.proxy ? o2 : o1;
+                (*d.keepShape)(static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(other->getUserData())));
                 return false;
             };
-            fixedTree.manager.distance(query.object.get(), &data, callback);
-            movingTree.manager.distance(query.object.get(), &data, callback);
+            fixedTree.manager.collide(proxy.get(), &data, callback);
+            movingTree.manager.collide(proxy.get(), &data, callback);
+        }
+
+        /** Whether the pair (query shape, nearby shape) is worth a narrow-phase test. */
+        bool pairNeeded(const ShapeEntry &q, const ShapeEntry &other, double grow) const
+        {
+            return (!broadPhase || overlaps(q.object->getAABB(), other.object->getAABB(), grow)) &&
+                   !allowed(q.body, other.body);
         }
 
         // ---- queries ---------------------------------------------------------------------------
 
         /** Core of all collision queries over a set of query bodies. Collects up to maxPairs
             pairs (0 = only answer yes/no). */
-        bool collisionQuery(const std::vector<BodyId> &queryBodies, bool withSelf, double margin,
+        bool collisionQuery(const std::vector<BodyId> &queryBodies, GroupId group, bool withSelf, double margin,
                             std::vector<CollisionPair> *pairs, std::size_t maxPairs) const
         {
             if (!std::isfinite(margin) || margin < 0.0)
@@ -515,6 +627,8 @@ namespace stamp::scene
                     pairs->push_back({a, b});
                 return pairs->size() >= maxPairs;
             };
+            std::vector<std::uint32_t> &nearby = nearbyScratch;
+            gatherNearby(queryBodies, group, margin, nearby);
             for (BodyId bid : queryBodies)
             {
                 const Body &qb = bodies[bid.value];
@@ -523,17 +637,16 @@ namespace stamp::scene
                 for (std::uint32_t si : qb.shapeIndices)
                 {
                     const ShapeEntry &q = shapes[si];
-                    const bool stopped = forEachOverlapping(q, margin, [&](const ShapeEntry &other) {
-                        if (!relevantOther(q, other))
-                            return false;
+                    for (std::uint32_t oi : nearby)
+                    {
+                        const ShapeEntry &other = shapes[oi];
+                        if (!pairNeeded(q, other, margin))
+                            continue;
                         if (pairs != nullptr && seen.count(orderedKey(bid.value, other.body.value)) != 0)
-                            return false;
-                        if (!collideBetween(q, other, margin))
-                            return false;
-                        return record(bid, other.body);
-                    });
-                    if (stopped)
-                        return true;
+                            continue;
+                        if (collideBetween(q, other, margin) && record(bid, other.body))
+                            return true;
+                    }
                 }
             }
             if (withSelf)
@@ -587,120 +700,117 @@ namespace stamp::scene
             }
         }
 
-        DistanceResult minDistanceQuery(const std::vector<BodyId> &queryBodies, bool withSelf, double maxDistance) const
+        /** Shape pairs of a query (the query bodies against other groups and, with self-collision,
+            the query bodies' non-allowed pairs among themselves) whose AABBs are within `grow` of
+            each other per axis. Without the broad phase: every relevant pair, lower bound 0. */
+        void collectCandidates(const std::vector<BodyId> &queryBodies, GroupId group, bool withSelf, double grow,
+                               std::vector<Candidate> &out) const
+        {
+            out.clear();
+            std::vector<std::uint32_t> &nearby = nearbyScratch;
+            gatherNearby(queryBodies, group, grow, nearby);
+            for (BodyId bid : queryBodies)
+            {
+                const Body &qb = bodies[bid.value];
+                if (!qb.enabled)
+                    continue;
+                for (std::uint32_t si : qb.shapeIndices)
+                {
+                    const ShapeEntry &q = shapes[si];
+                    for (std::uint32_t oi : nearby)
+                    {
+                        const ShapeEntry &other = shapes[oi];
+                        if (!pairNeeded(q, other, grow))
+                            continue;
+                        const double lb = broadPhase ? aabbDistance(q.object->getAABB(), other.object->getAABB()) : 0.0;
+                        out.push_back({lb, si, oi, bid, other.body});
+                    }
+                }
+            }
+            if (!withSelf)
+                return;
+            for (std::size_t i = 0; i < queryBodies.size(); ++i)
+            {
+                const Body &bi = bodies[queryBodies[i].value];
+                if (!bi.enabled)
+                    continue;
+                for (std::size_t j = i + 1; j < queryBodies.size(); ++j)
+                {
+                    const Body &bj = bodies[queryBodies[j].value];
+                    if (!bj.enabled || allowed(queryBodies[i], queryBodies[j]))
+                        continue;
+                    for (std::uint32_t si : bi.shapeIndices)
+                        for (std::uint32_t sj : bj.shapeIndices)
+                        {
+                            const fcl::AABBd &a = shapes[si].object->getAABB();
+                            const fcl::AABBd &b = shapes[sj].object->getAABB();
+                            if (broadPhase && !overlaps(a, b, grow))
+                                continue;
+                            out.push_back({broadPhase ? aabbDistance(a, b) : 0.0, si, sj, queryBodies[i], queryBodies[j]});
+                        }
+                }
+            }
+        }
+
+        DistanceResult minDistanceQuery(const std::vector<BodyId> &queryBodies, GroupId group, bool withSelf,
+                                        double maxDistance) const
         {
             if (std::isnan(maxDistance))
                 throw std::invalid_argument("CollisionWorld: maxDistance is NaN");
             sync();
             DistanceResult best;
             best.distance = maxDistance;
-            for (BodyId bid : queryBodies)
+            // Search growing neighbourhoods: pairs whose AABBs are farther apart than `grow` (on
+            // some axis) are farther than `grow`, so once the best distance is <= grow nothing
+            // outside can beat it. Most queries end in the first round: a robot at work is
+            // rarely more than a few decimetres from something. Overlap traversals of the trees
+            // prune far harder than FCL's nearest-first distance traversal.
+            double radius = kFirstSearchRadius;
+            std::vector<Candidate> &candidates = candidateScratch;
+            while (true)
             {
-                const Body &qb = bodies[bid.value];
-                if (!qb.enabled)
-                    continue;
-                for (std::uint32_t si : qb.shapeIndices)
+                const double grow = broadPhase ? std::min(radius, std::max(maxDistance, 0.0)) : kInf;
+                collectCandidates(queryBodies, group, withSelf, grow, candidates);
+                if (broadPhase)
+                    std::sort(candidates.begin(), candidates.end(),
+                              [](const Candidate &x, const Candidate &y) { return x.lowerBound < y.lowerBound; });
+                for (const Candidate &c : candidates)
                 {
-                    const ShapeEntry &q = shapes[si];
-                    forEachNear(
-                        q,
-                        [&](const ShapeEntry &other) {
-                            if (!relevantOther(q, other))
-                                return;
-                            if (broadPhase &&
-                                cannotBeat(aabbDistance(q.object->getAABB(), other.object->getAABB()), best.distance))
-                                return;
-                            keepMin(best, distanceBetween(q, other), bid, other.body);
-                        },
-                        [&]() { return best.distance; });
+                    // Sorted by lower bound: once one cannot beat the best, none of the rest can.
+                    if (broadPhase && cannotBeat(c.lowerBound, best.distance))
+                        break;
+                    keepMin(best, distanceBetween(shapes[c.shapeA], shapes[c.shapeB]), c.bodyA, c.bodyB);
                 }
-            }
-            if (withSelf)
-            {
-                for (std::size_t i = 0; i < queryBodies.size(); ++i)
-                {
-                    const Body &bi = bodies[queryBodies[i].value];
-                    if (!bi.enabled)
-                        continue;
-                    for (std::size_t j = i + 1; j < queryBodies.size(); ++j)
-                    {
-                        const Body &bj = bodies[queryBodies[j].value];
-                        if (!bj.enabled || allowed(queryBodies[i], queryBodies[j]))
-                            continue;
-                        for (std::uint32_t si : bi.shapeIndices)
-                            for (std::uint32_t sj : bj.shapeIndices)
-                            {
-                                const ShapeEntry &a = shapes[si];
-                                const ShapeEntry &b = shapes[sj];
-                                if (broadPhase &&
-                                    cannotBeat(aabbDistance(a.object->getAABB(), b.object->getAABB()), best.distance))
-                                    continue;
-                                keepMin(best, distanceBetween(a, b), queryBodies[i], queryBodies[j]);
-                            }
-                    }
-                }
+                if (!broadPhase || std::isinf(grow) || grow >= maxDistance || best.distance <= grow)
+                    break;
+                radius = radius > kLastFiniteSearchRadius ? kInf : 4.0 * radius;
             }
             if (!best.found())
                 best.distance = kInf;
             return best;
         }
 
-        std::vector<DistanceResult> distancesBelowQuery(const std::vector<BodyId> &queryBodies, bool withSelf,
-                                                        double threshold) const
+        std::vector<DistanceResult> distancesBelowQuery(const std::vector<BodyId> &queryBodies, GroupId group,
+                                                        bool withSelf, double threshold) const
         {
             if (!std::isfinite(threshold))
                 throw std::invalid_argument("CollisionWorld: distance threshold must be finite");
             sync();
             std::vector<DistanceResult> results;
             std::unordered_map<std::uint64_t, std::size_t> index;  // orderedKey(a, b) -> result
-            auto consider = [&](const ShapeEntry &a, const ShapeEntry &b, BodyId ba, BodyId bb) {
-                const PairDistance d = distanceBetween(a, b);
+            std::vector<Candidate> &candidates = candidateScratch;
+            collectCandidates(queryBodies, group, withSelf, broadPhase ? std::max(threshold, 0.0) : kInf, candidates);
+            for (const Candidate &c : candidates)
+            {
+                if (broadPhase && cannotBeat(c.lowerBound, threshold))
+                    continue;
+                const PairDistance d = distanceBetween(shapes[c.shapeA], shapes[c.shapeB]);
                 if (!(d.distance < threshold))
-                    return;
-                const auto [it, inserted] = index.emplace(orderedKey(ba.value, bb.value), results.size());
+                    continue;
+                const auto [it, inserted] = index.emplace(orderedKey(c.bodyA.value, c.bodyB.value), results.size());
                 if (inserted)
                     results.emplace_back();
-                keepMin(results[it->second], d, ba, bb);
-            };
-            const double grow = std::max(threshold, 0.0);
-            for (BodyId bid : queryBodies)
-            {
-                const Body &qb = bodies[bid.value];
-                if (!qb.enabled)
-                    continue;
-                for (std::uint32_t si : qb.shapeIndices)
-                {
-                    const ShapeEntry &q = shapes[si];
-                    forEachOverlapping(q, grow, [&](const ShapeEntry &other) {
-                        if (relevantOther(q, other))
-                            consider(q, other, bid, other.body);
-                        return false;
-                    });
-                }
-            }
-            if (withSelf)
-            {
-                for (std::size_t i = 0; i < queryBodies.size(); ++i)
-                {
-                    const Body &bi = bodies[queryBodies[i].value];
-                    if (!bi.enabled)
-                        continue;
-                    for (std::size_t j = i + 1; j < queryBodies.size(); ++j)
-                    {
-                        const Body &bj = bodies[queryBodies[j].value];
-                        if (!bj.enabled || allowed(queryBodies[i], queryBodies[j]))
-                            continue;
-                        for (std::uint32_t si : bi.shapeIndices)
-                            for (std::uint32_t sj : bj.shapeIndices)
-                            {
-                                const ShapeEntry &a = shapes[si];
-                                const ShapeEntry &b = shapes[sj];
-                                if (broadPhase && !overlaps(a.object->getAABB(), b.object->getAABB(), grow))
-                                    continue;
-                                consider(a, b, queryBodies[i], queryBodies[j]);
-                            }
-                    }
-                }
+                keepMin(results[it->second], d, c.bodyA, c.bodyB);
             }
             return results;
         }
@@ -769,6 +879,7 @@ namespace stamp::scene
             entry.body = id;
             entry.moving = moving;
             entry.sweptSphere = shapes[i].shape.type == Shape::Type::Sphere || shapes[i].shape.type == Shape::Type::Capsule;
+            entry.isBox = shapes[i].shape.type == Shape::Type::Box;
             const auto index = static_cast<std::uint32_t>(impl_->shapes.size());
             entry.object->setUserData(reinterpret_cast<void *>(static_cast<std::uintptr_t>(index)));
             // Marked dirty only while placing so that placeShape does not queue a tree update:
@@ -936,19 +1047,19 @@ namespace stamp::scene
     bool CollisionWorld::inCollision(BodyId body, double margin) const
     {
         impl_->body(body);
-        return impl_->collisionQuery({body}, false, margin, nullptr, 0);
+        return impl_->collisionQuery({body}, impl_->bodies[body.value].group, false, margin, nullptr, 0);
     }
     bool CollisionWorld::inCollision(GroupId group, double margin) const
     {
         const Impl::Group &g = impl_->group(group);
-        return impl_->collisionQuery(g.bodies, g.selfCollision, margin, nullptr, 0);
+        return impl_->collisionQuery(g.bodies, group, g.selfCollision, margin, nullptr, 0);
     }
     std::vector<CollisionPair> CollisionWorld::collidingPairs(GroupId group, double margin, std::size_t maxPairs) const
     {
         const Impl::Group &g = impl_->group(group);
         std::vector<CollisionPair> pairs;
         if (maxPairs > 0)
-            impl_->collisionQuery(g.bodies, g.selfCollision, margin, &pairs, maxPairs);
+            impl_->collisionQuery(g.bodies, group, g.selfCollision, margin, &pairs, maxPairs);
         return pairs;
     }
 
@@ -965,17 +1076,17 @@ namespace stamp::scene
     DistanceResult CollisionWorld::minDistance(BodyId body, double maxDistance) const
     {
         impl_->body(body);
-        return impl_->minDistanceQuery({body}, false, maxDistance);
+        return impl_->minDistanceQuery({body}, impl_->bodies[body.value].group, false, maxDistance);
     }
     DistanceResult CollisionWorld::minDistance(GroupId group, double maxDistance) const
     {
         const Impl::Group &g = impl_->group(group);
-        return impl_->minDistanceQuery(g.bodies, g.selfCollision, maxDistance);
+        return impl_->minDistanceQuery(g.bodies, group, g.selfCollision, maxDistance);
     }
     std::vector<DistanceResult> CollisionWorld::distancesBelow(GroupId group, double threshold) const
     {
         const Impl::Group &g = impl_->group(group);
-        return impl_->distancesBelowQuery(g.bodies, g.selfCollision, threshold);
+        return impl_->distancesBelowQuery(g.bodies, group, g.selfCollision, threshold);
     }
 
     void CollisionWorld::setUseBroadPhase(bool use)

@@ -1,9 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "FclGeometry.h"
 
-#include <assimp/Importer.hpp>
-#include <assimp/postprocess.h>
-#include <assimp/scene.h>
+#include <stamp/scene/TriangleMesh.h>
 
 #include <cmath>
 #include <stdexcept>
@@ -22,38 +20,6 @@ namespace stamp::scene::detail
         {
             const std::string scheme = "file://";
             return path.compare(0, scheme.size(), scheme) == 0 ? path.substr(scheme.size()) : path;
-        }
-
-        /** Appends the node's meshes transformed by X_mesh_node (which already includes the
-            node's own transformation) and recurses into the children. */
-        void collectTriangles(const aiScene &scene, const aiNode &node, const aiMatrix4x4 &X_mesh_node,
-                              const Eigen::Vector3d &scale, std::vector<fcl::Vector3d> &vertices,
-                              std::vector<fcl::Triangle> &triangles)
-        {
-            for (unsigned int m = 0; m < node.mNumMeshes; ++m)
-            {
-                const aiMesh &mesh = *scene.mMeshes[node.mMeshes[m]];
-                const std::size_t offset = vertices.size();
-                for (unsigned int v = 0; v < mesh.mNumVertices; ++v)
-                {
-                    const aiVector3D p = X_mesh_node * mesh.mVertices[v];
-                    vertices.emplace_back(p.x * scale.x(), p.y * scale.y(), p.z * scale.z());
-                }
-                for (unsigned int f = 0; f < mesh.mNumFaces; ++f)
-                {
-                    const aiFace &face = mesh.mFaces[f];
-                    // Points and lines (possible in OBJ/DAE) have no volume to collide with.
-                    if (face.mNumIndices != 3)
-                        continue;
-                    triangles.emplace_back(offset + face.mIndices[0], offset + face.mIndices[1],
-                                           offset + face.mIndices[2]);
-                }
-            }
-            for (unsigned int c = 0; c < node.mNumChildren; ++c)
-            {
-                const aiNode &child = *node.mChildren[c];
-                collectTriangles(scene, child, X_mesh_node * child.mTransformation, scale, vertices, triangles);
-            }
         }
     }  // namespace
 
@@ -100,21 +66,15 @@ namespace stamp::scene::detail
         if (auto it = meshes_.find(key); it != meshes_.end())
             return it->second;
 
-        Assimp::Importer importer;
-        const aiScene *scene = importer.ReadFile(
-            path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
-        if (scene == nullptr || scene->mRootNode == nullptr)
-            throw std::runtime_error("mesh '" + path + "': cannot be read (" + importer.GetErrorString() + ")");
-
-        // Assimp rotates Collada files into its Y-up convention through the root transform; ROS
-        // tools (RViz, geometric_shapes) ignore that root transform so that meshes stay Z-up as
-        // authored for URDF. Do the same so a DAE looks here as it does there: start the
-        // traversal at the root with the identity instead of the root's transformation.
-        std::vector<fcl::Vector3d> vertices;
+        // One mesh reader for the whole library (the robot model uses the same): assimp, node
+        // transforms applied, then scaled. Throws ModelError (a std::runtime_error) naming the file.
+        const std::shared_ptr<const TriangleMesh> mesh = loadTriangleMesh(path, scale);
+        std::vector<fcl::Vector3d> vertices(mesh->vertices.begin(), mesh->vertices.end());
         std::vector<fcl::Triangle> triangles;
-        collectTriangles(*scene, *scene->mRootNode, aiMatrix4x4(), scale, vertices, triangles);
-        if (triangles.empty())
-            throw std::runtime_error("mesh '" + path + "': contains no triangles");
+        triangles.reserve(mesh->triangles.size());
+        for (const Eigen::Vector3i &t : mesh->triangles)
+            triangles.emplace_back(static_cast<std::size_t>(t[0]), static_cast<std::size_t>(t[1]),
+                                   static_cast<std::size_t>(t[2]));
 
         auto bvh = std::make_shared<MeshBvh>();
         bvh->beginModel(static_cast<int>(triangles.size()), static_cast<int>(vertices.size()));

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Internal: turning stamp::scene::Shape into FCL geometry (primitives, assimp meshes as
-// BVHModel<OBBRSS>) and tight world-frame AABBs. Not installed; FCL stays out of public headers.
+// Internal: turning stamp::scene::Shape into FCL geometry (primitives, meshes read by
+// loadTriangleMesh as BVHModel<OBBRSS>) and tight world-frame AABBs. Not installed; FCL stays out of public headers.
 #pragma once
 
 #include <stamp/scene/Geometry.h>
@@ -24,9 +24,8 @@ namespace stamp::scene::detail
     class MeshCache
     {
     public:
-        /** \brief Triangle mesh of all meshes in the file (node transforms applied, then scaled).
-            Throws std::runtime_error naming the file if assimp cannot read it or it has no
-            triangles. */
+        /** \brief BVH of all meshes in the file (see loadTriangleMesh). Throws ModelError (a
+            std::runtime_error) naming the file if it is missing, unreadable or has no triangles. */
         std::shared_ptr<MeshBvh> load(const std::string &path, const Eigen::Vector3d &scale);
 
     private:

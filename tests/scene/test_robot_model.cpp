@@ -303,6 +303,23 @@ TEST(RobotModelUrdf, MeshesAreLoadedAsTriangles)
     EXPECT_EQ(cube->triangles.size(), 12u);
 }
 
+TEST(RobotModelUrdf, LoadFromStringWithBaseDirForMeshesAndSidecar)
+{
+    TempDir tmp;
+    tmp.write("cube.stl", cubeStl());
+    tmp.write("s.robot.json", R"({"home": {"j": 0.5}})");
+    const std::string xml =
+        robotXml(linkXml("a", "<collision><geometry><mesh filename=\"cube.stl\"/></geometry></collision>") +
+                 linkXml("b") + jointXml("j", "revolute", "a", "b", kLimit));
+    LoadOptions options;
+    options.sidecarPath = "s.robot.json";  // relative to baseDir
+    const auto model = RobotModel::loadString(xml, "inline robot", options, tmp.dir());
+    EXPECT_EQ(model->sourcePath(), "inline robot");
+    EXPECT_DOUBLE_EQ(model->home()[0], 0.5);
+    EXPECT_EQ(model->link(0).meshes[0]->triangles.size(), 12u);
+    expectModelError([&] { RobotModel::loadString("<robot", "inline robot"); }, {"inline robot", "malformed XML"});
+}
+
 // ---------------------------------------------------------------- bad files
 
 TEST(RobotModelErrors, MissingFile)

@@ -9,6 +9,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <random>
+
+#include <fcl/fcl.h>
 
 using namespace stamp::scene;
 
@@ -469,4 +472,84 @@ TEST(CollisionWorld, RejectsBadInput)
     EXPECT_FALSE(world.findGroup("h").valid());
     EXPECT_FALSE(world.findBody(g, "c").valid());
     EXPECT_THROW(world.distancesBelow(g, std::numeric_limits<double>::infinity()), std::invalid_argument);
+}
+
+TEST(CollisionWorld, ClosedFormSweptSphereBoxIsExact)
+{
+    // Capsules and spheres against boxes are computed in closed form. References: for separated
+    // pairs a ternary search on the (convex) segment-to-box distance, exact to ~1e-12; FCL's
+    // libccd GJK/EPA as a second opinion (GJK converges from above, with errors up to ~1e-4 m
+    // here: the closed form must never be above it).
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    auto randomRotation = [&]() {
+        Eigen::Quaterniond q(u(rng), u(rng), u(rng), u(rng));
+        q.normalize();
+        return Eigen::Isometry3d(q);
+    };
+    int separated = 0, penetrating = 0;
+    for (int i = 0; i < 300; ++i)
+    {
+        const Eigen::Vector3d size(0.2 + 0.5 * std::abs(u(rng)), 0.2 + 0.5 * std::abs(u(rng)), 0.2 + 0.5 * std::abs(u(rng)));
+        const double r = 0.05 + 0.1 * std::abs(u(rng));
+        const double length = i % 3 == 0 ? 0.0 : 0.6 * std::abs(u(rng));
+        const PlacedShape swept = length == 0.0 ? sphere(r) : capsule(r, length);
+        const Eigen::Isometry3d X_box = at(0.5 * u(rng), 0.5 * u(rng), 0.5 * u(rng)) * randomRotation();
+        const Eigen::Isometry3d X_swept = at(0.5 * u(rng), 0.5 * u(rng), 0.5 * u(rng)) * randomRotation();
+        Pair p(swept, X_swept, box(size.x(), size.y(), size.z()), X_box);
+        const DistanceResult d = p.world.distance(p.a, p.b);
+        const DistanceResult swapped = p.world.distance(p.b, p.a);
+        expectConsistent(d);
+        EXPECT_NEAR(swapped.distance, d.distance, 1e-6);
+        EXPECT_TRUE(swapped.normal.isApprox(-d.normal, 1e-3));
+
+        // Exact reference of the axis-to-box distance.
+        const Eigen::Vector3d h = 0.5 * size;
+        const Eigen::Vector3d s0 = X_box.inverse() * (X_swept * Eigen::Vector3d(0, 0, -0.5 * length));
+        const Eigen::Vector3d s1 = X_box.inverse() * (X_swept * Eigen::Vector3d(0, 0, 0.5 * length));
+        auto axisDistance = [&](double t) {
+            const Eigen::Vector3d q = s0 + t * (s1 - s0);
+            return (q - q.cwiseMax(-h).cwiseMin(h)).norm();
+        };
+        double lo = 0.0, hi = 1.0;
+        for (int k = 0; k < 200; ++k)
+        {
+            const double m1 = lo + (hi - lo) / 3, m2 = hi - (hi - lo) / 3;
+            (axisDistance(m1) < axisDistance(m2) ? hi : lo) = (axisDistance(m1) < axisDistance(m2) ? m2 : m1);
+        }
+        const double exactAxis = axisDistance(0.5 * (lo + hi));
+
+        fcl::CollisionObjectd oa(length == 0.0 ? std::shared_ptr<fcl::CollisionGeometryd>(std::make_shared<fcl::Sphered>(r))
+                                               : std::make_shared<fcl::Capsuled>(r, length),
+                                 X_swept);
+        fcl::CollisionObjectd ob(std::make_shared<fcl::Boxd>(size.x(), size.y(), size.z()), X_box);
+        fcl::DistanceRequestd request(true, true);
+        fcl::DistanceResultd reference;
+        fcl::distance(&oa, &ob, request, reference);
+
+        if (exactAxis > 1e-6)
+        {
+            // Axis outside the box: the closed form applies, separated or penetrating.
+            EXPECT_NEAR(d.distance, exactAxis - r, 1e-9) << "pair " << i;
+            EXPECT_LE(d.distance, reference.min_distance + 1e-9) << "pair " << i;
+            EXPECT_NEAR(d.distance, reference.min_distance, 2e-4) << "pair " << i;
+            // Witnesses: on the box surface and on the capsule surface.
+            const Eigen::Vector3d b = X_box.inverse() * d.pointB;
+            EXPECT_LE((b.cwiseAbs() - h).maxCoeff(), 1e-9);
+            EXPECT_NEAR((b.cwiseAbs() - h).maxCoeff(), 0.0, 1e-9);
+            const Eigen::Vector3d a = X_box.inverse() * d.pointA;
+            const double ta = std::clamp((a - s0).dot(s1 - s0) / std::max((s1 - s0).squaredNorm(), 1e-300), 0.0, 1.0);
+            EXPECT_NEAR((a - (s0 + ta * (s1 - s0))).norm(), r, 1e-9) << "pair " << i;
+        }
+        else
+        {
+            // Axis inside the box: EPA (FCL) decides.
+            EXPECT_NEAR(d.distance, reference.min_distance, 1e-9) << "pair " << i;
+        }
+        separated += d.distance > 1e-3 ? 1 : 0;
+        penetrating += d.distance < -1e-3 ? 1 : 0;
+        EXPECT_EQ(p.world.inCollision(p.a), d.distance < 0.0) << "pair " << i << " d " << d.distance;
+    }
+    EXPECT_GT(separated, 50);
+    EXPECT_GT(penetrating, 50);
 }

@@ -38,11 +38,21 @@ namespace
         return nullptr;
     }
 
+    // Each file in its own folder under one per-process folder, removed when the program ends.
     std::string writeTemp(const std::string &name, const std::string &text)
     {
+        struct Root
+        {
+            fs::path path = fs::temp_directory_path() / ("stamp_self_collision_" + std::to_string(::getpid()));
+            ~Root()
+            {
+                std::error_code ec;
+                fs::remove_all(path, ec);
+            }
+        };
+        static Root root;
         static std::atomic<int> counter{0};
-        const fs::path dir = fs::temp_directory_path() /
-                             ("stamp_self_collision_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
+        const fs::path dir = root.path / std::to_string(counter++);
         fs::create_directories(dir);
         std::ofstream(dir / name) << text;
         return (dir / name).string();

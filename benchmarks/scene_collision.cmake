@@ -6,6 +6,8 @@ if(TARGET stamp::scene)
   if(benchmark_FOUND)
     add_executable(scene_collision_benchmark ${CMAKE_CURRENT_LIST_DIR}/scene_collision_benchmark.cpp)
     target_link_libraries(scene_collision_benchmark PRIVATE stamp::scene benchmark::benchmark stamp_warnings)
+    target_compile_definitions(scene_collision_benchmark PRIVATE
+      STAMP_RESOURCE_DIR="${CMAKE_CURRENT_LIST_DIR}/../resources")
   else()
     message(STATUS "Google Benchmark not found: scene_collision_benchmark is not built")
   endif()

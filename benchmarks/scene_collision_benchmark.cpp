@@ -5,9 +5,13 @@
 // whose poses change every iteration; and one signed-distance query (robot vs world minimum).
 // Targets (median, Release): collision check <= 20 us, distance <= 30 us.
 //
-// The robot's "forward kinematics" here is a few hand-written transforms, not the URDF model:
-// the benchmark measures the collision world alone.
+// BM_Collision*, BM_MinDistance*, BM_DistancesBelow*: the robot's "forward kinematics" is a few
+// hand-written transforms, so these measure the collision world alone (pose updates included).
+// BM_Urdf*: the same scene with resources/robots/mobile_manipulator.urdf through RobotModel,
+// Kinematics and RobotCollisionGroup, i.e. what a motion validator pays per state (FK of all 8
+// robots included).
 #include <stamp/scene/CollisionWorld.h>
+#include <stamp/scene/RobotCollisionGroup.h>
 
 #include <benchmark/benchmark.h>
 
@@ -198,6 +202,123 @@ namespace
         return p;
     }
 
+    /** The shell and ground as above, 8 URDF mobile manipulators. */
+    struct UrdfPavilion
+    {
+        CollisionWorld world;
+        std::shared_ptr<const RobotModel> model;
+        std::vector<RobotInstance> robots;
+        std::vector<RobotCollisionGroup> groups;
+        std::vector<Kinematics> kinematics;
+        std::vector<std::vector<Eigen::VectorXd>> configs;  // [configuration][robot]
+
+        UrdfPavilion()
+        {
+            model = RobotModel::loadFile(std::string(STAMP_RESOURCE_DIR) + "/robots/mobile_manipulator.urdf");
+            const GroupId ground = world.addGroup("ground", BodyKind::Static);
+            world.addBody(ground, "floor", {box(20.0, 20.0, 0.1)}, trans(0.0, 0.0, -0.05));
+            int placed = 0;
+            for (int layer = 0; layer < 8; ++layer)
+            {
+                const int count = layer == 7 ? kParts - 7 * 14 : 14;
+                const double radius = 3.0 - 0.1 * layer;
+                for (int i = 0; i < count; ++i, ++placed)
+                {
+                    const double angle = 2 * M_PI * (i + 0.5 * (layer % 2)) / count;
+                    const GroupId part = world.addGroup("part" + std::to_string(placed), BodyKind::Part);
+                    world.addBody(part, "part", {box(0.5, 0.25, 0.15)},
+                                  trans(radius * std::cos(angle), radius * std::sin(angle), 0.075 + 0.15 * layer) *
+                                      rot(angle + M_PI / 2, Eigen::Vector3d::UnitZ()));
+                }
+            }
+            for (int r = 0; r < kOtherRobots + 1; ++r)
+                robots.emplace_back("mm" + std::to_string(r), model);
+            groups.reserve(robots.size());
+            for (const RobotInstance &robot : robots)
+            {
+                groups.emplace_back(world, robot);
+                kinematics.push_back(robot.makeKinematics());
+                world.setAllowedContact(groups.back().linkBody(model->linkIndex("base_link")), ground);
+            }
+            std::mt19937 rng(7);
+            std::uniform_real_distribution<double> u(0.0, 1.0);
+            const int shoulder = model->variableIndex("shoulder"), elbow = model->variableIndex("elbow"),
+                      wrist = model->variableIndex("wrist");
+            for (int c = 0; c < kConfigurations; ++c)
+            {
+                std::vector<Eigen::VectorXd> qs;
+                for (int r = 0; r < kOtherRobots + 1; ++r)
+                {
+                    // Robot 0 (queried) in front of the shell, the others around it as before.
+                    const double a = r == 0 ? 0.6 * (u(rng) - 0.5)
+                                            : 2 * M_PI * r / (kOtherRobots + 1) + 0.2 * (u(rng) - 0.5);
+                    const double rr = r == 0 ? 0.9 + 0.6 * u(rng) : ((r - 1) % 2 == 0 ? 1.4 : 3.8) + 0.4 * u(rng);
+                    Eigen::VectorXd q = model->home();
+                    q[0] = rr * std::cos(a);
+                    q[1] = rr * std::sin(a);
+                    q[2] = a + (r == 0 ? 0.4 * (u(rng) - 0.5) : M_PI * u(rng));
+                    q[shoulder] = -0.2 + 1.4 * u(rng);
+                    q[elbow] = 0.5 + 2.0 * u(rng);
+                    q[wrist] = M_PI * (u(rng) - 0.5);
+                    qs.push_back(q);
+                }
+                configs.push_back(qs);
+            }
+        }
+
+        void setScene(std::size_t c)
+        {
+            for (std::size_t r = 0; r < robots.size(); ++r)
+                groups[r].update(world, kinematics[r], configs[c][r]);
+        }
+    };
+
+    UrdfPavilion &urdfPavilion()
+    {
+        static UrdfPavilion p;
+        return p;
+    }
+
+    void BM_UrdfCollisionRobotVsWorld(benchmark::State &state)
+    {
+        UrdfPavilion &p = urdfPavilion();
+        std::size_t c = 0;
+        std::int64_t colliding = 0;
+        for (auto _ : state)
+        {
+            p.setScene(c);
+            const bool hit = p.world.inCollision(p.groups[0].group());
+            benchmark::DoNotOptimize(hit);
+            colliding += hit ? 1 : 0;
+            c = (c + 1) % kConfigurations;
+        }
+        state.counters["colliding_fraction"] = static_cast<double>(colliding) / static_cast<double>(state.iterations());
+    }
+
+    void BM_UrdfMinDistanceRobotVsWorld(benchmark::State &state)
+    {
+        UrdfPavilion &p = urdfPavilion();
+        std::size_t c = 0;
+        for (auto _ : state)
+        {
+            p.setScene(c);
+            benchmark::DoNotOptimize(p.world.minDistance(p.groups[0].group()));
+            c = (c + 1) % kConfigurations;
+        }
+    }
+
+    /** FK of all 8 robots + pose updates only (included in the two above). */
+    void BM_UrdfFkAndPosesOnly(benchmark::State &state)
+    {
+        UrdfPavilion &p = urdfPavilion();
+        std::size_t c = 0;
+        for (auto _ : state)
+        {
+            p.setScene(c);
+            c = (c + 1) % kConfigurations;
+        }
+    }
+
     void BM_CollisionRobotVsWorld(benchmark::State &state)
     {
         Pavilion &p = pavilion();
@@ -287,5 +408,8 @@ BENCHMARK(BM_CollisionRobotVsWorldFreeOnly)->Unit(benchmark::kMicrosecond)->Repe
 BENCHMARK(BM_MinDistanceRobotVsWorld)->Unit(benchmark::kMicrosecond)->Repetitions(5)->ReportAggregatesOnly(true);
 BENCHMARK(BM_DistancesBelowRobotVsWorld)->Unit(benchmark::kMicrosecond)->Repetitions(5)->ReportAggregatesOnly(true);
 BENCHMARK(BM_SetPosesOnly)->Unit(benchmark::kMicrosecond)->Repetitions(5)->ReportAggregatesOnly(true);
+BENCHMARK(BM_UrdfCollisionRobotVsWorld)->Unit(benchmark::kMicrosecond)->Repetitions(5)->ReportAggregatesOnly(true);
+BENCHMARK(BM_UrdfMinDistanceRobotVsWorld)->Unit(benchmark::kMicrosecond)->Repetitions(5)->ReportAggregatesOnly(true);
+BENCHMARK(BM_UrdfFkAndPosesOnly)->Unit(benchmark::kMicrosecond)->Repetitions(5)->ReportAggregatesOnly(true);
 
 BENCHMARK_MAIN();

@@ -7,7 +7,6 @@
 #include <array>
 #include <cmath>
 #include <stdexcept>
-#include <unordered_map>
 #include <unordered_set>
 
 namespace stamp::scene
@@ -267,6 +266,9 @@ namespace stamp::scene
         std::unordered_set<std::uint64_t> allowedBodies;     // pairKey(body, body)
         std::unordered_set<std::uint64_t> allowedBodyGroup;  // orderedKey(body, group)
         std::unordered_set<std::uint64_t> allowedGroups;     // pairKey(group, group)
+        mutable std::vector<std::uint64_t> allowedBits;      // cache of the three sets, see allowed()
+        mutable std::size_t allowedBitsSize{0};
+        mutable bool allowedBitsValid{false};
         bool broadPhase{true};
         // Scratch buffers reused by queries (no allocation per query once warm).
         mutable std::vector<Candidate> candidateScratch;
@@ -344,16 +346,39 @@ namespace stamp::scene
             syncTree(movingTree);
         }
 
+        /** Allowed-contact lookup in the hot loops: a dense symmetric bit matrix over bodies,
+            rebuilt lazily from the rule sets after any change (a rebuild costs one clear plus the
+            expansion of the rules, i.e. microseconds; queries then pay one bit test per pair
+            instead of four hash lookups). */
         bool allowed(BodyId a, BodyId b) const
         {
-            if (allowedBodies.empty() && allowedBodyGroup.empty() && allowedGroups.empty())
-                return false;
-            const std::uint32_t ga = bodies[a.value].group.value;
-            const std::uint32_t gb = bodies[b.value].group.value;
-            return allowedBodies.count(pairKey(a.value, b.value)) != 0 ||
-                   allowedBodyGroup.count(orderedKey(a.value, gb)) != 0 ||
-                   allowedBodyGroup.count(orderedKey(b.value, ga)) != 0 ||
-                   allowedGroups.count(pairKey(ga, gb)) != 0;
+            if (!allowedBitsValid || allowedBitsSize != bodies.size())
+                rebuildAllowedBits();
+            const std::size_t k = static_cast<std::size_t>(a.value) * allowedBitsSize + b.value;
+            return (allowedBits[k >> 6] >> (k & 63)) & 1u;
+        }
+
+        void setAllowedBit(std::uint32_t a, std::uint32_t b) const
+        {
+            for (const std::size_t k : {static_cast<std::size_t>(a) * allowedBitsSize + b,
+                                        static_cast<std::size_t>(b) * allowedBitsSize + a})
+                allowedBits[k >> 6] |= std::uint64_t{1} << (k & 63);
+        }
+
+        void rebuildAllowedBits() const
+        {
+            allowedBitsSize = bodies.size();
+            allowedBits.assign((allowedBitsSize * allowedBitsSize + 63) / 64, 0);
+            for (const std::uint64_t key : allowedBodies)
+                setAllowedBit(static_cast<std::uint32_t>(key >> 32), static_cast<std::uint32_t>(key & 0xffffffffu));
+            for (const std::uint64_t key : allowedBodyGroup)
+                for (const BodyId b : groups[key & 0xffffffffu].bodies)
+                    setAllowedBit(static_cast<std::uint32_t>(key >> 32), b.value);
+            for (const std::uint64_t key : allowedGroups)
+                for (const BodyId a : groups[key >> 32].bodies)
+                    for (const BodyId b : groups[key & 0xffffffffu].bodies)
+                        setAllowedBit(a.value, b.value);
+            allowedBitsValid = true;
         }
 
         // ---- narrow phase ----------------------------------------------------------------------
@@ -797,7 +822,6 @@ namespace stamp::scene
                 throw std::invalid_argument("CollisionWorld: distance threshold must be finite");
             sync();
             std::vector<DistanceResult> results;
-            std::unordered_map<std::uint64_t, std::size_t> index;  // orderedKey(a, b) -> result
             std::vector<Candidate> &candidates = candidateScratch;
             collectCandidates(queryBodies, group, withSelf, broadPhase ? std::max(threshold, 0.0) : kInf, candidates);
             for (const Candidate &c : candidates)
@@ -807,10 +831,14 @@ namespace stamp::scene
                 const PairDistance d = distanceBetween(shapes[c.shapeA], shapes[c.shapeB]);
                 if (!(d.distance < threshold))
                     continue;
-                const auto [it, inserted] = index.emplace(orderedKey(c.bodyA.value, c.bodyB.value), results.size());
-                if (inserted)
-                    results.emplace_back();
-                keepMin(results[it->second], d, c.bodyA, c.bodyB);
+                // One result per body pair; the list is short (the active constraints), so a
+                // linear search beats hashing.
+                auto it = std::find_if(results.begin(), results.end(), [&](const DistanceResult &r) {
+                    return r.bodyA == c.bodyA && r.bodyB == c.bodyB;
+                });
+                if (it == results.end())
+                    it = results.emplace(results.end());
+                keepMin(*it, d, c.bodyA, c.bodyB);
             }
             return results;
         }
@@ -989,6 +1017,7 @@ namespace stamp::scene
 
     void CollisionWorld::setAllowedContact(BodyId a, BodyId b, bool allowed)
     {
+        impl_->allowedBitsValid = false;
         impl_->body(a);
         impl_->body(b);
         if (allowed)
@@ -998,6 +1027,7 @@ namespace stamp::scene
     }
     void CollisionWorld::setAllowedContact(BodyId body, GroupId group, bool allowed)
     {
+        impl_->allowedBitsValid = false;
         impl_->body(body);
         impl_->group(group);
         if (allowed)
@@ -1007,6 +1037,7 @@ namespace stamp::scene
     }
     void CollisionWorld::setAllowedContact(GroupId a, GroupId b, bool allowed)
     {
+        impl_->allowedBitsValid = false;
         impl_->group(a);
         impl_->group(b);
         if (allowed)
@@ -1039,6 +1070,7 @@ namespace stamp::scene
     }
     void CollisionWorld::clearAllowedContacts()
     {
+        impl_->allowedBitsValid = false;
         impl_->allowedBodies.clear();
         impl_->allowedBodyGroup.clear();
         impl_->allowedGroups.clear();

@@ -12,11 +12,15 @@
 #include <ompl/util/Console.h>
 
 #include <chrono>
+#include <cstdlib>
+#include <future>
+#include <iostream>
 #include <cmath>
 #include <string>
 #include <vector>
 
 #include "ompl_st/STRRT.h"
+#include "ompl_st/SpaceTimeMotionValidator.h"
 #include "ompl_st/TimedGoal.h"
 #include "problems/SpaceTimeDemoProblems.h"
 #include "st_test_util.h"
@@ -400,6 +404,100 @@ TEST(STRRT, GoalWindowInThePastGivesNoSolution)
     early->setTimeWindow(q.startTime, q.startTime + 5.0);
     q.pdef->setGoal(early);
     expectNoSolution(q, 0.3);
+}
+
+namespace
+{
+    /** A wall x in [4.9, 5.1] that never opens between start (1, 5) and goal (9, 5) (GoalState):
+        both trees grow on their own side, no solution exists, so the planner keeps starting new
+        batches of goal times. */
+    ob::ProblemDefinitionPtr closedWallProblem()
+    {
+        auto space = std::make_shared<ompl_st::SpaceTimeStateSpace>(st_test::realSpace(2, 0.0, 10.0), 1.0);
+        auto si = std::make_shared<ob::SpaceInformation>(space);
+        si->setStateValidityChecker(
+            [](const ob::State *s)
+            {
+                const double x = ompl_st::SpaceTimeStateSpace::getSpaceComponent(s)
+                                     ->as<ob::RealVectorStateSpace::StateType>()
+                                     ->values[0];
+                return x < 4.9 || x > 5.1;
+            });
+        si->setStateValidityCheckingResolution(0.005);
+        si->setup();
+        si->setMotionValidator(std::make_shared<ompl_st::SpaceTimeMotionValidator>(si));
+        si->setup();
+        auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+        ob::ScopedState<> start(space), goal(space);
+        start[0] = 1.0;
+        start[1] = 5.0;
+        start[2] = 0.0;
+        goal[0] = 9.0;
+        goal[1] = 5.0;
+        goal[2] = 20.0;
+        pdef->setStartAndGoalStates(start, goal);
+        return pdef;
+    }
+
+    /** Runs planner->solve(ptc) in a thread; aborts the process (failing this CTest test) if it has
+        not returned after \a watchdog seconds, since a running solve() cannot be stopped. Returns
+        the status and the seconds solve() took. */
+    std::pair<ob::PlannerStatus, double> solveUnderWatchdog(const std::shared_ptr<STRRT> &planner,
+                                                            const ob::PlannerTerminationCondition &ptc,
+                                                            double watchdog, const std::string &what)
+    {
+        const auto t0 = std::chrono::steady_clock::now();
+        auto result = std::async(std::launch::async, [&] { return planner->solve(ptc); });
+        if (result.wait_for(std::chrono::duration<double>(watchdog)) != std::future_status::ready)
+        {
+            std::cerr << what << ": solve() still running " << watchdog << " s after its start, at iteration "
+                      << planner->getIterations() << ", goal-time bound " << planner->getCurrentTimeBound()
+                      << "; aborting" << std::endl;
+            std::abort();
+        }
+        const ob::PlannerStatus status = result.get();
+        return {status, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()};
+    }
+}  // namespace
+
+TEST(STRRT, UnsolvableProblemHonoursItsTimeLimit)
+{
+    const auto pdef = closedWallProblem();
+    auto planner = std::make_shared<STRRT>(pdef->getSpaceInformation());
+    planner->setSeed(1);
+    planner->setBatchSize(8);  // a legal value: a new batch of goal times every 8 iterations
+    planner->setProblemDefinition(pdef);
+    planner->setup();
+    const double limit = 3.0;
+    const auto [status, seconds] = solveUnderWatchdog(planner, ob::timedPlannerTerminationCondition(limit), 60.0,
+                                                      "STRRT.UnsolvableProblemHonoursItsTimeLimit");
+    RecordProperty("solve_seconds", std::to_string(seconds));
+    EXPECT_FALSE(status == ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_FALSE(pdef->hasExactSolution());
+    EXPECT_LT(seconds, limit + 3.0) << "solve(" << limit << " s) returned after " << seconds << " s, at iteration "
+                                    << planner->getIterations() << ", goal-time bound "
+                                    << planner->getCurrentTimeBound();
+}
+
+TEST(STRRT, UnsolvableProblemIterationsStayBounded)
+{
+    // The termination condition fires after a fixed number of iterations (deterministic, unlike a
+    // time limit on a loaded machine). 3000 iterations of a 2-D problem take well under a second
+    // unless single iterations degenerate (e.g. as the goal-time bound grows without limit).
+    const auto pdef = closedWallProblem();
+    auto planner = std::make_shared<STRRT>(pdef->getSpaceInformation());
+    planner->setSeed(1);
+    planner->setBatchSize(8);
+    planner->setProblemDefinition(pdef);
+    planner->setup();
+    const std::uint64_t maxIterations = 3000;
+    const ob::PlannerTerminationCondition ptc(
+        [&planner, maxIterations] { return planner->getIterations() >= maxIterations; });
+    const auto [status, seconds] =
+        solveUnderWatchdog(planner, ptc, 60.0, "STRRT.UnsolvableProblemIterationsStayBounded");
+    RecordProperty("solve_seconds", std::to_string(seconds));
+    EXPECT_FALSE(status == ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_EQ(planner->getIterations(), maxIterations);
 }
 
 TEST(STRRT, StartAtTime100)

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <chrono>
 #include <iostream>
+#include <limits>
 #include <sstream>
 #include <string>
 
@@ -77,5 +78,59 @@ TEST_P(STRRTStress, HundredSeedsAllValid)
               << totalSeconds << " s, worst " << worstSeconds << " s\n";
 }
 
-INSTANTIATE_TEST_SUITE_P(STRRTStressDemo, STRRTStress, ::testing::Values("2d_door", "7d_ball"),
+// 2d_door and 7d_ball are the required ones; the others are cheap (7d_door_window: ~0.1 s per
+// seed) and cover time windows, lazy goals and a late start.
+INSTANTIATE_TEST_SUITE_P(STRRTStressDemo, STRRTStress,
+                         ::testing::Values("2d_door", "7d_ball", "7d_door_window", "goal_window", "start_100", "1d"),
+                         [](const ::testing::TestParamInfo<std::string> &info) { return info.param; });
+
+// Anytime mode (pruning, goal-tree rewiring): short runs, every reported solution validated. Mostly
+// there for the sanitizer build, which sees the vertex bookkeeping of prune() and rewiring.
+class STRRTStressAnytime : public ::testing::TestWithParam<std::string>
+{
+};
+
+TEST_P(STRRTStressAnytime, TwentySeedsAllSolutionsValid)
+{
+    ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+    std::ostringstream failures;
+    unsigned int failed = 0;
+    for (std::uint32_t seed = 1; seed <= 20; ++seed)
+    {
+        auto p = ompl_st::demo::makeProblem(GetParam());
+        auto planner = std::make_shared<ompl_st::STRRT>(p.si);
+        planner->setSeed(seed);
+        planner->setOptimize(true);
+        planner->setProblemDefinition(p.pdef);
+        planner->setup();
+        const ob::PlannerStatus status = planner->solve(ob::timedPlannerTerminationCondition(0.15));
+        if (!(status == ob::PlannerStatus::EXACT_SOLUTION))
+        {
+            // Not finding one in 0.15 s is no error here; the first-solution stress covers that.
+            continue;
+        }
+        double previous = std::numeric_limits<double>::infinity();
+        for (const auto &improvement : planner->getSolutionHistory())
+        {
+            if (!(improvement.arrival < previous))
+            {
+                ++failed;
+                failures << "  seed " << seed << ": arrival " << improvement.arrival << " after " << previous << "\n";
+            }
+            previous = improvement.arrival;
+        }
+        for (const auto &solution : p.pdef->getSolutions())
+        {
+            const auto check = ompl_st::demo::validatePath(p, *solution.path_->as<og::PathGeometric>());
+            if (!check.valid)
+            {
+                ++failed;
+                failures << "  seed " << seed << ": invalid solution: " << check.reason << "\n";
+            }
+        }
+    }
+    EXPECT_EQ(failed, 0u) << GetParam() << ":\n" << failures.str();
+}
+
+INSTANTIATE_TEST_SUITE_P(STRRTStressDemo, STRRTStressAnytime, ::testing::Values("2d_door", "7d_ball", "goal_window"),
                          [](const ::testing::TestParamInfo<std::string> &info) { return info.param; });

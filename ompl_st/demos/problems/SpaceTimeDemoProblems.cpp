@@ -112,6 +112,8 @@ namespace ompl_st::demo
             return true;
         }
         // Spatial segment 0.001 * 4 sqrt(7) = 0.0106, time step 0.0106 s: half of either < 0.01.
+        // (Measured need: without it, 7 of 100 STRRT seeds returned paths that enter the slab a few
+        // milliseconds before the door opens, between two checked states.)
         constexpr double kSlabMargin = 0.01;
         constexpr double kSlabResolution = 0.001;
 

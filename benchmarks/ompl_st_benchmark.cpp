@@ -9,7 +9,8 @@
 //                 DemoProblem::baselineArrival, time bounded to [start, baselineArrival] so that
 //                 uniform samples are useful). Linear nearest neighbours, because Eq. 5 is directed
 //                 and GNAT needs a metric. (RRTConnect is no option: its goal tree would need the
-//                 reversed distance, which OMPL's planners do not know about.)
+//                 reversed distance, which OMPL's planners do not know about; measured, it finds no
+//                 exact solution within 1 s even on "1d".)
 //
 // Extra per-run columns (postRunEvent): time to first solution, first / final arrival, time to
 // within 10 percent of the best known travel time (nan = never), valid (independent validatePath on the

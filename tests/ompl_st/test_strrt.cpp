@@ -11,6 +11,7 @@
 #include <ompl/tools/benchmark/Benchmark.h>
 #include <ompl/util/Console.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <future>
@@ -146,16 +147,23 @@ TEST_P(STRRTOnProblem, AnytimeImprovesAndStaysValid)
 {
     const std::uint32_t seed = 11;
     double firstArrival = kInf;
+    double firstSeconds = 0.0;
     {
         DemoProblem p = makeProblem(GetParam());
         auto planner = makePlanner(p, seed);
-        ASSERT_TRUE(planner->solve(ob::timedPlannerTerminationCondition(1.0)) == ob::PlannerStatus::EXACT_SOLUTION);
+        const auto t0 = std::chrono::steady_clock::now();
+        ASSERT_TRUE(planner->solve(ob::timedPlannerTerminationCondition(10.0)) == ob::PlannerStatus::EXACT_SOLUTION);
+        firstSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         firstArrival = arrival(solutionPath(p));
     }
+    // ~0.5 s of anytime planning after what the first solution took (which is most of a second for
+    // 7d_door_window, and more under the sanitizers).
+    const double budget = std::min(10.0, 0.5 + 4.0 * firstSeconds);
     DemoProblem p = makeProblem(GetParam());
     auto planner = makePlanner(p, seed, true);
-    const ob::PlannerStatus status = planner->solve(ob::timedPlannerTerminationCondition(0.5));
-    ASSERT_TRUE(status == ob::PlannerStatus::EXACT_SOLUTION) << status.asString();
+    const ob::PlannerStatus status = planner->solve(ob::timedPlannerTerminationCondition(budget));
+    ASSERT_TRUE(status == ob::PlannerStatus::EXACT_SOLUTION)
+        << status.asString() << " after " << budget << " s (first-solution mode: " << firstSeconds << " s)";
     const og::PathGeometric &best = solutionPath(p);
     expectGoodSolution(p, best);
     const double t = arrival(best);
@@ -186,7 +194,9 @@ TEST_P(STRRTOnProblem, SolutionCostIsArrivalTime)
     // (cost = arrival time)". The "best cost REAL" progress property reports the same quantity.
     DemoProblem p = makeProblem(GetParam());
     auto planner = makePlanner(p, 5);
-    ASSERT_TRUE(planner->solve(ob::timedPlannerTerminationCondition(1.0)) == ob::PlannerStatus::EXACT_SOLUTION);
+    // Generous limit: this test is about the reported cost, not speed (first-solution mode returns
+    // as soon as it has one).
+    ASSERT_TRUE(planner->solve(ob::timedPlannerTerminationCondition(10.0)) == ob::PlannerStatus::EXACT_SOLUTION);
     const auto solutions = p.pdef->getSolutions();
     ASSERT_EQ(solutions.size(), 1u);
     const double t = arrival(*solutions[0].path_->as<og::PathGeometric>());

@@ -78,10 +78,12 @@ TEST_P(STRRTStress, HundredSeedsAllValid)
               << totalSeconds << " s, worst " << worstSeconds << " s\n";
 }
 
-// 2d_door and 7d_ball are the required ones; the others are cheap (7d_door_window: ~0.1 s per
-// seed) and cover time windows, lazy goals and a late start.
+// 2d_door and 7d_ball are the required ones; the others are as cheap (milliseconds per seed) and
+// cover time windows, lazy goals and a late start. 7d_door_window (0.1 - 1 s per seed, not all
+// seeds within 1 s) is left to test_strrt.cpp: 100 seeds of it would not fit the time budget of
+// the sanitizer build.
 INSTANTIATE_TEST_SUITE_P(STRRTStressDemo, STRRTStress,
-                         ::testing::Values("2d_door", "7d_ball", "7d_door_window", "goal_window", "start_100", "1d"),
+                         ::testing::Values("2d_door", "7d_ball", "goal_window", "start_100", "1d"),
                          [](const ::testing::TestParamInfo<std::string> &info) { return info.param; });
 
 // Anytime mode (pruning, goal-tree rewiring): short runs, every reported solution validated. Mostly

@@ -576,3 +576,48 @@ TEST(STRRT, WorksWithOmplBenchmark)
     // Progress properties are sampled during the runs.
     EXPECT_EQ(exp.planners[0].runsProgressData.size(), 3u);
 }
+
+TEST(STRRT, SetupInstallsTheSpaceTimeMotionValidator)
+{
+    // A SpaceInformation left with OMPL's default DiscreteMotionValidator (time-unaware).
+    auto space = std::make_shared<ompl_st::SpaceTimeStateSpace>(st_test::realSpace(2, 0.0, 10.0), 1.0);
+    auto si = std::make_shared<ob::SpaceInformation>(space);
+    si->setStateValidityChecker([](const ob::State *) { return true; });
+    si->setup();
+    ASSERT_EQ(dynamic_cast<const ompl_st::SpaceTimeMotionValidator *>(si->getMotionValidator().get()), nullptr);
+    auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+    ob::ScopedState<> start(space), goal(space);
+    start[0] = 1.0;
+    start[1] = 1.0;
+    start[2] = 0.0;
+    goal[0] = 4.0;
+    goal[1] = 5.0;
+    goal[2] = 0.0;
+    pdef->setStartAndGoalStates(start, goal);
+    auto planner = std::make_shared<STRRT>(si);
+    planner->setSeed(2);
+    planner->setProblemDefinition(pdef);
+    planner->setup();
+    EXPECT_NE(dynamic_cast<const ompl_st::SpaceTimeMotionValidator *>(si->getMotionValidator().get()), nullptr);
+
+    ob::PlannerData before(si);
+    EXPECT_NO_THROW(planner->getPlannerData(before));  // before any solve()
+    EXPECT_EQ(before.numVertices(), 0u);
+
+    ASSERT_TRUE(planner->solve(ob::timedPlannerTerminationCondition(1.0)) == ob::PlannerStatus::EXACT_SOLUTION);
+    const auto &path = *pdef->getSolutionPath()->as<og::PathGeometric>();
+    EXPECT_GE(arrival(path), 5.0 - 1e-9);  // distance 5 at speed 1
+    for (std::size_t i = 1; i < path.getStateCount(); ++i)
+        EXPECT_TRUE(space->isReachable(path.getState(i - 1), path.getState(i)));
+}
+
+TEST(STRRT, SetupRejectsOrdinaryStateSpaces)
+{
+    auto si = std::make_shared<ob::SpaceInformation>(st_test::realSpace(2, 0.0, 1.0));
+    si->setStateValidityChecker([](const ob::State *) { return true; });
+    si->setup();
+    auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+    STRRT planner(si);
+    planner.setProblemDefinition(pdef);
+    EXPECT_ANY_THROW(planner.setup());
+}

@@ -2,3 +2,9 @@
 # turns them into an SQLite database for Planner Arena).
 add_executable(ompl_st_benchmark ompl_st_benchmark.cpp)
 target_link_libraries(ompl_st_benchmark PRIVATE ompl_st_demo_problems stamp_warnings)
+
+# scene microbenchmarks (Google Benchmark): kinematics, collision and distance queries.
+if(TARGET stamp::scene)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/scene.cmake)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/scene_collision.cmake)
+endif()

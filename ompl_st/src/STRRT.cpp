@@ -105,11 +105,12 @@ namespace ompl_st
         double goalBias{0.05};
         double timeBoundFactor{1.2};
         double timeBoundGrowth{1.2};
-        unsigned int batchSize{256};
+        unsigned int batchSize{32};
         bool optimize{false};
         double rewireFactor{1.5};
         bool retimeSolutions{true};
         std::uint32_t seed{0};
+        bool connectToNewRoots{true};
 
         // State of the search
         Tree startTree, goalTree;
@@ -124,6 +125,7 @@ namespace ompl_st
         unsigned int iterationsInBatch{0};
         double timeLowest{kInf};  // earliest possible arrival (over known goal configurations)
         double timeUpper{kInf};   // upper end of goal times of the current batch
+        double durationScale{1.0};  // duration unit of the batch ranges (see updateBounds)
         bool setupDone{false};
         bool seeded{false};
         std::chrono::steady_clock::time_point solveStart;
@@ -284,16 +286,49 @@ namespace ompl_st
             // Batch k samples goal times up to t_lo + (factor * growth^k - 1) * duration scale, the
             // duration scale being the earliest arrival's duration (time to cross the space if the
             // goal is where the robot starts).
-            const double scale = std::max(lowest - startTime, std::max(travel, 1e-3 * crossingTime()));
-            const double factor = timeBoundFactor * std::pow(timeBoundGrowth, static_cast<double>(batch));
-            timeUpper = std::min(windowHi, lowest + (factor - 1.0) * scale);
-            timeUpper = std::max(timeUpper, std::min(windowHi, lowest));
+            durationScale = std::max(lowest - startTime, std::max(travel, 1e-3 * crossingTime()));
+            timeUpper = batchUpper(batch);
+        }
+
+        /** Iterations of the current batch: batch_size * growth^k. The time range grows by the same
+            factor, so the density of samples per unit of time stays constant instead of thinning
+            out geometrically while nothing is found (which would bury e.g. a door that opens only
+            for a while under samples at ever later times). */
+        double batchLength() const
+        {
+            return static_cast<double>(batchSize) * std::pow(timeBoundGrowth, static_cast<double>(batch));
+        }
+
+        /** Upper end of the goal times of batch j (see updateBounds). */
+        double batchUpper(unsigned int j) const
+        {
+            const double windowHi = goalWindowHi();
+            const double factor = timeBoundFactor * std::pow(timeBoundGrowth, static_cast<double>(j));
+            const double upper = std::min(windowHi, timeLowest + (factor - 1.0) * durationScale);
+            return std::max(upper, std::min(windowHi, timeLowest));
+        }
+
+        /** The time range samples are drawn from: [lowest arrival, bound of the current batch], or
+            up to the best arrival in anytime mode. */
+        std::pair<double, double> sampleTimeRange(bool upperOnly)
+        {
+            const double lowest = std::isfinite(timeLowest) ? timeLowest : std::max(goalWindowLo(), startTime);
+            if (optimize && std::isfinite(bestArrival))
+                return {lowest, std::min(goalWindowHi(), bestArrival)};
+            (void)upperOnly;
+            return {lowest, std::max(lowest, batchUpper(batch))};
         }
 
         // ---------------------------------------------------------------------------------------
         // Sampling
 
         /** Add a goal root at a time in [timeLowest, timeUpper] (Alg. 3 lines 4-7). */
+        /** The best arrival equals the earliest possible one: nothing left to improve. */
+        bool isProvablyOptimal() const
+        {
+            return bestArrival <= timeLowest + 1e-9 * std::max(1.0, std::abs(timeLowest));
+        }
+
         bool addGoalRoot(ob::State *scratch)
         {
             const ob::Goal *goal = planner->pdef_->getGoal().get();
@@ -301,8 +336,7 @@ namespace ompl_st
             const auto *sampleable = dynamic_cast<const ob::GoalSampleableRegion *>(goal);
             if (sampleable == nullptr || !sampleable->canSample())
                 return false;
-            const double lo = std::isfinite(timeLowest) ? timeLowest : std::max(goalWindowLo(), startTime);
-            const double hi = std::max(lo, timeUpper);
+            const auto [lo, hi] = sampleTimeRange(false);
             if (optimize && std::isfinite(bestArrival) && !(lo < bestArrival))
                 return false;
             double t = (hi > lo) ? rng.uniformReal(lo, hi) : lo;
@@ -392,7 +426,7 @@ namespace ompl_st
                 for (Vertex *root : startTree.roots)
                     tMin = std::min(tMin, root->time + space->minTravelTimeSpatial(
                                                            SpaceTimeStateSpace::getSpaceComponent(root->state), q));
-                double tMax = timeUpper;
+                double tMax = sampleTimeRange(true).second;
                 if (!goalConfigurations.empty())
                     tMax -= minTravelToGoals(q);
                 tMax = std::min(tMax, space->getMaxTime());
@@ -429,22 +463,27 @@ namespace ompl_st
             if (!valid)
                 return Growth::Trapped;
             Vertex *v = newVertex(next, tree.goalTree);
-            if (tree.goalTree && optimize)
+            // Goal-tree rewiring lowers arrival times, which only matters once a solution exists.
+            const bool rewire = tree.goalTree && optimize && std::isfinite(bestArrival);
+            if (rewire)
                 chooseGoalParent(v, near);
             else
                 attach(v, near);
             tree.add(v);
-            if (tree.goalTree && optimize)
+            if (rewire)
                 rewireGoalTree(v);
             added = v;
             return reach ? Growth::Reached : Growth::Advanced;
         }
 
-        Growth connect(Tree &tree, const ob::State *target, ob::State *scratch, Vertex *&last)
+        Growth connect(Tree &tree, const ob::State *target, ob::State *scratch, Vertex *&last,
+                       const ob::PlannerTerminationCondition &ptc)
         {
             Growth g = Growth::Advanced;
             last = nullptr;
-            while (g == Growth::Advanced)
+            // A connection can span a long time (many range-sized steps): honour the termination
+            // condition inside it too.
+            while (g == Growth::Advanced && !ptc)
             {
                 Vertex *added = nullptr;
                 g = extend(tree, target, scratch, added);
@@ -797,7 +836,7 @@ namespace ompl_st
         {
             ++m.iterations;
             // update_bounds: a new batch of goal times when this one gave nothing.
-            if (!std::isfinite(m.bestArrival) && ++m.iterationsInBatch >= m.batchSize)
+            if (!std::isfinite(m.bestArrival) && ++m.iterationsInBatch >= m.batchLength())
             {
                 m.iterationsInBatch = 0;
                 if (m.timeUpper < m.goalWindowHi())
@@ -805,7 +844,22 @@ namespace ompl_st
                 m.updateBounds();
             }
             if (m.goalTree.roots.empty() || m.rng.uniform01() < m.goalBias)
-                m.addGoalRoot(goalScratch);
+            {
+                // A fresh goal root is the most promising target there is: let the start tree
+                // try to connect to it right away (the connect step of Alg. 3 aimed at the goal).
+                if (m.addGoalRoot(goalScratch) && m.connectToNewRoots)
+                {
+                    Impl::Vertex *root = m.goalTree.roots.back();
+                    Impl::Vertex *last = nullptr;
+                    if (m.connect(m.startTree, root->state, scratch, last, ptc) == Impl::Growth::Reached &&
+                        last != nullptr)
+                    {
+                        m.reportSolution(last, root);
+                        if (!m.optimize || m.isProvablyOptimal())
+                            break;
+                    }
+                }
+            }
             if (m.goalTree.roots.empty())
                 continue;  // nothing to connect to yet (e.g. a lazy goal sampler that is still empty)
 
@@ -818,12 +872,12 @@ namespace ompl_st
             if (m.extend(*treeA, sample, scratch, added) != Impl::Growth::Trapped && added != nullptr)
             {
                 Impl::Vertex *last = nullptr;
-                if (m.connect(*treeB, added->state, scratch, last) == Impl::Growth::Reached && last != nullptr)
+                if (m.connect(*treeB, added->state, scratch, last, ptc) == Impl::Growth::Reached && last != nullptr)
                 {
                     Impl::Vertex *startSide = treeA->goalTree ? last : added;
                     Impl::Vertex *goalSide = treeA->goalTree ? added : last;
                     m.reportSolution(startSide, goalSide);
-                    if (!m.optimize)
+                    if (!m.optimize || m.isProvablyOptimal())
                         break;
                 }
             }

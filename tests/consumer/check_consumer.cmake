@@ -13,4 +13,7 @@ run_step(${CMAKE_COMMAND} -S ${SOURCE_DIR} -B ${WORK_DIR}/build -DCMAKE_PREFIX_P
          -DCMAKE_BUILD_TYPE=Release)
 run_step(${CMAKE_COMMAND} --build ${WORK_DIR}/build -j2)
 run_step(${WORK_DIR}/build/stamp_consumer)
+if(EXISTS ${WORK_DIR}/build/stamp_scene_consumer)
+  run_step(${WORK_DIR}/build/stamp_scene_consumer)
+endif()
 message(STATUS "consumer project built and ran against ${prefix}")

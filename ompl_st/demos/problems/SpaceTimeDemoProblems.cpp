@@ -99,7 +99,12 @@ namespace ompl_st::demo
         constexpr double kArmResolution = 0.0006;
 
         // ---- 7d_door_window --------------------------------------------------------------------
-        // Slab |q1| <= 0.05 blocked except the door |q_i| <= 0.5 (i = 2..7) during t in [8, 14].
+        // Slab |q1| <= 0.05 blocked except the door |q_i| <= kDoorHalfWidth (i = 2..7) during t in
+        // [8, 14]. The problem tests waiting for a door that is open only for a while; its half
+        // width 1.0 (a quarter of the door dimensions' range each, 1/64 of the slab) keeps it from
+        // also being a needle-in-a-haystack passage in space (with 0.5, 1/4096 of the slab, a few
+        // seeds in 100 needed more than 1 s with any of the planners we tried).
+        constexpr double kDoorHalfWidth = 1.0;
         bool slabFree(const std::vector<double> &q, double t, double m)
         {
             if (std::abs(q[0]) > 0.05 + m)
@@ -107,7 +112,7 @@ namespace ompl_st::demo
             if (t < 8.0 + m || t > 14.0 - m)
                 return false;
             for (std::size_t i = 1; i < q.size(); ++i)
-                if (std::abs(q[i]) > 0.5 - m)
+                if (std::abs(q[i]) > kDoorHalfWidth - m)
                     return false;
             return true;
         }
@@ -274,7 +279,7 @@ namespace ompl_st::demo
             DemoProblem p;
             p.name = "7d_door_window";
             p.description = "7-D point in [-2,2]^7, v_max 1 per joint, q1: -1 -> 1; slab |q1| <= 0.05 passable "
-                            "only through |q2..q7| <= 0.5 during t in [8,14]";
+                            "only through |q2..q7| <= 1 during t in [8,14]";
             p.space = std::make_shared<SpaceTimeStateSpace>(makeBox(7, -2.0, 2.0), std::vector<double>(7, 1.0));
             p.start = std::vector<double>(7, 0.0);
             p.start[0] = -1.0;

@@ -30,7 +30,8 @@ namespace ompl_st
           1. update_bounds: goal times are sampled in [t_lo, t_ub]. t_lo is the earliest arrival
              (start time + minimal travel time to the nearest known goal configuration, clipped to
              the goal window), t_ub = t_lo + factor * growth^k * (t_lo - t_start) for batch k.
-             A batch lasts `batch_size` iterations; t_ub grows only while no solution exists.
+             Batch k lasts batch_size * growth^k iterations (constant sample density per unit of
+             time); t_ub grows only while no solution exists.
           2. with probability goal_bias (always while the goal tree is empty) sample a goal time in
              the current batch's range and add a goal root (q_g, t).
           3. sample q uniformly, then t in the part of [t_start, t_ub] from which q is reachable
@@ -73,7 +74,8 @@ namespace ompl_st
         /** \brief Factor by which the batch's time range grows while no solution is found. */
         void setTimeBoundGrowth(double growth);
         double getTimeBoundGrowth() const;
-        /** \brief Iterations per batch of goal times. */
+        /** \brief Iterations of the first batch of goal times; batch k lasts batch_size * growth^k
+            iterations, so samples per unit of time stay constant as the range grows. */
         void setBatchSize(unsigned int iterations);
         unsigned int getBatchSize() const;
         /** \brief Anytime mode (keep improving the arrival time until the termination condition). */

@@ -442,9 +442,15 @@ TEST(CollisionWorld, MeshBodies)
     EXPECT_TRUE(p.world.inCollision(p.a));
     d = p.world.distance(p.a, p.b);
     EXPECT_LT(d.distance, 0.0);
-    EXPECT_GT(d.distance, -0.5);
+    EXPECT_GT(d.distance, -0.5);  // true depth 0.2; contact-based depths of meshes are estimates
     EXPECT_GT(-d.normal.x(), 0.9);
     expectConsistent(d);
+
+    // FCL treats meshes as triangle soups, not solids: a box wholly inside the closed cube mesh
+    // touches no triangle and is not in collision (documented limitation: use primitives or
+    // convex decompositions for parts that can swallow others).
+    p.world.setBodyPose(p.b, at(0.1, 0, 0));
+    EXPECT_FALSE(p.world.inCollision(p.a));
 
     PlacedShape missing = mesh;
     missing.shape.meshPath = (dir / "nope.stl").string();

@@ -219,7 +219,10 @@ namespace stamp::scene
             Shape shape;
             Eigen::Isometry3d X_body_shape{Eigen::Isometry3d::Identity()};
             BodyId body;
-            bool moving{false};  // which tree: robot links (true) or static + parts (false)
+            GroupId group;
+            // Robot links (true) are found through their group's box; static bodies and parts
+            // (false) through the tree.
+            bool moving{false};
             mutable bool dirty{false};  // moved since the tree last saw it (cleared by queries)
             // Spheres and capsules are swept segments: their distance is computed exactly here
             // (cheaper than GJK/EPA, and EPA on curved surfaces only converges to a tolerance).
@@ -245,6 +248,10 @@ namespace stamp::scene
             BodyKind kind{BodyKind::Static};
             std::vector<BodyId> bodies;
             bool selfCollision{false};
+            // RobotLink groups: all shapes and the union of their AABBs (refreshed lazily).
+            std::vector<std::uint32_t> shapeIndices;
+            mutable fcl::AABBd aabb;
+            mutable bool aabbDirty{true};
         };
 
         struct Tree
@@ -262,7 +269,10 @@ namespace stamp::scene
         detail::MeshCache meshes;
         // Trees are refreshed lazily by queries, hence mutable.
         mutable Tree fixedTree;
-        mutable Tree movingTree;
+        // Broad phase of the robots: their links move with every query, and one robot's links
+        // stay together, so a box per robot (then per link) beats keeping a dynamic tree of all
+        // links refitted and rebalanced per query. A handful to a few dozen robots: a list.
+        std::vector<GroupId> robotGroups;
         std::unordered_set<std::uint64_t> allowedBodies;     // pairKey(body, body)
         std::unordered_set<std::uint64_t> allowedBodyGroup;  // orderedKey(body, group)
         std::unordered_set<std::uint64_t> allowedGroups;     // pairKey(group, group)
@@ -311,10 +321,12 @@ namespace stamp::scene
                 entry.segmentA = X_world_shape.translation() - halfAxis;
                 entry.segmentB = X_world_shape.translation() + halfAxis;
             }
-            if (!entry.dirty)
+            if (entry.moving)
+                groups[entry.group.value].aabbDirty = true;
+            else if (!entry.dirty)
             {
                 entry.dirty = true;
-                (entry.moving ? movingTree : fixedTree).dirty.push_back(entry.object.get());
+                fixedTree.dirty.push_back(entry.object.get());
             }
         }
 
@@ -322,8 +334,8 @@ namespace stamp::scene
         {
             if (!tree.dirty.empty())
             {
-                // Refitting the whole tree is cheaper than re-inserting most leaves one by one
-                // (robot links all move between queries); a few moved parts are re-inserted.
+                // Refitting the whole tree is cheaper than re-inserting most leaves one by one;
+                // the usual case is a few moved (carried) parts, which are re-inserted.
                 if (4 * tree.dirty.size() > tree.size)
                     tree.manager.update();
                 else
@@ -343,7 +355,6 @@ namespace stamp::scene
         void sync() const
         {
             syncTree(fixedTree);
-            syncTree(movingTree);
         }
 
         /** Allowed-contact lookup in the hot loops: a dense symmetric bit matrix over bodies,
@@ -621,8 +632,28 @@ namespace stamp::scene
                 (*d.keepShape)(static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(other->getUserData())));
                 return false;
             };
+            const fcl::AABBd &region = proxy->getAABB();
             fixedTree.manager.collide(proxy.get(), &data, callback);
-            movingTree.manager.collide(proxy.get(), &data, callback);
+            for (GroupId gid : robotGroups)
+            {
+                if (gid == group)
+                    continue;
+                const Group &g = groups[gid.value];
+                if (g.shapeIndices.empty())
+                    continue;
+                if (g.aabbDirty)
+                {
+                    g.aabb = shapes[g.shapeIndices.front()].object->getAABB();
+                    for (std::uint32_t si : g.shapeIndices)
+                        g.aabb += shapes[si].object->getAABB();
+                    g.aabbDirty = false;
+                }
+                if (!region.overlap(g.aabb))
+                    continue;
+                for (std::uint32_t si : g.shapeIndices)
+                    if (region.overlap(shapes[si].object->getAABB()))
+                        keep(si);
+            }
         }
 
         /** Whether the pair (query shape, nearby shape) is worth a narrow-phase test. */
@@ -868,6 +899,8 @@ namespace stamp::scene
         g.selfCollision = kind == BodyKind::RobotLink;
         impl_->groups.push_back(std::move(g));
         impl_->groupByName.emplace(name, id.value);
+        if (kind == BodyKind::RobotLink)
+            impl_->robotGroups.push_back(id);
         return id;
     }
 
@@ -897,7 +930,7 @@ namespace stamp::scene
         body.X_world_body = X_world_body;
         body.shapes = shapes;
         const bool moving = g.kind == BodyKind::RobotLink;
-        Impl::Tree &tree = moving ? impl_->movingTree : impl_->fixedTree;
+        Impl::Tree &tree = impl_->fixedTree;
         for (std::size_t i = 0; i < shapes.size(); ++i)
         {
             Impl::ShapeEntry entry;
@@ -905,6 +938,7 @@ namespace stamp::scene
             entry.shape = shapes[i].shape;
             entry.X_body_shape = shapes[i].X_parent_shape;
             entry.body = id;
+            entry.group = groupId;
             entry.moving = moving;
             entry.sweptSphere = shapes[i].shape.type == Shape::Type::Sphere || shapes[i].shape.type == Shape::Type::Capsule;
             entry.isBox = shapes[i].shape.type == Shape::Type::Box;
@@ -915,9 +949,16 @@ namespace stamp::scene
             entry.dirty = true;
             impl_->placeShape(entry, X_world_body);
             entry.dirty = false;
-            tree.manager.registerObject(entry.object.get());
-            ++tree.size;
-            tree.needsSetup = true;
+            if (moving)
+            {
+                g.shapeIndices.push_back(index);
+            }
+            else
+            {
+                tree.manager.registerObject(entry.object.get());
+                ++tree.size;
+                tree.needsSetup = true;
+            }
             body.shapeIndices.push_back(index);
             impl_->shapes.push_back(std::move(entry));
         }

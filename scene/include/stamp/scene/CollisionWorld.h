@@ -44,9 +44,11 @@ namespace stamp::scene
         friend bool operator<(GroupId a, GroupId b) { return a.value < b.value; }
     };
 
-    /** \brief What a group's bodies are. Static bodies and parts share one broad-phase tree that
-        changes rarely (parts move only while carried); robot links sit in a second tree that is
-        refitted before each query because links move with every configuration. */
+    /** \brief What a group's bodies are, which decides their broad phase. Static bodies and parts
+        share one FCL dynamic AABB tree that changes rarely (only moved, i.e. carried, parts are
+        re-inserted, lazily before the next query). Robot links move with every configuration but
+        stay together per robot, so they are found through one box per robot, then per link,
+        with nothing to rebuild. A query traverses the tree once for the whole queried group. */
     enum class BodyKind
     {
         Static,    // ground, fences, scaffolding

@@ -581,17 +581,48 @@ namespace stamp::scene
 
         // ---- traversal -------------------------------------------------------------------------
 
-        /** Indices of the enabled shapes of groups other than `group` whose AABBs overlap the
-            union of the query bodies' AABBs grown by `grow` (all of them without the broad
-            phase). One traversal per tree for the whole robot: far cheaper than one per link,
-            and the per-link filtering afterwards is a short loop of box tests. */
-        void gatherNearby(const std::vector<BodyId> &queryBodies, GroupId group, double grow,
-                          std::vector<std::uint32_t> &out) const
+        /** What a query is about: its bodies (those of one or several groups, or a single body),
+            the groups they belong to (never paired with the query bodies from outside), and
+            whether pairs among the query bodies are checked: pairs of bodies of different query
+            groups always (a robot and the part it carries, unless allowed), pairs within one
+            group if that group has self-collision. */
+        struct Query
+        {
+            const std::vector<BodyId> &bodies;
+            const GroupId *groups;
+            std::size_t numGroups;
+            bool internalPairs;
+
+            bool contains(GroupId g) const
+            {
+                for (std::size_t i = 0; i < numGroups; ++i)
+                    if (groups[i] == g)
+                        return true;
+                return false;
+            }
+        };
+
+        bool internalPairNeeded(BodyId a, BodyId b) const
+        {
+            const Body &ba = bodies[a.value];
+            const Body &bb = bodies[b.value];
+            if (!ba.enabled || !bb.enabled)
+                return false;
+            if (ba.group == bb.group && !groups[ba.group.value].selfCollision)
+                return false;
+            return !allowed(a, b);
+        }
+
+        /** Indices of the enabled shapes outside the query's groups whose AABBs overlap the union
+            of the query bodies' AABBs grown by `grow` (all of them without the broad phase). One
+            tree traversal for the whole query: far cheaper than one per link, and the per-link
+            filtering afterwards is a short loop of box tests. */
+        void gatherNearby(const Query &query, double grow, std::vector<std::uint32_t> &out) const
         {
             out.clear();
             auto keep = [&](std::uint32_t index) {
                 const Body &ob = bodies[shapes[index].body.value];
-                if (ob.enabled && ob.group != group)
+                if (ob.enabled && !query.contains(ob.group))
                     out.push_back(index);
             };
             if (!broadPhase)
@@ -602,7 +633,7 @@ namespace stamp::scene
             }
             fcl::AABBd all;
             bool empty = true;
-            for (BodyId bid : queryBodies)
+            for (BodyId bid : query.bodies)
             {
                 const Body &qb = bodies[bid.value];
                 if (!qb.enabled)
@@ -636,7 +667,7 @@ namespace stamp::scene
             fixedTree.manager.collide(proxy.get(), &data, callback);
             for (GroupId gid : robotGroups)
             {
-                if (gid == group)
+                if (query.contains(gid))
                     continue;
                 const Group &g = groups[gid.value];
                 if (g.shapeIndices.empty())
@@ -667,8 +698,8 @@ namespace stamp::scene
 
         /** Core of all collision queries over a set of query bodies. Collects up to maxPairs
             pairs (0 = only answer yes/no). */
-        bool collisionQuery(const std::vector<BodyId> &queryBodies, GroupId group, bool withSelf, double margin,
-                            std::vector<CollisionPair> *pairs, std::size_t maxPairs) const
+        bool collisionQuery(const Query &query, double margin, std::vector<CollisionPair> *pairs,
+                            std::size_t maxPairs) const
         {
             if (!std::isfinite(margin) || margin < 0.0)
                 throw std::invalid_argument("CollisionWorld: margin must be finite and >= 0");
@@ -684,7 +715,8 @@ namespace stamp::scene
                 return pairs->size() >= maxPairs;
             };
             std::vector<std::uint32_t> &nearby = nearbyScratch;
-            gatherNearby(queryBodies, group, margin, nearby);
+            gatherNearby(query, margin, nearby);
+            const std::vector<BodyId> &queryBodies = query.bodies;
             for (BodyId bid : queryBodies)
             {
                 const Body &qb = bodies[bid.value];
@@ -705,17 +737,15 @@ namespace stamp::scene
                     }
                 }
             }
-            if (withSelf)
+            if (query.internalPairs)
             {
                 for (std::size_t i = 0; i < queryBodies.size(); ++i)
                 {
                     const Body &bi = bodies[queryBodies[i].value];
-                    if (!bi.enabled)
-                        continue;
                     for (std::size_t j = i + 1; j < queryBodies.size(); ++j)
                     {
                         const Body &bj = bodies[queryBodies[j].value];
-                        if (!bj.enabled || allowed(queryBodies[i], queryBodies[j]))
+                        if (!internalPairNeeded(queryBodies[i], queryBodies[j]))
                             continue;
                         bool hit = false;
                         for (std::uint32_t si : bi.shapeIndices)
@@ -759,12 +789,12 @@ namespace stamp::scene
         /** Shape pairs of a query (the query bodies against other groups and, with self-collision,
             the query bodies' non-allowed pairs among themselves) whose AABBs are within `grow` of
             each other per axis. Without the broad phase: every relevant pair, lower bound 0. */
-        void collectCandidates(const std::vector<BodyId> &queryBodies, GroupId group, bool withSelf, double grow,
-                               std::vector<Candidate> &out) const
+        void collectCandidates(const Query &query, double grow, std::vector<Candidate> &out) const
         {
             out.clear();
             std::vector<std::uint32_t> &nearby = nearbyScratch;
-            gatherNearby(queryBodies, group, grow, nearby);
+            gatherNearby(query, grow, nearby);
+            const std::vector<BodyId> &queryBodies = query.bodies;
             for (BodyId bid : queryBodies)
             {
                 const Body &qb = bodies[bid.value];
@@ -783,17 +813,15 @@ namespace stamp::scene
                     }
                 }
             }
-            if (!withSelf)
+            if (!query.internalPairs)
                 return;
             for (std::size_t i = 0; i < queryBodies.size(); ++i)
             {
                 const Body &bi = bodies[queryBodies[i].value];
-                if (!bi.enabled)
-                    continue;
                 for (std::size_t j = i + 1; j < queryBodies.size(); ++j)
                 {
                     const Body &bj = bodies[queryBodies[j].value];
-                    if (!bj.enabled || allowed(queryBodies[i], queryBodies[j]))
+                    if (!internalPairNeeded(queryBodies[i], queryBodies[j]))
                         continue;
                     for (std::uint32_t si : bi.shapeIndices)
                         for (std::uint32_t sj : bj.shapeIndices)
@@ -808,8 +836,7 @@ namespace stamp::scene
             }
         }
 
-        DistanceResult minDistanceQuery(const std::vector<BodyId> &queryBodies, GroupId group, bool withSelf,
-                                        double maxDistance) const
+        DistanceResult minDistanceQuery(const Query &query, double maxDistance) const
         {
             if (std::isnan(maxDistance))
                 throw std::invalid_argument("CollisionWorld: maxDistance is NaN");
@@ -826,7 +853,7 @@ namespace stamp::scene
             while (true)
             {
                 const double grow = broadPhase ? std::min(radius, std::max(maxDistance, 0.0)) : kInf;
-                collectCandidates(queryBodies, group, withSelf, grow, candidates);
+                collectCandidates(query, grow, candidates);
                 if (broadPhase)
                     std::sort(candidates.begin(), candidates.end(),
                               [](const Candidate &x, const Candidate &y) { return x.lowerBound < y.lowerBound; });
@@ -846,15 +873,14 @@ namespace stamp::scene
             return best;
         }
 
-        std::vector<DistanceResult> distancesBelowQuery(const std::vector<BodyId> &queryBodies, GroupId group,
-                                                        bool withSelf, double threshold) const
+        std::vector<DistanceResult> distancesBelowQuery(const Query &query, double threshold) const
         {
             if (!std::isfinite(threshold))
                 throw std::invalid_argument("CollisionWorld: distance threshold must be finite");
             sync();
             std::vector<DistanceResult> results;
             std::vector<Candidate> &candidates = candidateScratch;
-            collectCandidates(queryBodies, group, withSelf, broadPhase ? std::max(threshold, 0.0) : kInf, candidates);
+            collectCandidates(query, broadPhase ? std::max(threshold, 0.0) : kInf, candidates);
             for (const Candidate &c : candidates)
             {
                 if (broadPhase && cannotBeat(c.lowerBound, threshold))
@@ -874,6 +900,19 @@ namespace stamp::scene
             return results;
         }
     };
+
+    namespace
+    {
+        /** The bodies of several groups, each group once (in the given order). */
+        std::vector<GroupId> uniqueGroups(const std::vector<GroupId> &groups)
+        {
+            std::vector<GroupId> out;
+            for (GroupId g : groups)
+                if (std::find(out.begin(), out.end(), g) == out.end())
+                    out.push_back(g);
+            return out;
+        }
+    }  // namespace
 
     // ---- CollisionWorld ---------------------------------------------------------------------------
 
@@ -1119,20 +1158,35 @@ namespace stamp::scene
 
     bool CollisionWorld::inCollision(BodyId body, double margin) const
     {
-        impl_->body(body);
-        return impl_->collisionQuery({body}, impl_->bodies[body.value].group, false, margin, nullptr, 0);
+        const std::vector<BodyId> bodies{body};
+        const GroupId group = impl_->body(body).group;
+        return impl_->collisionQuery({bodies, &group, 1, false}, margin, nullptr, 0);
     }
     bool CollisionWorld::inCollision(GroupId group, double margin) const
     {
-        const Impl::Group &g = impl_->group(group);
-        return impl_->collisionQuery(g.bodies, group, g.selfCollision, margin, nullptr, 0);
+        return impl_->collisionQuery({impl_->group(group).bodies, &group, 1, true}, margin, nullptr, 0);
+    }
+    bool CollisionWorld::inCollision(const std::vector<GroupId> &groups, double margin) const
+    {
+        const std::vector<GroupId> unique = uniqueGroups(groups);
+        const std::vector<BodyId> bodies = bodiesOf(unique);
+        return impl_->collisionQuery({bodies, unique.data(), unique.size(), true}, margin, nullptr, 0);
     }
     std::vector<CollisionPair> CollisionWorld::collidingPairs(GroupId group, double margin, std::size_t maxPairs) const
     {
-        const Impl::Group &g = impl_->group(group);
         std::vector<CollisionPair> pairs;
         if (maxPairs > 0)
-            impl_->collisionQuery(g.bodies, group, g.selfCollision, margin, &pairs, maxPairs);
+            impl_->collisionQuery({impl_->group(group).bodies, &group, 1, true}, margin, &pairs, maxPairs);
+        return pairs;
+    }
+    std::vector<CollisionPair> CollisionWorld::collidingPairs(const std::vector<GroupId> &groups, double margin,
+                                                              std::size_t maxPairs) const
+    {
+        const std::vector<GroupId> unique = uniqueGroups(groups);
+        const std::vector<BodyId> bodies = bodiesOf(unique);
+        std::vector<CollisionPair> pairs;
+        if (maxPairs > 0)
+            impl_->collisionQuery({bodies, unique.data(), unique.size(), true}, margin, &pairs, maxPairs);
         return pairs;
     }
 
@@ -1148,18 +1202,40 @@ namespace stamp::scene
     }
     DistanceResult CollisionWorld::minDistance(BodyId body, double maxDistance) const
     {
-        impl_->body(body);
-        return impl_->minDistanceQuery({body}, impl_->bodies[body.value].group, false, maxDistance);
+        const std::vector<BodyId> bodies{body};
+        const GroupId group = impl_->body(body).group;
+        return impl_->minDistanceQuery({bodies, &group, 1, false}, maxDistance);
     }
     DistanceResult CollisionWorld::minDistance(GroupId group, double maxDistance) const
     {
-        const Impl::Group &g = impl_->group(group);
-        return impl_->minDistanceQuery(g.bodies, group, g.selfCollision, maxDistance);
+        return impl_->minDistanceQuery({impl_->group(group).bodies, &group, 1, true}, maxDistance);
+    }
+    DistanceResult CollisionWorld::minDistance(const std::vector<GroupId> &groups, double maxDistance) const
+    {
+        const std::vector<GroupId> unique = uniqueGroups(groups);
+        const std::vector<BodyId> bodies = bodiesOf(unique);
+        return impl_->minDistanceQuery({bodies, unique.data(), unique.size(), true}, maxDistance);
     }
     std::vector<DistanceResult> CollisionWorld::distancesBelow(GroupId group, double threshold) const
     {
-        const Impl::Group &g = impl_->group(group);
-        return impl_->distancesBelowQuery(g.bodies, group, g.selfCollision, threshold);
+        return impl_->distancesBelowQuery({impl_->group(group).bodies, &group, 1, true}, threshold);
+    }
+    std::vector<DistanceResult> CollisionWorld::distancesBelow(const std::vector<GroupId> &groups, double threshold) const
+    {
+        const std::vector<GroupId> unique = uniqueGroups(groups);
+        const std::vector<BodyId> bodies = bodiesOf(unique);
+        return impl_->distancesBelowQuery({bodies, unique.data(), unique.size(), true}, threshold);
+    }
+
+    std::vector<BodyId> CollisionWorld::bodiesOf(const std::vector<GroupId> &groups) const
+    {
+        std::vector<BodyId> out;
+        for (GroupId g : groups)
+        {
+            const auto &b = impl_->group(g).bodies;
+            out.insert(out.end(), b.begin(), b.end());
+        }
+        return out;
     }
 
     void CollisionWorld::setUseBroadPhase(bool use)

@@ -116,6 +116,20 @@ TEST(CollisionBroadPhase, SameAnswersAsBruteForceOnRandomWorld)
 
         std::vector<GroupId> queried = robots;
         queried.push_back(world.bodyGroup(parts[round % parts.size()]));
+        // A robot with a part and another robot, as one query.
+        const std::vector<GroupId> joint{robots[round % robots.size()], world.bodyGroup(parts[(round + 7) % parts.size()]),
+                                         robots[(round + 1) % robots.size()]};
+        for (double margin : {0.0, 0.05})
+        {
+            world.setUseBroadPhase(true);
+            const auto fastPairs = asSet(world.collidingPairs(joint, margin));
+            const bool fastAny = world.inCollision(joint, margin);
+            const DistanceResult fastMin = world.minDistance(joint);
+            world.setUseBroadPhase(false);
+            ASSERT_EQ(fastPairs, asSet(world.collidingPairs(joint, margin))) << "round " << round;
+            ASSERT_EQ(fastAny, world.inCollision(joint, margin));
+            EXPECT_DOUBLE_EQ(fastMin.distance, world.minDistance(joint).distance);
+        }
         for (GroupId g : queried)
         {
             for (double margin : {0.0, 0.05})

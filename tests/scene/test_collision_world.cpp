@@ -559,3 +559,46 @@ TEST(CollisionWorld, ClosedFormSweptSphereBoxIsExact)
     EXPECT_GT(separated, 50);
     EXPECT_GT(penetrating, 50);
 }
+
+TEST(CollisionWorld, SeveralGroupsAsOneQuery)
+{
+    // A robot carrying a part: the part's contacts with the world count, the gripper-part contact
+    // is allowed, other robot-part contacts are collisions.
+    CollisionWorld world;
+    const GroupId robot = world.addGroup("robot", BodyKind::RobotLink);
+    const GroupId part = world.addGroup("part", BodyKind::Part);
+    const GroupId env = world.addGroup("env", BodyKind::Static);
+    const BodyId arm = world.addBody(robot, "arm", {capsule(0.05, 1.0)}, at(0, 0, 1.2));
+    const BodyId gripper = world.addBody(robot, "gripper", {sphere(0.06)}, at(0, 0, 0.6));
+    world.setAllowedContact(arm, gripper);
+    const BodyId p = world.addBody(part, "p", {box(0.5, 0.25, 0.15)}, at(0, 0, 0.5));
+    const BodyId wall = world.addBody(env, "wall", {box(0.1, 2, 2)}, at(0.5, 0, 1));
+    world.setAllowedContact(gripper, part);
+
+    const std::vector<GroupId> both{robot, part};
+    EXPECT_FALSE(world.inCollision(robot));
+    EXPECT_FALSE(world.inCollision(both));
+    EXPECT_GT(world.minDistance(both).distance, 0.0);
+
+    // The part swings into the wall: only the joint query (and the part's own) sees it.
+    world.setBodyPose(p, at(0.3, 0, 0.5));
+    EXPECT_FALSE(world.inCollision(robot));
+    EXPECT_TRUE(world.inCollision(both));
+    const auto pairs = world.collidingPairs(both);
+    ASSERT_EQ(pairs.size(), 1u);
+    EXPECT_EQ(pairs[0].a, p);
+    EXPECT_EQ(pairs[0].b, wall);
+    EXPECT_LT(world.minDistance(both).distance, 0.0);
+    EXPECT_EQ(world.minDistance(both).bodyB, wall);
+
+    // The part hits the arm (not the gripper): a pair between two groups of the query.
+    world.setBodyPose(p, at(0, 0, 0.9));
+    EXPECT_TRUE(world.inCollision(both));
+    const auto inner = world.collidingPairs(both);
+    ASSERT_EQ(inner.size(), 1u);
+    EXPECT_EQ(inner[0].a, arm);
+    EXPECT_EQ(inner[0].b, p);
+    EXPECT_EQ(world.distancesBelow(both, 0.0).size(), 1u);
+    // Duplicates in the list are harmless.
+    EXPECT_TRUE(world.inCollision(std::vector<GroupId>{robot, part, robot}));
+}

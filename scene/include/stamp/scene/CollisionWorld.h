@@ -190,6 +190,14 @@ namespace stamp::scene
         std::vector<CollisionPair> collidingPairs(GroupId group, double margin = 0.0,
                                                   std::size_t maxPairs = std::numeric_limits<std::size_t>::max()) const;
 
+        /** \brief Several groups as one query, e.g. the robots and the part of a handover
+            subproblem: their bodies against everything outside the set, plus pairs among them
+            (bodies of different groups unless allowed, bodies of one group if it has
+            self-collision). Pass a std::vector (a braced single id picks the one-group overload). */
+        bool inCollision(const std::vector<GroupId> &groups, double margin = 0.0) const;
+        std::vector<CollisionPair> collidingPairs(const std::vector<GroupId> &groups, double margin = 0.0,
+                                                  std::size_t maxPairs = std::numeric_limits<std::size_t>::max()) const;
+
         /** \brief Signed distance between two bodies (minimum over their shape pairs), regardless
             of groups, allowed contacts and enabled flags. */
         DistanceResult distance(BodyId a, BodyId b) const;
@@ -203,6 +211,10 @@ namespace stamp::scene
         /** \brief One result per body pair (group body as A) with signed distance < threshold:
             the set of active collision constraints for an optimizer. */
         std::vector<DistanceResult> distancesBelow(GroupId group, double threshold) const;
+        /** \brief Multi-group versions (see inCollision(const std::vector<GroupId> &, double)). */
+        DistanceResult minDistance(const std::vector<GroupId> &groups,
+                                   double maxDistance = std::numeric_limits<double>::infinity()) const;
+        std::vector<DistanceResult> distancesBelow(const std::vector<GroupId> &groups, double threshold) const;
 
         // ---- tuning / testing -------------------------------------------------------------------
 
@@ -212,6 +224,8 @@ namespace stamp::scene
         bool useBroadPhase() const;
 
     private:
+        std::vector<BodyId> bodiesOf(const std::vector<GroupId> &groups) const;
+
         struct Impl;
         std::unique_ptr<Impl> impl_;
     };

@@ -37,6 +37,8 @@ namespace stamp::scene
 
     std::size_t Timeline::addRobot(const std::string &name, const Eigen::VectorXd &q_initial)
     {
+        if (name.empty() || findRobot(name) >= 0)
+            throw std::invalid_argument("Timeline::addRobot: robot name '" + name + "' is empty or already used");
         if (!q_initial.allFinite())
             throw std::invalid_argument("Timeline::addRobot: initial configuration of '" + name + "' is not finite");
         RobotTrack track;
@@ -50,6 +52,8 @@ namespace stamp::scene
 
     std::size_t Timeline::addPart(const std::string &name, const Eigen::Isometry3d &X_world_part_start)
     {
+        if (name.empty() || findPart(name) >= 0)
+            throw std::invalid_argument("Timeline::addPart: part name '" + name + "' is empty or already used");
         PartTrack track;
         track.name = name;
         PartPhase start;
@@ -59,6 +63,22 @@ namespace stamp::scene
         track.phases.push_back(start);
         parts_.push_back(std::move(track));
         return parts_.size() - 1;
+    }
+
+    int Timeline::findRobot(const std::string &name) const
+    {
+        for (std::size_t r = 0; r < robots_.size(); ++r)
+            if (robots_[r].name == name)
+                return static_cast<int>(r);
+        return -1;
+    }
+
+    int Timeline::findPart(const std::string &name) const
+    {
+        for (std::size_t p = 0; p < parts_.size(); ++p)
+            if (parts_[p].name == name)
+                return static_cast<int>(p);
+        return -1;
     }
 
     std::size_t Timeline::numRobots() const

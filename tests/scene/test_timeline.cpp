@@ -90,6 +90,10 @@ TEST(Timeline, RejectsInvalidTrajectories)
                  std::invalid_argument);
     EXPECT_THROW(timeline.appendWait(r, 0.5), std::invalid_argument);
     EXPECT_THROW(timeline.robotConfigurationAt(7, 0.0), std::out_of_range);
+    EXPECT_THROW(timeline.addRobot("mm", vec({0, 0})), std::invalid_argument);  // duplicate name
+    EXPECT_THROW(timeline.addPart("", Eigen::Isometry3d::Identity()), std::invalid_argument);
+    EXPECT_EQ(timeline.findRobot("mm"), 0);
+    EXPECT_EQ(timeline.findRobot("crane"), -1);
     // Nothing of the failed appends is left behind.
     EXPECT_EQ(timeline.robotTrajectory(r).times.size(), 2u);
     EXPECT_EQ(timeline.plannedUntil(r), 1.0);

@@ -95,8 +95,14 @@ namespace stamp::scene
 
         // ---- setup ------------------------------------------------------------------------------
 
+        /** \brief Add a robot (index = order of addition). Names must be unique and non-empty
+            (std::invalid_argument otherwise). */
         std::size_t addRobot(const std::string &name, const Eigen::VectorXd &q_initial);
+        /** \brief Add a part resting at its start pose. Names must be unique and non-empty. */
         std::size_t addPart(const std::string &name, const Eigen::Isometry3d &X_world_part_start);
+        /** \brief Index of the robot / part with that name; -1 if none. */
+        int findRobot(const std::string &name) const;
+        int findPart(const std::string &name) const;
 
         std::size_t numRobots() const;
         std::size_t numParts() const;

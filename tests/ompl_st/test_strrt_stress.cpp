@@ -8,7 +8,7 @@
 #include <ompl/util/Console.h>
 
 #include <algorithm>
-#include <chrono>
+#include <ctime>
 #include <iostream>
 #include <limits>
 #include <sstream>
@@ -23,29 +23,54 @@ namespace og = ompl::geometric;
 namespace
 {
     constexpr std::uint32_t kFirstSeed = 1;
-    constexpr std::uint32_t kLastSeed = 100;
+    // Seeds 1..kLastSeed for the two required problems (2d_door, 7d_ball), 1..100 for the others.
+    constexpr std::uint32_t kLastSeed = 300;
+    std::uint32_t lastSeed(const std::string &problem)
+    {
+        return problem == "2d_door" || problem == "7d_ball" ? kLastSeed : 100u;
+    }
+
+    double threadCpuSeconds()
+    {
+        timespec ts{};
+        clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+        return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+    }
+
+    /** The 1 s limit of a stress run, as CPU time of the solving thread (solve() runs on the calling
+        thread): the CI machine is shared, and a wall-clock second can pass with the process hardly
+        scheduled (seen under the sanitizer build: a 50 ms solve reported as a 1.27 s timeout).
+        A generous wall-clock limit keeps a stuck planner from hanging the suite. */
+    ob::PlannerTerminationCondition cpuTimeLimit(double seconds)
+    {
+        const double start = threadCpuSeconds();
+        return ob::plannerOrTerminationCondition(
+            ob::PlannerTerminationCondition([start, seconds] { return threadCpuSeconds() - start >= seconds; }),
+            ob::timedPlannerTerminationCondition(30.0 * seconds));
+    }
 
     class STRRTStress : public ::testing::TestWithParam<std::string>
     {
     };
 }  // namespace
 
-TEST_P(STRRTStress, HundredSeedsAllValid)
+TEST_P(STRRTStress, ManySeedsAllValid)
 {
     ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
     std::ostringstream failures;
     unsigned int failed = 0;
     double worstSeconds = 0.0, totalSeconds = 0.0;
-    for (std::uint32_t seed = kFirstSeed; seed <= kLastSeed; ++seed)
+    const std::uint32_t last = lastSeed(GetParam());
+    for (std::uint32_t seed = kFirstSeed; seed <= last; ++seed)
     {
         auto p = ompl_st::demo::makeProblem(GetParam());
         auto planner = std::make_shared<ompl_st::STRRT>(p.si);
         planner->setSeed(seed);
         planner->setProblemDefinition(p.pdef);
         planner->setup();
-        const auto t0 = std::chrono::steady_clock::now();
-        const ob::PlannerStatus status = planner->solve(ob::timedPlannerTerminationCondition(1.0));
-        const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const double cpu0 = threadCpuSeconds();
+        const ob::PlannerStatus status = planner->solve(cpuTimeLimit(1.0));
+        const double seconds = threadCpuSeconds() - cpu0;
         worstSeconds = std::max(worstSeconds, seconds);
         totalSeconds += seconds;
         if (!(status == ob::PlannerStatus::EXACT_SOLUTION) || !p.pdef->hasExactSolution())
@@ -69,13 +94,13 @@ TEST_P(STRRTStress, HundredSeedsAllValid)
                      << p.lowerBoundArrival << "\n";
         }
     }
-    RecordProperty("worst_solve_seconds", std::to_string(worstSeconds));
-    RecordProperty("total_solve_seconds", std::to_string(totalSeconds));
-    EXPECT_EQ(failed, 0u) << failed << " of " << (kLastSeed - kFirstSeed + 1) << " seeds failed on "
+    RecordProperty("worst_solve_cpu_seconds", std::to_string(worstSeconds));
+    RecordProperty("total_solve_cpu_seconds", std::to_string(totalSeconds));
+    EXPECT_EQ(failed, 0u) << failed << " of " << (last - kFirstSeed + 1) << " seeds failed on "
                           << GetParam() << ":\n"
                           << failures.str();
-    std::cout << "[ stress   ] " << GetParam() << ": " << (kLastSeed - kFirstSeed + 1) << " seeds, total solve "
-              << totalSeconds << " s, worst " << worstSeconds << " s\n";
+    std::cout << "[ stress   ] " << GetParam() << ": " << (last - kFirstSeed + 1) << " seeds, total solve "
+              << totalSeconds << " s, worst " << worstSeconds << " s (CPU time)\n";
 }
 
 // 2d_door and 7d_ball are the required ones; the others are as cheap (milliseconds per seed) and

@@ -331,6 +331,31 @@ TEST(STRRT, SameSeedSamePath)
     }
 }
 
+TEST(STRRT, SameSeedSamePathWithSeveralGoalConfigurations)
+{
+    // A TimedGoal with two fixed goal configurations (keyframe alternatives): which one a goal root
+    // uses is a random choice, and setSeed() must make it reproducible too.
+    std::vector<og::PathGeometric> paths;
+    std::vector<DemoProblem> problems;
+    for (int run = 0; run < 3; ++run)
+    {
+        DemoProblem p = makeProblem("2d_door");
+        auto goal = std::make_shared<ompl_st::TimedGoal>(p.si);
+        goal->addConfiguration({9.5, 5.0});
+        goal->addConfiguration({9.5, 2.0});
+        goal->setTimeWindow(p.startTime, p.startTime + 100.0);
+        p.pdef->setGoal(goal);
+        auto planner = makePlanner(p, 5);
+        ASSERT_TRUE(planner->solve(ob::timedPlannerTerminationCondition(5.0)) == ob::PlannerStatus::EXACT_SOLUTION);
+        paths.push_back(solutionPath(p));
+        problems.push_back(p);
+    }
+    for (std::size_t i = 1; i < paths.size(); ++i)
+        EXPECT_TRUE(samePath(*problems[0].space, paths[0], paths[i]))
+            << "run 0:\n" << st_test::describe(*problems[0].space, paths[0]) << "run " << i << ":\n"
+            << st_test::describe(*problems[i].space, paths[i]);
+}
+
 TEST(STRRT, ClearThenSolveAgain)
 {
     DemoProblem p = makeProblem("2d_door");

@@ -82,7 +82,15 @@ namespace stamp::scene
         likewise J_B for body B (zero if B does not depend on q), then
             d distance / dq = normal^T (J_A(pointA) - J_B(pointB)).
         For "robot vs world" queries, A is always the robot's link, so d/dq = normal^T J_A.
-        The normal is continuous through contact (it does not flip when penetration begins). */
+        The normal is continuous through contact (it does not flip when penetration begins).
+
+        Accuracy: sphere/capsule pairs with spheres, capsules and boxes are computed in closed
+        form (exact; only a capsule axis that enters a box falls back to EPA). Other convex
+        pairs use FCL's libccd GJK (separated; converges from above, errors up to ~1e-4 m seen)
+        and EPA (penetrating; ~1e-6 m on boxes). Meshes are triangle surfaces: a penetration
+        depth involving a mesh is FCL's contact-based estimate, its witness points straddle the
+        deepest contact along the normal, and a body wholly inside a closed mesh is not in
+        collision at all. */
     struct DistanceResult
     {
         double distance{std::numeric_limits<double>::infinity()};
@@ -96,7 +104,7 @@ namespace stamp::scene
         bool found() const { return bodyA.valid() && bodyB.valid(); }
     };
 
-    /** \brief All bodies of a construction scene in FCL, with a two-tree broad phase.
+    /** \brief All bodies of a construction scene in FCL, with a broad phase (see BodyKind).
 
         Usage: add groups (one per robot, one per part, one for the static environment), add
         bodies to them (each body is one or more shapes rigidly attached to a body frame), then
@@ -130,7 +138,8 @@ namespace stamp::scene
         GroupId addGroup(const std::string &name, BodyKind kind);
 
         /** \brief Add a body of one or more shapes (X_parent_shape is relative to the body frame)
-            at pose X_world_body. Meshes are loaded through assimp (cached by path and scale).
+            at pose X_world_body. Meshes are read by loadTriangleMesh (assimp), once per path and
+            scale, into FCL BVH models (OBBRSS).
             Names must be unique within the group. Throws std::invalid_argument on bad shapes
             (non-positive sizes, empty shape list) and std::runtime_error on unreadable meshes. */
         BodyId addBody(GroupId group, const std::string &name, const std::vector<PlacedShape> &shapes,

@@ -344,7 +344,7 @@ namespace ompl_st
                 t = lo + (bestArrival - lo) * rng.uniform01();
             if (timed != nullptr)
             {
-                if (!timed->sampleAtTime(t, scratch))
+                if (!timed->sampleAtTime(t, scratch, rng))
                     return false;  // lazy sampler has nothing (yet)
             }
             else

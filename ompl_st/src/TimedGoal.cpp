@@ -54,6 +54,12 @@ namespace ompl_st
 
     bool TimedGoal::sampleAtTime(double t, ob::State *state) const
     {
+        std::lock_guard<std::mutex> lock(rngMutex_);
+        return sampleAtTime(t, state, rng_);
+    }
+
+    bool TimedGoal::sampleAtTime(double t, ob::State *state, ompl::RNG &rng) const
+    {
         if (!isTimeInWindow(t))
             return false;
         std::optional<Configuration> q;
@@ -61,9 +67,9 @@ namespace ompl_st
             std::lock_guard<std::mutex> lock(mutex_);
             // Mix fixed goals and the lazy sampler; fall back to the other source when one has
             // nothing, so that an empty lazy sampler never blocks fixed goals.
-            const bool preferSampler = sampler_ && (fixed_.empty() || rng_.uniform01() < 0.5);
+            const bool preferSampler = sampler_ && (fixed_.empty() || rng.uniform01() < 0.5);
             if (!preferSampler && !fixed_.empty())
-                q = fixed_[rng_.uniformInt(0, static_cast<int>(fixed_.size()) - 1)];
+                q = fixed_[rng.uniformInt(0, static_cast<int>(fixed_.size()) - 1)];
         }
         if (!q && sampler_)
         {
@@ -82,7 +88,7 @@ namespace ompl_st
             {
                 std::lock_guard<std::mutex> lock(mutex_);
                 if (!fixed_.empty())
-                    q = fixed_[rng_.uniformInt(0, static_cast<int>(fixed_.size()) - 1)];
+                    q = fixed_[rng.uniformInt(0, static_cast<int>(fixed_.size()) - 1)];
             }
         }
         if (!q)
@@ -112,7 +118,7 @@ namespace ompl_st
         {
             double t;
             {
-                std::lock_guard<std::mutex> lock(mutex_);
+                std::lock_guard<std::mutex> lock(rngMutex_);
                 t = rng_.uniformReal(lo, hi);
             }
             if (sampleAtTime(t, st))

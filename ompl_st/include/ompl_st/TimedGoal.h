@@ -70,6 +70,9 @@ namespace ompl_st
 
         /** \brief Write into \a state (a space-time state) a goal at time \a t; false if none. */
         bool sampleAtTime(double t, ompl::base::State *state) const;
+        /** \brief The same, drawing the choice among goal sources from \a rng (a planner's seeded
+            RNG, so that a planner seed also fixes which goal configuration is used). */
+        bool sampleAtTime(double t, ompl::base::State *state, ompl::RNG &rng) const;
 
         /** \brief The known goal configurations (fixed + returned by the sampler so far). */
         std::vector<Configuration> knownConfigurations() const;
@@ -93,7 +96,8 @@ namespace ompl_st
         TimedGoalSampler sampler_;
         mutable std::vector<Configuration> sampled_;
         mutable std::mutex mutex_;
-        mutable ompl::RNG rng_;
+        mutable ompl::RNG rng_;           // used only without a caller's RNG
+        mutable std::mutex rngMutex_;
     };
 
     using TimedGoalPtr = std::shared_ptr<TimedGoal>;

@@ -31,6 +31,8 @@ target_compile_options(stamp_warnings INTERFACE -Wall -Wextra)
 add_subdirectory(ompl_st)
 if(NOT STAMP_OMPL_ST_ONLY)
   add_subdirectory(scene)
+  add_subdirectory(keyframes)
+  add_subdirectory(tamp)
 endif()
 
 if(STAMP_BUILD_TESTS)

@@ -8,3 +8,8 @@ if(TARGET stamp::scene)
   include(${CMAKE_CURRENT_SOURCE_DIR}/scene.cmake)
   include(${CMAKE_CURRENT_SOURCE_DIR}/scene_collision.cmake)
 endif()
+
+# keyframes (Eq. 4) solve times and success rates per robot type on the wall scenario.
+if(TARGET stamp::keyframes)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/keyframes.cmake)
+endif()

@@ -17,6 +17,12 @@ stamp_add_test_suite(ompl_st_tests ompl_st stamp::ompl_st ompl_st_demo_problems)
 if(TARGET stamp::scene)
   stamp_add_test_suite(scene_tests scene stamp::scene)
 endif()
+if(TARGET stamp::keyframes)
+  stamp_add_test_suite(keyframes_tests keyframes stamp::keyframes)
+endif()
+if(TARGET stamp::tamp)
+  stamp_add_test_suite(tamp_tests tamp stamp::tamp)
+endif()
 
 # The installed package must be usable by another CMake project: install this build into a
 # scratch prefix, then configure, build and run tests/consumer against it.

@@ -1,0 +1,1317 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Eq. 4 of the paper (Sec. IV-B) with NLopt: see KeyframeSolver.h for the formulation.
+#include <stamp/keyframes/KeyframeSolver.h>
+
+#include <nlopt.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <stdexcept>
+
+namespace stamp::keyframes
+{
+    using scene::BodyId;
+    using scene::CollisionWorld;
+    using scene::DistanceResult;
+    using scene::GroupId;
+    using scene::Kinematics;
+    using scene::RobotModel;
+
+    const char *toString(TaskKind kind)
+    {
+        switch (kind)
+        {
+            case TaskKind::Pick: return "pick";
+            case TaskKind::Place: return "place";
+            case TaskKind::Retract: return "retract";
+            case TaskKind::HandoverGive: return "handover_give";
+            case TaskKind::HandoverTake: return "handover_take";
+        }
+        return "?";
+    }
+
+    const char *toString(Algorithm algorithm)
+    {
+        switch (algorithm)
+        {
+            case Algorithm::Slsqp: return "slsqp";
+            case Algorithm::AuglagSlsqp: return "auglag_slsqp";
+            case Algorithm::AuglagLbfgs: return "auglag_lbfgs";
+        }
+        return "?";
+    }
+
+    namespace
+    {
+        constexpr double kPi = 3.14159265358979323846;
+
+        // Where the part is at a keyframe, and so which pose the tool is constrained against.
+        enum class PartAt
+        {
+            Start,
+            Goal,
+            Handover
+        };
+
+        bool isContact(TaskKind k) { return k != TaskKind::Retract; }
+
+        /** Per robot model: reach bounds (Sec. IV-B's cheap pre-check), base structure, posture weights. */
+        struct ModelInfo
+        {
+            bool mobile{false};        // q[0], q[1] prismatic along the root's x / y, q[2] yaw about z
+            double reachMax{0.0};      // horizontal tool distance from the (base) z axis, m
+            double reachMin{0.0};
+            double zMin{0.0}, zMax{0.0};  // tool height in the root frame
+            double forwardAngle{0.0};  // mean direction of the tool around the root z axis (mobile)
+            Eigen::VectorXd postureWeight;  // 0 for base / unbounded joints
+            // Sampled tool positions and approach directions (root frame, base joints at 0): the
+            // cheap pre-check of a grasp face's approach direction at a given place.
+            std::vector<Eigen::Vector3d> samplePos, sampleDir;
+            /** The tool's approach axis never tilts (a crane hook): the two tilt rows of the
+                orientation residual have zero gradient, which makes SLSQP's equality Jacobian
+                rank-deficient (measured: it then ran to the cost minimum, ignoring the
+                constraints). Such robots get only the twist row; the tilt is checked in verify(). */
+            bool fixedAxis{false};
+        };
+
+        ModelInfo analyse(const RobotModel &model, const scene::EndEffector &ee)
+        {
+            ModelInfo info;
+            const int n = model.dof();
+            auto jointOf = [&](int k) -> const scene::Joint & {
+                return model.joint(model.activeJoints()[static_cast<std::size_t>(k)]);
+            };
+            if (n >= 3)
+            {
+                const auto &jx = jointOf(0), &jy = jointOf(1), &jyaw = jointOf(2);
+                info.mobile = jx.type == scene::JointType::Prismatic && jy.type == scene::JointType::Prismatic &&
+                              jyaw.type != scene::JointType::Prismatic && jx.axis.isApprox(Eigen::Vector3d::UnitX()) &&
+                              jy.axis.isApprox(Eigen::Vector3d::UnitY()) && jyaw.axis.isApprox(Eigen::Vector3d::UnitZ());
+            }
+            info.postureWeight = Eigen::VectorXd::Ones(n);
+            for (int k = 0; k < n; ++k)
+            {
+                const auto &j = jointOf(k);
+                const double range = model.upperLimits()[k] - model.lowerLimits()[k];
+                if ((info.mobile && k < 3) || j.type == scene::JointType::Prismatic || !(range < 2 * kPi * 0.99))
+                    info.postureWeight[k] = 0.0;  // where a base or slewing joint stands is no "posture"
+            }
+            // Reach bounds by deterministic sampling (fixed seed: a property of the model, not of a
+            // solve, so it does not consume the caller's RNG).
+            Kinematics kin(std::shared_ptr<const RobotModel>(std::shared_ptr<const RobotModel>{}, &model));
+            std::mt19937_64 rng(12345);
+            Eigen::VectorXd q(n);
+            info.reachMax = 0.0;
+            info.reachMin = std::numeric_limits<double>::infinity();
+            info.zMin = std::numeric_limits<double>::infinity();
+            info.zMax = -std::numeric_limits<double>::infinity();
+            Eigen::Vector2d meanDir = Eigen::Vector2d::Zero();
+            for (int s = 0; s < 5000; ++s)
+            {
+                for (int k = 0; k < n; ++k)
+                {
+                    double lo = model.lowerLimits()[k], hi = model.upperLimits()[k];
+                    if (!std::isfinite(lo) || !std::isfinite(hi))
+                        lo = -kPi, hi = kPi;
+                    q[k] = std::uniform_real_distribution<double>(lo, hi)(rng);
+                    if (info.mobile && k < 3)
+                        q[k] = 0.0;
+                }
+                kin.update(q);
+                const Eigen::Isometry3d X_tool = kin.toolPose(ee);
+                const Eigen::Vector3d p = X_tool.translation();
+                info.samplePos.push_back(p);
+                info.sampleDir.push_back(X_tool.linear().col(2));
+                const double r = p.head<2>().norm();
+                info.reachMax = std::max(info.reachMax, r);
+                info.reachMin = std::min(info.reachMin, r);
+                info.zMin = std::min(info.zMin, p.z());
+                info.zMax = std::max(info.zMax, p.z());
+                if (r > 1e-6)
+                    meanDir += p.head<2>() / r;
+            }
+            info.fixedAxis = true;
+            for (const Eigen::Vector3d &d : info.sampleDir)
+                if (d.dot(info.sampleDir.front()) < std::cos(1e-3))
+                    info.fixedAxis = false;
+            info.forwardAngle = meanDir.norm() > 1e-3 ? std::atan2(meanDir.y(), meanDir.x()) : 0.0;
+            // Samples give an inner approximation: widen so the check never rejects a feasible case.
+            const double slack = 0.05 + 0.05 * info.reachMax;
+            info.reachMax += slack;
+            info.reachMin = std::max(0.0, info.reachMin - slack);
+            info.zMin -= slack;
+            info.zMax += slack;
+            return info;
+        }
+
+        /** One keyframe of the subproblem. */
+        struct Slot
+        {
+            std::size_t robot{0};
+            std::size_t task{0};
+            TaskKind kind{TaskKind::Pick};
+            PartAt partAt{PartAt::Start};
+            double time{0.0};
+            bool fixed{false};
+            int offset{-1};  // first variable of q in x (-1 when fixed)
+        };
+
+        /** A subproblem's structure: slots, grasp owners, validation. */
+        struct Layout
+        {
+            std::vector<Slot> slots;
+            std::vector<std::vector<int>> slotOf;   // [robot][task] -> slot index
+            std::vector<int> graspTask;             // per robot: task that chooses the grasp, -1 none
+            std::vector<const scene::EndEffector *> tools;
+            bool hasHandover{false};
+            double handoverTime{0.0};
+        };
+
+        Layout buildLayout(const Subproblem &p, const SwitchTimes &times, const FixedKeyframes *fixed)
+        {
+            if (p.robots.empty())
+                throw std::invalid_argument("keyframes: subproblem without robots");
+            if (!p.world.world || p.world.robotGroups.size() != p.robots.size() || !p.world.partBody.valid())
+                throw std::invalid_argument("keyframes: world view needs a world, one robot group per robot and the part body");
+            if (times.size() != p.robots.size())
+                throw std::invalid_argument("keyframes: switch times must have one row per robot");
+            Layout L;
+            L.slotOf.resize(p.robots.size());
+            L.graspTask.assign(p.robots.size(), -1);
+            bool haveGive = false, haveTake = false;
+            for (std::size_t r = 0; r < p.robots.size(); ++r)
+            {
+                const RobotSpec &rs = p.robots[r];
+                if (!rs.robot || !p.world.robotGroups[r])
+                    throw std::invalid_argument("keyframes: robot " + std::to_string(r) + " has no instance or group");
+                const scene::EndEffector *ee = rs.robot->model().findEndEffector(rs.endEffector);
+                if (!ee)
+                    throw std::invalid_argument("keyframes: robot '" + rs.robot->name() + "' has no end effector '" +
+                                                rs.endEffector + "'");
+                L.tools.push_back(ee);
+                if (times[r].size() != rs.tasks.size())
+                    throw std::invalid_argument("keyframes: robot '" + rs.robot->name() + "' needs one switch time per task");
+                const std::size_t nFixed =
+                    fixed && r < fixed->configurations.size() ? fixed->configurations[r].size() : 0;
+                if (nFixed > rs.tasks.size())
+                    throw std::invalid_argument("keyframes: more fixed keyframes than tasks");
+                bool holding = false;
+                PartAt last = PartAt::Start;
+                bool hadContact = false;
+                for (std::size_t j = 0; j < rs.tasks.size(); ++j)
+                {
+                    Slot s;
+                    s.robot = r;
+                    s.task = j;
+                    s.kind = rs.tasks[j];
+                    s.time = times[r][j];
+                    s.fixed = j < nFixed;
+                    if (j > 0 && !(s.time >= times[r][j - 1]))
+                        throw std::invalid_argument("keyframes: switch times of a robot must not decrease");
+                    switch (s.kind)
+                    {
+                        case TaskKind::Pick:
+                        case TaskKind::HandoverTake:
+                            if (holding || L.graspTask[r] >= 0)
+                                throw std::invalid_argument("keyframes: a robot grasps the part at most once per subproblem");
+                            L.graspTask[r] = static_cast<int>(j);
+                            holding = true;
+                            s.partAt = s.kind == TaskKind::Pick ? PartAt::Start : PartAt::Handover;
+                            break;
+                        case TaskKind::Place:
+                        case TaskKind::HandoverGive:
+                            if (!holding)
+                                throw std::invalid_argument(std::string("keyframes: ") + toString(s.kind) +
+                                                            " without a preceding pick or take");
+                            holding = false;
+                            s.partAt = s.kind == TaskKind::Place ? PartAt::Goal : PartAt::Handover;
+                            break;
+                        case TaskKind::Retract:
+                            if (!hadContact)
+                                throw std::invalid_argument("keyframes: retract without a preceding contact task");
+                            s.partAt = last;
+                            break;
+                    }
+                    if (s.kind == TaskKind::HandoverGive || s.kind == TaskKind::HandoverTake)
+                    {
+                        if (L.hasHandover && std::abs(L.handoverTime - s.time) > 1e-9)
+                            throw std::invalid_argument("keyframes: handover give and take need the same switch time");
+                        L.hasHandover = true;
+                        L.handoverTime = s.time;
+                        (s.kind == TaskKind::HandoverGive ? haveGive : haveTake) = true;
+                    }
+                    if (isContact(s.kind))
+                    {
+                        last = s.partAt;
+                        hadContact = true;
+                    }
+                    L.slotOf[r].push_back(static_cast<int>(L.slots.size()));
+                    L.slots.push_back(s);
+                }
+            }
+            if (haveGive != haveTake)
+                throw std::invalid_argument("keyframes: a handover needs both a give and a take");
+            return L;
+        }
+    }  // namespace
+
+    struct KeyframeSolver::Impl
+    {
+        Options options;
+        SolveStats stats;
+        std::map<const RobotModel *, ModelInfo> infos;
+        std::map<const scene::RobotInstance *, Kinematics> kinematics;
+
+        const ModelInfo &info(const RobotModel &model, const scene::EndEffector &ee)
+        {
+            auto it = infos.find(&model);
+            if (it == infos.end())
+                it = infos.emplace(&model, analyse(model, ee)).first;
+            return it->second;
+        }
+        Kinematics &kin(const scene::RobotInstance &robot)
+        {
+            auto it = kinematics.find(&robot);
+            if (it == kinematics.end())
+                it = kinematics.emplace(&robot, robot.makeKinematics()).first;
+            it->second.setBasePose(robot.basePose());
+            return it->second;
+        }
+
+        /** Could the tool touch \a p_world with approach direction \a d_world? Mobile robots: some
+            sample at about the same height with about the same elevation of the approach axis (the
+            base supplies x, y and yaw). Fixed robots: a sample near the point and direction. The
+            tolerances are loose: this only skips hopeless restarts (a face the tool cannot face). */
+        bool mayApproach(const RobotSpec &rs, const scene::EndEffector &ee, const Eigen::Vector3d &p_world,
+                         const Eigen::Vector3d &d_world)
+        {
+            const ModelInfo &mi = info(rs.robot->model(), ee);
+            const Eigen::Vector3d p = rs.robot->basePose().inverse() * p_world;
+            const Eigen::Vector3d d = rs.robot->basePose().linear().transpose() * d_world;
+            for (std::size_t i = 0; i < mi.samplePos.size(); ++i)
+            {
+                if (mi.mobile)
+                {
+                    if (std::abs(mi.samplePos[i].z() - p.z()) < 0.15 && std::abs(mi.sampleDir[i].z() - d.z()) < 0.3)
+                        return true;
+                }
+                else if ((mi.samplePos[i] - p).norm() < 0.25 && mi.sampleDir[i].dot(d) > 0.6)
+                    return true;
+            }
+            return false;
+        }
+
+        bool mayReach(const RobotSpec &rs, const scene::EndEffector &ee, const Eigen::Vector3d &p_world, double radius)
+        {
+            const ModelInfo &mi = info(rs.robot->model(), ee);
+            const Eigen::Vector3d p = rs.robot->basePose().inverse() * p_world;
+            if (p.z() < mi.zMin - radius || p.z() > mi.zMax + radius)
+                return false;
+            const RobotModel &m = rs.robot->model();
+            if (mi.mobile)
+            {
+                // Horizontal distance from the base's reachable x/y box.
+                const double dx = std::max({m.lowerLimits()[0] - p.x(), 0.0, p.x() - m.upperLimits()[0]});
+                const double dy = std::max({m.lowerLimits()[1] - p.y(), 0.0, p.y() - m.upperLimits()[1]});
+                return std::hypot(dx, dy) <= mi.reachMax + radius;
+            }
+            const double r = p.head<2>().norm();
+            return r <= mi.reachMax + radius && r >= mi.reachMin - radius;
+        }
+    };
+
+    namespace
+    {
+        /** Everything one solve attempt needs; evaluates Eq. 4's cost, equalities, inequalities. */
+        struct Problem
+        {
+            const Subproblem *sub{nullptr};
+            const Layout *L{nullptr};
+            const Options *opt{nullptr};
+            const FixedKeyframes *fixed{nullptr};
+            std::vector<Kinematics *> kin;
+            std::vector<const ModelInfo *> info;
+            std::vector<Eigen::VectorXd> home, qStart;
+            std::vector<std::vector<BodyId>> toolBodies;  // per robot: bodies rigidly moving with the tool
+            GroupId partGroup;
+
+            // Grasp per robot: fixed pose, or a family with variables.
+            std::vector<const GraspFamily *> family;
+            std::vector<int> graspOffset;     // first grasp variable, -1 fixed / none
+            std::vector<int> graspCount;      // 0..3 (s, w, theta present?)
+            std::vector<std::array<int, 3>> graspVar;  // index in x of s, w, theta or -1
+            std::vector<Eigen::Isometry3d> fixedGrasp;
+            int handoverOffset{-1};           // x, y, z, yaw of the part in the air
+            Eigen::Isometry3d fixedHandover{Eigen::Isometry3d::Identity()};
+            Eigen::Matrix3d handoverR0{Eigen::Matrix3d::Identity()};
+            int n{0};
+            int nEq{0}, nIneq{0};
+            std::vector<int> eqSlots;     // slots with a pose constraint (non-fixed)
+            std::vector<int> ineqSlots;   // slots with collision constraints (non-fixed)
+
+            // Cache of the last evaluation.
+            std::vector<double> lastX;
+            double f{0.0};
+            Eigen::VectorXd gradF, h, g;
+            Eigen::MatrixXd Jh, Jg;  // rows = constraints, cols = n
+            long evaluations{0};
+            Eigen::MatrixXd J6;       // scratch 6 x dof (resized per robot)
+            Eigen::VectorXd gradScratch;
+            std::vector<DistanceResult> pairs;
+
+            Eigen::VectorXd q(const double *x, std::size_t r, std::size_t j) const
+            {
+                const Slot &s = L->slots[static_cast<std::size_t>(L->slotOf[r][j])];
+                const int dof = kin[r]->model().dof();
+                if (s.fixed)
+                    return fixed->configurations[r][j];
+                return Eigen::Map<const Eigen::VectorXd>(x + s.offset, dof);
+            }
+
+            Eigen::Isometry3d graspPose(const double *x, std::size_t r) const
+            {
+                if (!family[r])
+                    return fixedGrasp[r];
+                const auto &v = graspVar[r];
+                const double s = v[0] >= 0 ? x[v[0]] : 0.0;
+                const double w = v[1] >= 0 ? x[v[1]] : 0.0;
+                const double th = v[2] >= 0 ? x[v[2]] : family[r]->theta0;
+                return family[r]->pose(s, w, th);
+            }
+
+            Eigen::Isometry3d handoverPose(const double *x) const
+            {
+                if (handoverOffset < 0)
+                    return fixedHandover;
+                Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+                X.translation() = Eigen::Vector3d(x[handoverOffset], x[handoverOffset + 1], x[handoverOffset + 2]);
+                X.linear() = Eigen::AngleAxisd(x[handoverOffset + 3], Eigen::Vector3d::UnitZ()) * handoverR0;
+                return X;
+            }
+
+            Eigen::Isometry3d partPose(const double *x, PartAt at) const
+            {
+                switch (at)
+                {
+                    case PartAt::Start: return sub->part.X_world_part_start;
+                    case PartAt::Goal: return sub->part.X_world_part_goal;
+                    case PartAt::Handover: return handoverPose(x);
+                }
+                return sub->part.X_world_part_start;
+            }
+
+            /** g_sw's tool target at slot s: X_world_part * X_part_tool * (retract offset). */
+            Eigen::Isometry3d target(const double *x, const Slot &s) const
+            {
+                Eigen::Isometry3d X = partPose(x, s.partAt) * graspPose(x, s.robot);
+                if (s.kind == TaskKind::Retract)
+                    X = X * Eigen::Translation3d(0, 0, -opt->retractClearance);
+                return X;
+            }
+
+            /** Put the world into the state of slot s (time, robots of the subproblem, part, allowed
+                contacts). Returns which tool bodies were allowed to touch the part (to undo). */
+            void stage(const double *x, const Slot &s, bool enable) const
+            {
+                CollisionWorld &world = *sub->world.world;
+                if (enable && sub->world.prepareAt)
+                    sub->world.prepareAt(s.time);
+                for (std::size_t r = 0; r < sub->robots.size(); ++r)
+                {
+                    const auto *group = sub->world.robotGroups[r];
+                    // A robot takes part in this keyframe if it has a switch at the same time.
+                    int slotHere = -1;
+                    if (r == s.robot)
+                        slotHere = L->slotOf[r][s.task];
+                    else
+                        for (int si : L->slotOf[r])
+                            if (std::abs(L->slots[static_cast<std::size_t>(si)].time - s.time) < 1e-9)
+                                slotHere = si;
+                    const bool present = slotHere >= 0;
+                    if (!enable)
+                    {
+                        world.setGroupEnabled(group->group(), true);
+                        for (BodyId b : toolBodies[r])
+                            world.setAllowedContact(b, partGroup, false);
+                        continue;
+                    }
+                    world.setGroupEnabled(group->group(), present);
+                    if (!present)
+                        continue;
+                    const Slot &here = L->slots[static_cast<std::size_t>(slotHere)];
+                    group->update(world, *kin[r], q(x, r, here.task));
+                    for (BodyId b : toolBodies[r])
+                        world.setAllowedContact(b, partGroup, isContact(here.kind));
+                }
+                if (enable)
+                    world.setBodyPose(sub->world.partBody, partPose(x, s.partAt));
+            }
+
+            void evaluate(const double *x)
+            {
+                if (!lastX.empty() && std::equal(lastX.begin(), lastX.end(), x))
+                    return;
+                lastX.assign(x, x + n);
+                ++evaluations;
+                f = 0.0;
+                gradF.setZero(n);
+                h.setZero(nEq);
+                Jh.setZero(nEq, n);
+                g.setZero(nIneq);
+                Jg.setZero(nIneq, n);
+
+                // ---- cost c_d (Eq. 4a): short motions between consecutive switches + posture ----
+                for (std::size_t r = 0; r < sub->robots.size(); ++r)
+                {
+                    for (std::size_t j = 0; j < L->slotOf[r].size(); ++j)
+                    {
+                        const Slot &s = L->slots[static_cast<std::size_t>(L->slotOf[r][j])];
+                        if (s.fixed)
+                            continue;
+                        const int dof = kin[r]->model().dof();
+                        const Eigen::VectorXd qj = q(x, r, j);
+                        const Eigen::VectorXd prev = j == 0 ? qStart[r] : q(x, r, j - 1);
+                        const Eigen::VectorXd d = qj - prev;
+                        const Eigen::VectorXd dp = qj - home[r];
+                        f += opt->stepWeight * d.squaredNorm() +
+                             opt->postureWeight * (info[r]->postureWeight.array() * dp.array().square()).sum();
+                        for (int k = 0; k < dof; ++k)
+                            gradF[s.offset + k] += 2 * opt->stepWeight * d[k] +
+                                                   2 * opt->postureWeight * info[r]->postureWeight[k] * dp[k];
+                        if (j > 0)
+                        {
+                            const Slot &sp = L->slots[static_cast<std::size_t>(L->slotOf[r][j - 1])];
+                            if (!sp.fixed)
+                                for (int k = 0; k < dof; ++k)
+                                    gradF[sp.offset + k] -= 2 * opt->stepWeight * d[k];
+                        }
+                    }
+                }
+
+                // ---- g_sw / g_goal pose equalities: tool = X_world_part * X_part_tool (* offset) ----
+                int row = 0;
+                for (int si : eqSlots)
+                {
+                    const Slot &s = L->slots[static_cast<std::size_t>(si)];
+                    const std::size_t r = s.robot;
+                    const int dof = kin[r]->model().dof();
+                    kin[r]->update(q(x, r, s.task));
+                    const Eigen::Isometry3d X_tool = kin[r]->toolPose(*L->tools[r]);
+                    const Eigen::Isometry3d X_t = target(x, s);
+                    const Eigen::Matrix3d R = X_tool.linear(), D = X_t.linear();
+                    h.segment<3>(row) = X_tool.translation() - X_t.translation();
+                    // Orientation residual: vector part of the error quaternion q_R q_D^-1 (sign chosen
+                    // with w >= 0), i.e. sin(angle / 2) * axis. Unlike the vee of the skew part of
+                    // R D^T it has no spurious zero at 180 deg and its Jacobian is regular up to
+                    // 180 deg (the skew form is singular at 90 deg: SLSQP stalled there, measured).
+                    Eigen::Quaterniond qe = Eigen::Quaterniond(R) * Eigen::Quaterniond(D).conjugate();
+                    if (qe.w() < 0)
+                        qe.coeffs() = -qe.coeffs();
+                    const Eigen::Vector3d ev = qe.vec();
+                    const bool twistOnly = info[r]->fixedAxis;
+                    if (twistOnly)
+                        h[row + 3] = ev.dot(D.col(2));
+                    else
+                        h.segment<3>(row + 3) = ev;
+                    Eigen::Matrix3d vx;
+                    vx << 0, -ev.z(), ev.y(), ev.z(), 0, -ev.x(), -ev.y(), ev.x(), 0;
+                    // d v = 0.5 (w I - [v]x) omega_tool  -  0.5 (w I + [v]x) omega_target
+                    const Eigen::Matrix3d Ar = 0.5 * (qe.w() * Eigen::Matrix3d::Identity() - vx);
+                    const Eigen::Matrix3d At = -0.5 * (qe.w() * Eigen::Matrix3d::Identity() + vx);
+                    J6.resize(6, dof);
+                    kin[r]->toolJacobian(*L->tools[r], J6);
+                    if (!s.fixed)
+                    {
+                        Jh.block(row, s.offset, 3, dof) = J6.topRows<3>();
+                        if (twistOnly)
+                            Jh.block(row + 3, s.offset, 1, dof) = D.col(2).transpose() * Ar * J6.bottomRows<3>();
+                        else
+                            Jh.block(row + 3, s.offset, 3, dof) = Ar * J6.bottomRows<3>();
+                    }
+                    // Target twists of the parameters: the residual moves by -v and At * omega.
+                    auto addParam = [&](int var, const Eigen::Vector3d &v, const Eigen::Vector3d &w) {
+                        if (var < 0)
+                            return;
+                        Jh.block<3, 1>(row, var) -= v;
+                        if (twistOnly)
+                            Jh(row + 3, var) += D.col(2).dot(At * w);
+                        else
+                            Jh.block<3, 1>(row + 3, var) += At * w;
+                    };
+                    const Eigen::Isometry3d X_wp = partPose(x, s.partAt);
+                    if (family[r])
+                    {
+                        addParam(graspVar[r][0], X_wp.linear() * family[r]->u, Eigen::Vector3d::Zero());
+                        addParam(graspVar[r][1], X_wp.linear() * family[r]->v, Eigen::Vector3d::Zero());
+                        // theta rotates about the tool z axis through the grasp point; a retract
+                        // target lies on that axis, so its origin does not move.
+                        addParam(graspVar[r][2], Eigen::Vector3d::Zero(), D.col(2));
+                    }
+                    if (s.partAt == PartAt::Handover && handoverOffset >= 0)
+                    {
+                        for (int k = 0; k < 3; ++k)
+                            addParam(handoverOffset + k, Eigen::Vector3d::Unit(k), Eigen::Vector3d::Zero());
+                        const Eigen::Vector3d z = Eigen::Vector3d::UnitZ();
+                        addParam(handoverOffset + 3, z.cross(X_t.translation() - X_wp.translation()), z);
+                    }
+                    row += twistOnly ? 4 : 6;
+                }
+
+                // ---- collision: signed distance >= margin at every remaining switch (Eq. 4b) ----
+                const int N = opt->collisionConstraintsPerKeyframe;
+                g.setConstant(-opt->collisionActivation);
+                CollisionWorld &world = *sub->world.world;
+                row = 0;
+                for (int si : ineqSlots)
+                {
+                    const Slot &s = L->slots[static_cast<std::size_t>(si)];
+                    const std::size_t r = s.robot;
+                    const int dof = kin[r]->model().dof();
+                    stage(x, s, true);
+                    const auto *group = sub->world.robotGroups[r];
+                    pairs = world.distancesBelow(group->group(), opt->collisionMargin + opt->collisionActivation);
+                    std::sort(pairs.begin(), pairs.end(),
+                              [](const DistanceResult &a, const DistanceResult &b) { return a.distance < b.distance; });
+                    J6.resize(6, dof);
+                    gradScratch.resize(dof);
+                    // kin[r] holds the slot's configuration (stage updated it last for robot r? make sure).
+                    kin[r]->update(q(x, r, s.task));
+                    for (int k = 0; k < N && k < static_cast<int>(pairs.size()); ++k)
+                    {
+                        g[row + k] = opt->collisionMargin - pairs[static_cast<std::size_t>(k)].distance;
+                        group->distanceGradient(*kin[r], pairs[static_cast<std::size_t>(k)], gradScratch, J6);
+                        Jg.block(row + k, s.offset, 1, dof) = -gradScratch.transpose();
+                    }
+                    row += N;
+                    if (s.partAt == PartAt::Handover && handoverOffset >= 0 && s.kind == TaskKind::HandoverGive)
+                    {
+                        // The part in the air must clear the world too; its pose is a variable.
+                        const DistanceResult d = world.minDistance(sub->world.partBody,
+                                                                   opt->collisionMargin + opt->collisionActivation);
+                        if (d.found())
+                        {
+                            g[row] = opt->collisionMargin - d.distance;
+                            const Eigen::Vector3d p_h(x[handoverOffset], x[handoverOffset + 1], x[handoverOffset + 2]);
+                            for (int k = 0; k < 3; ++k)
+                                Jg(row, handoverOffset + k) = -d.normal[k];
+                            Jg(row, handoverOffset + 3) =
+                                -d.normal.dot(Eigen::Vector3d::UnitZ().cross(d.pointA - p_h));
+                        }
+                        row += 1;
+                    }
+                }
+                if (!ineqSlots.empty())
+                    stage(x, L->slots[static_cast<std::size_t>(ineqSlots.front())], false);
+                if (std::getenv("STAMP_KF_TRACE"))
+                    std::fprintf(stderr, "  eval f=%.4f |h|=%.4g maxg=%.4g\n", f, h.norm(), g.size() ? g.maxCoeff() : 0.0);
+            }
+
+            static double objective(unsigned n, const double *x, double *grad, void *data)
+            {
+                auto *p = static_cast<Problem *>(data);
+                p->evaluate(x);
+                if (grad)
+                    std::copy(p->gradF.data(), p->gradF.data() + n, grad);
+                return p->f;
+            }
+            /** Phase 1: squared constraint violation (+ a trace of the cost), for LBFGS. */
+            static double penalty(unsigned n, const double *x, double *grad, void *data)
+            {
+                auto *p = static_cast<Problem *>(data);
+                p->evaluate(x);
+                const Eigen::VectorXd gp = p->g.cwiseMax(0.0);
+                const double w = 1e-3;
+                if (grad)
+                {
+                    Eigen::Map<Eigen::VectorXd> G(grad, n);
+                    G = 2.0 * p->Jh.transpose() * p->h + 2.0 * p->Jg.transpose() * gp + w * p->gradF;
+                }
+                return p->h.squaredNorm() + gp.squaredNorm() + w * p->f;
+            }
+            static void equalities(unsigned m, double *result, unsigned n, const double *x, double *grad, void *data)
+            {
+                auto *p = static_cast<Problem *>(data);
+                p->evaluate(x);
+                for (unsigned i = 0; i < m; ++i)
+                {
+                    result[i] = p->h[i];
+                    if (grad)
+                        for (unsigned k = 0; k < n; ++k)
+                            grad[i * n + k] = p->Jh(i, k);
+                }
+            }
+            static void inequalities(unsigned m, double *result, unsigned n, const double *x, double *grad, void *data)
+            {
+                auto *p = static_cast<Problem *>(data);
+                p->evaluate(x);
+                for (unsigned i = 0; i < m; ++i)
+                {
+                    result[i] = p->g[i];
+                    if (grad)
+                        for (unsigned k = 0; k < n; ++k)
+                            grad[i * n + k] = p->Jg(i, k);
+                }
+            }
+        };
+
+        std::vector<BodyId> rigidToolBodies(const scene::RobotCollisionGroup &group, const RobotModel &model, int toolLink)
+        {
+            // The tool's rigid body: up from the tool link through fixed joints, then all links
+            // hanging off that root through fixed joints (suction cup, fingers, hand).
+            int root = toolLink;
+            while (true)
+            {
+                const scene::Link &l = model.link(root);
+                if (l.parentJoint < 0 || model.joint(l.parentJoint).isActive())
+                    break;
+                root = l.parentLink;
+            }
+            std::vector<BodyId> bodies;
+            std::vector<int> stack{root};
+            while (!stack.empty())
+            {
+                const int li = stack.back();
+                stack.pop_back();
+                if (group.linkBody(li).valid())
+                    bodies.push_back(group.linkBody(li));
+                for (int ji : model.link(li).childJoints)
+                    if (!model.joint(ji).isActive())
+                        stack.push_back(model.joint(ji).childLink);
+            }
+            return bodies;
+        }
+
+        double angleBetween(const Eigen::Matrix3d &A, const Eigen::Matrix3d &B)
+        {
+            const double c = std::clamp(0.5 * ((A.transpose() * B).trace() - 1.0), -1.0, 1.0);
+            return std::acos(c);
+        }
+    }  // namespace
+
+    KeyframeSolver::KeyframeSolver(Options options) : impl_(std::make_unique<Impl>())
+    {
+        impl_->options = options;
+    }
+    KeyframeSolver::~KeyframeSolver() = default;
+    KeyframeSolver::KeyframeSolver(KeyframeSolver &&) noexcept = default;
+    KeyframeSolver &KeyframeSolver::operator=(KeyframeSolver &&) noexcept = default;
+    const Options &KeyframeSolver::options() const { return impl_->options; }
+    void KeyframeSolver::setOptions(const Options &options) { impl_->options = options; }
+    const SolveStats &KeyframeSolver::lastStats() const { return impl_->stats; }
+
+    bool KeyframeSolver::mayReach(const RobotSpec &robot, const Eigen::Vector3d &p_world, double radius)
+    {
+        const scene::EndEffector *ee = robot.robot->model().findEndEffector(robot.endEffector);
+        if (!ee)
+            throw std::invalid_argument("keyframes: unknown end effector '" + robot.endEffector + "'");
+        return impl_->mayReach(robot, *ee, p_world, radius);
+    }
+
+    std::optional<Keyframes> KeyframeSolver::solve(const Subproblem &sub, const FixedKeyframes &fixed,
+                                                   const SwitchTimes &times, std::mt19937_64 &rng)
+    {
+        using Clock = std::chrono::steady_clock;
+        const auto t0 = Clock::now();
+        Impl &I = *impl_;
+        const Options &o = I.options;
+        I.stats = SolveStats{};
+        auto seconds = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
+        auto fail = [&](const std::string &why) -> std::optional<Keyframes> {
+            I.stats.failure = why;
+            I.stats.seconds = seconds();
+            return std::nullopt;
+        };
+
+        Layout L = buildLayout(sub, times, &fixed);
+        const std::size_t R = sub.robots.size();
+        CollisionWorld &world = *sub.world.world;
+        const double radius = 0.5 * sub.part.size.norm();
+
+        Problem P;
+        P.sub = &sub;
+        P.L = &L;
+        P.opt = &o;
+        P.fixed = &fixed;
+        P.partGroup = world.bodyGroup(sub.world.partBody);
+        P.family.assign(R, nullptr);
+        P.graspOffset.assign(R, -1);
+        P.graspCount.assign(R, 0);
+        P.graspVar.assign(R, {-1, -1, -1});
+        P.fixedGrasp.assign(R, Eigen::Isometry3d::Identity());
+        std::vector<std::vector<GraspFamily>> families(R);
+        for (std::size_t r = 0; r < R; ++r)
+        {
+            const RobotSpec &rs = sub.robots[r];
+            P.kin.push_back(&I.kin(*rs.robot));
+            P.info.push_back(&I.info(rs.robot->model(), *L.tools[r]));
+            P.home.push_back(rs.robot->model().home());
+            P.qStart.push_back(rs.q_start.size() == rs.robot->dof() ? rs.q_start : rs.robot->model().home());
+            P.toolBodies.push_back(rigidToolBodies(*sub.world.robotGroups[r], rs.robot->model(), L.tools[r]->link));
+            const int gt = L.graspTask[r];
+            const bool graspFixed = gt >= 0 && L.slots[static_cast<std::size_t>(L.slotOf[r][static_cast<std::size_t>(gt)])].fixed;
+            if (graspFixed)
+            {
+                if (r >= fixed.grasps.size() || !fixed.grasps[r])
+                    throw std::invalid_argument("keyframes: a fixed pick/take needs its grasp in the fixed keyframes");
+                P.fixedGrasp[r] = fixed.grasps[r]->X_part_tool;
+            }
+            else if (gt >= 0)
+            {
+                // Faces the part rests on at start (pick) or goal (place) cannot be touched.
+                std::vector<GraspFamily> candidates;
+                for (const GraspFamily &gf : graspFamilies(*L.tools[r], sub.part.size, o.faceInset, o.fingerDepth))
+                {
+                    const Eigen::Vector3d n = boxFaces(sub.part.size)[static_cast<std::size_t>(gf.face)].normal;
+                    bool ok = true;
+                    for (int si : L.slotOf[r])
+                    {
+                        const Slot &s = L.slots[static_cast<std::size_t>(si)];
+                        if (s.partAt == PartAt::Handover)
+                            continue;
+                        const Eigen::Isometry3d &X = s.partAt == PartAt::Start ? sub.part.X_world_part_start
+                                                                                : sub.part.X_world_part_goal;
+                        if ((X.linear() * n).z() < -0.7)
+                            ok = false;
+                    }
+                    if (ok)
+                        candidates.push_back(gf);
+                }
+                // Skip faces the tool cannot approach where the part is (sampled workspace);
+                // if the samples reject all, keep all (the pre-check must never be the only reason).
+                for (const GraspFamily &gf : candidates)
+                {
+                    bool plausible = true;
+                    for (int si : L.slotOf[r])
+                    {
+                        const Slot &s = L.slots[static_cast<std::size_t>(si)];
+                        if (s.partAt == PartAt::Handover || s.kind == TaskKind::Retract)
+                            continue;
+                        const Eigen::Isometry3d X = (s.partAt == PartAt::Start ? sub.part.X_world_part_start
+                                                                                : sub.part.X_world_part_goal) * gf.pose(0, 0, gf.theta0);
+                        plausible = plausible && I.mayApproach(rs, *L.tools[r], X.translation(), X.linear().col(2));
+                    }
+                    if (plausible)
+                        families[r].push_back(gf);
+                    else
+                        ++I.stats.skippedUnreachable;
+                }
+                if (families[r].empty())
+                    families[r] = candidates;
+                if (families[r].empty())
+                    return fail("robot '" + rs.robot->name() + "': no grasp of the part fits its tool");
+            }
+        }
+        bool handoverVariable = false;
+        if (L.hasHandover)
+        {
+            bool anyFree = false, anyFixed = false;
+            for (const Slot &s : L.slots)
+                if (s.partAt == PartAt::Handover && s.kind != TaskKind::Retract)
+                    (s.fixed ? anyFixed : anyFree) = true;
+            if (anyFixed)
+            {
+                if (!fixed.X_world_part_handover)
+                    throw std::invalid_argument("keyframes: a fixed handover keyframe needs the handover pose");
+                P.fixedHandover = *fixed.X_world_part_handover;
+            }
+            handoverVariable = anyFree && !anyFixed;
+        }
+
+        // ---- variable layout: configurations, grasp parameters, handover pose ----
+        std::vector<Slot> &slots = L.slots;
+        int n = 0;
+        for (Slot &s : slots)
+            if (!s.fixed)
+            {
+                s.offset = n;
+                n += sub.robots[s.robot].robot->dof();
+                P.eqSlots.push_back(static_cast<int>(&s - slots.data()));
+                P.ineqSlots.push_back(static_cast<int>(&s - slots.data()));
+            }
+        const int nConfig = n;
+        if (P.eqSlots.empty())
+            return fail("nothing to solve: every keyframe is fixed");
+
+        // ---- deterministic pre-checks (skip all restarts when hopeless) ----
+        for (const Slot &s : slots)
+        {
+            if (s.fixed || s.partAt == PartAt::Handover)
+                continue;
+            const Eigen::Vector3d p = (s.partAt == PartAt::Start ? sub.part.X_world_part_start
+                                                                  : sub.part.X_world_part_goal).translation();
+            if (!I.mayReach(sub.robots[s.robot], *L.tools[s.robot], p, radius + o.retractClearance))
+            {
+                I.stats.skippedUnreachable = o.maxRestarts;
+                return fail("robot '" + sub.robots[s.robot].robot->name() + "' cannot reach the part for its " +
+                            toString(s.kind) + " (workspace bounds)");
+            }
+        }
+        for (const Slot &s : slots)
+        {
+            if (s.fixed || s.kind != TaskKind::Place)
+                continue;
+            // Blocked goal: the part at its goal (all subproblem robots away) must not penetrate.
+            if (sub.world.prepareAt)
+                sub.world.prepareAt(s.time);
+            for (std::size_t r = 0; r < R; ++r)
+                world.setGroupEnabled(sub.world.robotGroups[r]->group(), false);
+            world.setBodyPose(sub.world.partBody, sub.part.X_world_part_goal);
+            const DistanceResult d = world.minDistance(sub.world.partBody, 0.0);
+            for (std::size_t r = 0; r < R; ++r)
+                world.setGroupEnabled(sub.world.robotGroups[r]->group(), true);
+            if (d.found() && d.distance < -o.goalPenetration)
+                return fail("goal pose is blocked (penetration " + std::to_string(-d.distance) + " m with '" +
+                            world.bodyName(d.bodyB) + "')");
+        }
+
+        std::vector<double> x, lb, ub;
+        std::vector<std::size_t> famChoice(R, 0);
+        for (int restart = 0; restart < o.maxRestarts; ++restart)
+        {
+            if (seconds() > o.timeLimit)
+                break;
+            // ---- random discrete choices: a grasp family (face) per grasping robot ----
+            n = nConfig;
+            for (std::size_t r = 0; r < R; ++r)
+            {
+                P.family[r] = nullptr;
+                P.graspVar[r] = {-1, -1, -1};
+                if (families[r].empty())
+                    continue;
+                famChoice[r] = std::uniform_int_distribution<std::size_t>(0, families[r].size() - 1)(rng);
+                const GraspFamily &gf = families[r][famChoice[r]];
+                P.family[r] = &gf;
+                if (gf.rangeU > 0)
+                    P.graspVar[r][0] = n++;
+                if (gf.rangeV > 0)
+                    P.graspVar[r][1] = n++;
+                if (gf.freeRotation)
+                    P.graspVar[r][2] = n++;
+            }
+            P.handoverOffset = -1;
+            if (handoverVariable)
+            {
+                P.handoverOffset = n;
+                n += 4;
+                P.handoverR0 = sub.part.X_world_part_start.linear();
+            }
+            P.n = n;
+            P.nEq = 0;
+            for (int si : P.eqSlots)
+                P.nEq += P.info[slots[static_cast<std::size_t>(si)].robot]->fixedAxis ? 4 : 6;
+            P.nIneq = 0;
+            for (int si : P.ineqSlots)
+                P.nIneq += o.collisionConstraintsPerKeyframe +
+                           ((handoverVariable && slots[static_cast<std::size_t>(si)].kind == TaskKind::HandoverGive) ? 1 : 0);
+            P.lastX.clear();
+
+            // ---- bounds and random initialization (Sec. IV-B: random configurations) ----
+            x.assign(static_cast<std::size_t>(n), 0.0);
+            lb.assign(static_cast<std::size_t>(n), -HUGE_VAL);
+            ub.assign(static_cast<std::size_t>(n), HUGE_VAL);
+            std::normal_distribution<double> noise(0.0, o.initNoise);
+            std::uniform_real_distribution<double> U(0.0, 1.0);
+            Eigen::Vector3d handoverInit = 0.5 * (sub.part.X_world_part_start.translation() +
+                                                  sub.part.X_world_part_goal.translation());
+            handoverInit.z() = std::max(handoverInit.z(), 1.2) + 0.3 * U(rng);
+            for (std::size_t r = 0; r < R; ++r)
+            {
+                const RobotModel &m = sub.robots[r].robot->model();
+                const ModelInfo &mi = *P.info[r];
+                const int dof = m.dof();
+                PartAt lastAt = PartAt::Start;
+                double phi = 0.0, dist = 0.0, yawNoise = 0.0;
+                bool haveBase = false;
+                Eigen::VectorXd prev = P.qStart[r];
+                for (std::size_t j = 0; j < L.slotOf[r].size(); ++j)
+                {
+                    const Slot &s = slots[static_cast<std::size_t>(L.slotOf[r][j])];
+                    if (s.fixed)
+                    {
+                        prev = fixed.configurations[r][j];
+                        continue;
+                    }
+                    Eigen::VectorXd qi(dof);
+                    const bool uniform = !mi.mobile && U(rng) < 0.5;
+                    for (int k = 0; k < dof; ++k)
+                    {
+                        double lo = m.lowerLimits()[k], hi = m.upperLimits()[k];
+                        lb[static_cast<std::size_t>(s.offset + k)] = lo;
+                        ub[static_cast<std::size_t>(s.offset + k)] = hi;
+                        if (!std::isfinite(lo) || !std::isfinite(hi))
+                            lo = -kPi, hi = kPi;
+                        qi[k] = uniform ? lo + (hi - lo) * U(rng) : P.home[r][k] + noise(rng);
+                    }
+                    if (mi.mobile)
+                    {
+                        // Base around the part where this keyframe touches it, facing it; keyframes at
+                        // the same place (place, then retract) start from the same base.
+                        if (!haveBase || s.partAt != lastAt)
+                        {
+                            phi = 2 * kPi * U(rng);
+                            dist = mi.reachMax * (o.baseDistanceMin + (o.baseDistanceMax - o.baseDistanceMin) * U(rng));
+                            yawNoise = 0.3 * (2 * U(rng) - 1);
+                            haveBase = true;
+                        }
+                        const Eigen::Vector3d p_world =
+                            s.partAt == PartAt::Start  ? sub.part.X_world_part_start.translation()
+                            : s.partAt == PartAt::Goal ? sub.part.X_world_part_goal.translation()
+                                                       : handoverInit;
+                        const Eigen::Vector3d p = sub.robots[r].robot->basePose().inverse() * p_world;
+                        qi[0] = p.x() - dist * std::cos(phi);
+                        qi[1] = p.y() - dist * std::sin(phi);
+                        double yaw = phi - mi.forwardAngle + yawNoise;
+                        // Keep yaw close to the previous keyframe's (continuity of the base).
+                        while (yaw - prev[2] > kPi)
+                            yaw -= 2 * kPi;
+                        while (yaw - prev[2] < -kPi)
+                            yaw += 2 * kPi;
+                        qi[2] = yaw;
+                    }
+                    lastAt = s.partAt;
+                    qi = m.clampToLimits(qi);
+                    for (int k = 0; k < dof; ++k)
+                        x[static_cast<std::size_t>(s.offset + k)] = qi[k];
+                    prev = qi;
+                }
+                if (P.family[r])
+                {
+                    const GraspFamily &gf = *P.family[r];
+                    const auto &v = P.graspVar[r];
+                    if (v[0] >= 0)
+                    {
+                        lb[v[0]] = -gf.rangeU, ub[v[0]] = gf.rangeU;
+                        x[v[0]] = gf.rangeU * (2 * U(rng) - 1) * 0.5;
+                    }
+                    if (v[1] >= 0)
+                    {
+                        lb[v[1]] = -gf.rangeV, ub[v[1]] = gf.rangeV;
+                        x[v[1]] = gf.rangeV * (2 * U(rng) - 1) * 0.5;
+                    }
+                    if (v[2] >= 0)
+                    {
+                        lb[v[2]] = -2 * kPi, ub[v[2]] = 2 * kPi;
+                        x[v[2]] = 2 * kPi * U(rng) - kPi;
+                    }
+                }
+            }
+            if (handoverVariable)
+            {
+                const int h0 = P.handoverOffset;
+                for (int k = 0; k < 3; ++k)
+                {
+                    x[h0 + k] = handoverInit[k];
+                    lb[h0 + k] = handoverInit[k] - 10.0;
+                    ub[h0 + k] = handoverInit[k] + 10.0;
+                }
+                lb[h0 + 2] = 0.0;
+                x[h0 + 3] = 2 * kPi * U(rng) - kPi;
+                lb[h0 + 3] = -2 * kPi;
+                ub[h0 + 3] = 2 * kPi;
+            }
+
+            if (std::getenv("STAMP_KF_GRADCHECK") && restart == 0)
+            {
+                P.lastX.clear();
+                P.evaluate(x.data());
+                const Eigen::VectorXd h0 = P.h, g0 = P.g, gf0 = P.gradF;
+                const Eigen::MatrixXd Jh0 = P.Jh, Jg0 = P.Jg;
+                const double f0 = P.f;
+                for (int k = 0; k < n; ++k)
+                {
+                    std::vector<double> xp = x;
+                    xp[k] += 1e-6;
+                    P.lastX.clear();
+                    P.evaluate(xp.data());
+                    const Eigen::VectorXd dh = (P.h - h0) / 1e-6, dg = (P.g - g0) / 1e-6;
+                    std::fprintf(stderr, "var %d: df %g vs %g | dh err %g (norm %g) | dg err %g (norm %g)\n", k,
+                                 (P.f - f0) / 1e-6, gf0[k], (dh - Jh0.col(k)).norm(), dh.norm(),
+                                 (dg - Jg0.col(k)).norm(), dg.norm());
+                }
+                P.lastX.clear();
+            }
+            // ---- NLopt ----
+            long before = P.evaluations;
+            if (o.feasibilityPhase)
+            {
+                // Phase 1: LBFGS on the squared violation brings the start near the constraint
+                // manifold; SLSQP alone stalls from far-off random starts (line search collapse,
+                // measured: most restarts ended by xtol after ~15 evaluations).
+                nlopt_opt pre = nlopt_create(NLOPT_LD_LBFGS, static_cast<unsigned>(n));
+                nlopt_set_lower_bounds(pre, lb.data());
+                nlopt_set_upper_bounds(pre, ub.data());
+                nlopt_set_min_objective(pre, &Problem::penalty, &P);
+                nlopt_set_maxeval(pre, o.feasibilityEvaluations);
+                nlopt_set_stopval(pre, 1e-10);
+                nlopt_set_xtol_rel(pre, 1e-10);
+                double fp = 0.0;
+                nlopt_optimize(pre, x.data(), &fp);
+                nlopt_destroy(pre);
+                if (std::getenv("STAMP_KF_DEBUG"))
+                    std::fprintf(stderr, "  phase 1: violation %g after %ld evals\n", fp, P.evaluations - before);
+            }
+            const nlopt_algorithm outer = o.algorithm == Algorithm::Slsqp ? NLOPT_LD_SLSQP : NLOPT_AUGLAG;
+            nlopt_opt solver = nlopt_create(outer, static_cast<unsigned>(n));
+            nlopt_opt local = nullptr;
+            if (o.algorithm != Algorithm::Slsqp)
+            {
+                local = nlopt_create(o.algorithm == Algorithm::AuglagLbfgs ? NLOPT_LD_LBFGS : NLOPT_LD_SLSQP,
+                                     static_cast<unsigned>(n));
+                nlopt_set_ftol_rel(local, 1e-10);
+                nlopt_set_xtol_rel(local, 1e-8);
+                nlopt_set_maxeval(local, std::max(20, o.maxEvaluations / 5));
+                nlopt_set_local_optimizer(solver, local);
+            }
+            nlopt_set_lower_bounds(solver, lb.data());
+            nlopt_set_upper_bounds(solver, ub.data());
+            nlopt_set_min_objective(solver, &Problem::objective, &P);
+            const std::vector<double> tolEq(static_cast<std::size_t>(P.nEq), 1e-6);
+            const std::vector<double> tolIneq(static_cast<std::size_t>(P.nIneq), 1e-6);
+            nlopt_add_equality_mconstraint(solver, static_cast<unsigned>(P.nEq), &Problem::equalities, &P, tolEq.data());
+            if (P.nIneq > 0)
+                nlopt_add_inequality_mconstraint(solver, static_cast<unsigned>(P.nIneq), &Problem::inequalities, &P,
+                                                 tolIneq.data());
+            nlopt_set_maxeval(solver, o.maxEvaluations);
+            nlopt_set_xtol_rel(solver, 1e-8);
+            // No ftol: NLopt's SLSQP tests it on f alone and stops while still infeasible (measured:
+            // most restarts ended after ~5 evaluations with 1e-10).
+            nlopt_set_ftol_rel(solver, 0.0);
+            nlopt_set_maxtime(solver, std::max(1e-3, o.timeLimit - seconds()));
+            double fval = 0.0;
+            const nlopt_result code = nlopt_optimize(solver, x.data(), &fval);
+            if (std::getenv("STAMP_KF_DEBUG"))
+            {
+                std::fprintf(stderr, "restart %d: nlopt %d f=%g evals=%ld face %d\n", restart, static_cast<int>(code), fval, P.evaluations - before, P.family[0] ? P.family[0]->face : -1);
+                P.lastX.clear();
+                P.evaluate(x.data());
+                std::fprintf(stderr, "    |h| %.4g\n", P.h.norm());
+                for (int e = 0; e < P.nIneq; ++e)
+                    if (P.g[e] > 1e-4)
+                        std::fprintf(stderr, "    ineq %d: %.4f\n", e, P.g[e]);
+            }
+            nlopt_destroy(solver);
+            if (local)
+                nlopt_destroy(local);
+            ++I.stats.restarts;
+            I.stats.evaluations += P.evaluations - before;
+
+            // ---- decode and re-verify independently ----
+            Keyframes kf;
+            kf.times = times;
+            kf.configurations.resize(R);
+            kf.grasps.assign(R, std::nullopt);
+            for (std::size_t r = 0; r < R; ++r)
+            {
+                for (std::size_t j = 0; j < L.slotOf[r].size(); ++j)
+                    kf.configurations[r].push_back(P.q(x.data(), r, j));
+                if (L.graspTask[r] >= 0)
+                {
+                    Grasp gr;
+                    gr.X_part_tool = P.graspPose(x.data(), r);
+                    gr.face = P.family[r] ? P.family[r]->face : (r < fixed.grasps.size() && fixed.grasps[r] ? fixed.grasps[r]->face : -1);
+                    kf.grasps[r] = gr;
+                }
+            }
+            if (L.hasHandover)
+                kf.X_world_part_handover = P.handoverPose(x.data());
+            P.lastX.clear();
+            P.evaluate(x.data());
+            kf.cost = P.f;
+            const Verification v = verify(sub, kf);
+            if (v.ok)
+            {
+                I.stats.seconds = seconds();
+                I.stats.evaluations = P.evaluations;
+                return kf;
+            }
+            ++I.stats.verificationFailures;
+            I.stats.failure = v.message;
+        }
+        I.stats.evaluations = P.evaluations;
+        return fail(I.stats.failure.empty() ? "time limit before the first restart" : "no verified solution: " + I.stats.failure);
+    }
+
+    Verification KeyframeSolver::verify(const Subproblem &sub, const Keyframes &kf) const
+    {
+        Verification v;
+        const Options &o = impl_->options;
+        auto failWith = [&](const std::string &m) {
+            if (v.message.empty())
+                v.message = m;
+        };
+        const Layout L = buildLayout(sub, kf.times, &kf);
+        const std::size_t R = sub.robots.size();
+        CollisionWorld &world = *sub.world.world;
+        for (std::size_t r = 0; r < R; ++r)
+            if (kf.configurations[r].size() != sub.robots[r].tasks.size())
+            {
+                v.message = "keyframes incomplete for robot " + std::to_string(r);
+                return v;
+            }
+        // Own kinematics (verify is const and must not share the optimizer's workspaces).
+        std::vector<Kinematics> kins;
+        for (const RobotSpec &rs : sub.robots)
+            kins.push_back(rs.robot->makeKinematics());
+        Problem P;  // used only for its staging/target helpers, everything fixed
+        P.sub = &sub;
+        P.L = &L;
+        P.opt = &o;
+        P.fixed = &kf;
+        P.partGroup = world.bodyGroup(sub.world.partBody);
+        P.family.assign(R, nullptr);
+        P.graspVar.assign(R, {-1, -1, -1});
+        P.fixedGrasp.assign(R, Eigen::Isometry3d::Identity());
+        for (std::size_t r = 0; r < R; ++r)
+        {
+            P.kin.push_back(&kins[r]);
+            P.toolBodies.push_back(rigidToolBodies(*sub.world.robotGroups[r], sub.robots[r].robot->model(), L.tools[r]->link));
+            if (L.graspTask[r] >= 0)
+            {
+                if (r >= kf.grasps.size() || !kf.grasps[r])
+                {
+                    v.message = "missing grasp for robot " + std::to_string(r);
+                    return v;
+                }
+                P.fixedGrasp[r] = kf.grasps[r]->X_part_tool;
+            }
+        }
+        if (L.hasHandover)
+        {
+            if (!kf.X_world_part_handover)
+            {
+                v.message = "missing handover pose";
+                return v;
+            }
+            P.fixedHandover = *kf.X_world_part_handover;
+        }
+        // Grasp geometry: the tool point on its face, inside the inset, z against the normal.
+        for (std::size_t r = 0; r < R; ++r)
+        {
+            if (L.graspTask[r] < 0)
+                continue;
+            const Grasp &gr = *kf.grasps[r];
+            if (gr.face < 0 || gr.face > 5)
+            {
+                failWith("grasp without a face");
+                continue;
+            }
+            const BoxFace f = boxFaces(sub.part.size)[static_cast<std::size_t>(gr.face)];
+            const Eigen::Vector3d p = gr.X_part_tool.translation();
+            const Eigen::Vector3d z = gr.X_part_tool.linear().col(2);
+            const double zErr = std::acos(std::clamp(-z.dot(f.normal), -1.0, 1.0));
+            v.maxAngleError = std::max(v.maxAngleError, zErr);
+            if (zErr > o.angleTolerance)
+                failWith("grasp axis not against the face normal");
+            if (L.tools[r]->type == scene::EndEffectorType::Vacuum)
+            {
+                const double off = std::abs(p.dot(f.normal) - f.centre.dot(f.normal));
+                v.maxPositionError = std::max(v.maxPositionError, off);
+                if (off > o.positionTolerance)
+                    failWith("vacuum tool point not on the face");
+                if (std::abs(p.dot(f.u)) > std::max(0.0, f.halfU - o.faceInset) + o.positionTolerance ||
+                    std::abs(p.dot(f.v)) > std::max(0.0, f.halfV - o.faceInset) + o.positionTolerance)
+                    failWith("vacuum tool point outside the face (inset)");
+            }
+            else
+            {
+                const Eigen::Vector3d y = gr.X_part_tool.linear().col(1);
+                const double width = std::abs(sub.part.size.dot(y.cwiseAbs()));
+                if (width > L.tools[r]->maxOpening + o.positionTolerance || std::abs(p.dot(y)) > o.positionTolerance)
+                    failWith("two-finger grasp not centred across a side that fits");
+            }
+        }
+        v.minDistance = std::numeric_limits<double>::infinity();
+        for (const Slot &s : L.slots)
+        {
+            const std::size_t r = s.robot;
+            const RobotModel &m = sub.robots[r].robot->model();
+            const Eigen::VectorXd &q = kf.configurations[r][s.task];
+            const Eigen::VectorXd viol = (m.lowerLimits() - q).cwiseMax(q - m.upperLimits()).cwiseMax(0.0);
+            v.maxLimitViolation = std::max(v.maxLimitViolation, viol.size() ? viol.maxCoeff() : 0.0);
+            if (!m.withinLimits(q, o.jointLimitTolerance))
+                failWith(std::string("joint limits violated at ") + toString(s.kind));
+            kins[r].update(q);
+            const Eigen::Isometry3d X_tool = kins[r].toolPose(*L.tools[r]);
+            const Eigen::Isometry3d X_t = P.target(nullptr, s);
+            const double pe = (X_tool.translation() - X_t.translation()).norm();
+            const double ae = angleBetween(X_tool.linear(), X_t.linear());
+            v.maxPositionError = std::max(v.maxPositionError, pe);
+            v.maxAngleError = std::max(v.maxAngleError, ae);
+            if (pe > o.positionTolerance || ae > o.angleTolerance)
+                failWith(std::string("tool pose off at ") + toString(s.kind) + " (" + std::to_string(pe * 1000) +
+                         " mm, " + std::to_string(ae * 180 / kPi) + " deg)");
+            // Plain collision checks in the world as it is at the switch time.
+            P.stage(nullptr, s, true);
+            const auto group = sub.world.robotGroups[r]->group();
+            const DistanceResult d = world.minDistance(group);
+            if (d.found())
+                v.minDistance = std::min(v.minDistance, d.distance);
+            if (d.found() && d.distance < -o.verifyPenetration)
+                failWith(std::string("collision at ") + toString(s.kind) + ": '" + world.bodyName(d.bodyA) + "' with '" +
+                         world.bodyName(d.bodyB) + "'");
+            if (world.inCollision(group) && !(d.found() && d.distance >= -o.verifyPenetration))
+                failWith(std::string("collision (boolean check) at ") + toString(s.kind));
+            if (s.kind == TaskKind::HandoverGive)
+            {
+                const DistanceResult dp = world.minDistance(sub.world.partBody);
+                if (dp.found() && dp.distance < -o.verifyPenetration)
+                    failWith("part in the air collides with '" + world.bodyName(dp.bodyB) + "'");
+            }
+            if (s.kind == TaskKind::Place)
+            {
+                for (std::size_t r2 = 0; r2 < R; ++r2)
+                    world.setGroupEnabled(sub.world.robotGroups[r2]->group(), false);
+                const DistanceResult dp = world.minDistance(sub.world.partBody);
+                if (dp.found() && dp.distance < -o.goalPenetration)
+                    failWith("part at its goal penetrates '" + world.bodyName(dp.bodyB) + "'");
+            }
+            P.stage(nullptr, s, false);
+        }
+        v.ok = v.message.empty();
+        return v;
+    }
+
+    bool KeyframeSolver::placementFeasible(const Subproblem &problem, double t, std::mt19937_64 &rng, int restarts)
+    {
+        // Sec. IV-D.3 lower bound: is there a placement of the part at its goal by any one robot
+        // alone? Solved as "touch the part where it will rest, then retract" (a pick at the goal
+        // pose: the same constraints as place + retract, with the grasp free), so no pick has to be
+        // reachable. The blocked-goal pre-check of solve() does not run for a pick: done here.
+        const Options saved = impl_->options;
+        impl_->options.maxRestarts = restarts;
+        bool found = false;
+        CollisionWorld &world = *problem.world.world;
+        if (problem.world.prepareAt)
+            problem.world.prepareAt(t);
+        for (auto *g : problem.world.robotGroups)
+            world.setGroupEnabled(g->group(), false);
+        world.setBodyPose(problem.world.partBody, problem.part.X_world_part_goal);
+        const DistanceResult d = world.minDistance(problem.world.partBody, 0.0);
+        for (auto *g : problem.world.robotGroups)
+            world.setGroupEnabled(g->group(), true);
+        if (d.found() && d.distance < -saved.goalPenetration)
+            return false;
+        for (std::size_t r = 0; r < problem.robots.size() && !found; ++r)
+        {
+            Subproblem one;
+            one.part = problem.part;
+            one.part.X_world_part_start = problem.part.X_world_part_goal;
+            RobotSpec rs = problem.robots[r];
+            rs.tasks = {TaskKind::Pick, TaskKind::Retract};
+            one.robots = {rs};
+            one.world = problem.world;
+            one.world.robotGroups = {problem.world.robotGroups[r]};
+            if (!mayReach(rs, problem.part.X_world_part_goal.translation(), 0.5 * problem.part.size.norm()))
+                continue;
+            found = solve(one, SwitchTimes{{t, t}}, rng).has_value();
+        }
+        impl_->options = saved;
+        return found;
+    }
+}  // namespace stamp::keyframes

@@ -1,0 +1,144 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Keyframes per robot type and in a changing world: iiwa on a mobile base, tower crane (high parts
+// only), Panda with two fingers, a moving robot in the way at the switch time, the goal sampler.
+#include "kf_test_util.h"
+
+#include <stamp/keyframes/KeyframeSampler.h>
+
+#include <gtest/gtest.h>
+
+using namespace kftest;
+using keyframes::KeyframeSolver;
+using keyframes::SwitchTimes;
+using keyframes::TaskKind;
+
+namespace
+{
+    const Eigen::Vector3d kBrick(0.5, 0.25, 0.15);
+}
+
+TEST(KeyframeRobots, IiwaOnMobileBase)
+{
+    Scene s;
+    s.addRobot("iiwa1", robotModel("iiwa_mobile"), "vacuum", pickPlaceRetract());
+    s.problem.part.X_world_part_start = at(1.0, -1.0, 0.075);
+    s.problem.part.X_world_part_goal = at(-1.0, 1.5, 0.075, 1.0);
+    // 10 DoF: a longer feasibility phase (SLSQP stalls from the 60-evaluation default, measured).
+    keyframes::Options o;
+    o.feasibilityEvaluations = 250;
+    o.timeLimit = 5.0;
+    KeyframeSolver solver(o);
+    std::mt19937_64 rng(2);
+    const auto kf = solver.solve(s.problem, SwitchTimes{{1, 2, 3}}, rng);
+    ASSERT_TRUE(kf.has_value()) << solver.lastStats().failure;
+    const auto v = solver.verify(s.problem, *kf);
+    EXPECT_TRUE(v.ok) << v.message;
+}
+
+TEST(KeyframeRobots, CranePicksRaisedPartOnly)
+{
+    Scene s;
+    s.addRobot("crane", robotModel("tower_crane"), "vacuum", pickPlaceRetract());
+    s.addStatic("stand", Eigen::Vector3d(0.6, 0.6, 1.3), at(2.5, 0.0, 0.65));
+    s.addStatic("stand2", Eigen::Vector3d(0.6, 0.6, 1.5), at(0.0, 3.0, 0.75));
+    s.problem.part.X_world_part_start = at(2.5, 0.0, 1.375);
+    s.problem.part.X_world_part_goal = at(0.0, 3.0, 1.575, 0.7);
+    // The part rests on its stands.
+    s.world.setAllowedContact(s.part, s.world.findBody(s.staticGroup, "stand"));
+    s.world.setAllowedContact(s.part, s.world.findBody(s.staticGroup, "stand2"));
+    KeyframeSolver solver;
+    std::mt19937_64 rng(3);
+    const auto kf = solver.solve(s.problem, SwitchTimes{{1, 2, 3}}, rng);
+    ASSERT_TRUE(kf.has_value()) << solver.lastStats().failure;
+    EXPECT_TRUE(solver.verify(s.problem, *kf).ok) << solver.verify(s.problem, *kf).message;
+
+    // On the floor the crane cannot reach it: rejected by the workspace pre-check, no restart.
+    s.problem.part.X_world_part_start = at(2.0, 0.0, 0.075);
+    EXPECT_FALSE(solver.solve(s.problem, SwitchTimes{{1, 2, 3}}, rng).has_value());
+    EXPECT_EQ(solver.lastStats().restarts, 0);
+}
+
+TEST(KeyframeRobots, PandaTwoFingerAcrossShortSide)
+{
+    const Eigen::Vector3d size(0.05, 0.2, 0.1);
+    Scene s(size);
+    s.addRobot("panda", robotModel("panda"), "gripper", pickPlaceRetract());
+    s.problem.part.X_world_part_start = at(0.5, -0.1, 0.05);
+    s.problem.part.X_world_part_goal = at(0.3, 0.4, 0.05, 0.5);
+    KeyframeSolver solver;
+    std::mt19937_64 rng(4);
+    const auto kf = solver.solve(s.problem, SwitchTimes{{1, 2, 3}}, rng);
+    ASSERT_TRUE(kf.has_value()) << solver.lastStats().failure;
+    EXPECT_TRUE(solver.verify(s.problem, *kf).ok) << solver.verify(s.problem, *kf).message;
+    // Fingers close along the tool y axis = the part's x axis (its 0.05 m side), centred on it.
+    const Eigen::Isometry3d &X_part_tool = kf->grasps[0]->X_part_tool;
+    EXPECT_GT(std::abs(X_part_tool.linear().col(1).x()), 0.999);
+    EXPECT_NEAR(X_part_tool.translation().x(), 0.0, 1e-9);
+}
+
+TEST(KeyframeRobots, MovingRobotInTheWayAtSwitchTimeIsAvoided)
+{
+    Scene s;
+    s.addRobot("mm1", robotModel("mobile_manipulator"), "vacuum", pickPlaceRetract());
+    s.problem.part.X_world_part_start = at(0.0, -1.5, 0.075);
+    s.problem.part.X_world_part_goal = at(2.0, 0.0, 0.075);
+    // Another robot (not part of the subproblem) drives next to the goal by t = 1.5 (Eq. 2: its
+    // fixed past); prepareAt moves it to where the timeline has it.
+    scene::RobotInstance other("mm2", robotModel("mobile_manipulator"));
+    scene::RobotCollisionGroup otherGroup(s.world, other);
+    for (scene::BodyId b : s.world.groupBodies(otherGroup.group()))
+        if (s.world.distance(b, s.ground).distance < 5e-3)
+            s.world.setAllowedContact(b, s.ground);
+    scene::Kinematics otherKin = other.makeKinematics();
+    std::vector<double> prepared;
+    s.problem.world.prepareAt = [&](double t) {
+        prepared.push_back(t);
+        Eigen::VectorXd q = other.model().home();
+        q[0] = t < 1.5 ? -5.0 : 2.0;
+        q[1] = t < 1.5 ? 5.0 : 0.75;
+        otherGroup.update(s.world, otherKin, q);
+    };
+    KeyframeSolver solver;
+    std::mt19937_64 rng(5);
+    const auto kf = solver.solve(s.problem, SwitchTimes{{1, 2, 3}}, rng);
+    ASSERT_TRUE(kf.has_value()) << solver.lastStats().failure;
+    const auto v = solver.verify(s.problem, *kf);
+    EXPECT_TRUE(v.ok) << v.message;
+    EXPECT_GE(v.minDistance, 0.0);
+    EXPECT_NE(std::find(prepared.begin(), prepared.end(), 2.0), prepared.end());
+    // At the place time the other robot stands at y = 0.75: our base stays out of its way.
+    s.problem.world.prepareAt(2.0);
+    scene::Kinematics kin = s.robots[0]->makeKinematics();
+    s.groups[0]->update(s.world, kin, kf->configurations[0][1]);
+    EXPECT_FALSE(s.world.inCollision(s.groups[0]->group()));
+}
+
+TEST(KeyframeRobots, GoalSamplerReturnsPicksWithFeasiblePlaces)
+{
+    Scene s;
+    s.addRobot("mm1", robotModel("mobile_manipulator"), "vacuum", pickPlaceRetract());
+    s.problem.part.X_world_part_start = at(0.0, 0.0, 0.075);
+    s.problem.part.X_world_part_goal = at(2.0, 1.0, 0.075);
+    keyframes::OptimizingKeyframeSampler sampler(11);
+    const keyframes::FixedKeyframes none;
+    const SwitchTimes times{{1, 2, 3}};
+    auto state = std::make_shared<keyframes::GoalSamplerState>();
+    auto pickSampler = keyframes::makeGoalSampler(sampler, s.problem, none, times, 0, state);
+    const auto qPick = pickSampler(1.7);
+    ASSERT_TRUE(qPick.has_value());
+    ASSERT_TRUE(state->lastKeyframes.has_value());
+    EXPECT_DOUBLE_EQ(state->lastKeyframes->times[0][0], 1.7);
+    EXPECT_DOUBLE_EQ(state->lastKeyframes->times[0][1], 2.7);
+    EXPECT_TRUE(sampler.solver().verify(s.problem, *state->lastKeyframes).ok);
+
+    // The planner reached the pick: fix it and sample the place, consistent with the pick's grasp.
+    keyframes::FixedKeyframes fixed;
+    fixed.configurations = {{*qPick}};
+    fixed.grasps = {state->lastKeyframes->grasps[0]};
+    auto placeSampler = keyframes::makeGoalSampler(sampler, s.problem, fixed, state->lastKeyframes->times, 0, state);
+    const auto qPlace = placeSampler(3.0);
+    ASSERT_TRUE(qPlace.has_value());
+    const auto v = sampler.solver().verify(s.problem, *state->lastKeyframes);
+    EXPECT_TRUE(v.ok) << v.message;
+    EXPECT_TRUE(state->lastKeyframes->configurations[0][0].isApprox(*qPick));
+}

@@ -1,0 +1,114 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Robots, parts and static bodies in one collision world whose state follows a timeline: the
+// world "as it is at time t" of the paper's Eq. 2, which the planners query.
+#pragma once
+
+#include <stamp/scene/CollisionWorld.h>
+#include <stamp/scene/Kinematics.h>
+#include <stamp/scene/RobotCollisionGroup.h>
+#include <stamp/scene/RobotInstance.h>
+#include <stamp/scene/Timeline.h>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace stamp::scene
+{
+    /** \brief A CollisionWorld driven by a Timeline.
+
+        Robot r (index in the timeline and here alike) is a RobotInstance whose links form one group;
+        its end effector (the model's first one unless named) gives the timeline the pose that a
+        carried part follows. Part p is one body in a group of its own; static bodies share one
+        group. setTime(t) puts every robot and part where the timeline says it is at t (Eq. 2:
+        planned motion up to T_r, the last configuration after it). While a robot carries a part,
+        contact between the tool's link and that part is allowed (a vacuum cup touches what it
+        holds); every other pair is checked.
+
+        robotInCollisionAt(r, q, t) is the query of a planner working on robot r: robot r at q,
+        everything else as at time t, and a part that r carries at t moving rigidly with r's tool.
+        Not thread-safe: one Scene per planning thread. */
+    class Scene
+    {
+    public:
+        Scene();
+        Scene(const Scene &) = delete;
+        Scene &operator=(const Scene &) = delete;
+
+        /** \brief Adds a robot at its initial configuration; returns its index.
+            \throws std::invalid_argument for a duplicate name, an unknown end effector or a
+            configuration of the wrong size. */
+        std::size_t addRobot(const RobotInstance &robot, const Eigen::VectorXd &q_initial,
+                             const std::string &endEffector = "");
+        /** \brief Adds a part resting at its start pose; returns its index. */
+        std::size_t addPart(const std::string &name, const std::vector<PlacedShape> &shapes,
+                            const Eigen::Isometry3d &X_world_part_start);
+        /** \brief Adds a static body (ground, fences, scaffolding). */
+        BodyId addStatic(const std::string &name, const std::vector<PlacedShape> &shapes,
+                         const Eigen::Isometry3d &X_world_body = Eigen::Isometry3d::Identity());
+
+        CollisionWorld &world() { return world_; }
+        const CollisionWorld &world() const { return world_; }
+        Timeline &timeline() { return timeline_; }
+        const Timeline &timeline() const { return timeline_; }
+
+        std::size_t numRobots() const { return robots_.size(); }
+        std::size_t numParts() const { return parts_.size(); }
+        const RobotInstance &robot(std::size_t r) const { return robots_.at(r)->instance; }
+        const EndEffector &endEffector(std::size_t r) const { return *robots_.at(r)->endEffector; }
+        const RobotCollisionGroup &robotGroup(std::size_t r) const { return robots_.at(r)->group; }
+        BodyId partBody(std::size_t p) const { return parts_.at(p).body; }
+        GroupId partGroup(std::size_t p) const { return parts_.at(p).group; }
+
+        /** \brief X_world_tool of robot r at configuration q. */
+        Eigen::Isometry3d toolPose(std::size_t r, const Eigen::VectorXd &q) const;
+
+        /** \brief Every robot and part as the timeline says at time t. */
+        void setTime(double t);
+        /** \brief The timeline state of the last setTime(). */
+        const SceneState &state() const { return state_; }
+
+        /** \brief Robot r at configuration q at time t (with the part it carries then) in
+            collision with, or closer than `margin` to, anything else as it is at t, or in
+            self-collision. Leaves the world at time t with robot r at q. */
+        bool robotInCollisionAt(std::size_t r, const Eigen::VectorXd &q, double t, double margin = 0.0);
+
+        /** \brief The colliding pairs of the same query, for diagnostics and validators. */
+        std::vector<CollisionPair> robotCollisionsAt(std::size_t r, const Eigen::VectorXd &q, double t,
+                                                     double margin = 0.0);
+
+    private:
+        struct RobotEntry
+        {
+            RobotEntry(CollisionWorld &world, const RobotInstance &robot)
+              : instance(robot), kinematics(robot.makeKinematics()), group(world, robot)
+            {
+            }
+            RobotInstance instance;
+            mutable Kinematics kinematics;
+            RobotCollisionGroup group;
+            const EndEffector *endEffector{nullptr};
+            BodyId toolBody;
+        };
+        struct PartEntry
+        {
+            GroupId group;
+            BodyId body;
+        };
+
+        /** Place robot r at q; move the part it carries (if any) with it; queried groups out. */
+        void placeRobot(std::size_t r, const Eigen::VectorXd &q, std::vector<GroupId> &groups);
+        void updateCarriedContacts();
+
+        CollisionWorld world_;
+        Timeline timeline_;
+        std::vector<std::unique_ptr<RobotEntry>> robots_;
+        std::vector<PartEntry> parts_;
+        GroupId staticGroup_;
+        SceneState state_;
+        std::vector<int> allowedCarrier_;  // per part: robot whose tool contact is allowed, or -1
+    };
+}  // namespace stamp::scene

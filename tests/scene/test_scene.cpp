@@ -1,0 +1,114 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Scene: the collision world as it is at time t (Eq. 2), carried parts, allowed tool contact.
+#include <gtest/gtest.h>
+
+#include <stamp/scene/Scene.h>
+
+#include <Eigen/Geometry>
+
+using namespace stamp::scene;
+
+namespace
+{
+    std::shared_ptr<const RobotModel> mobileManipulator()
+    {
+        return RobotModel::loadFile(std::string(STAMP_RESOURCE_DIR) + "/robots/mobile_manipulator.urdf");
+    }
+
+    Eigen::Isometry3d at(double x, double y, double z)
+    {
+        Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+        X.translation() = Eigen::Vector3d(x, y, z);
+        return X;
+    }
+
+    // Two mobile manipulators 2 m apart; robot 1 drives 1 m towards robot 0 during [1, 3] s.
+    struct TwoRobots : ::testing::Test
+    {
+        void SetUp() override
+        {
+            model = mobileManipulator();
+            home = model->home();
+            baseX = model->variableIndex("base_x");
+            ASSERT_GE(baseX, 0);
+            r0 = scene.addRobot(RobotInstance("mm0", model, at(0, 0, 0)), home);
+            r1 = scene.addRobot(RobotInstance("mm1", model, at(2, 0, 0)), home);
+            Eigen::VectorXd q1 = home;
+            q1[baseX] = -1.0;
+            scene.timeline().appendTrajectory(r1, {1.0, 3.0}, {home, q1});
+        }
+        std::shared_ptr<const RobotModel> model;
+        Eigen::VectorXd home;
+        int baseX{-1};
+        Scene scene;
+        std::size_t r0{0}, r1{0};
+    };
+}  // namespace
+
+TEST_F(TwoRobots, CollisionDependsOnTheTimeOfTheQuery)
+{
+    Eigen::VectorXd q0 = home;
+    q0[baseX] = 0.6;  // robot 0's base then spans x in [0.35, 0.85]
+    // t = 0: robot 1 still at x = 2; t = 3: at x = 1, its base spans [0.75, 1.25] -> overlap.
+    EXPECT_FALSE(scene.robotInCollisionAt(r0, q0, 0.0));
+    EXPECT_TRUE(scene.robotInCollisionAt(r0, q0, 3.0));
+    // Halfway (t = 2, robot 1 at x = 1.5, base from 1.25): free again.
+    EXPECT_FALSE(scene.robotInCollisionAt(r0, q0, 2.0));
+    // After T_r robot 1 holds its last configuration (Eq. 2).
+    EXPECT_TRUE(scene.robotInCollisionAt(r0, q0, 50.0));
+    const auto pairs = scene.robotCollisionsAt(r0, q0, 3.0);
+    ASSERT_FALSE(pairs.empty());
+}
+
+TEST_F(TwoRobots, SetTimeMovesEveryRobotAsTheTimelineSays)
+{
+    scene.setTime(2.0);
+    EXPECT_NEAR(scene.state().robotConfigurations[r1][baseX], -0.5, 1e-12);
+    // The tool link's body has moved by -0.5 m in x from where it is at home (robot 1 at t = 0).
+    const BodyId tool1 = scene.robotGroup(r1).linkBody(scene.endEffector(r1).link);
+    ASSERT_TRUE(tool1.valid());
+    const Eigen::Vector3d atTwo = scene.world().bodyPose(tool1).translation();
+    scene.setTime(0.0);
+    const Eigen::Vector3d atZero = scene.world().bodyPose(tool1).translation();
+    EXPECT_NEAR(atTwo.x() - atZero.x(), -0.5, 1e-9);
+    EXPECT_NEAR(atTwo.y() - atZero.y(), 0.0, 1e-9);
+}
+
+TEST_F(TwoRobots, CarriedPartFollowsTheToolAndMayTouchIt)
+{
+    // A small box touching robot 0's tool at home, picked at t = 0.5.
+    const Eigen::Isometry3d X_world_tool = scene.toolPose(r0, home);
+    const double h = 0.1;
+    Eigen::Isometry3d X_tool_part = Eigen::Isometry3d::Identity();
+    X_tool_part.translation() = Eigen::Vector3d(0, 0, h / 2);  // tool z points into the part
+    const std::size_t part = scene.addPart("box", {PlacedShape{Shape::box({0.1, 0.1, h}), Eigen::Isometry3d::Identity()}},
+                                           X_world_tool * X_tool_part);
+    scene.timeline().attachPart(part, 0.5, r0, X_tool_part);
+
+    // Touching its own tool is allowed while carried.
+    EXPECT_FALSE(scene.robotInCollisionAt(r0, home, 1.0));
+
+    // Robot 0 drives 0.3 m: the part moves rigidly with the tool.
+    Eigen::VectorXd q0 = home;
+    q0[baseX] = 0.3;
+    scene.robotInCollisionAt(r0, q0, 1.0);
+    const Eigen::Isometry3d expected = scene.toolPose(r0, q0) * X_tool_part;
+    EXPECT_TRUE(scene.world().bodyPose(scene.partBody(part)).isApprox(expected, 1e-12));
+
+    // An obstacle where the part (not the robot) would be is a collision of robot 0's query.
+    scene.addStatic("post", {PlacedShape{Shape::box({0.05, 0.05, 0.05}), Eigen::Isometry3d::Identity()}},
+                    expected);
+    EXPECT_TRUE(scene.robotInCollisionAt(r0, q0, 1.0));
+    // Before the pick the part rests at its start pose and the post only blocks the part's later place.
+    EXPECT_FALSE(scene.robotInCollisionAt(r0, home, 0.0));
+}
+
+TEST(Scene, RejectsBadRobots)
+{
+    Scene scene;
+    auto model = mobileManipulator();
+    EXPECT_THROW(scene.addRobot(RobotInstance("a", model), Eigen::VectorXd::Zero(2)), std::invalid_argument);
+    scene.addRobot(RobotInstance("a", model), model->home());
+    EXPECT_THROW(scene.addRobot(RobotInstance("a", model), model->home()), std::invalid_argument);
+    EXPECT_THROW(scene.addRobot(RobotInstance("b", model), model->home(), "no_such_tool"), std::invalid_argument);
+}

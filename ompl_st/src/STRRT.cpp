@@ -545,11 +545,17 @@ namespace ompl_st
             attach(v, best);
         }
 
+        /** Give a whole subtree a new root (iteratively: trees can be thousands of vertices deep). */
         static void setRootRecursively(Vertex *v, Vertex *root)
         {
-            v->root = root;
-            for (Vertex *c : v->children)
-                setRootRecursively(c, root);
+            std::vector<Vertex *> stack{v};
+            while (!stack.empty())
+            {
+                Vertex *u = stack.back();
+                stack.pop_back();
+                u->root = root;
+                stack.insert(stack.end(), u->children.begin(), u->children.end());
+            }
         }
 
         static void detachFromParent(Vertex *v)
@@ -599,11 +605,17 @@ namespace ompl_st
             index.reserve(allVertices.size());
             for (std::size_t i = 0; i < allVertices.size(); ++i)
                 index[allVertices[i]] = i;
-            std::function<void(Vertex *)> markSubtree = [&](Vertex *v)
+            std::vector<Vertex *> stack;
+            auto markSubtree = [&](Vertex *v)
             {
-                removeMark[index[v]] = 1;
-                for (Vertex *c : v->children)
-                    markSubtree(c);
+                stack.assign(1, v);
+                while (!stack.empty())
+                {
+                    Vertex *u = stack.back();
+                    stack.pop_back();
+                    removeMark[index[u]] = 1;
+                    stack.insert(stack.end(), u->children.begin(), u->children.end());
+                }
             };
             for (Vertex *v : allVertices)
                 if (!removeMark[index[v]] && !(v->goalTree ? keepGoal(v) : keepStart(v)))

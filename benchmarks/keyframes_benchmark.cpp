@@ -107,6 +107,11 @@ namespace
                     const auto kf = solver.solve(p, keyframes::SwitchTimes{{1.0, 2.0, 2.5}}, rng);
                     const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
                     ++res.attempts;
+                    if (std::getenv("STAMP_KF_BENCH_VERBOSE"))
+                    {
+                        std::fprintf(stderr, "%s brick %d/%d: %s %.1f ms\n", robotName.c_str(), row, i, kf ? "ok" : "fail", 1e3 * dt);
+                        std::fflush(stderr);
+                    }
                     if (kf)
                     {
                         ++res.successes;

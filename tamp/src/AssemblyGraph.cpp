@@ -1,0 +1,151 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include <stamp/tamp/AssemblyGraph.h>
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+
+namespace stamp::tamp
+{
+    AssemblyGraph::AssemblyGraph(const Building &building, const AssemblyGraphOptions &options)
+      : options_(options)
+    {
+        if (options.neighbourDistance < 0.0 || options.groundTolerance < 0.0 || options.groundWeight < 0.0 ||
+            options.supportTolerance < 0.0)
+            throw std::invalid_argument("stamp::tamp::AssemblyGraph: options must be >= 0");
+        const std::size_t n = building.parts.size();
+        for (std::size_t i = 0; i < n; ++i)
+        {
+            if (building.parts[i].id != i)
+                throw std::invalid_argument("stamp::tamp::AssemblyGraph: building '" + building.name + "' part " +
+                                            std::to_string(i) + " ('" + building.parts[i].name + "') has id " +
+                                            std::to_string(building.parts[i].id) + ", expected its index");
+            goals_.push_back(building.parts[i].goalBox());
+            onGround_.push_back(goals_.back().minZ() <= options.groundTolerance);
+        }
+        neighbours_.assign(n, {});
+        if (building.edges)
+        {
+            for (const auto &[a, b] : *building.edges)
+            {
+                if (a >= n || b >= n || a == b)
+                    throw std::invalid_argument("stamp::tamp::AssemblyGraph: building '" + building.name +
+                                                "' has an invalid edge (" + std::to_string(a) + ", " +
+                                                std::to_string(b) + ") for " + std::to_string(n) + " parts");
+                neighbours_[a].push_back(b);
+                neighbours_[b].push_back(a);
+            }
+        }
+        else
+        {
+            for (std::size_t a = 0; a < n; ++a)
+                for (std::size_t b = a + 1; b < n; ++b)
+                {
+                    // Bounding spheres reject far pairs before the exact box-box distance.
+                    const double centres =
+                        (goals_[a].X_world_box.translation() - goals_[b].X_world_box.translation()).norm();
+                    if (centres > goals_[a].half.norm() + goals_[b].half.norm() + options.neighbourDistance)
+                        continue;
+                    if (signedDistance(goals_[a], goals_[b]) <= options.neighbourDistance)
+                    {
+                        neighbours_[a].push_back(b);
+                        neighbours_[b].push_back(a);
+                    }
+                }
+        }
+        for (auto &list : neighbours_)
+        {
+            std::sort(list.begin(), list.end());
+            list.erase(std::unique(list.begin(), list.end()), list.end());
+        }
+    }
+
+    std::vector<AssemblyEdge> AssemblyGraph::edges() const
+    {
+        std::vector<AssemblyEdge> out;
+        for (std::size_t a = 0; a < size(); ++a)
+            for (std::size_t b : neighbours_[a])
+                if (a < b)
+                    out.emplace_back(a, b);
+        return out;
+    }
+
+    void AssemblyGraph::checkPlacedSet(const PlacedSet &placed) const
+    {
+        if (placed.size() != size())
+            throw std::invalid_argument("stamp::tamp::AssemblyGraph: placed set has " + std::to_string(placed.size()) +
+                                        " entries for " + std::to_string(size()) + " parts");
+    }
+
+    bool AssemblyGraph::isPlaceable(std::size_t part, const PlacedSet &placed) const
+    {
+        checkPlacedSet(placed);
+        if (placed.at(part))
+            return false;
+        if (onGround_[part])
+            return true;
+        const auto &nb = neighbours_[part];
+        return std::any_of(nb.begin(), nb.end(), [&](std::size_t o) { return placed[o]; });
+    }
+
+    double AssemblyGraph::heuristic(std::size_t part, const PlacedSet &placed) const
+    {
+        checkPlacedSet(placed);
+        const auto &nb = neighbours_.at(part);
+        const auto count = std::count_if(nb.begin(), nb.end(), [&](std::size_t o) { return placed[o]; });
+        return static_cast<double>(count) + (onGround_[part] ? options_.groundWeight : 0.0);
+    }
+
+    std::vector<std::size_t> AssemblyGraph::nextParts(const PlacedSet &placed) const
+    {
+        checkPlacedSet(placed);
+        std::vector<std::pair<double, std::size_t>> scored;
+        for (std::size_t i = 0; i < size(); ++i)
+            if (isPlaceable(i, placed))
+                scored.emplace_back(heuristic(i, placed), i);
+        // Eq. 6: best h first; equal h in id order so the planner's choice is reproducible.
+        std::sort(scored.begin(), scored.end(), [](const auto &x, const auto &y) {
+            return x.first != y.first ? x.first > y.first : x.second < y.second;
+        });
+        std::vector<std::size_t> out;
+        out.reserve(scored.size());
+        for (const auto &s : scored)
+            out.push_back(s.second);
+        return out;
+    }
+
+    std::vector<std::size_t> AssemblyGraph::greedyOrder() const
+    {
+        PlacedSet placed = nothingPlaced();
+        std::vector<std::size_t> order;
+        for (;;)
+        {
+            const auto next = nextParts(placed);
+            if (next.empty())
+                return order;
+            placed[next.front()] = true;
+            order.push_back(next.front());
+        }
+    }
+
+    bool AssemblyGraph::isSupported(std::size_t part, const PlacedSet &placed) const
+    {
+        checkPlacedSet(placed);
+        if (onGround_.at(part))
+            return true;
+        const double bottom = goals_[part].minZ();
+        for (std::size_t o : neighbours_[part])
+        {
+            if (!placed[o] || goals_[o].minZ() >= bottom - options_.supportTolerance)
+                continue;
+            if (signedDistance(goals_[part], goals_[o]) <= options_.supportTolerance)
+                return true;
+        }
+        return false;
+    }
+
+    double AssemblyGraph::goalDistance(std::size_t a, std::size_t b) const
+    {
+        return signedDistance(goals_.at(a), goals_.at(b));
+    }
+}  // namespace stamp::tamp

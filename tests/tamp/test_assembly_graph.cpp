@@ -1,0 +1,118 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Assembly graph, placeability phi and heuristic h (Eq. 6), greedy order, support.
+#include <stamp/tamp/AssemblyGraph.h>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <numeric>
+
+using namespace stamp::tamp;
+
+namespace
+{
+    std::size_t wallBrick(int course, int j) { return static_cast<std::size_t>(course * 6 + j); }
+}  // namespace
+
+TEST(AssemblyGraph, WallNeighbourCounts)
+{
+    const AssemblyGraph g(makeWall());
+    // Corner brick (course 0, first): its right neighbour and the brick above it (shifted by half).
+    EXPECT_EQ(g.neighbours(wallBrick(0, 0)), (std::vector<std::size_t>{wallBrick(0, 1), wallBrick(1, 0)}));
+    EXPECT_TRUE(g.touchesGround(wallBrick(0, 0)));
+    // Middle brick (course 2, third): 2 beside it, 2 below, 2 above.
+    EXPECT_EQ(g.neighbours(wallBrick(2, 2)),
+              (std::vector<std::size_t>{wallBrick(1, 1), wallBrick(1, 2), wallBrick(2, 1), wallBrick(2, 3),
+                                        wallBrick(3, 1), wallBrick(3, 2)}));
+    EXPECT_FALSE(g.touchesGround(wallBrick(2, 2)));
+    // Top-right corner (course 5 is shifted right): left neighbour and one brick below.
+    EXPECT_EQ(g.neighbours(wallBrick(5, 5)), (std::vector<std::size_t>{wallBrick(4, 5), wallBrick(5, 4)}));
+}
+
+TEST(AssemblyGraph, HeuristicCountsPlacedNeighboursAndTheGround)
+{
+    const AssemblyGraph g(makeWall());
+    PlacedSet placed = g.nothingPlaced();
+    EXPECT_DOUBLE_EQ(g.heuristic(wallBrick(0, 0), placed), 3.0);  // the ground is worth 3
+    EXPECT_TRUE(g.isPlaceable(wallBrick(0, 3), placed));
+    EXPECT_FALSE(g.isPlaceable(wallBrick(1, 0), placed));
+    // Nothing placed: all 6 ground bricks tie at h = 3, in id order.
+    EXPECT_EQ(g.nextParts(placed), (std::vector<std::size_t>{0, 1, 2, 3, 4, 5}));
+    placed[wallBrick(0, 0)] = true;
+    placed[wallBrick(0, 1)] = true;
+    EXPECT_DOUBLE_EQ(g.heuristic(wallBrick(1, 0), placed), 2.0);
+    EXPECT_DOUBLE_EQ(g.heuristic(wallBrick(0, 2), placed), 4.0);
+    EXPECT_FALSE(g.isPlaceable(wallBrick(0, 0), placed));  // already placed
+    const auto next = g.nextParts(placed);
+    EXPECT_EQ(next.front(), wallBrick(0, 2));  // h = 4 beats the other ground bricks (3)
+    EXPECT_EQ(next.back(), wallBrick(1, 1));   // h = 1
+    EXPECT_THROW(g.nextParts(PlacedSet(3, false)), std::invalid_argument);
+}
+
+TEST(AssemblyGraph, TowerOrderIsStrictlySequential)
+{
+    const AssemblyGraph g(makeTower());
+    std::vector<std::size_t> expected(15);
+    std::iota(expected.begin(), expected.end(), 0);
+    EXPECT_EQ(g.greedyOrder(), expected);
+    PlacedSet placed = g.nothingPlaced();
+    for (std::size_t i = 0; i < 15; ++i)
+    {
+        EXPECT_EQ(g.nextParts(placed), std::vector<std::size_t>{i});  // exactly one choice each time
+        placed[i] = true;
+    }
+    EXPECT_EQ(g.neighbours(7), (std::vector<std::size_t>{6, 8}));
+}
+
+TEST(AssemblyGraph, GreedyOrderIsCompleteAndSupported)
+{
+    for (const auto &name : buildingNames())
+    {
+        const Building b = makeBuilding(name);
+        const AssemblyGraph g(b);
+        const auto order = g.greedyOrder();
+        ASSERT_EQ(order.size(), b.parts.size()) << name;
+        std::vector<std::size_t> sorted = order;
+        std::sort(sorted.begin(), sorted.end());
+        EXPECT_TRUE(std::adjacent_find(sorted.begin(), sorted.end()) == sorted.end()) << name;
+        // Along the greedy order every part is placeable (phi) when it is chosen.
+        PlacedSet placed = g.nothingPlaced();
+        for (std::size_t part : order)
+        {
+            EXPECT_TRUE(g.isPlaceable(part, placed)) << name << " " << b.parts[part].name;
+            placed[part] = true;
+        }
+    }
+}
+
+TEST(AssemblyGraph, GreedyOrderIsDeterministic)
+{
+    for (const auto &name : buildingNames())
+        EXPECT_EQ(AssemblyGraph(makeBuilding(name)).greedyOrder(), AssemblyGraph(makeBuilding(name)).greedyOrder());
+}
+
+TEST(AssemblyGraph, GivenEdgesReplaceTheGeometry)
+{
+    Building b = makeWall();
+    b.edges = std::vector<AssemblyEdge>{{0, 6}, {6, 12}};
+    const AssemblyGraph g(b);
+    EXPECT_EQ(g.neighbours(6), (std::vector<std::size_t>{0, 12}));
+    EXPECT_TRUE(g.neighbours(1).empty());
+    EXPECT_EQ(g.edges(), (std::vector<AssemblyEdge>{{0, 6}, {6, 12}}));
+    b.edges = std::vector<AssemblyEdge>{{0, 99}};
+    EXPECT_THROW(AssemblyGraph{b}, std::invalid_argument);
+}
+
+TEST(AssemblyGraph, SupportNeedsAPlacedPartBelow)
+{
+    const AssemblyGraph g(makeWall());
+    PlacedSet placed = g.nothingPlaced();
+    EXPECT_TRUE(g.isSupported(wallBrick(0, 4), placed));  // on the ground
+    EXPECT_FALSE(g.isSupported(wallBrick(1, 1), placed));
+    placed[wallBrick(1, 0)] = true;  // a brick beside it does not hold it up
+    EXPECT_FALSE(g.isSupported(wallBrick(1, 1), placed));
+    placed[wallBrick(2, 1)] = true;  // nor one above it
+    EXPECT_FALSE(g.isSupported(wallBrick(1, 1), placed));
+    placed[wallBrick(0, 2)] = true;  // the brick below its right half does
+    EXPECT_TRUE(g.isSupported(wallBrick(1, 1), placed));
+}

@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <functional>
 #include <sstream>
 #include <unordered_map>
@@ -75,15 +76,15 @@ namespace ompl_st
             exact, since every finite distance is at least that. */
         struct Tree
         {
-            std::vector<std::pair<double, Vertex *>> byTime;
+            // An ordered multimap: O(log n) insertion (a sorted vector would move O(n) entries per
+            // vertex, quadratic over a long anytime run).
+            std::multimap<double, Vertex *> byTime;
             std::vector<Vertex *> roots;
             bool goalTree{false};
 
             void add(Vertex *v)
             {
-                auto it = std::upper_bound(byTime.begin(), byTime.end(), v->time,
-                                           [](double t, const std::pair<double, Vertex *> &e) { return t < e.first; });
-                byTime.insert(it, {v->time, v});
+                byTime.emplace(v->time, v);
             }
             std::size_t size() const
             {
@@ -187,8 +188,7 @@ namespace ompl_st
             const double w = 1.0 - space->getLambda();
             bestDist = kInf;
             Vertex *best = nullptr;
-            auto it = std::upper_bound(tree.byTime.begin(), tree.byTime.end(), tq,
-                                       [](double t, const std::pair<double, Vertex *> &e) { return t < e.first; });
+            auto it = tree.byTime.upper_bound(tq);
             while (it != tree.byTime.begin())
             {
                 --it;
@@ -211,8 +211,7 @@ namespace ompl_st
             const double w = 1.0 - space->getLambda();
             bestDist = kInf;
             Vertex *best = nullptr;
-            auto it = std::lower_bound(tree.byTime.begin(), tree.byTime.end(), tq,
-                                       [](const std::pair<double, Vertex *> &e, double t) { return e.first < t; });
+            auto it = tree.byTime.lower_bound(tq);
             for (; it != tree.byTime.end(); ++it)
             {
                 if (w * (it->first - tq) >= bestDist)
@@ -512,8 +511,7 @@ namespace ompl_st
             out.clear();
             const double w = 1.0 - space->getLambda();
             const double dtMax = w > 0.0 ? r / w : kInf;
-            auto it = std::lower_bound(goalTree.byTime.begin(), goalTree.byTime.end(), v->time - dtMax,
-                                       [](const std::pair<double, Vertex *> &e, double t) { return e.first < t; });
+            auto it = goalTree.byTime.lower_bound(v->time - dtMax);
             for (; it != goalTree.byTime.end() && it->first <= v->time + dtMax; ++it)
                 if (it->second != v && space->symmetricDistance(it->second->state, v->state) <= r)
                     out.push_back(it->second);
@@ -651,14 +649,10 @@ namespace ompl_st
             for (Vertex *v : allVertices)
             {
                 Tree &t = v->goalTree ? goalTree : startTree;
-                t.byTime.emplace_back(v->time, v);
+                t.byTime.emplace(v->time, v);
                 if (v->parent == nullptr)
                     t.roots.push_back(v);
             }
-            auto byTime = [](const std::pair<double, Vertex *> &a, const std::pair<double, Vertex *> &b)
-            { return a.first < b.first; };
-            std::stable_sort(startTree.byTime.begin(), startTree.byTime.end(), byTime);
-            std::stable_sort(goalTree.byTime.begin(), goalTree.byTime.end(), byTime);
         }
 
         // ---------------------------------------------------------------------------------------

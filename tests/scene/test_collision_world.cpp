@@ -148,6 +148,24 @@ TEST(CollisionWorld, BoxBoxOverlapGivesNegativePenetration)
     EXPECT_TRUE(p.world.inCollision(p.gb));
 }
 
+TEST(CollisionWorld, RotatedBoxBoxPenetrationBySeparatingAxes)
+{
+    // B (unit cube) turned 45 deg about z, centred at x = 1.2: its edge reaches x = 1.2 - sqrt(0.5)
+    // into A (unit cube at the origin), the least overlap of all 15 axes: depth 0.5 - (1.2 - 0.70711).
+    Eigen::Isometry3d Xb = rotZ(M_PI / 4);
+    Xb.translation() = Eigen::Vector3d(1.2, 0.0, 0.0);
+    Pair p(box(1, 1, 1), at(0, 0, 0), box(1, 1, 1), Xb);
+    const DistanceResult d = p.world.distance(p.a, p.b);
+    const double depth = 0.5 - (1.2 - std::sqrt(0.5));
+    EXPECT_NEAR(d.distance, -depth, 1e-9);
+    EXPECT_TRUE(d.normal.isApprox(Eigen::Vector3d(-1, 0, 0), 1e-9));
+    EXPECT_NEAR(d.pointA.x(), 0.5, 1e-9);                  // A's face
+    EXPECT_NEAR(d.pointB.x(), 1.2 - std::sqrt(0.5), 1e-9);  // B's edge inside A
+    expectConsistent(d);
+    expectNormalIsGradient(p.world, p.a, p.b, 1e-4);
+    EXPECT_TRUE(p.world.inCollision(p.ga));
+}
+
 TEST(CollisionWorld, SphereSphereSeparatedAndPenetrating)
 {
     Pair p(sphere(1.0), at(0, 0, 0), sphere(1.0), at(3, 0, 0));

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include <stamp/tamp/BoxGeometry.h>
 
+#include <stamp/scene/SegmentDistance.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -90,39 +92,9 @@ namespace stamp::tamp
     double segmentSegmentDistance(const Eigen::Vector3d &p1, const Eigen::Vector3d &q1,
                                   const Eigen::Vector3d &p2, const Eigen::Vector3d &q2)
     {
-        // Closest points of two segments (Ericson, Real-Time Collision Detection, 5.1.9).
-        const Eigen::Vector3d d1 = q1 - p1, d2 = q2 - p2, r = p1 - p2;
-        const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
-        constexpr double eps = 1e-18;
-        double s = 0.0, t = 0.0;
-        if (a <= eps && e <= eps)
-            return r.norm();
-        if (a <= eps)
-            t = std::clamp(f / e, 0.0, 1.0);
-        else
-        {
-            const double c = d1.dot(r);
-            if (e <= eps)
-                s = std::clamp(-c / a, 0.0, 1.0);
-            else
-            {
-                const double b = d1.dot(d2);
-                const double denom = a * e - b * b;
-                s = denom > eps ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
-                t = (b * s + f) / e;
-                if (t < 0.0)
-                {
-                    t = 0.0;
-                    s = std::clamp(-c / a, 0.0, 1.0);
-                }
-                else if (t > 1.0)
-                {
-                    t = 1.0;
-                    s = std::clamp((b - c) / a, 0.0, 1.0);
-                }
-            }
-        }
-        return ((p1 + s * d1) - (p2 + t * d2)).norm();
+        Eigen::Vector3d c1, c2;
+        stamp::scene::closestSegmentPoints(p1, q1, p2, q2, c1, c2);
+        return (c1 - c2).norm();
     }
 
     double signedDistance(const OrientedBox &a, const OrientedBox &b)

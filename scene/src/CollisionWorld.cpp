@@ -414,14 +414,15 @@ namespace stamp::scene
             return true;
         }
 
-        /** Penetration of two overlapping boxes by the separating-axis test over the 15
-            candidate axes: the axis of least overlap gives the depth and the normal (from B
-            towards A); the witness points are the support points of A along -normal and of B
-            along +normal, so that distance == normal . (pointA - pointB) == -depth.
-            Returns false if some axis separates the boxes (then they do not overlap). Replaces
-            FCL's EPA for box pairs, which aborts the process on some overlapping boxes
-            (assertion in ComputeVisiblePatch, FCL 0.7). */
-        static bool boxBoxPenetration(const ShapeEntry &a, const ShapeEntry &b, PairDistance &out)
+        /** Signed distance of two boxes that FCL's distance reports as overlapping, by the
+            separating-axis test over the 15 candidate axes. Overlapping (no axis separates): the
+            axis of least overlap gives the depth and the normal (from B towards A), exact. Touching
+            within GJK's tolerance (some axis separates by a hair): the largest separation, a lower
+            bound of the distance, with that axis. Witnesses are the support points of A along
+            -normal and of B along +normal, so distance == normal . (pointA - pointB).
+            Used instead of FCL's EPA for box pairs, which aborts the process on some (nearly)
+            touching boxes (assertion in ComputeVisiblePatch, FCL 0.7). */
+        static void boxBoxSignedDistance(const ShapeEntry &a, const ShapeEntry &b, PairDistance &out)
         {
             const fcl::Transform3d &Xa = a.object->getTransform();
             const fcl::Transform3d &Xb = b.object->getTransform();
@@ -430,34 +431,32 @@ namespace stamp::scene
             const Eigen::Vector3d ha = 0.5 * a.shape.size;
             const Eigen::Vector3d hb = 0.5 * b.shape.size;
             const Eigen::Vector3d ab = Xa.translation() - Xb.translation();  // from B's centre to A's
-            double bestOverlap = kInf;
+            double bestOverlap = kInf;     // least overlap over all axes (negative: separated)
             Eigen::Vector3d bestAxis = Eigen::Vector3d::UnitZ();
             auto consider = [&](Eigen::Vector3d axis)
             {
                 const double n = axis.norm();
                 if (n < 1e-9)
-                    return true;  // parallel edges: the face axes cover this direction
+                    return;  // parallel edges: the face axes cover this direction
                 axis /= n;
                 const double ra = (Ra.transpose() * axis).cwiseAbs().dot(ha);
                 const double rb = (Rb.transpose() * axis).cwiseAbs().dot(hb);
                 const double centre = axis.dot(ab);
                 const double overlap = ra + rb - std::abs(centre);
-                if (overlap < 0.0)
-                    return false;
                 if (overlap < bestOverlap)
                 {
                     bestOverlap = overlap;
                     bestAxis = centre >= 0.0 ? axis : Eigen::Vector3d(-axis);
                 }
-                return true;
             };
             for (int i = 0; i < 3; ++i)
-                if (!consider(Ra.col(i)) || !consider(Rb.col(i)))
-                    return false;
+            {
+                consider(Ra.col(i));
+                consider(Rb.col(i));
+            }
             for (int i = 0; i < 3; ++i)
                 for (int j = 0; j < 3; ++j)
-                    if (!consider(Ra.col(i).cross(Rb.col(j))))
-                        return false;
+                    consider(Ra.col(i).cross(Rb.col(j)));
             // Support points; a face (or edge) perpendicular to the normal contributes its centre.
             auto support = [](const Eigen::Matrix3d &R, const Eigen::Vector3d &c, const Eigen::Vector3d &h,
                               const Eigen::Vector3d &dir)
@@ -475,7 +474,6 @@ namespace stamp::scene
             out.distance = -bestOverlap;
             out.pointA = support(Ra, Xa.translation(), ha, -bestAxis);
             out.pointB = support(Rb, Xb.translation(), hb, bestAxis);
-            return true;
         }
 
         static PairDistance distanceBetween(const ShapeEntry &a, const ShapeEntry &b)
@@ -529,8 +527,11 @@ namespace stamp::scene
             // In collision. For convex primitives, libccd's GJK + EPA gives the exact
             // penetration depth with points on both surfaces; FCL's meshes only have a
             // contact-based estimate, which we compute directly to also get its normal.
-            if (a.isBox && b.isBox && boxBoxPenetration(a, b, out))
+            if (a.isBox && b.isBox)
+            {
+                boxBoxSignedDistance(a, b, out);
                 return out;
+            }
             const bool primitives = a.object->getObjectType() == fcl::OT_GEOM && b.object->getObjectType() == fcl::OT_GEOM;
             if (primitives)
             {

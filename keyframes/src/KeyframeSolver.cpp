@@ -608,8 +608,6 @@ namespace stamp::keyframes
                 }
                 if (!ineqSlots.empty())
                     stage(x, L->slots[static_cast<std::size_t>(ineqSlots.front())], false);
-                if (std::getenv("STAMP_KF_TRACE"))
-                    std::fprintf(stderr, "  eval f=%.4f |h|=%.4g maxg=%.4g\n", f, h.norm(), g.size() ? g.maxCoeff() : 0.0);
             }
 
             static double objective(unsigned n, const double *x, double *grad, void *data)
@@ -1016,26 +1014,6 @@ namespace stamp::keyframes
                 ub[h0 + 3] = 2 * kPi;
             }
 
-            if (std::getenv("STAMP_KF_GRADCHECK") && restart == 0)
-            {
-                P.lastX.clear();
-                P.evaluate(x.data());
-                const Eigen::VectorXd h0 = P.h, g0 = P.g, gf0 = P.gradF;
-                const Eigen::MatrixXd Jh0 = P.Jh, Jg0 = P.Jg;
-                const double f0 = P.f;
-                for (int k = 0; k < n; ++k)
-                {
-                    std::vector<double> xp = x;
-                    xp[k] += 1e-6;
-                    P.lastX.clear();
-                    P.evaluate(xp.data());
-                    const Eigen::VectorXd dh = (P.h - h0) / 1e-6, dg = (P.g - g0) / 1e-6;
-                    std::fprintf(stderr, "var %d: df %g vs %g | dh err %g (norm %g) | dg err %g (norm %g)\n", k,
-                                 (P.f - f0) / 1e-6, gf0[k], (dh - Jh0.col(k)).norm(), dh.norm(),
-                                 (dg - Jg0.col(k)).norm(), dg.norm());
-                }
-                P.lastX.clear();
-            }
             // ---- NLopt ----
             long before = P.evaluations;
             if (o.feasibilityPhase)
@@ -1053,8 +1031,6 @@ namespace stamp::keyframes
                 double fp = 0.0;
                 nlopt_optimize(pre, x.data(), &fp);
                 nlopt_destroy(pre);
-                if (std::getenv("STAMP_KF_DEBUG"))
-                    std::fprintf(stderr, "  phase 1: violation %g after %ld evals\n", fp, P.evaluations - before);
             }
             const nlopt_algorithm outer = o.algorithm == Algorithm::Slsqp ? NLOPT_LD_SLSQP : NLOPT_AUGLAG;
             nlopt_opt solver = nlopt_create(outer, static_cast<unsigned>(n));
@@ -1084,17 +1060,7 @@ namespace stamp::keyframes
             nlopt_set_ftol_rel(solver, 0.0);
             nlopt_set_maxtime(solver, std::max(1e-3, o.timeLimit - seconds()));
             double fval = 0.0;
-            const nlopt_result code = nlopt_optimize(solver, x.data(), &fval);
-            if (std::getenv("STAMP_KF_DEBUG"))
-            {
-                std::fprintf(stderr, "restart %d: nlopt %d f=%g evals=%ld face %d\n", restart, static_cast<int>(code), fval, P.evaluations - before, P.family[0] ? P.family[0]->face : -1);
-                P.lastX.clear();
-                P.evaluate(x.data());
-                std::fprintf(stderr, "    |h| %.4g\n", P.h.norm());
-                for (int e = 0; e < P.nIneq; ++e)
-                    if (P.g[e] > 1e-4)
-                        std::fprintf(stderr, "    ineq %d: %.4f\n", e, P.g[e]);
-            }
+            nlopt_optimize(solver, x.data(), &fval);  // the result is judged by the independent verification below
             nlopt_destroy(solver);
             if (local)
                 nlopt_destroy(local);

@@ -457,23 +457,59 @@ namespace stamp::scene
             for (int i = 0; i < 3; ++i)
                 for (int j = 0; j < 3; ++j)
                     consider(Ra.col(i).cross(Rb.col(j)));
-            // Support points; a face (or edge) perpendicular to the normal contributes its centre.
+            // Witness points from the support features of both boxes along the normal (a vertex, an
+            // edge or a face of each): they must be the points where the bodies actually touch, or
+            // the rotational part of the distance gradient (normal . J(point)) is wrong.
+            struct Feature
+            {
+                Eigen::Vector3d centre;
+                int freeAxes{0};  // 0 vertex, 1 edge, 2 face
+                Eigen::Vector3d edge{Eigen::Vector3d::Zero()};  // half edge vector if freeAxes == 1
+            };
             auto support = [](const Eigen::Matrix3d &R, const Eigen::Vector3d &c, const Eigen::Vector3d &h,
                               const Eigen::Vector3d &dir)
             {
-                Eigen::Vector3d p = c;
+                Feature f{c};
                 for (int i = 0; i < 3; ++i)
                 {
                     const double d = R.col(i).dot(dir);
                     if (std::abs(d) > 1e-9)
-                        p += (d > 0.0 ? h[i] : -h[i]) * R.col(i);
+                        f.centre += (d > 0.0 ? h[i] : -h[i]) * R.col(i);
+                    else
+                    {
+                        ++f.freeAxes;
+                        f.edge = h[i] * R.col(i);
+                    }
                 }
-                return p;
+                return f;
             };
+            const Feature fa = support(Ra, Xa.translation(), ha, -bestAxis);
+            const Feature fb = support(Rb, Xb.translation(), hb, bestAxis);
+            const double depth = bestOverlap;  // distance = -depth
             out.normal = bestAxis;
-            out.distance = -bestOverlap;
-            out.pointA = support(Ra, Xa.translation(), ha, -bestAxis);
-            out.pointB = support(Rb, Xb.translation(), hb, bestAxis);
+            out.distance = -depth;
+            if (fa.freeAxes == 1 && fb.freeAxes == 1)
+            {
+                // Edge against edge: the closest points of the two edges.
+                closestSegmentPoints(fa.centre - fa.edge, fa.centre + fa.edge, fb.centre - fb.edge, fb.centre + fb.edge,
+                                     out.pointA, out.pointB);
+                // Keep distance == normal . (pointA - pointB) exactly.
+                const Eigen::Vector3d mid = 0.5 * (out.pointA + out.pointB);
+                out.pointA = mid - 0.5 * depth * bestAxis;
+                out.pointB = mid + 0.5 * depth * bestAxis;
+            }
+            else if (fa.freeAxes >= fb.freeAxes)
+            {
+                // A touches with a face or edge, B with a lower feature (its deepest vertex or
+                // edge): B's point, and its projection onto A's supporting plane.
+                out.pointB = fb.centre;
+                out.pointA = fb.centre - depth * bestAxis;
+            }
+            else
+            {
+                out.pointA = fa.centre;
+                out.pointB = fa.centre + depth * bestAxis;
+            }
         }
 
         static PairDistance distanceBetween(const ShapeEntry &a, const ShapeEntry &b)

@@ -309,12 +309,11 @@ namespace ompl_st
 
         /** The time range samples are drawn from: [lowest arrival, bound of the current batch], or
             up to the best arrival in anytime mode. */
-        std::pair<double, double> sampleTimeRange(bool upperOnly)
+        std::pair<double, double> sampleTimeRange() const
         {
             const double lowest = std::isfinite(timeLowest) ? timeLowest : std::max(goalWindowLo(), startTime);
             if (optimize && std::isfinite(bestArrival))
                 return {lowest, std::min(goalWindowHi(), bestArrival)};
-            (void)upperOnly;
             return {lowest, std::max(lowest, batchUpper(batch))};
         }
 
@@ -335,7 +334,7 @@ namespace ompl_st
             const auto *sampleable = dynamic_cast<const ob::GoalSampleableRegion *>(goal);
             if (sampleable == nullptr || !sampleable->canSample())
                 return false;
-            const auto [lo, hi] = sampleTimeRange(false);
+            const auto [lo, hi] = sampleTimeRange();
             if (optimize && std::isfinite(bestArrival) && !(lo < bestArrival))
                 return false;
             double t = (hi > lo) ? rng.uniformReal(lo, hi) : lo;
@@ -367,21 +366,21 @@ namespace ompl_st
                 {
                     // A time-conditioned goal is only a goal at the time it was sampled for, but
                     // its configuration still informs the time bounds.
-                    rememberGoalConfiguration(scratch, nullptr);
+                    rememberGoalConfiguration(scratch);
                     return false;
                 }
                 SpaceTimeStateSpace::setStateTime(scratch, earliest);
             }
             if (!planner->si_->satisfiesBounds(scratch) || !planner->si_->isValid(scratch))
             {
-                rememberGoalConfiguration(scratch, nullptr);
+                rememberGoalConfiguration(scratch);
                 return false;
             }
             Vertex *v = newVertex(scratch, true);
             v->root = v;
             goalTree.roots.push_back(v);
             goalTree.add(v);
-            rememberGoalConfiguration(scratch, v);
+            rememberGoalConfiguration(scratch);
             return true;
         }
 
@@ -390,7 +389,7 @@ namespace ompl_st
             conditional sampling, and stay goal configurations even when their roots are pruned. */
         static constexpr std::size_t kMaxGoalConfigurations = 256;
 
-        void rememberGoalConfiguration(const ob::State *st, Vertex * /*root*/)
+        void rememberGoalConfiguration(const ob::State *st)
         {
             const ob::StateSpace *q = space->getSpaceComponentSpace().get();
             const ob::State *spatial = SpaceTimeStateSpace::getSpaceComponent(st);
@@ -425,7 +424,7 @@ namespace ompl_st
                 for (Vertex *root : startTree.roots)
                     tMin = std::min(tMin, root->time + space->minTravelTimeSpatial(
                                                            SpaceTimeStateSpace::getSpaceComponent(root->state), q));
-                double tMax = sampleTimeRange(true).second;
+                double tMax = sampleTimeRange().second;
                 if (!goalConfigurations.empty())
                     tMax -= minTravelToGoals(q);
                 tMax = std::min(tMax, space->getMaxTime());

@@ -1149,35 +1149,40 @@ namespace stamp::scene
         return impl_->group(group).selfCollision;
     }
 
+    namespace
+    {
+        template <typename Set, typename Key>
+        void setMembership(Set &set, const Key &key, bool member)
+        {
+            if (member)
+                set.insert(key);
+            else
+                set.erase(key);
+        }
+    }  // namespace
+
+    // Each overload validates its ids (body()/group() throw on unknown ones) before changing
+    // the allowed sets, and invalidates the cached allowed-pair bits.
     void CollisionWorld::setAllowedContact(BodyId a, BodyId b, bool allowed)
     {
-        impl_->allowedBitsValid = false;
         impl_->body(a);
         impl_->body(b);
-        if (allowed)
-            impl_->allowedBodies.insert(pairKey(a.value, b.value));
-        else
-            impl_->allowedBodies.erase(pairKey(a.value, b.value));
+        impl_->allowedBitsValid = false;
+        setMembership(impl_->allowedBodies, pairKey(a.value, b.value), allowed);
     }
     void CollisionWorld::setAllowedContact(BodyId body, GroupId group, bool allowed)
     {
-        impl_->allowedBitsValid = false;
         impl_->body(body);
         impl_->group(group);
-        if (allowed)
-            impl_->allowedBodyGroup.insert(orderedKey(body.value, group.value));
-        else
-            impl_->allowedBodyGroup.erase(orderedKey(body.value, group.value));
+        impl_->allowedBitsValid = false;
+        setMembership(impl_->allowedBodyGroup, orderedKey(body.value, group.value), allowed);
     }
     void CollisionWorld::setAllowedContact(GroupId a, GroupId b, bool allowed)
     {
-        impl_->allowedBitsValid = false;
         impl_->group(a);
         impl_->group(b);
-        if (allowed)
-            impl_->allowedGroups.insert(pairKey(a.value, b.value));
-        else
-            impl_->allowedGroups.erase(pairKey(a.value, b.value));
+        impl_->allowedBitsValid = false;
+        setMembership(impl_->allowedGroups, pairKey(a.value, b.value), allowed);
     }
     void CollisionWorld::setAllowedContacts(GroupId group,
                                             const std::vector<std::pair<std::string, std::string>> &bodyPairs,

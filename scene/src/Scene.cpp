@@ -87,9 +87,15 @@ namespace stamp::scene
 
     void Scene::setTime(double t)
     {
+        applyTime(t, robots_.size());
+    }
+
+    void Scene::applyTime(double t, std::size_t skip)
+    {
         timeline_.stateAt(t, state_);
         for (std::size_t r = 0; r < robots_.size(); ++r)
-            robots_[r]->group.update(world_, robots_[r]->kinematics, state_.robotConfigurations[r]);
+            if (r != skip)
+                robots_[r]->group.update(world_, robots_[r]->kinematics, state_.robotConfigurations[r]);
         for (std::size_t p = 0; p < parts_.size(); ++p)
             world_.setBodyPose(parts_[p].body, state_.partPoses[p]);
         updateCarriedContacts();
@@ -115,7 +121,7 @@ namespace stamp::scene
 
     bool Scene::robotInCollisionAt(std::size_t r, const Eigen::VectorXd &q, double t, double margin)
     {
-        setTime(t);
+        applyTime(t, r);  // robot r is placed at q right after: no FK at its timeline configuration
         std::vector<GroupId> groups;
         placeRobot(r, q, groups);
         return groups.size() == 1 ? world_.inCollision(groups.front(), margin) : world_.inCollision(groups, margin);
@@ -124,7 +130,7 @@ namespace stamp::scene
     std::vector<CollisionPair> Scene::robotCollisionsAt(std::size_t r, const Eigen::VectorXd &q, double t,
                                                         double margin)
     {
-        setTime(t);
+        applyTime(t, r);
         std::vector<GroupId> groups;
         placeRobot(r, q, groups);
         return world_.collidingPairs(groups, margin);

@@ -102,6 +102,8 @@ namespace stamp::scene
         /** Place robot r at q; move the part it carries (if any) with it; queried groups out. */
         void placeRobot(std::size_t r, const Eigen::VectorXd &q, std::vector<GroupId> &groups);
         void updateCarriedContacts();
+        /** setTime() without the FK of robot \a skip (its pose is set by the caller next). */
+        void applyTime(double t, std::size_t skip);
 
         CollisionWorld world_;
         Timeline timeline_;

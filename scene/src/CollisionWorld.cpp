@@ -750,6 +750,34 @@ namespace stamp::scene
 
         // ---- queries ---------------------------------------------------------------------------
 
+        /** Visits every shape pair (query shape, nearby shape of another group) that the query
+            needs at this margin / growth: the broad-phase candidates of gatherNearby filtered by
+            pairNeeded. visit(body, shapeIndex, shape, otherIndex, other) returns true to stop;
+            the result says whether it stopped. Shared by the collision and distance queries. */
+        template <typename Visit>
+        bool forEachExternalPair(const Query &query, double grow, Visit &&visit) const
+        {
+            std::vector<std::uint32_t> &nearby = nearbyScratch;
+            gatherNearby(query, grow, nearby);
+            for (BodyId bid : query.bodies)
+            {
+                const Body &qb = bodies[bid.value];
+                if (!qb.enabled)
+                    continue;
+                for (std::uint32_t si : qb.shapeIndices)
+                {
+                    const ShapeEntry &q = shapes[si];
+                    for (std::uint32_t oi : nearby)
+                    {
+                        const ShapeEntry &other = shapes[oi];
+                        if (pairNeeded(q, other, grow) && visit(bid, si, q, oi, other))
+                            return true;
+                    }
+                }
+            }
+            return false;
+        }
+
         /** Core of all collision queries over a set of query bodies. Collects up to maxPairs
             pairs (0 = only answer yes/no). */
         bool collisionQuery(const Query &query, double margin, std::vector<CollisionPair> *pairs,
@@ -768,29 +796,15 @@ namespace stamp::scene
                     pairs->push_back({a, b});
                 return pairs->size() >= maxPairs;
             };
-            std::vector<std::uint32_t> &nearby = nearbyScratch;
-            gatherNearby(query, margin, nearby);
+            const bool stopped = forEachExternalPair(
+                query, margin, [&](BodyId bid, std::uint32_t, const ShapeEntry &q, std::uint32_t, const ShapeEntry &other) {
+                    if (pairs != nullptr && seen.count(orderedKey(bid.value, other.body.value)) != 0)
+                        return false;
+                    return collideBetween(q, other, margin) && record(bid, other.body);
+                });
+            if (stopped)
+                return true;
             const std::vector<BodyId> &queryBodies = query.bodies;
-            for (BodyId bid : queryBodies)
-            {
-                const Body &qb = bodies[bid.value];
-                if (!qb.enabled)
-                    continue;
-                for (std::uint32_t si : qb.shapeIndices)
-                {
-                    const ShapeEntry &q = shapes[si];
-                    for (std::uint32_t oi : nearby)
-                    {
-                        const ShapeEntry &other = shapes[oi];
-                        if (!pairNeeded(q, other, margin))
-                            continue;
-                        if (pairs != nullptr && seen.count(orderedKey(bid.value, other.body.value)) != 0)
-                            continue;
-                        if (collideBetween(q, other, margin) && record(bid, other.body))
-                            return true;
-                    }
-                }
-            }
             if (query.internalPairs)
             {
                 for (std::size_t i = 0; i < queryBodies.size(); ++i)
@@ -846,27 +860,15 @@ namespace stamp::scene
         void collectCandidates(const Query &query, double grow, std::vector<Candidate> &out) const
         {
             out.clear();
-            std::vector<std::uint32_t> &nearby = nearbyScratch;
-            gatherNearby(query, grow, nearby);
+            forEachExternalPair(query, grow,
+                                [&](BodyId bid, std::uint32_t si, const ShapeEntry &q, std::uint32_t oi,
+                                    const ShapeEntry &other) {
+                                    const double lb =
+                                        broadPhase ? aabbDistance(q.object->getAABB(), other.object->getAABB()) : 0.0;
+                                    out.push_back({lb, si, oi, bid, other.body});
+                                    return false;
+                                });
             const std::vector<BodyId> &queryBodies = query.bodies;
-            for (BodyId bid : queryBodies)
-            {
-                const Body &qb = bodies[bid.value];
-                if (!qb.enabled)
-                    continue;
-                for (std::uint32_t si : qb.shapeIndices)
-                {
-                    const ShapeEntry &q = shapes[si];
-                    for (std::uint32_t oi : nearby)
-                    {
-                        const ShapeEntry &other = shapes[oi];
-                        if (!pairNeeded(q, other, grow))
-                            continue;
-                        const double lb = broadPhase ? aabbDistance(q.object->getAABB(), other.object->getAABB()) : 0.0;
-                        out.push_back({lb, si, oi, bid, other.body});
-                    }
-                }
-            }
             if (!query.internalPairs)
                 return;
             for (std::size_t i = 0; i < queryBodies.size(); ++i)

@@ -12,6 +12,8 @@ target_include_directories(tamp PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # scene for its geometry types (Shape, PlacedShape) in the public headers.
 target_link_libraries(tamp PUBLIC stamp::scene Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:stamp_warnings>)
+find_package(NLopt REQUIRED)  # TrajectorySmoother (Sec. IV-C smoothing); private, not in headers
+target_link_libraries(tamp PRIVATE NLopt::nlopt)
 install(TARGETS tamp EXPORT stampTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

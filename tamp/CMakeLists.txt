@@ -1,7 +1,8 @@
-# stamp::tamp — the glue layer (paper Sec. IV-A, IV-D, V). First slice: building models and the
-# assembly graph with the ordering heuristic (Eq. 6); pure geometry, no planning yet.
-if(NOT TARGET stamp::scene)
-  return()  # tamp needs scene (its geometry types)
+# stamp::tamp — the glue layer (paper Sec. IV-A, IV-D, V): problems, buildings and the assembly
+# graph (Eq. 6), the planner (Alg. 1 and 2) on top of ompl_st, scene and keyframes, the smoother
+# and the independent plan validator. The only layer that depends on all the others.
+if(NOT TARGET stamp::scene OR NOT TARGET stamp::keyframes OR NOT TARGET stamp::ompl_st)
+  return()
 endif()
 file(GLOB TAMP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(tamp ${TAMP_SOURCES})
@@ -10,8 +11,11 @@ set_target_properties(tamp PROPERTIES EXPORT_NAME tamp OUTPUT_NAME stamp_tamp PO
 target_include_directories(tamp PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-# scene for its geometry types (Shape, PlacedShape) in the public headers.
-target_link_libraries(tamp PUBLIC stamp::scene Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:stamp_warnings>)
+# scene, keyframes and ompl_st types appear in the public headers (Shape, TaskKind, planner options).
+target_link_libraries(tamp PUBLIC stamp::scene stamp::keyframes stamp::ompl_st Eigen3::Eigen
+  PRIVATE $<BUILD_INTERFACE:stamp_warnings>)
+# The robot models of resources/robots, found by resourceDirectory() (STAMP_RESOURCE_DIR overrides).
+target_compile_definitions(tamp PRIVATE STAMP_RESOURCE_DIR="${PROJECT_SOURCE_DIR}/resources")
 find_package(NLopt REQUIRED)  # TrajectorySmoother (Sec. IV-C smoothing); private, not in headers
 target_link_libraries(tamp PRIVATE NLopt::nlopt)
 install(TARGETS tamp EXPORT stampTargets

@@ -1,0 +1,93 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// A construction-assembly problem (paper Sec. III): robots (a model, a base pose, an end effector,
+// an initial configuration), the building (parts with start and goal poses, the assembly graph's
+// edges if given), and static bodies. Built from C++ as easily as from a file.
+#pragma once
+
+#include <stamp/tamp/Building.h>
+
+#include <stamp/scene/Geometry.h>
+#include <stamp/scene/RobotModel.h>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace stamp::tamp
+{
+    /** \brief A problem that cannot be planned as given (unknown robot, wrong sizes, a part
+        without geometry, ...). The message names the offending field and the reason. */
+    class ProblemError : public std::invalid_argument
+    {
+    public:
+        using std::invalid_argument::invalid_argument;
+    };
+
+    /** \brief One robot of the team. What it can do comes from its model's capabilities
+        ("pick", "place", "handover" in the robot sidecar). */
+    struct RobotSetup
+    {
+        std::string name;  ///< unique, non-empty; joints are called "<name>/<joint>"
+        std::shared_ptr<const scene::RobotModel> model;
+        Eigen::Isometry3d X_world_base{Eigen::Isometry3d::Identity()};
+        std::string endEffector;   ///< name in the sidecar; empty = the model's first
+        Eigen::VectorXd q_initial;  ///< empty = the model's home configuration
+
+        bool can(const std::string &capability) const { return model && model->hasCapability(capability); }
+        /** The initial configuration (q_initial or the model's home). */
+        Eigen::VectorXd initialConfiguration() const;
+        /** The end effector's name (endEffector or the model's first). */
+        std::string endEffectorName() const;
+    };
+
+    /** \brief A static body (fence, scaffolding, a stand) made of primitive shapes. */
+    struct StaticBody
+    {
+        std::string name;
+        std::vector<scene::PlacedShape> shapes;
+        Eigen::Isometry3d X_world_body{Eigen::Isometry3d::Identity()};
+    };
+
+    /** \brief Everything the planner and the plan validator need to know about a scene. */
+    struct Problem
+    {
+        std::string name;
+        std::vector<RobotSetup> robots;
+        Building building;
+        std::vector<StaticBody> statics;
+        /** Adds a ground slab (top face at z = 0) named "ground". Robot links touching it in the
+            initial configuration (wheels, a mast foot) may touch it. */
+        bool ground{true};
+        /** m: the collision geometry of every part is its true shape shrunk by this much on every
+            side. Parts of a building touch their neighbours at the goal, and a vacuum tool touches
+            the part it picks; the skin lets those contacts be no collision while any deeper
+            overlap is one. Planner and validator use the same convention. [0, 0.01] */
+        double contactSkin{0.003};
+
+        /** \brief Throws ProblemError naming the first bad field: no robots, empty or duplicate
+            names, a robot without model, an unknown end effector, a wrong-sized or out-of-limits
+            initial configuration, no parts, a part with non-positive size, an edge naming an
+            unknown part, a skin outside its range. */
+        void validate() const;
+
+        /** \brief Index of the robot / part of that name, or -1. */
+        int findRobot(const std::string &robotName) const;
+        int findPart(const std::string &partName) const;
+    };
+
+    /** \brief The directory holding resources/robots (compiled in; overridden by the environment
+        variable STAMP_RESOURCE_DIR). */
+    std::string resourceDirectory();
+
+    /** \brief A robot of resources/robots/<model>.urdf (mobile_manipulator, iiwa_mobile,
+        tower_crane, panda) named \a name at \a X_world_base. Models are loaded once and shared. */
+    RobotSetup makeRobot(const std::string &name, const std::string &model,
+                         const Eigen::Isometry3d &X_world_base = Eigen::Isometry3d::Identity());
+
+    /** \brief The part's collision shape: its true shape shrunk by \a skin on every side. */
+    scene::Shape shrunkShape(const scene::Shape &shape, double skin);
+}  // namespace stamp::tamp

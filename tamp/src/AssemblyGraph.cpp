@@ -7,7 +7,8 @@
 
 namespace stamp::tamp
 {
-    AssemblyGraph::AssemblyGraph(const Building &building, const AssemblyGraphOptions &options)
+    AssemblyGraph::AssemblyGraph(const Building &building, const AssemblyGraphOptions &options,
+                                 const std::vector<OrientedBox> &staticSupports)
       : options_(options)
     {
         if (options.neighbourDistance < 0.0 || options.groundTolerance < 0.0 || options.groundWeight < 0.0 ||
@@ -21,7 +22,12 @@ namespace stamp::tamp
                                             std::to_string(i) + " ('" + building.parts[i].name + "') has id " +
                                             std::to_string(building.parts[i].id) + ", expected its index");
             goals_.push_back(building.parts[i].goalBox());
-            onGround_.push_back(goals_.back().minZ() <= options.groundTolerance);
+            const OrientedBox &goal = goals_.back();
+            bool grounded = goal.minZ() <= options.groundTolerance;
+            for (const OrientedBox &support : staticSupports)
+                grounded = grounded || (support.minZ() < goal.minZ() - options.supportTolerance &&
+                                        signedDistance(goal, support) <= options.supportTolerance);
+            onGround_.push_back(grounded);
         }
         neighbours_.assign(n, {});
         if (building.edges)

@@ -141,6 +141,16 @@ namespace stamp::tamp
         return -1;
     }
 
+    AssemblyGraph assemblyGraph(const Problem &problem, const AssemblyGraphOptions &options)
+    {
+        std::vector<OrientedBox> supports;
+        for (const StaticBody &body : problem.statics)
+            for (const scene::PlacedShape &shape : body.shapes)
+                if (shape.shape.type != scene::Shape::Type::Mesh)
+                    supports.push_back(boundingBox(shape.shape, body.X_world_body * shape.X_parent_shape));
+        return AssemblyGraph(problem.building, options, supports);
+    }
+
     std::string resourceDirectory()
     {
         if (const char *env = std::getenv("STAMP_RESOURCE_DIR"); env != nullptr && *env != '\0')

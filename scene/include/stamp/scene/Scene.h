@@ -60,6 +60,9 @@ namespace stamp::scene
         const RobotInstance &robot(std::size_t r) const { return robots_.at(r)->instance; }
         const EndEffector &endEffector(std::size_t r) const { return *robots_.at(r)->endEffector; }
         const RobotCollisionGroup &robotGroup(std::size_t r) const { return robots_.at(r)->group; }
+        /** Mutable access for optimizers that pose the robot themselves (the keyframe solver). */
+        RobotCollisionGroup &robotGroup(std::size_t r) { return robots_.at(r)->group; }
+        BodyId toolBody(std::size_t r) const { return robots_.at(r)->toolBody; }
         BodyId partBody(std::size_t p) const { return parts_.at(p).body; }
         GroupId partGroup(std::size_t p) const { return parts_.at(p).group; }
 

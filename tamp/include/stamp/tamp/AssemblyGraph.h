@@ -34,7 +34,10 @@ namespace stamp::tamp
     class AssemblyGraph
     {
     public:
-        explicit AssemblyGraph(const Building &building, const AssemblyGraphOptions &options = {});
+        /** \param staticSupports boxes of static bodies parts may rest on (a stand, scaffolding):
+            a part whose goal touches one from above counts as touching the ground. */
+        explicit AssemblyGraph(const Building &building, const AssemblyGraphOptions &options = {},
+                               const std::vector<OrientedBox> &staticSupports = {});
 
         std::size_t size() const { return neighbours_.size(); }
         const AssemblyGraphOptions &options() const { return options_; }
@@ -43,7 +46,8 @@ namespace stamp::tamp
         const std::vector<std::size_t> &neighbours(std::size_t part) const { return neighbours_.at(part); }
         /** All edges (a < b), sorted. */
         std::vector<AssemblyEdge> edges() const;
-        /** The part's lowest goal point is on the ground (within groundTolerance). */
+        /** The part's lowest goal point is on the ground (within groundTolerance), or the part
+            rests on one of the static supports. */
         bool touchesGround(std::size_t part) const { return onGround_.at(part); }
 
         /** An empty placed set of the right size. */

@@ -4,6 +4,7 @@
 // edges if given), and static bodies. Built from C++ as easily as from a file.
 #pragma once
 
+#include <stamp/tamp/AssemblyGraph.h>
 #include <stamp/tamp/Building.h>
 
 #include <stamp/scene/Geometry.h>
@@ -78,6 +79,11 @@ namespace stamp::tamp
         int findRobot(const std::string &robotName) const;
         int findPart(const std::string &partName) const;
     };
+
+    /** \brief The assembly graph of the problem's building, with its static bodies as supports
+        (a part resting on a stand counts as resting on the ground). Planner and validator both
+        use this one. */
+    AssemblyGraph assemblyGraph(const Problem &problem, const AssemblyGraphOptions &options = {});
 
     /** \brief The directory holding resources/robots (compiled in; overridden by the environment
         variable STAMP_RESOURCE_DIR). */

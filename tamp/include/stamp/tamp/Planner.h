@@ -1,0 +1,142 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The time-embedded decomposition planner (paper Alg. 1) and its subproblem solver (Alg. 2):
+// parts are placed one at a time by a subset of the robots, in the order of the heuristic h
+// (Eq. 6) with robots chosen by Eq. 7; for each subproblem the keyframes (Eq. 4) feed the timed
+// goals of a space-time RRT (Alg. 3) per segment, among everything already planned (Eq. 2);
+// failed choices are marked infeasible, revisited later, and placements are rewound
+// (backtracking) when no choice can place any part. The fixed-time-sampling baseline of Sec. V-C
+// uses the same decomposition with every mode switch at a multiple of a period.
+#pragma once
+
+#include <stamp/tamp/Plan.h>
+#include <stamp/tamp/PlanValidator.h>
+#include <stamp/tamp/Problem.h>
+#include <stamp/tamp/TaskSequences.h>
+
+#include <stamp/keyframes/KeyframeSolver.h>
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace stamp::tamp
+{
+    /** \brief When mode switches may happen. */
+    enum class SwitchTiming
+    {
+        Free,        ///< stamp's method: any time, chosen by the space-time planner (Sec. IV-C)
+        FixedPeriod  ///< the baseline of Sec. V-C: only at multiples of PlannerOptions::fixedPeriod
+    };
+    const char *toString(SwitchTiming timing);
+
+    /** \brief What the planner reports while it runs. */
+    struct PlannerProgress
+    {
+        std::size_t partsPlaced{0};
+        std::size_t partsTotal{0};
+        std::string current;  ///< the subproblem being solved, e.g. "brick_03 by mm1: pick place retract"
+        double elapsed{0.0};  ///< s
+    };
+
+    /** \brief Tunables of the planner. Ranges in brackets. */
+    struct PlannerOptions
+    {
+        std::uint64_t seed{1};  ///< the same seed gives the same plan
+        /** s, wall clock of the whole solve [> 0]. Hitting it ends the solve with TimeLimit (the
+            only budget measured in seconds: everything below counts iterations or evaluations,
+            so a run that finishes within the limit does not depend on the machine's speed). */
+        double timeLimit{600.0};
+        SwitchTiming timing{SwitchTiming::Free};
+        double fixedPeriod{2.0};  ///< s, the baseline's period T [0.1, 60]
+        keyframes::Options keyframes;  ///< the keyframe optimizer (Eq. 4)
+        /** ST-RRT iterations per segment before the segment counts as failed [100, 1e7]. */
+        unsigned int segmentIterations{20000};
+        /** New keyframe solves a segment's goal sampler may run; afterwards it reuses the goal
+            configurations found so far at the times the planner asks [1, 100]. */
+        unsigned int goalSolvesPerSegment{6};
+        /** Consecutive failed keyframe solves after which a segment gives up [1, 100]. */
+        unsigned int goalFailuresPerSegment{3};
+        double segmentHorizon{120.0};        ///< s, latest arrival of a segment after its start [1, 1e4]
+        double collisionResolution{0.01};    ///< rad or m, motion check step in joint space [1e-3, 0.1]
+        /** m, clearance every planned motion keeps from everything it may not touch (round-off
+            between the planner's and the validator's poses). Keep it below Problem::contactSkin
+            minus the keyframe tolerance, so a tool at its part and a part at its goal stay
+            valid [0, contactSkin). */
+        double clearance{0.0005};
+        double timeResolution{0.02};         ///< s, motion check step in time [1e-3, 0.5]
+        /** Margin (m) around the region of interest (robot, part start and goal) that bounds the
+            base translation joints ("*base_x", "*base_y") while planning a segment [0.5, 20]. */
+        double baseRegionMargin{2.0};
+        unsigned int attemptsPerChoice{2};   ///< Alg. 2 restarts of one (part, robots, sequence) [1, 20]
+        unsigned int maxRevisits{1};         ///< retries of choices marked infeasible, per search node [0, 10]
+        unsigned int maxBacktracks{20};      ///< placements rewound before giving up [0, 1000]
+        bool allowHandovers{true};
+        bool shortcut{true};                 ///< random shortcutting [63]
+        bool retime{true};                   ///< move switches to the earliest valid time
+        bool smooth{true};                   ///< acceleration smoothing [64] (kept only if valid)
+        /** After its last task a robot drives its base back by this much (m) from the part and
+            folds its arm to home, so it does not block later picks and places (paper end of
+            VI-A); 0 disables the move [0, 5]. */
+        double leaveDistance{0.8};
+        ValidationOptions validation;        ///< the final independent check
+        std::function<void(const PlannerProgress &)> progress;  ///< called after every subproblem
+        const std::atomic<bool> *cancel{nullptr};              ///< set to true to stop
+    };
+
+    /** \brief How the solve ended. */
+    enum class PlanStatus
+    {
+        Solved,      ///< every part placed and the plan passed the validator
+        Infeasible,  ///< the search ran out of choices (reasons in PlanResult::infeasible)
+        TimeLimit,
+        Cancelled,
+        InvalidPlan  ///< a plan was found but the validator rejected it (a planner bug)
+    };
+    const char *toString(PlanStatus status);
+
+    /** \brief A choice marked infeasible, and why. */
+    struct InfeasibleChoice
+    {
+        std::size_t part{0};
+        std::string sequence;  ///< TaskSequence::describe
+        std::string stage;     ///< "reach", "placement", "keyframes", "path", "handover"
+        std::string reason;
+    };
+
+    struct PlanResult
+    {
+        PlanStatus status{PlanStatus::Infeasible};
+        Plan plan;  ///< complete when Solved; otherwise the parts placed so far (for diagnosis)
+        std::string message;  ///< one line: what happened (and what blocked it)
+        std::vector<InfeasibleChoice> infeasible;
+        ValidationReport validation;
+        bool solved() const { return status == PlanStatus::Solved; }
+    };
+
+    /** \brief Plans a whole assembly problem. One planner per thread. */
+    class Planner
+    {
+    public:
+        /** \throws ProblemError when the problem does not validate. */
+        explicit Planner(Problem problem, PlannerOptions options = {});
+        ~Planner();
+        Planner(const Planner &) = delete;
+        Planner &operator=(const Planner &) = delete;
+
+        const Problem &problem() const;
+        const PlannerOptions &options() const;
+
+        PlanResult solve();
+
+    private:
+        struct Impl;
+        std::unique_ptr<Impl> impl_;
+    };
+
+    /** \brief One-call convenience: Planner(problem, options).solve(). */
+    PlanResult plan(const Problem &problem, const PlannerOptions &options = {});
+}  // namespace stamp::tamp

@@ -1,0 +1,905 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Alg. 1 (the decomposition with backtracking) and Alg. 2 (one subproblem) of the paper.
+#include <stamp/tamp/Planner.h>
+
+#include "SegmentPlanner.h"
+
+#include <stamp/tamp/AssemblyGraph.h>
+
+#include <stamp/keyframes/KeyframeSampler.h>
+#include <stamp/scene/Scene.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <set>
+#include <sstream>
+
+namespace stamp::tamp
+{
+    using keyframes::TaskKind;
+
+    const char *toString(SwitchTiming timing)
+    {
+        switch (timing)
+        {
+            case SwitchTiming::Free:
+                return "free";
+            case SwitchTiming::FixedPeriod:
+                return "fixed_period";
+        }
+        return "?";
+    }
+
+    const char *toString(PlanStatus status)
+    {
+        switch (status)
+        {
+            case PlanStatus::Solved:
+                return "solved";
+            case PlanStatus::Infeasible:
+                return "infeasible";
+            case PlanStatus::TimeLimit:
+                return "time_limit";
+            case PlanStatus::Cancelled:
+                return "cancelled";
+            case PlanStatus::InvalidPlan:
+                return "invalid_plan";
+        }
+        return "?";
+    }
+
+    namespace
+    {
+        using Clock = std::chrono::steady_clock;
+        constexpr double kInf = std::numeric_limits<double>::infinity();
+
+        double secondsSince(Clock::time_point t0)
+        {
+            return std::chrono::duration<double>(Clock::now() - t0).count();
+        }
+
+        bool endsWith(const std::string &s, const std::string &suffix)
+        {
+            return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+        }
+
+        /** Order of planning within one switch time: the give before the take, the take before
+            anything that needs the part in the taker's hand. */
+        int kindPriority(TaskKind kind)
+        {
+            switch (kind)
+            {
+                case TaskKind::Pick:
+                    return 0;
+                case TaskKind::HandoverGive:
+                    return 1;
+                case TaskKind::HandoverTake:
+                    return 2;
+                case TaskKind::Place:
+                    return 3;
+                case TaskKind::Retract:
+                    return 4;
+            }
+            return 5;
+        }
+
+        /** The keyframe solver treats parts as boxes: a cylinder is given as its bounding box. */
+        Eigen::Vector3d partBoxSize(const scene::Shape &shape)
+        {
+            if (shape.type == scene::Shape::Type::Box)
+                return shape.size;
+            return Eigen::Vector3d(2.0 * shape.radius, 2.0 * shape.radius, shape.length);
+        }
+
+        /** A goal sampler that remembers which keyframes produced each configuration it returned,
+            caps the number of new keyframe solves per segment (then re-offers the configurations
+            found so far at the times the planner asks; the planner's validity check decides), and
+            gives up after consecutive failures. */
+        struct RecordingGoalSampler
+        {
+            std::function<std::optional<Eigen::VectorXd>(double)> inner;
+            std::shared_ptr<keyframes::GoalSamplerState> state;
+            std::function<bool(const keyframes::Keyframes &, double)> accept;  // e.g. the partner can make it
+            unsigned int maxSolves{6};
+            unsigned int maxFailures{3};
+            double *keyframeSeconds{nullptr};
+            long *keyframeSolves{nullptr};
+            unsigned int solves{0};
+            unsigned int consecutiveFailures{0};
+            unsigned int reuse{0};
+            std::vector<std::pair<Eigen::VectorXd, keyframes::Keyframes>> found;
+            std::string lastFailure;
+
+            bool exhausted() const { return found.empty() && consecutiveFailures >= maxFailures; }
+
+            std::optional<Eigen::VectorXd> operator()(double t)
+            {
+                if (solves >= maxSolves || consecutiveFailures >= maxFailures)
+                {
+                    if (found.empty())
+                        return std::nullopt;
+                    return found[(reuse++) % found.size()].first;
+                }
+                ++solves;
+                const auto t0 = Clock::now();
+                std::optional<Eigen::VectorXd> q = inner(t);
+                *keyframeSeconds += secondsSince(t0);
+                ++*keyframeSolves;
+                if (q && state->lastKeyframes && (!accept || accept(*state->lastKeyframes, t)))
+                {
+                    consecutiveFailures = 0;
+                    found.emplace_back(*q, *state->lastKeyframes);
+                    return q;
+                }
+                ++consecutiveFailures;
+                lastFailure = q ? "the handover partner cannot arrive in time" : "no keyframes";
+                if (found.empty())
+                    return std::nullopt;
+                return found[(reuse++) % found.size()].first;
+            }
+
+            const keyframes::Keyframes *keyframesFor(const Eigen::VectorXd &q) const
+            {
+                for (const auto &entry : found)
+                    if (entry.first.size() == q.size() && (entry.first - q).cwiseAbs().maxCoeff() < 1e-9)
+                        return &entry.second;
+                return nullptr;
+            }
+        };
+    }  // namespace
+
+    struct Planner::Impl
+    {
+        Problem problem;
+        PlannerOptions options;
+        std::unique_ptr<AssemblyGraph> graph;
+
+        // ---- per solve ----
+        std::unique_ptr<scene::Scene> scene;
+        scene::BodyId ground;
+        std::unique_ptr<keyframes::OptimizingKeyframeSampler> sampler;
+        std::unique_ptr<detail::SegmentPlanner> segments;
+        Clock::time_point started;
+        PlanMetrics metrics;
+        std::vector<TaskRecord> tasks;
+        std::vector<double> placeTime;  // per part, when it was placed (inf: not yet)
+        std::uint32_t segmentCounter{0};
+        std::vector<InfeasibleChoice> infeasibleLog;
+        PlanStatus abortStatus{PlanStatus::Solved};  // TimeLimit / Cancelled once stop() fired
+
+        Impl(Problem p, PlannerOptions o) : problem(std::move(p)), options(std::move(o))
+        {
+            problem.validate();
+            graph = std::make_unique<AssemblyGraph>(assemblyGraph(problem));
+        }
+
+        std::string robotName(std::size_t r) const { return problem.robots[r].name; }
+        std::string partName(std::size_t p) const { return problem.building.parts[p].name; }
+
+        bool stop()
+        {
+            if (abortStatus != PlanStatus::Solved)
+                return true;
+            if (options.cancel != nullptr && options.cancel->load())
+                abortStatus = PlanStatus::Cancelled;
+            else if (secondsSince(started) > options.timeLimit)
+                abortStatus = PlanStatus::TimeLimit;
+            return abortStatus != PlanStatus::Solved;
+        }
+
+        // ---- the world ---------------------------------------------------------------------
+
+        void buildScene()
+        {
+            scene = std::make_unique<scene::Scene>();
+            for (const RobotSetup &robot : problem.robots)
+            {
+                scene::RobotInstance instance(robot.name, robot.model, robot.X_world_base);
+                scene->addRobot(instance, robot.initialConfiguration(), robot.endEffectorName());
+            }
+            if (problem.ground)
+            {
+                scene::PlacedShape slab;
+                slab.shape = scene::Shape::box(Eigen::Vector3d(200.0, 200.0, 0.1));
+                slab.X_parent_shape.translation() = Eigen::Vector3d(0.0, 0.0, -0.05);
+                ground = scene->addStatic("ground", {slab});
+            }
+            for (const StaticBody &body : problem.statics)
+                scene->addStatic(body.name, body.shapes, body.X_world_body);
+            for (const Part &part : problem.building.parts)
+            {
+                scene::PlacedShape shape;
+                shape.shape = shrunkShape(part.shape, problem.contactSkin);
+                scene->addPart(part.name, {shape}, part.X_world_start);
+            }
+            // Links standing on the floor in the initial configuration (a mobile base, a mast
+            // foot) touch the ground by design.
+            if (ground.valid())
+                for (std::size_t r = 0; r < scene->numRobots(); ++r)
+                    for (scene::BodyId b : scene->world().groupBodies(scene->robotGroup(r).group()))
+                        if (scene->world().distance(b, ground).distance < 5e-3)
+                            scene->world().setAllowedContact(b, ground);
+            sampler = std::make_unique<keyframes::OptimizingKeyframeSampler>(options.seed, options.keyframes);
+            segments = std::make_unique<detail::SegmentPlanner>(*scene, options);
+            placeTime.assign(problem.building.parts.size(), kInf);
+        }
+
+        keyframes::RobotSpec robotSpec(std::size_t r, std::vector<TaskKind> taskKinds) const
+        {
+            keyframes::RobotSpec spec;
+            spec.robot = &scene->robot(r);
+            spec.endEffector = problem.robots[r].endEffectorName();
+            spec.tasks = std::move(taskKinds);
+            const scene::Timeline &timeline = scene->timeline();
+            spec.q_start = timeline.robotConfigurationAt(r, timeline.plannedUntil(r));
+            return spec;
+        }
+
+        keyframes::Subproblem makeSubproblem(std::size_t part, const TaskSequence &sequence)
+        {
+            keyframes::Subproblem sp;
+            const Part &p = problem.building.parts[part];
+            sp.part.name = p.name;
+            sp.part.size = partBoxSize(p.shape);
+            sp.part.X_world_part_start = scene->timeline().partPoseAt(part, 0.0);
+            sp.part.X_world_part_goal = p.X_world_goal;
+            for (const RobotTasks &rt : sequence.robots)
+            {
+                sp.robots.push_back(robotSpec(rt.robot, rt.tasks));
+                sp.world.robotGroups.push_back(&scene->robotGroup(rt.robot));
+            }
+            sp.world.world = &scene->world();
+            sp.world.partBody = scene->partBody(part);
+            scene::Scene *s = scene.get();
+            sp.world.prepareAt = [s](double t) { s->setTime(t); };
+            return sp;
+        }
+
+        // ---- lower bounds (Sec. IV-D.3) -------------------------------------------------------
+
+        std::string reachFailure(std::size_t part, const TaskSequence &sequence)
+        {
+            const Part &p = problem.building.parts[part];
+            const double radius = 0.5 * partBoxSize(p.shape).norm();
+            keyframes::KeyframeSolver &solver = sampler->solver();
+            const RobotTasks &picker = sequence.robots.front();
+            const RobotTasks &placer = sequence.robots.back();
+            if (!solver.mayReach(robotSpec(picker.robot, picker.tasks), p.X_world_start.translation(), radius))
+                return robotName(picker.robot) + " cannot reach the part's start";
+            if (!solver.mayReach(robotSpec(placer.robot, placer.tasks), p.X_world_goal.translation(), radius))
+                return robotName(placer.robot) + " cannot reach the part's goal";
+            return {};
+        }
+
+        // ---- Alg. 2: one subproblem ----------------------------------------------------------
+
+        struct Attempt
+        {
+            bool ok{false};
+            std::string stage;
+            std::string reason;
+        };
+
+        /** The goal window's lower end for a place: after every placed neighbour (a part is placed
+            only when what supports it is there, phi of Eq. 6). */
+        double placeNotBefore(std::size_t part) const
+        {
+            double t = 0.0;
+            for (std::size_t n : graph->neighbours(part))
+                if (std::isfinite(placeTime[n]))
+                    t = std::max(t, placeTime[n]);
+            return t;
+        }
+
+        /** The time grid of the fixed-time baseline: the first multiple of the period after t. */
+        double nextPeriod(double t) const
+        {
+            const double T = options.fixedPeriod;
+            return std::ceil((t + 1e-9) / T) * T;
+        }
+
+        std::vector<Eigen::Vector3d> workPoints(std::size_t part) const
+        {
+            const Part &p = problem.building.parts[part];
+            return {scene->timeline().partPoseAt(part, 0.0).translation(), p.X_world_goal.translation()};
+        }
+
+        Attempt solveSubproblem(std::size_t part, const TaskSequence &sequence)
+        {
+            Attempt attempt;
+            keyframes::Subproblem sp = makeSubproblem(part, sequence);
+            const std::size_t n = sequence.robots.size();
+            const scene::Timeline &timeline = scene->timeline();
+
+            // Nominal switch times (Sec. IV-B: sampled, then moved by the goal sampler to the
+            // times the space-time planner asks for). A handover's give and take share a time.
+            constexpr double kMove = 3.0, kRetract = 1.0;
+            keyframes::SwitchTimes times(n);
+            double handoverTime = 0.0;
+            for (std::size_t i = 0; i < n; ++i)
+            {
+                double t = timeline.plannedUntil(sequence.robots[i].robot);
+                for (TaskKind kind : sequence.robots[i].tasks)
+                {
+                    if (kind == TaskKind::HandoverTake)
+                        t = std::max(t + kMove, handoverTime);
+                    else
+                        t += kind == TaskKind::Retract ? kRetract : kMove;
+                    if (kind == TaskKind::Place)
+                        t = std::max(t, placeNotBefore(part) + kMove);
+                    if (kind == TaskKind::HandoverGive && i + 1 < n)
+                        t = std::max(t, timeline.plannedUntil(sequence.robots[i + 1].robot) + kMove);
+                    if (kind == TaskKind::HandoverGive)
+                        handoverTime = t;
+                    times[i].push_back(t);
+                }
+            }
+            // A taker's take must equal its giver's give: propagate after the loop.
+            for (std::size_t i = 0; i + 1 < n; ++i)
+            {
+                const double tGive = times[i][1];
+                const double shift = tGive - times[i + 1][0];
+                for (double &t : times[i + 1])
+                    t += shift;
+            }
+
+            // Planning order of the switches: by nominal time, a give before its take.
+            std::vector<std::pair<std::size_t, std::size_t>> order;
+            for (std::size_t i = 0; i < n; ++i)
+                for (std::size_t j = 0; j < sequence.robots[i].tasks.size(); ++j)
+                    order.emplace_back(i, j);
+            std::stable_sort(order.begin(), order.end(), [&](const auto &a, const auto &b) {
+                const double ta = times[a.first][a.second], tb = times[b.first][b.second];
+                if (std::abs(ta - tb) > 1e-9)
+                    return ta < tb;
+                return kindPriority(sequence.robots[a.first].tasks[a.second]) <
+                       kindPriority(sequence.robots[b.first].tasks[b.second]);
+            });
+
+            keyframes::FixedKeyframes fixed;
+            fixed.configurations.assign(n, {});
+            fixed.grasps.assign(n, std::nullopt);
+            std::optional<keyframes::Keyframes> handoverKeyframes;  // the solution the give was reached with
+            double tHandover = 0.0;
+
+            for (const auto &[i, j] : order)
+            {
+                if (stop())
+                {
+                    attempt.stage = "stopped";
+                    return attempt;
+                }
+                const std::size_t r = sequence.robots[i].robot;
+                const TaskKind kind = sequence.robots[i].tasks[j];
+                const double tStart = timeline.plannedUntil(r);
+                const Eigen::VectorXd qStart = timeline.robotConfigurationAt(r, tStart);
+
+                detail::SegmentGoal goal;
+                goal.workPoints = workPoints(part);
+                goal.tLo = tStart;
+                goal.tHi = kInf;
+                RecordingGoalSampler recorder;
+                const bool fixedTime = options.timing == SwitchTiming::FixedPeriod;
+                if (kind == TaskKind::HandoverTake)
+                {
+                    // The give fixed the handover: arrive exactly then, at the taker's keyframe of
+                    // the same solution (Eq. 4 solved both jointly).
+                    if (!handoverKeyframes)
+                        throw std::logic_error("take planned before its give");
+                    goal.configuration = handoverKeyframes->configurations[i][j];
+                    goal.tLo = goal.tHi = tHandover;
+                    goal.retimable = false;
+                }
+                else
+                {
+                    if (kind == TaskKind::Place)
+                        goal.tLo = std::max(goal.tLo, placeNotBefore(part) + 1e-3);
+                    recorder.state = std::make_shared<keyframes::GoalSamplerState>();
+                    recorder.inner = keyframes::makeGoalSampler(*sampler, sp, fixed, times, i, recorder.state);
+                    recorder.maxSolves = options.goalSolvesPerSegment;
+                    recorder.maxFailures = options.goalFailuresPerSegment;
+                    recorder.keyframeSeconds = &metrics.keyframeSeconds;
+                    recorder.keyframeSolves = &metrics.keyframeSolves;
+                    if (kind == TaskKind::HandoverGive)
+                    {
+                        // The taker must be able to reach its take configuration by then.
+                        const std::size_t taker = sequence.robots[i + 1].robot;
+                        const double tTaker = timeline.plannedUntil(taker);
+                        const Eigen::VectorXd qTaker = timeline.robotConfigurationAt(taker, tTaker);
+                        recorder.accept = [this, taker, tTaker, qTaker, i](const keyframes::Keyframes &kf, double t) {
+                            return tTaker + 1.2 * segments->minTravelTime(taker, qTaker, kf.configurations[i + 1][0]) +
+                                       0.5 <=
+                                   t;
+                        };
+                        goal.retimable = false;
+                    }
+                    goal.sampler = [&recorder](double t) { return recorder(t); };
+                }
+
+                detail::SegmentResult segment;
+                const auto account = [this](const detail::SegmentResult &planned) {
+                    metrics.pathPlanningSeconds += planned.stats.pathSeconds;
+                    metrics.postprocessSeconds += planned.stats.postSeconds;
+                    metrics.plannerIterations += planned.stats.iterations;
+                };
+                if (!fixedTime || kind == TaskKind::HandoverTake)
+                {
+                    segment = segments->plan(r, qStart, tStart, goal, nextSeed(), metrics.keyframeSeconds,
+                                             [this, &recorder] { return stop() || recorder.exhausted(); });
+                    account(segment);
+                }
+                else
+                {
+                    // The baseline (Sec. V-C): the switch happens at a multiple of the period;
+                    // try the grid times one after the other, each with a share of the budget.
+                    constexpr unsigned int kGridTries = 6;
+                    double tGrid = nextPeriod(std::max(goal.tLo, tStart));
+                    for (unsigned int k = 0; k < kGridTries && !segment.ok && !recorder.exhausted();
+                         ++k, tGrid += options.fixedPeriod)
+                    {
+                        detail::SegmentGoal gridGoal = goal;
+                        gridGoal.tLo = gridGoal.tHi = tGrid;
+                        gridGoal.retimable = false;
+                        gridGoal.iterationBudget = std::max(100u, options.segmentIterations / kGridTries);
+                        segment = segments->plan(r, qStart, tStart, gridGoal, nextSeed(), metrics.keyframeSeconds,
+                                                 [this, &recorder] { return stop() || recorder.exhausted(); });
+                        account(segment);
+                    }
+                }
+                if (!segment.ok)
+                {
+                    attempt.stage = recorder.exhausted() ? "keyframes" : "path";
+                    attempt.reason = robotName(r) + " to " + keyframes::toString(kind) + ": " +
+                                     (recorder.exhausted() ? recorder.lastFailure : segment.failure);
+                    return attempt;
+                }
+
+                const double tEnd = segment.trajectory.times.back();
+                const Eigen::VectorXd qEnd = segment.trajectory.positions.back();
+                const keyframes::Keyframes *reached = nullptr;
+                if (kind == TaskKind::HandoverTake)
+                    reached = &*handoverKeyframes;
+                else
+                {
+                    reached = recorder.keyframesFor(qEnd);
+                    if (reached == nullptr)
+                        throw std::logic_error("the segment ended at a configuration no keyframe solve produced");
+                }
+
+                // Commit the segment to the timeline (Eq. 2) and the part's phase change.
+                scene::Timeline &tl = scene->timeline();
+                tl.appendTrajectory(r, segment.trajectory);
+                switch (kind)
+                {
+                    case TaskKind::Pick:
+                    case TaskKind::HandoverTake:
+                    {
+                        // The grasp as it is: X_tool_part from the actual tool pose and the part's
+                        // pose at that moment, so the part does not jump when it is attached.
+                        const Eigen::Isometry3d X_world_part = tl.partPoseAt(part, tEnd);
+                        const Eigen::Isometry3d X_ee_part = scene->toolPose(r, qEnd).inverse() * X_world_part;
+                        tl.attachPart(part, tEnd, r, X_ee_part);
+                        break;
+                    }
+                    case TaskKind::Place:
+                        tl.releasePart(part, tEnd);
+                        placeTime[part] = tEnd;
+                        break;
+                    case TaskKind::HandoverGive:
+                    case TaskKind::Retract:
+                        break;
+                }
+                TaskRecord record;
+                record.part = part;
+                record.robot = r;
+                record.kind = kind;
+                record.start = tStart;
+                record.end = tEnd;
+                tasks.push_back(record);
+
+                // Fix the reached keyframe (Sec. IV-C: later switches are solved given it) and
+                // move the robot's later nominal switches with the actual time.
+                fixed.configurations[i].push_back(qEnd);
+                if (kind == TaskKind::Pick || kind == TaskKind::HandoverTake)
+                    fixed.grasps[i] = reached->grasps[i];
+                if (kind == TaskKind::HandoverGive)
+                {
+                    handoverKeyframes = *reached;
+                    tHandover = tEnd;
+                    fixed.X_world_part_handover = reached->X_world_part_handover;
+                    // The taker's grasp comes from the same solution.
+                    fixed.grasps[i + 1] = reached->grasps[i + 1];
+                }
+                if (kind == TaskKind::HandoverTake)
+                    fixed.X_world_part_handover = handoverKeyframes->X_world_part_handover;
+                const double shift = tEnd - times[i][j];
+                for (std::size_t k = j; k < times[i].size(); ++k)
+                    times[i][k] += shift;
+                if (kind == TaskKind::HandoverGive)
+                {
+                    const double takerShift = tEnd - times[i + 1][0];
+                    for (double &t : times[i + 1])
+                        t += takerShift;
+                }
+            }
+            attempt.ok = true;
+            return attempt;
+        }
+
+        /** After its tasks a robot backs off from the part and folds its arm (paper end of VI-A),
+            so it does not stand in the way of later picks and places. Best effort. */
+        void leave(std::size_t r, std::size_t part)
+        {
+            if (options.leaveDistance <= 0.0)
+                return;
+            const scene::RobotModel &model = scene->robot(r).model();
+            const scene::Timeline &timeline = scene->timeline();
+            const double tStart = timeline.plannedUntil(r);
+            const Eigen::VectorXd qStart = timeline.robotConfigurationAt(r, tStart);
+            Eigen::VectorXd qLeave = model.home();
+            const auto names = model.variableNames();
+            int ix = -1, iy = -1, iyaw = -1;
+            for (std::size_t k = 0; k < names.size(); ++k)
+            {
+                if (endsWith(names[k], "base_x"))
+                    ix = static_cast<int>(k);
+                else if (endsWith(names[k], "base_y"))
+                    iy = static_cast<int>(k);
+                else if (endsWith(names[k], "base_yaw"))
+                    iyaw = static_cast<int>(k);
+            }
+            if (ix >= 0 && iy >= 0)
+            {
+                // Back off horizontally, away from the part's goal, in the base frame.
+                const Eigen::Vector3d goalInBase =
+                    scene->robot(r).basePose().inverse() * problem.building.parts[part].X_world_goal.translation();
+                Eigen::Vector2d away(qStart[ix] - goalInBase.x(), qStart[iy] - goalInBase.y());
+                away = away.norm() > 1e-6 ? away.normalized() : Eigen::Vector2d::UnitX();
+                qLeave[ix] = qStart[ix] + options.leaveDistance * away.x();
+                qLeave[iy] = qStart[iy] + options.leaveDistance * away.y();
+                if (iyaw >= 0)
+                    qLeave[iyaw] = qStart[iyaw];
+            }
+            qLeave = model.clampToLimits(qLeave);
+            if ((qLeave - qStart).cwiseAbs().maxCoeff() < 1e-6)
+                return;
+            detail::SegmentGoal goal;
+            goal.configuration = qLeave;
+            goal.tLo = tStart;
+            goal.tHi = kInf;
+            goal.workPoints = workPoints(part);
+            const double noKeyframes = 0.0;
+            detail::SegmentResult segment = segments->plan(r, qStart, tStart, goal, nextSeed(), noKeyframes,
+                                                           [this] { return stop(); });
+            metrics.pathPlanningSeconds += segment.stats.pathSeconds;
+            metrics.postprocessSeconds += segment.stats.postSeconds;
+            metrics.plannerIterations += segment.stats.iterations;
+            if (segment.ok)
+                scene->timeline().appendTrajectory(r, segment.trajectory);
+        }
+
+        std::uint32_t nextSeed()
+        {
+            // Deterministic per segment: the run's seed mixed with a counter.
+            std::uint64_t x = options.seed * 0x9e3779b97f4a7c15ull + (++segmentCounter) * 0xbf58476d1ce4e5b9ull;
+            x ^= x >> 31;
+            return static_cast<std::uint32_t>(x ^ (x >> 32));
+        }
+
+        // ---- Alg. 1 ----------------------------------------------------------------------------
+
+        struct Choice
+        {
+            std::size_t part{0};
+            TaskSequence sequence;
+            std::string key;
+        };
+
+        /** Robots by Eq. 7: the one free earliest first (ties by index). */
+        std::vector<std::size_t> robotsByAvailability() const
+        {
+            std::vector<std::size_t> robots(problem.robots.size());
+            std::iota(robots.begin(), robots.end(), 0);
+            std::stable_sort(robots.begin(), robots.end(), [&](std::size_t a, std::size_t b) {
+                return scene->timeline().plannedUntil(a) < scene->timeline().plannedUntil(b);
+            });
+            return robots;
+        }
+
+        std::vector<Choice> choicesFor(std::size_t part)
+        {
+            const auto abilities = [this](std::size_t r) {
+                RobotAbilities a;
+                a.pick = problem.robots[r].can("pick");
+                a.place = problem.robots[r].can("place");
+                a.handover = options.allowHandovers && problem.robots[r].can("handover");
+                return a;
+            };
+            std::vector<Choice> choices;
+            for (TaskSequence &sequence :
+                 enumerateTaskSequences(robotsByAvailability(), abilities, options.allowHandovers ? 1 : 0))
+            {
+                Choice choice;
+                choice.part = part;
+                choice.key = partName(part) + " by " + sequence.describe([this](std::size_t r) { return robotName(r); });
+                choice.sequence = std::move(sequence);
+                choices.push_back(std::move(choice));
+            }
+            return choices;
+        }
+
+        struct Placement
+        {
+            scene::TimelineCheckpoint checkpoint;
+            std::size_t part{0};
+            std::string choiceKey;
+            std::size_t tasksBefore{0};
+            std::vector<double> placeTimeBefore;
+        };
+
+        PlanResult run()
+        {
+            started = Clock::now();
+            metrics = PlanMetrics{};
+            tasks.clear();
+            infeasibleLog.clear();
+            segmentCounter = 0;
+            abortStatus = PlanStatus::Solved;
+            buildScene();
+
+            const std::size_t numParts = problem.building.parts.size();
+            PlanResult result;
+
+            // A part that no robot can reach at all makes the problem infeasible whatever the
+            // order: say so at once (the cheap workspace check of Sec. IV-D.3).
+            for (std::size_t p = 0; p < numParts; ++p)
+            {
+                bool anyone = false;
+                std::string why;
+                for (const Choice &choice : choicesFor(p))
+                {
+                    why = reachFailure(p, choice.sequence);
+                    if (why.empty())
+                    {
+                        anyone = true;
+                        break;
+                    }
+                }
+                if (!anyone)
+                {
+                    InfeasibleChoice record{p, "any", "reach", why.empty() ? "no robot can pick and place" : why};
+                    infeasibleLog.push_back(record);
+                    result.status = PlanStatus::Infeasible;
+                    result.message = "part '" + partName(p) + "' cannot be placed by any robot or pair (" +
+                                     record.reason + ")";
+                    result.infeasible = infeasibleLog;
+                    finish(result);
+                    return result;
+                }
+            }
+
+            PlacedSet placed = graph->nothingPlaced();
+            std::vector<Placement> stack;
+            std::string node;  // the placement history: identifies a search node
+            std::map<std::string, std::set<std::string>> infeasibleAt;  // node -> choice keys
+            std::map<std::string, unsigned int> revisitsAt;
+            std::size_t placedCount = 0;
+
+            while (placedCount < numParts)
+            {
+                if (stop())
+                    break;
+                bool progress = false;
+                std::set<std::string> &marked = infeasibleAt[node];
+                // Two passes: fresh choices first, then (deprioritized) the ones marked infeasible
+                // at this node, a limited number of times (the paper's completeness argument).
+                for (int pass = 0; pass < 2 && !progress; ++pass)
+                {
+                    if (pass == 1)
+                    {
+                        if (marked.empty() || revisitsAt[node] >= options.maxRevisits)
+                            break;
+                        ++revisitsAt[node];
+                    }
+                    for (std::size_t part : graph->nextParts(placed))
+                    {
+                        for (const Choice &choice : choicesFor(part))
+                        {
+                            const bool isMarked = marked.count(choice.key) > 0;
+                            if ((pass == 0) == isMarked)
+                                continue;
+                            if (pass == 1)
+                                ++metrics.subproblemsRevisited;
+                            if (tryChoice(choice, placed, stack, node))
+                            {
+                                progress = true;
+                                marked.erase(choice.key);
+                                break;
+                            }
+                            if (abortStatus != PlanStatus::Solved)
+                                break;
+                            marked.insert(choice.key);
+                        }
+                        if (progress || abortStatus != PlanStatus::Solved)
+                            break;
+                    }
+                    if (abortStatus != PlanStatus::Solved)
+                        break;
+                }
+                if (abortStatus != PlanStatus::Solved)
+                    break;
+                if (progress)
+                {
+                    placedCount = stack.size();
+                    report(placedCount, "placed " + partName(stack.back().part));
+                    continue;
+                }
+                // No choice places any part here: rewind the last placement (backtracking) and
+                // mark it infeasible at the node before it.
+                if (stack.empty() || metrics.backtracks >= static_cast<int>(options.maxBacktracks))
+                    break;
+                Placement last = stack.back();
+                stack.pop_back();
+                scene->timeline().rollback(last.checkpoint);
+                tasks.resize(last.tasksBefore);
+                placeTime = last.placeTimeBefore;
+                placed[last.part] = false;
+                node = node.substr(0, node.rfind('|'));
+                infeasibleAt[node].insert(last.choiceKey);
+                infeasibleLog.push_back({last.part, last.choiceKey, "backtrack", "rewound: no part could follow it"});
+                ++metrics.backtracks;
+                placedCount = stack.size();
+            }
+
+            for (const Placement &p : stack)
+                result.plan.placementOrder.push_back(p.part);
+            result.infeasible = infeasibleLog;
+            if (placedCount == numParts)
+            {
+                result.status = PlanStatus::Solved;
+                result.message = "all " + std::to_string(numParts) + " parts placed";
+            }
+            else if (abortStatus != PlanStatus::Solved)
+            {
+                result.status = abortStatus;
+                result.message = std::string(abortStatus == PlanStatus::Cancelled ? "cancelled" : "time limit reached") +
+                                 " with " + std::to_string(placedCount) + " of " + std::to_string(numParts) +
+                                 " parts placed";
+            }
+            else
+            {
+                result.status = PlanStatus::Infeasible;
+                std::ostringstream why;
+                why << "no feasible choice after " << placedCount << " of " << numParts << " parts placed";
+                // Name what blocked the parts that were candidates last.
+                std::size_t shown = 0;
+                for (auto it = infeasibleLog.rbegin(); it != infeasibleLog.rend() && shown < 3; ++it, ++shown)
+                    why << (shown == 0 ? ": " : "; ") << it->sequence << " (" << it->stage << ": " << it->reason << ")";
+                result.message = why.str();
+            }
+            finish(result);
+            return result;
+        }
+
+        bool tryChoice(const Choice &choice, PlacedSet &placed, std::vector<Placement> &stack, std::string &node)
+        {
+            ++metrics.subproblemsTried;
+            report(stack.size(), choice.key);
+            const std::string reach = reachFailure(choice.part, choice.sequence);
+            if (!reach.empty())
+            {
+                ++metrics.subproblemsInfeasible;
+                infeasibleLog.push_back({choice.part, choice.key, "reach", reach});
+                return false;
+            }
+            Placement placement;
+            placement.checkpoint = scene->timeline().checkpoint();
+            placement.part = choice.part;
+            placement.choiceKey = choice.key;
+            placement.tasksBefore = tasks.size();
+            placement.placeTimeBefore = placeTime;
+            Attempt attempt;
+            for (unsigned int k = 0; k < options.attemptsPerChoice; ++k)
+            {
+                attempt = solveSubproblem(choice.part, choice.sequence);
+                if (attempt.ok)
+                    break;
+                scene->timeline().rollback(placement.checkpoint);
+                tasks.resize(placement.tasksBefore);
+                placeTime = placement.placeTimeBefore;
+                if (abortStatus != PlanStatus::Solved || attempt.stage == "keyframes")
+                    break;  // more restarts of the same keyframe search rarely help; move on
+            }
+            if (!attempt.ok)
+            {
+                if (abortStatus == PlanStatus::Solved)
+                {
+                    ++metrics.subproblemsInfeasible;
+                    infeasibleLog.push_back({choice.part, choice.key, attempt.stage, attempt.reason});
+                }
+                return false;
+            }
+            for (const RobotTasks &rt : choice.sequence.robots)
+                leave(rt.robot, choice.part);
+            placed[choice.part] = true;
+            stack.push_back(std::move(placement));
+            node += "|" + choice.key;
+            return true;
+        }
+
+        void report(std::size_t placedCount, const std::string &current)
+        {
+            if (!options.progress)
+                return;
+            PlannerProgress progress;
+            progress.partsPlaced = placedCount;
+            progress.partsTotal = problem.building.parts.size();
+            progress.current = current;
+            progress.elapsed = secondsSince(started);
+            options.progress(progress);
+        }
+
+        void finish(PlanResult &result)
+        {
+            Plan &plan = result.plan;
+            const scene::Timeline &timeline = scene->timeline();
+            plan.robotTrajectories.clear();
+            for (std::size_t r = 0; r < timeline.numRobots(); ++r)
+                plan.robotTrajectories.push_back(timeline.robotTrajectory(r));
+            plan.partPhases.clear();
+            for (std::size_t p = 0; p < timeline.numParts(); ++p)
+            {
+                std::vector<scene::PartPhase> phases = timeline.partPhases(p);
+                phases.front().start = 0.0;
+                plan.partPhases.push_back(std::move(phases));
+            }
+            plan.tasks = tasks;
+            std::stable_sort(plan.tasks.begin(), plan.tasks.end(), [](const TaskRecord &a, const TaskRecord &b) {
+                return a.end != b.end ? a.end < b.end : a.robot < b.robot;
+            });
+            metrics.makespan = 0.0;
+            for (const TaskRecord &t : plan.tasks)
+                metrics.makespan = std::max(metrics.makespan, t.end);
+            metrics.busyFraction.assign(problem.robots.size(), 0.0);
+            if (metrics.makespan > 0.0)
+                for (const TaskRecord &t : plan.tasks)
+                    metrics.busyFraction[t.robot] += (t.end - t.start) / metrics.makespan;
+
+            if (result.status == PlanStatus::Solved)
+            {
+                // Every plan is re-checked by the independent validator before it is a success.
+                const auto t0 = Clock::now();
+                result.validation = validatePlan(problem, plan, options.validation);
+                metrics.validationSeconds = secondsSince(t0);
+                if (!result.validation.ok)
+                {
+                    result.status = PlanStatus::InvalidPlan;
+                    result.message = "the plan failed validation: " + result.validation.summary();
+                }
+            }
+            metrics.totalSeconds = secondsSince(started);
+            plan.metrics = metrics;
+        }
+    };
+
+    Planner::Planner(Problem problem, PlannerOptions options)
+      : impl_(std::make_unique<Impl>(std::move(problem), std::move(options)))
+    {
+    }
+
+    Planner::~Planner() = default;
+
+    const Problem &Planner::problem() const { return impl_->problem; }
+    const PlannerOptions &Planner::options() const { return impl_->options; }
+
+    PlanResult Planner::solve() { return impl_->run(); }
+
+    PlanResult plan(const Problem &problem, const PlannerOptions &options)
+    {
+        return Planner(problem, options).solve();
+    }
+}  // namespace stamp::tamp

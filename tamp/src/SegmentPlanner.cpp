@@ -1,0 +1,322 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "SegmentPlanner.h"
+
+#include <stamp/tamp/TrajectorySmoother.h>
+
+#include <ompl_st/STRRT.h>
+#include <ompl_st/SpaceTimeMotionValidator.h>
+#include <ompl_st/SpaceTimePathSimplifier.h>
+#include <ompl_st/SpaceTimeStateSpace.h>
+#include <ompl_st/TimedGoal.h>
+
+#include <ompl/base/ProblemDefinition.h>
+#include <ompl/base/SpaceInformation.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/geometric/PathGeometric.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+
+namespace stamp::tamp::detail
+{
+    namespace
+    {
+        using Clock = std::chrono::steady_clock;
+
+        double secondsSince(Clock::time_point t0)
+        {
+            return std::chrono::duration<double>(Clock::now() - t0).count();
+        }
+
+        bool endsWith(const std::string &s, const std::string &suffix)
+        {
+            return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+        }
+
+        void toState(const Eigen::VectorXd &q, double t, ob::State *state)
+        {
+            auto *values = ompl_st::SpaceTimeStateSpace::getSpaceComponent(state)->as<ob::RealVectorStateSpace::StateType>();
+            for (Eigen::Index i = 0; i < q.size(); ++i)
+                values->values[i] = q[i];
+            ompl_st::SpaceTimeStateSpace::setStateTime(state, t);
+        }
+
+        Eigen::VectorXd configurationOf(const ob::State *state, int dof)
+        {
+            const auto *values =
+                ompl_st::SpaceTimeStateSpace::getSpaceComponent(state)->as<ob::RealVectorStateSpace::StateType>();
+            Eigen::VectorXd q(dof);
+            for (int i = 0; i < dof; ++i)
+                q[i] = values->values[i];
+            return q;
+        }
+
+        scene::Trajectory toTrajectory(const og::PathGeometric &path, int dof)
+        {
+            scene::Trajectory trajectory;
+            for (std::size_t k = 0; k < path.getStateCount(); ++k)
+            {
+                const double t = ompl_st::SpaceTimeStateSpace::getStateTime(path.getState(k));
+                if (!trajectory.times.empty() && t <= trajectory.times.back())
+                    continue;  // a zero-duration step (a duplicate): keep the first
+                trajectory.times.push_back(t);
+                trajectory.positions.push_back(configurationOf(path.getState(k), dof));
+            }
+            return trajectory;
+        }
+    }  // namespace
+
+    Eigen::VectorXd trajectoryAt(const scene::Trajectory &trajectory, double t)
+    {
+        const auto &ts = trajectory.times;
+        if (t <= ts.front())
+            return trajectory.positions.front();
+        if (t >= ts.back())
+            return trajectory.positions.back();
+        const std::size_t k = static_cast<std::size_t>(std::upper_bound(ts.begin(), ts.end(), t) - ts.begin());
+        const double s = (t - ts[k - 1]) / (ts[k] - ts[k - 1]);
+        return trajectory.positions[k - 1] + s * (trajectory.positions[k] - trajectory.positions[k - 1]);
+    }
+
+    SegmentPlanner::SegmentPlanner(scene::Scene &scene, const PlannerOptions &options) : scene_(scene), options_(options)
+    {
+    }
+
+    double SegmentPlanner::minTravelTime(std::size_t r, const Eigen::VectorXd &a, const Eigen::VectorXd &b) const
+    {
+        const Eigen::VectorXd &vmax = scene_.robot(r).model().velocityLimits();
+        return ((b - a).cwiseAbs().array() / vmax.array()).maxCoeff();
+    }
+
+    bool SegmentPlanner::trajectoryValid(std::size_t r, const scene::Trajectory &trajectory, std::string *why)
+    {
+        // The times checked: a fine sampling of every piece (half the planner's resolutions) and
+        // every point of the validator's time grid, so the independent validator (same geometry,
+        // its own sampling) cannot find a collision at a time this check skipped.
+        std::vector<double> times;
+        const double dtMax = options_.timeResolution * 0.5;
+        for (std::size_t k = 0; k + 1 < trajectory.times.size(); ++k)
+        {
+            const Eigen::VectorXd &a = trajectory.positions[k];
+            const Eigen::VectorXd &b = trajectory.positions[k + 1];
+            const double dt = trajectory.times[k + 1] - trajectory.times[k];
+            const double steps = std::max({1.0, std::ceil(dt / dtMax),
+                                           std::ceil((b - a).cwiseAbs().maxCoeff() / (0.5 * options_.collisionResolution))});
+            const int n = static_cast<int>(std::min(steps, 1e6));
+            for (int i = (k == 0 ? 0 : 1); i <= n; ++i)
+                times.push_back(trajectory.times[k] + dt * static_cast<double>(i) / n);
+        }
+        const double grid = options_.validation.timeStep;
+        if (grid > 0.0 && !trajectory.times.empty())
+            for (double t = std::ceil(trajectory.times.front() / grid) * grid; t < trajectory.times.back(); t += grid)
+                times.push_back(t);
+        std::sort(times.begin(), times.end());
+        for (const double t : times)
+        {
+            const Eigen::VectorXd q = trajectoryAt(trajectory, t);
+            if (scene_.robotInCollisionAt(r, q, t, options_.clearance))
+            {
+                if (why != nullptr)
+                {
+                    const auto pairs = scene_.robotCollisionsAt(r, q, t, options_.clearance);
+                    *why = "collision at t = " + std::to_string(t);
+                    if (!pairs.empty())
+                        *why += " between '" + scene_.world().bodyName(pairs.front().a) + "' and '" +
+                                scene_.world().bodyName(pairs.front().b) + "'";
+                }
+                return false;
+            }
+        }
+        return true;
+    }
+
+    SegmentResult SegmentPlanner::plan(std::size_t r, const Eigen::VectorXd &q_start, double t_start,
+                                       const SegmentGoal &goal, std::uint32_t seed, const double &keyframeSeconds,
+                                       const std::function<bool()> &stop)
+    {
+        SegmentResult result;
+        const scene::RobotModel &model = scene_.robot(r).model();
+        const int dof = model.dof();
+        if (goal.tHi < t_start)
+        {
+            result.failure = "the goal window ends before the robot is free";
+            return result;
+        }
+
+        // Joint bounds: the model's limits; base translations only over the region where the
+        // robot works in this segment (its start and the goal's work points, plus a margin), so
+        // the uniform samples of the RRT do not spread over the whole +-10 m of the base joints.
+        auto joints = std::make_shared<ob::RealVectorStateSpace>(static_cast<unsigned int>(dof));
+        ob::RealVectorBounds bounds(static_cast<unsigned int>(dof));
+        const Eigen::Isometry3d X_base_world = scene_.robot(r).basePose().inverse();
+        Eigen::Vector3d lo = X_base_world * (scene_.robot(r).basePose().translation()), hi = lo;
+        for (const Eigen::Vector3d &p : goal.workPoints)
+        {
+            const Eigen::Vector3d pb = X_base_world * p;
+            lo = lo.cwiseMin(pb);
+            hi = hi.cwiseMax(pb);
+        }
+        const auto names = model.variableNames();
+        for (int i = 0; i < dof; ++i)
+        {
+            double l = model.lowerLimits()[i], u = model.upperLimits()[i];
+            if (!std::isfinite(l) || !std::isfinite(u))
+            {
+                // A continuous joint: planners produce unwrapped values (Timeline), so any value
+                // within two turns of the start is allowed.
+                l = q_start[i] - 4.0 * M_PI;
+                u = q_start[i] + 4.0 * M_PI;
+            }
+            const bool baseX = endsWith(names[static_cast<std::size_t>(i)], "base_x");
+            const bool baseY = endsWith(names[static_cast<std::size_t>(i)], "base_y");
+            if (baseX || baseY)
+            {
+                const int axis = baseX ? 0 : 1;
+                l = std::max(l, std::min(lo[axis], q_start[i]) - options_.baseRegionMargin);
+                u = std::min(u, std::max(hi[axis], q_start[i]) + options_.baseRegionMargin);
+            }
+            // The start (and a fixed goal) must stay inside, whatever the region says.
+            l = std::min(l, q_start[i]);
+            u = std::max(u, q_start[i]);
+            if (goal.configuration)
+            {
+                l = std::min(l, (*goal.configuration)[i]);
+                u = std::max(u, (*goal.configuration)[i]);
+            }
+            if (u - l < 1e-9)
+                u = l + 1e-9;
+            bounds.setLow(static_cast<unsigned int>(i), l);
+            bounds.setHigh(static_cast<unsigned int>(i), u);
+        }
+        joints->setBounds(bounds);
+        joints->setLongestValidSegmentFraction(
+            std::min(1.0, options_.collisionResolution / std::max(1e-9, joints->getMaximumExtent())));
+        std::vector<double> vmax(model.velocityLimits().data(), model.velocityLimits().data() + dof);
+        auto space = std::make_shared<ompl_st::SpaceTimeStateSpace>(joints, vmax);
+        const double tMax = std::isfinite(goal.tHi) ? goal.tHi : t_start + options_.segmentHorizon;
+        space->setTimeBounds(t_start, std::max(tMax, t_start + 1e-6));
+        auto si = std::make_shared<ob::SpaceInformation>(space);
+        Eigen::VectorXd q(dof);
+        si->setStateValidityChecker([this, r, dof, &q, joints](const ob::State *state) {
+            const auto *values =
+                ompl_st::SpaceTimeStateSpace::getSpaceComponent(state)->as<ob::RealVectorStateSpace::StateType>();
+            for (int i = 0; i < dof; ++i)
+                q[i] = values->values[i];
+            if (!joints->satisfiesBounds(ompl_st::SpaceTimeStateSpace::getSpaceComponent(state)))
+                return false;
+            return !scene_.robotInCollisionAt(r, q, ompl_st::SpaceTimeStateSpace::getStateTime(state), options_.clearance);
+        });
+        si->setup();
+        auto validator = std::make_shared<ompl_st::SpaceTimeMotionValidator>(si);
+        validator->setTimeResolution(options_.timeResolution);
+        si->setMotionValidator(validator);
+        si->setup();
+
+        auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+        ob::State *start = si->allocState();
+        toState(q_start, t_start, start);
+        if (!si->isValid(start))
+        {
+            std::string why;
+            const auto pairs = scene_.robotCollisionsAt(r, q_start, t_start, options_.clearance);
+            if (!pairs.empty())
+                why = " ('" + scene_.world().bodyName(pairs.front().a) + "' touches '" +
+                      scene_.world().bodyName(pairs.front().b) + "')";
+            si->freeState(start);
+            result.failure = "the start state is in collision" + why;
+            return result;
+        }
+        pdef->addStartState(start);
+        si->freeState(start);
+
+        auto timedGoal = std::make_shared<ompl_st::TimedGoal>(si);
+        timedGoal->setTimeWindow(goal.tLo, goal.tHi);
+        timedGoal->setSamplingHorizon(tMax);
+        if (goal.configuration)
+            timedGoal->addConfiguration(
+                ompl_st::Configuration(goal.configuration->data(), goal.configuration->data() + dof));
+        if (goal.sampler)
+        {
+            auto sampler = goal.sampler;
+            timedGoal->setSampler([sampler](double t) -> std::optional<ompl_st::Configuration> {
+                auto qg = sampler(t);
+                if (!qg)
+                    return std::nullopt;
+                return ompl_st::Configuration(qg->data(), qg->data() + qg->size());
+            });
+        }
+        pdef->setGoal(timedGoal);
+
+        ompl_st::STRRT planner(si);
+        planner.setSeed(seed);
+        planner.setProblemDefinition(pdef);
+        planner.setup();
+        const unsigned long budget = goal.iterationBudget > 0 ? goal.iterationBudget : options_.segmentIterations;
+        const ob::PlannerTerminationCondition ptc(
+            [&planner, budget, &stop] { return planner.getIterations() >= budget || stop(); });
+        const auto t0 = Clock::now();
+        const double keyframeBefore = keyframeSeconds;
+        const ob::PlannerStatus status = planner.solve(ptc);
+        result.stats.pathSeconds = std::max(0.0, secondsSince(t0) - (keyframeSeconds - keyframeBefore));
+        result.stats.iterations = static_cast<long>(planner.getIterations());
+        if (status != ob::PlannerStatus::EXACT_SOLUTION || !pdef->hasExactSolution())
+        {
+            result.failure = "no path within " + std::to_string(planner.getIterations()) + " iterations";
+            return result;
+        }
+        og::PathGeometric path(*pdef->getSolutionPath()->as<og::PathGeometric>());
+
+        // Post-processing (Sec. IV-C): shortcut [63], move the switch to the earliest valid time,
+        // drop redundant waypoints, then smooth [64]; every step keeps validity, and the smoothed
+        // version replaces the other only if it passes the dense check.
+        const auto t1 = Clock::now();
+        const Eigen::VectorXd qGoal = configurationOf(path.getState(path.getStateCount() - 1), dof);
+        ompl_st::SpaceTimePathSimplifier simplifier(si, seed ^ 0x9e3779b9u);
+        if (options_.shortcut)
+            simplifier.shortcut(path, 1);
+        if (options_.retime && goal.retimable && goal.tHi > goal.tLo)
+            simplifier.retimeToEarliestArrival(path, 1, [&](const ob::State *s) {
+                return timedGoal->isTimeInWindow(ompl_st::SpaceTimeStateSpace::getStateTime(s));
+            });
+        simplifier.removeRedundantStates(path, 1);
+        result.trajectory = toTrajectory(path, dof);
+        // The goal configuration must be reached exactly (it is the keyframe of the next switch).
+        result.trajectory.positions.back() = qGoal;
+        result.trajectory.positions.front() = q_start;
+        result.trajectory.times.front() = t_start;
+
+        if (!trajectoryValid(r, result.trajectory, &result.failure))
+        {
+            result.stats.postSeconds = secondsSince(t1);
+            result.failure = "the path failed its dense re-check: " + result.failure;
+            result.trajectory = {};
+            return result;
+        }
+        if (options_.smooth && result.trajectory.times.size() >= 3)
+        {
+            JointLimits limits;
+            limits.lower = model.lowerLimits();
+            limits.upper = model.upperLimits();
+            limits.maxVelocity = model.velocityLimits();
+            TrajectorySmootherOptions smoothing;
+            smoothing.validationResolution = options_.timeResolution * 0.5;
+            TrajectorySmoother smoother(
+                limits,
+                [this, r](const Eigen::VectorXd &qs, double t) { return !scene_.robotInCollisionAt(r, qs, t, options_.clearance); },
+                {}, smoothing);
+            SmoothingResult smoothed = smoother.smooth(result.trajectory);
+            if (smoothed.smoothed && trajectoryValid(r, smoothed.trajectory))
+            {
+                result.trajectory = std::move(smoothed.trajectory);
+                result.stats.smoothed = true;
+            }
+        }
+        result.stats.postSeconds = secondsSince(t1);
+        result.ok = true;
+        return result;
+    }
+}  // namespace stamp::tamp::detail

@@ -1,0 +1,82 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// One segment of a subproblem (paper Alg. 2, lines "plan path"): one robot, from where it is at
+// the time it becomes free (Eq. 2: T_r) to a timed goal (the next mode switch), among everything
+// already planned, with ompl_st::STRRT (Alg. 3); then shortcut, retime, smooth, and a dense
+// re-check before the caller commits it to the timeline. Private to tamp.
+#pragma once
+
+#include <stamp/tamp/Planner.h>
+
+#include <stamp/scene/Scene.h>
+
+#include <Eigen/Core>
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace stamp::tamp::detail
+{
+    /** \brief Where a segment must end: a time window and either a fixed configuration (a
+        handover take, a leave move) or a lazy, time-conditioned sampler (the keyframes, Sec. IV-C). */
+    struct SegmentGoal
+    {
+        double tLo{0.0};
+        double tHi{0.0};  ///< == tLo: arrival at exactly that time (a handover, the fixed-time baseline)
+        std::optional<Eigen::VectorXd> configuration;
+        std::function<std::optional<Eigen::VectorXd>(double t)> sampler;
+        /** Region of interest for the base translation bounds: world points the robot works at. */
+        std::vector<Eigen::Vector3d> workPoints;
+        /** Whether the arrival may move earlier by retiming (not for a shared switch). */
+        bool retimable{true};
+        /** ST-RRT iterations; 0 = PlannerOptions::segmentIterations. */
+        unsigned int iterationBudget{0};
+    };
+
+    struct SegmentStats
+    {
+        double pathSeconds{0.0};      ///< in the ST-RRT, goal sampling excluded
+        double postSeconds{0.0};
+        long iterations{0};
+        bool smoothed{false};
+    };
+
+    struct SegmentResult
+    {
+        bool ok{false};
+        scene::Trajectory trajectory;  ///< from (q_start, t_start) to the goal, when ok
+        std::string failure;
+        SegmentStats stats;
+    };
+
+    /** \brief Plans segments of robot motions in a Scene. Holds references: the scene and the
+        options must outlive it. */
+    class SegmentPlanner
+    {
+    public:
+        SegmentPlanner(scene::Scene &scene, const PlannerOptions &options);
+
+        /** \brief Plans robot r from (q_start, t_start) to the goal. \a seed fixes the planner's
+            randomness; \a keyframeSeconds (time spent in goal sampling) is subtracted from the
+            path planning time; \a stop ends the search early (time limit, cancel). */
+        SegmentResult plan(std::size_t r, const Eigen::VectorXd &q_start, double t_start, const SegmentGoal &goal,
+                           std::uint32_t seed, const double &keyframeSeconds, const std::function<bool()> &stop);
+
+        /** \brief Dense check of a trajectory of robot r against the scene's timeline (every half
+            collisionResolution in joint space and timeResolution / 2 in time). */
+        bool trajectoryValid(std::size_t r, const scene::Trajectory &trajectory, std::string *why = nullptr);
+
+        /** \brief max_j |q_b - q_a|_j / vmax_j: the shortest time robot r needs from a to b. */
+        double minTravelTime(std::size_t r, const Eigen::VectorXd &a, const Eigen::VectorXd &b) const;
+
+    private:
+        scene::Scene &scene_;
+        const PlannerOptions &options_;
+    };
+
+    /** \brief Linear interpolation of a trajectory at time t (held before / after its ends). */
+    Eigen::VectorXd trajectoryAt(const scene::Trajectory &trajectory, double t);
+}  // namespace stamp::tamp::detail

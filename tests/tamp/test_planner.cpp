@@ -1,0 +1,285 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// End-to-end planning (Alg. 1 + 2): small problems solved, validated, deterministic.
+#include <stamp/tamp/AssemblyGraph.h>
+#include <stamp/tamp/Planner.h>
+
+#include <gtest/gtest.h>
+
+#include <ompl/util/Console.h>
+
+using namespace stamp;
+using namespace stamp::tamp;
+
+namespace
+{
+    // The space-time planner logs every solution at debug level; keep the test output readable.
+    const bool kQuietOmpl = [] {
+        ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+        return true;
+    }();
+
+    Eigen::Isometry3d at(double x, double y, double z, double yaw = 0.0)
+    {
+        Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+        X.translation() = Eigen::Vector3d(x, y, z);
+        X.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+        return X;
+    }
+
+    /** The first n parts of a generated building, their supply re-laid on a closer spiral. */
+    Building firstParts(Building building, std::size_t n, double radius = 2.0)
+    {
+        building.parts.resize(n);
+        building.edges.reset();
+        SupplySpiral spiral;
+        spiral.baseRadius = radius;
+        layOutSupplySpiral(building, spiral);
+        return building;
+    }
+
+    RobotSetup mobileManipulator(const std::string &name, double x, double y, double yaw = 0.0)
+    {
+        RobotSetup robot = makeRobot(name, "mobile_manipulator");
+        robot.q_initial = robot.model->home();
+        robot.q_initial[0] = x;
+        robot.q_initial[1] = y;
+        robot.q_initial[2] = yaw;
+        return robot;
+    }
+
+    std::string describe(const PlanResult &result)
+    {
+        std::string s = std::string(toString(result.status)) + ": " + result.message;
+        for (const InfeasibleChoice &c : result.infeasible)
+            s += "\n  " + c.sequence + " [" + c.stage + "] " + c.reason;
+        return s;
+    }
+}  // namespace
+
+TEST(Planner, ThreePartTowerWithOneRobot)
+{
+    Problem problem;
+    problem.name = "tower3";
+    problem.building = firstParts(makeTower(), 3);
+    problem.robots.push_back(mobileManipulator("mm1", -1.2, 0.0));
+    PlannerOptions options;
+    options.seed = 7;
+    options.timeLimit = 120.0;
+    const PlanResult result = plan(problem, options);
+    ASSERT_TRUE(result.solved()) << describe(result);
+    EXPECT_TRUE(result.validation.ok) << result.validation.summary();
+    EXPECT_EQ(result.plan.placementOrder.size(), 3u);
+    EXPECT_EQ(result.plan.tasks.size(), 9u);  // pick, place, retract per part
+    const PlanMetrics &m = result.plan.metrics;
+    EXPECT_GT(m.makespan, 0.0);
+    std::printf("tower3: makespan %.2f s, total %.2f s (keyframes %.2f, paths %.2f, post %.2f, validation %.2f), "
+                "%d tried, %ld keyframe solves, %ld iterations\n",
+                m.makespan, m.totalSeconds, m.keyframeSeconds, m.pathPlanningSeconds, m.postprocessSeconds,
+                m.validationSeconds, m.subproblemsTried, m.keyframeSolves, m.plannerIterations);
+}
+
+namespace
+{
+    Problem smallWall(std::size_t robots)
+    {
+        Problem problem;
+        problem.name = "wall6";
+        problem.building = firstParts(makeWall(), 6, 2.2);
+        const double xs[3] = {-1.2, 1.2, 0.0};
+        const double ys[3] = {-1.0, -1.0, 1.2};
+        for (std::size_t r = 0; r < robots; ++r)
+            problem.robots.push_back(mobileManipulator("mm" + std::to_string(r + 1), xs[r], ys[r]));
+        return problem;
+    }
+
+    void printMetrics(const char *name, const PlanResult &result)
+    {
+        const PlanMetrics &m = result.plan.metrics;
+        std::printf("%s: %s, makespan %.2f s, total %.2f s (keyframes %.2f, paths %.2f, post %.2f, validation %.2f), "
+                    "%d tried, %d infeasible, %d backtracks, %ld keyframe solves, %ld iterations\n",
+                    name, toString(result.status), m.makespan, m.totalSeconds, m.keyframeSeconds,
+                    m.pathPlanningSeconds, m.postprocessSeconds, m.validationSeconds, m.subproblemsTried,
+                    m.subproblemsInfeasible, m.backtracks, m.keyframeSolves, m.plannerIterations);
+    }
+}  // namespace
+
+TEST(Planner, SixBrickWallWithTwoAndThreeRobots)
+{
+    for (std::size_t robots : {2u, 3u})
+    {
+        PlannerOptions options;
+        options.seed = 3;
+        options.timeLimit = 240.0;
+        const PlanResult result = plan(smallWall(robots), options);
+        printMetrics(robots == 2 ? "wall6 x2" : "wall6 x3", result);
+        ASSERT_TRUE(result.solved()) << describe(result);
+        EXPECT_EQ(result.plan.placementOrder.size(), 6u);
+        // Every robot works: the schedule uses them all (Eq. 7 picks the one free first).
+        std::vector<int> used(robots, 0);
+        for (const TaskRecord &t : result.plan.tasks)
+            used[t.robot] = 1;
+        for (std::size_t r = 0; r < robots; ++r)
+            EXPECT_EQ(used[r], 1) << "robot " << r << " never used";
+    }
+}
+
+TEST(Planner, SameSeedSamePlan)
+{
+    PlannerOptions options;
+    options.seed = 11;
+    const Problem problem = smallWall(2);
+    const PlanResult a = plan(problem, options);
+    const PlanResult b = plan(problem, options);
+    ASSERT_TRUE(a.solved()) << describe(a);
+    ASSERT_TRUE(b.solved()) << describe(b);
+    ASSERT_EQ(a.plan.robotTrajectories.size(), b.plan.robotTrajectories.size());
+    for (std::size_t r = 0; r < a.plan.robotTrajectories.size(); ++r)
+    {
+        const auto &ta = a.plan.robotTrajectories[r], &tb = b.plan.robotTrajectories[r];
+        ASSERT_EQ(ta.times, tb.times) << "robot " << r;
+        for (std::size_t k = 0; k < ta.positions.size(); ++k)
+            ASSERT_EQ(ta.positions[k], tb.positions[k]) << "robot " << r << " point " << k;
+    }
+    EXPECT_EQ(a.plan.placementOrder, b.plan.placementOrder);
+}
+
+TEST(Planner, UnreachableGoalIsReportedInfeasibleAtOnce)
+{
+    Problem problem = smallWall(1);
+    problem.building = firstParts(makeWall(), 2, 2.2);
+    // Lift the second brick's goal to 3 m on a static column: no mobile manipulator reaches it.
+    problem.building.parts[1].X_world_goal = at(0.0, 0.0, 3.0);
+    StaticBody column;
+    column.name = "column";
+    scene::PlacedShape shape;
+    shape.shape = scene::Shape::box(Eigen::Vector3d(0.3, 0.3, 2.925));
+    column.shapes = {shape};
+    column.X_world_body = at(0.0, 0.0, 2.925 / 2.0);
+    problem.statics.push_back(column);
+    PlannerOptions options;
+    options.timeLimit = 30.0;
+    const PlanResult result = plan(problem, options);
+    EXPECT_EQ(result.status, PlanStatus::Infeasible) << describe(result);
+    EXPECT_NE(result.message.find(problem.building.parts[1].name), std::string::npos) << result.message;
+    EXPECT_NE(result.message.find("goal"), std::string::npos) << result.message;
+    EXPECT_LT(result.plan.metrics.totalSeconds, 5.0);
+}
+
+TEST(Planner, FixedTimeBaselineOnTheSmallWall)
+{
+    PlannerOptions options;
+    options.seed = 5;
+    options.timing = SwitchTiming::FixedPeriod;
+    options.fixedPeriod = 2.0;
+    const PlanResult result = plan(smallWall(2), options);
+    printMetrics("wall6 x2 fixed-time", result);
+    ASSERT_TRUE(result.solved()) << describe(result);
+    // Every switch is on the grid of the period.
+    for (const TaskRecord &t : result.plan.tasks)
+    {
+        const double k = t.end / options.fixedPeriod;
+        EXPECT_NEAR(k, std::round(k), 1e-6) << keyframes::toString(t.kind) << " at " << t.end;
+    }
+}
+
+namespace
+{
+    StaticBody wall(const std::string &name, const Eigen::Vector3d &size, const Eigen::Vector3d &centre)
+    {
+        StaticBody body;
+        body.name = name;
+        scene::PlacedShape shape;
+        shape.shape = scene::Shape::box(size);
+        body.shapes = {shape};
+        body.X_world_body = at(centre.x(), centre.y(), centre.z());
+        return body;
+    }
+}  // namespace
+
+TEST(Planner, BacktracksWhenTheGreedyOrderBlocksItself)
+{
+    // A pocket of static walls open towards -y holds brick B's goal on the floor; the tall block
+    // A stands right in front of the opening. Both are on the ground and not in contact, so the
+    // heuristic ties and tries A (lower id) first — after which no robot can reach into the
+    // pocket any more (the arm cannot reach over a 1 m door and down to the floor behind it). The
+    // planner must rewind A, place B, then A.
+    Problem problem;
+    problem.name = "pocket";
+    Part door;
+    door.name = "door";
+    door.id = 0;
+    door.shape = scene::Shape::box(Eigen::Vector3d(0.56, 0.2, 1.0));
+    door.X_world_goal = at(0.0, -0.12, 0.5);
+    door.X_world_start = at(-1.5, -2.0, 0.5);
+    Part brick;
+    brick.name = "brick";
+    brick.id = 1;
+    brick.shape = scene::Shape::box(Eigen::Vector3d(0.5, 0.25, 0.15));
+    brick.X_world_goal = at(0.0, 0.35, 0.075);
+    brick.X_world_start = at(1.5, -2.0, 0.075);
+    problem.building.name = "pocket";
+    problem.building.parts = {door, brick};
+    problem.statics.push_back(wall("left", Eigen::Vector3d(0.1, 0.7, 1.4), Eigen::Vector3d(-0.35, 0.35, 0.7)));
+    problem.statics.push_back(wall("right", Eigen::Vector3d(0.1, 0.7, 1.4), Eigen::Vector3d(0.35, 0.35, 0.7)));
+    problem.statics.push_back(wall("back", Eigen::Vector3d(0.8, 0.1, 1.4), Eigen::Vector3d(0.0, 0.75, 0.7)));
+    problem.robots.push_back(mobileManipulator("mm1", 0.0, -1.5, 1.5708));
+    AssemblyGraph graph(problem.building);
+    ASSERT_EQ(graph.greedyOrder().front(), 0u) << "the test needs the heuristic to try the door first";
+
+    PlannerOptions options;
+    options.seed = 2;
+    options.timeLimit = 300.0;
+    const PlanResult result = plan(problem, options);
+    printMetrics("pocket", result);
+    ASSERT_TRUE(result.solved()) << describe(result);
+    EXPECT_GE(result.plan.metrics.backtracks, 1);
+    EXPECT_EQ(result.plan.placementOrder, (std::vector<std::size_t>{1, 0}));
+}
+
+TEST(Planner, HandoverArmToCraneWhenNeitherCanAlone)
+{
+    // The brick lies on the floor, which the crane's hook never reaches; its goal is 2 m up on a
+    // stand, above anything the mobile manipulator reaches. Only arm -> crane in the air works.
+    Problem problem;
+    problem.name = "handover";
+    Part brick;
+    brick.name = "brick";
+    brick.shape = scene::Shape::box(Eigen::Vector3d(0.5, 0.25, 0.15));
+    brick.X_world_start = at(1.5, 0.0, 0.075);
+    brick.X_world_goal = at(0.0, 2.5, 2.0, 0.4);
+    problem.building.name = "handover";
+    problem.building.parts = {brick};
+    problem.statics.push_back(wall("stand", Eigen::Vector3d(0.6, 0.6, 1.925), Eigen::Vector3d(0.0, 2.5, 0.9625)));
+    problem.robots.push_back(mobileManipulator("mm1", 2.5, -1.0, 3.1416));
+    problem.robots.push_back(makeRobot("crane", "tower_crane", at(-1.5, 0.5, 0.0)));
+
+    PlannerOptions options;
+    options.seed = 4;
+    options.timeLimit = 300.0;
+    const PlanResult result = plan(problem, options);
+    printMetrics("handover", result);
+    ASSERT_TRUE(result.solved()) << describe(result);
+    // The schedule: the arm picks and gives, the crane takes at the same time and places.
+    double give = -1.0, take = -2.0;
+    bool cranePlaced = false;
+    for (const TaskRecord &t : result.plan.tasks)
+    {
+        if (t.kind == keyframes::TaskKind::HandoverGive)
+        {
+            EXPECT_EQ(t.robot, 0u);
+            give = t.end;
+        }
+        if (t.kind == keyframes::TaskKind::HandoverTake)
+        {
+            EXPECT_EQ(t.robot, 1u);
+            take = t.end;
+        }
+        cranePlaced = cranePlaced || (t.kind == keyframes::TaskKind::Place && t.robot == 1u);
+    }
+    EXPECT_DOUBLE_EQ(give, take);
+    EXPECT_TRUE(cranePlaced);
+    // Single-robot choices were rejected by the reach bound, not by a failed search.
+    for (const InfeasibleChoice &c : result.infeasible)
+        if (c.sequence.find('|') == std::string::npos)
+            EXPECT_EQ(c.stage, "reach") << c.sequence << ": " << c.reason;
+}

@@ -637,8 +637,9 @@ namespace stamp::tamp
                     PlacedSet placed(nP, false);
                     for (std::size_t o = 0; o < nP; ++o)
                         placed[o] = o != p && goalTime[o] <= t && atGoal[o][phaseIndexAt(plan_.partPhases[o], t)];
+                    // The planner's support rule, static supports (stands) included.
                     if (!graph_)
-                        graph_ = std::make_unique<AssemblyGraph>(problem_.building);
+                        graph_ = std::make_unique<AssemblyGraph>(assemblyGraph(problem_));
                     if (!graph_->isSupported(p, placed))
                     {
                         std::string placedNames;

@@ -375,6 +375,24 @@ TEST(PlanValidator, CatchesUnsupportedPlacement)
     EXPECT_DOUBLE_EQ(all.violations[1].time, 8.0);
 }
 
+TEST(PlanValidator, StaticBodiesSupportParts)
+{
+    // The lower brick's place is taken by a static stand of the same size: the upper brick is
+    // supported by it.
+    Scenario s = pickAndPlace(Stack::OnMissingPart);
+    StaticBody stand;
+    stand.name = "stand";
+    scene::PlacedShape shape;
+    shape.shape = scene::Shape::box(kBrick);
+    stand.shapes = {shape};
+    stand.X_world_body = s.problem.building.parts[1].X_world_goal;
+    s.problem.statics.push_back(stand);
+    s.problem.building.parts.pop_back();
+    s.plan.partPhases.pop_back();
+    const ValidationReport report = validatePlan(s.problem, s.plan);
+    EXPECT_TRUE(report.ok) << report.summary();
+}
+
 TEST(PlanValidator, CatchesPartNotAtGoal)
 {
     Scenario s = pickAndPlace();

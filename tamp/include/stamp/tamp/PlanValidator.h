@@ -119,8 +119,9 @@ namespace stamp::tamp
            true surface; two-finger: inside or on it, and the part's width along the finger axis
            within the opening; else GraspDetached); every resting phase starts where the part was
            just before (Teleport); the last phase rests at the goal (NotAtGoal); a part reaching
-           its goal is supported there (AssemblyGraph::isSupported with the parts resting at their
-           goals at that time; else Unsupported) and never moves again (NotAtGoal).
+           its goal is supported there (AssemblyGraph::isSupported of assemblyGraph(problem), i.e.
+           static bodies count as supports, with the parts resting at their goals at that time;
+           else Unsupported) and never moves again (NotAtGoal).
         4. Collisions at every checked time (see ValidationOptions::timeStep) between all robot
            links, all parts (shrunkShape by the problem's contact skin; carried parts follow
            their carrier's tool) and static bodies including the ground slab (top face at z = 0).

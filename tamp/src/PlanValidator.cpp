@@ -212,6 +212,85 @@ namespace stamp::tamp
             return kInf;
         }
 
+        /** Two bodies of a world copied into a world of their own, where the second can be
+            moved and the pair tested alone. Boolean tests (with a margin: a distance of separated
+            bodies) never need FCL's EPA, which aborts on some nearly touching primitive pairs
+            (cylinder / box), so this is what the validator uses for contact decisions. */
+        class PairProbe
+        {
+        public:
+            PairProbe(const scene::CollisionWorld &world, scene::BodyId a, scene::BodyId b)
+                : poseB_(world.bodyPose(b))
+            {
+                const scene::GroupId ga = probe_.addGroup("a", scene::BodyKind::Static);
+                const scene::GroupId gb = probe_.addGroup("b", scene::BodyKind::Part);
+                probe_.addBody(ga, "a", world.bodyShapes(a), world.bodyPose(a));
+                b_ = probe_.addBody(gb, "b", world.bodyShapes(b), poseB_);
+            }
+
+            /** B translated by `shift` (world) is in collision with A or closer than `margin`. */
+            bool collides(const Eigen::Vector3d &shift, double margin = 0.0)
+            {
+                Eigen::Isometry3d X = poseB_;
+                X.translation() += shift;
+                probe_.setBodyPose(b_, X);
+                return probe_.inCollision(b_, margin);
+            }
+
+        private:
+            scene::CollisionWorld probe_;
+            Eigen::Isometry3d poseB_;
+            scene::BodyId b_;
+        };
+
+        Eigen::Vector3d shapesCentre(const scene::CollisionWorld &world, scene::BodyId body)
+        {
+            Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+            const std::vector<scene::PlacedShape> &shapes = world.bodyShapes(body);
+            for (const scene::PlacedShape &shape : shapes)
+                sum += (world.bodyPose(body) * shape.X_parent_shape).translation();
+            return sum / static_cast<double>(std::max<std::size_t>(1, shapes.size()));
+        }
+
+        /** Penetration depth of two colliding bodies, for the report. Box against box is exact
+            (the world's separating-axis computation). Other pairs would go through FCL's EPA,
+            which can abort the process, so they get the distance B must move along the line
+            between the shapes' centres to come free: an upper bound of the depth (exact = false). */
+        double penetrationDepth(const scene::CollisionWorld &world, scene::BodyId a, scene::BodyId b, bool &exact)
+        {
+            const auto allBoxes = [&](scene::BodyId body) {
+                const std::vector<scene::PlacedShape> &shapes = world.bodyShapes(body);
+                return std::all_of(shapes.begin(), shapes.end(), [](const scene::PlacedShape &shape) {
+                    return shape.shape.type == scene::Shape::Type::Box;
+                });
+            };
+            if (allBoxes(a) && allBoxes(b))
+            {
+                exact = true;
+                return std::max(0.0, -world.distance(a, b).distance);
+            }
+            exact = false;
+            PairProbe probe(world, a, b);
+            Eigen::Vector3d direction = shapesCentre(world, b) - shapesCentre(world, a);
+            direction = direction.norm() > 1e-9 ? Eigen::Vector3d(direction.normalized()) : Eigen::Vector3d::UnitZ();
+            if (!probe.collides(Eigen::Vector3d::Zero()))
+                return 0.0;
+            double inside = 0.0, outside = 0.01;
+            while (probe.collides(outside * direction))
+            {
+                inside = outside;
+                outside *= 2.0;
+                if (outside > 1e3)
+                    return outside;
+            }
+            while (outside - inside > 1e-5)
+            {
+                const double middle = 0.5 * (inside + outside);
+                (probe.collides(middle * direction) ? inside : outside) = middle;
+            }
+            return outside;
+        }
+
         /** Per robot: its setup, trajectory, end effector and a kinematics workspace. */
         struct RobotEval
         {
@@ -855,7 +934,8 @@ namespace stamp::tamp
                     {
                         group.update(world, *eval.kinematics, setup.initialConfiguration());
                         for (BodyId body : world.groupBodies(group.group()))
-                            if (world.distance(body, ground).distance < options_.groundContactDistance)
+                            if (PairProbe(world, body, ground).collides(Eigen::Vector3d::Zero(),
+                                                                        options_.groundContactDistance))
                                 world.setAllowedContact(body, ground);
                     }
                 }
@@ -933,10 +1013,11 @@ namespace stamp::tamp
                         const std::uint32_t b = std::max(pair.a.value, pair.b.value);
                         if (!reportedPairs.insert({a, b}).second)
                             continue;
-                        const double depth = std::max(0.0, -world.distance(pair.a, pair.b).distance);
+                        bool exact = false;
+                        const double depth = penetrationDepth(world, pair.a, pair.b, exact);
                         out.add(Kind::Collision, t, bodySubject[pair.a.value], bodySubject[pair.b.value], depth, 0.0,
                                 "collision between " + bodyText[pair.a.value] + " and " + bodyText[pair.b.value] +
-                                    " (depth " + fmt(depth, 4) + " m)");
+                                    (exact ? " (depth " : " (depth at most ") + fmt(depth, 4) + " m)");
                         if (out.list().size() >= out.cap())
                             return;
                     }

@@ -236,6 +236,8 @@ TEST(PlanValidator, CatchesCollisionWithStaticBox)
     EXPECT_LT(v.time, 5.0);
     EXPECT_NE(v.message.find("static body 'pillar'"), std::string::npos) << v.message;
     EXPECT_NE(v.message.find("depth"), std::string::npos) << v.message;
+    EXPECT_GT(v.value, 0.0);
+    EXPECT_LT(v.value, 0.05);  // found within 10 ms of the first contact
     // Without collision checks the plan is fine otherwise.
     ValidationOptions noCollisions;
     noCollisions.checkCollisions = false;
@@ -271,7 +273,9 @@ TEST(PlanValidator, CatchesPartsOverlapping)
     EXPECT_EQ(v.time, 0.0);
     EXPECT_TRUE((v.subjectA == "brick" && v.subjectB == "intruder") || (v.subjectA == "intruder" && v.subjectB == "brick"))
         << v.message;
-    EXPECT_GT(v.value, 0.1);  // the shrunk bricks overlap by 0.25 - 0.1 - 2 * skin along their width
+    // Box against box is exact: the smallest overlap is the full (shrunk) height.
+    EXPECT_NEAR(v.value, kBrick.z() - 2.0 * s.problem.contactSkin, 1e-6);
+    EXPECT_NE(v.message.find("(depth 0.1440 m)"), std::string::npos) << v.message;
 }
 
 TEST(PlanValidator, CatchesVelocityViolation)

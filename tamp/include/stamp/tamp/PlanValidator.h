@@ -77,7 +77,10 @@ namespace stamp::tamp
             (part), "ground" (static body); subjectB is the other body of a collision, or empty. */
         std::string subjectA;
         std::string subjectB;
-        double value{0.0};  ///< the offending number (penetration depth, speed, distance, ...)
+        /** The offending number: penetration depth of a collision (exact for box against box,
+            otherwise how far one body must move along the line between the two to come free,
+            an upper bound), a speed, a distance, a joint position, ... */
+        double value{0.0};
         double limit{0.0};  ///< the bound it violates
         /** Complete sentence with time, bodies and numbers, e.g. "t = 12.340 s: collision between
             robot 'mm1' link 'forearm' and part 'brick_07' (depth 0.012 m)". */

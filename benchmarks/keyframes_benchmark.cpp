@@ -1,16 +1,37 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Keyframe optimizer benchmark (issue 4): one pick + place + retract solve (Eq. 4, restarts
-// included) per brick of a 6 x 6 running-bond wall of 0.5 x 0.25 x 0.15 m bricks, bricks placed
-// bottom-up (placed bricks are static bodies for the next), each starting at a supply spot within
-// reach. Reports success rate, median and p90 time of the successful solves, per robot type and
-// NLopt algorithm. Usage: keyframes_benchmark [seeds=3]
+// Keyframe optimizer benchmark (issue 4): one pick + place + retract solve of Eq. 4 (restarts
+// included) per part of a building, parts placed in the generator's order (placed parts are
+// obstacles for the next, parts still in the supply too), per robot type:
+//   mobile_manipulator, iiwa_mobile   tamp::makeWall() as generated (goals on the floor up to 0.9 m,
+//                                     starts on the supply spiral 3 .. 4.8 m from the centre);
+//   tower_crane                       the same wall on a 1.3 m plinth (the crane's tool never gets
+//                                     below 1.2 m), starts on a 1.3 m supply deck within its radius;
+//   panda                             tamp::makeTwoArmStack(): box i by arm i % 2, the other arm at
+//                                     its home configuration as an obstacle.
+// Reports the success rate, median / p90 wall time of the successful solves and median restarts /
+// evaluations (the deterministic work measure). Each solve runs in a forked child so that an abort
+// inside FCL (libccd EPA assertion, see keyframes/README.md) is counted as a crash instead of ending
+// the run; the child's time is measured inside the child (fork cost excluded).
+//
+// Usage: keyframes_benchmark [seeds=3] [robot|all=all] [algorithms|seeded]
+//   "algorithms" additionally compares the NLopt algorithms on the mobile manipulator; "seeded"
+//   turns Options::seededInitialization on (sampled postures at the targets as starts).
+//   STAMP_KF_BENCH_VERBOSE=1 prints every solve to stderr; STAMP_KF_BENCH_NOFORK=1 solves in-process
+//   (for a debugger: a crash then ends the run).
 #include <stamp/keyframes/KeyframeSolver.h>
 #include <stamp/scene/RobotCollisionGroup.h>
+#include <stamp/tamp/Building.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <ctime>
 #include <memory>
 #include <string>
 #include <vector>
@@ -32,12 +53,83 @@ namespace
         s.shape = scene::Shape::box(size);
         return {s};
     }
+    std::shared_ptr<const scene::RobotModel> loadRobot(const std::string &name)
+    {
+        return scene::RobotModel::loadFile(std::string(STAMP_RESOURCE_DIR) + "/robots/" + name + ".urdf");
+    }
+
+    /** What one solve reports back from its child process. */
+    struct Outcome
+    {
+        bool ran{false};  // false: the child died (crash)
+        bool ok{false};
+        double seconds{0.0};     // wall clock
+        double cpuSeconds{0.0};  // CPU time of the solving process (less sensitive to machine load)
+        int restarts{0};
+        long evaluations{0};
+        int dof{0};
+        std::array<double, 16> qRetract{};
+        std::array<char, 160> failure{};
+    };
+
+    template <class F>
+    Outcome isolated(F &&solveOnce)
+    {
+        if (std::getenv("STAMP_KF_BENCH_NOFORK"))  // in-process, for a debugger
+        {
+            Outcome o = solveOnce();
+            o.ran = true;
+            return o;
+        }
+        int fd[2];
+        if (pipe(fd) != 0)
+        {
+            std::perror("pipe");
+            std::exit(2);
+        }
+        std::fflush(stdout);
+        std::fflush(stderr);
+        const pid_t pid = fork();
+        if (pid == 0)
+        {
+            close(fd[0]);
+            Outcome o = solveOnce();
+            o.ran = true;
+            const ssize_t w = write(fd[1], &o, sizeof o);
+            close(fd[1]);
+            _exit(w == static_cast<ssize_t>(sizeof o) ? 0 : 3);
+        }
+        close(fd[1]);
+        Outcome o;
+        Outcome in;
+        std::size_t got = 0;
+        while (got < sizeof in)
+        {
+            const ssize_t r = read(fd[0], reinterpret_cast<char *>(&in) + got, sizeof in - got);
+            if (r <= 0)
+                break;
+            got += static_cast<std::size_t>(r);
+        }
+        close(fd[0]);
+        int status = 0;
+        waitpid(pid, &status, 0);
+        if (got == sizeof in && WIFEXITED(status) && WEXITSTATUS(status) == 0)
+            o = in;
+        return o;
+    }
 
     struct Result
     {
-        int attempts{0}, successes{0};
-        std::vector<double> times;
+        int attempts{0}, successes{0}, crashes{0};
+        std::vector<double> times, cpuTimes, restarts, evaluations;
     };
+
+    double cpuNow()
+    {
+        timespec ts{};
+        clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+        return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+    }
 
     double percentile(std::vector<double> v, double p)
     {
@@ -48,113 +140,185 @@ namespace
         return v[i];
     }
 
-    /** The wall scenario for one robot type. base_z: height of the wall's foot (a plinth for the
-        crane, which cannot reach the floor). */
-    Result runWall(const std::string &robotName, const Eigen::Isometry3d &X_world_base, double wallY, double baseZ,
-                   keyframes::Options options, int seeds)
+    /** One robot (with optional bystander robots as obstacles) building one building. */
+    struct Scenario
+    {
+        std::string label;
+        std::string robot;
+        tamp::Building building;
+        std::vector<Eigen::Isometry3d> robotBases;  // one per robot of the same model; part i -> robot i % n
+        std::vector<std::pair<Eigen::Vector3d, Eigen::Isometry3d>> stands;  // static boxes parts rest on
+    };
+
+    Result run(const Scenario &sc, keyframes::Options options, int seeds)
     {
         Result res;
-        const Eigen::Vector3d brick(0.5, 0.25, 0.15);
-        const auto model = scene::RobotModel::loadFile(std::string(STAMP_RESOURCE_DIR) + "/robots/" + robotName + ".urdf");
+        const auto model = loadRobot(sc.robot);
+        const std::size_t nParts = sc.building.parts.size();
         for (int seed = 0; seed < seeds; ++seed)
         {
             scene::CollisionWorld world;
             const auto statics = world.addGroup("static", scene::BodyKind::Static);
             const auto placed = world.addGroup("placed", scene::BodyKind::Part);
+            const auto supply = world.addGroup("supply", scene::BodyKind::Part);
             const auto partGroup = world.addGroup("part", scene::BodyKind::Part);
             const auto ground = world.addBody(statics, "ground", box({40, 40, 0.1}), at(0, 0, -0.05));
-            const auto part = world.addBody(partGroup, "part", box(brick));
-            world.setAllowedContact(partGroup, placed);  // bricks of a wall touch their neighbours
-            world.setAllowedContact(part, ground);
-            scene::BodyId plinth, supply;
-            if (baseZ > 0)
+            // Parts of a building touch their neighbours and supports; they rest on the ground and
+            // on the stands.
+            world.setAllowedContact(partGroup, placed);
+            world.setAllowedContact(supply, placed);
+            world.setAllowedContact(partGroup, statics);
+            world.setAllowedContact(supply, statics);
+            std::vector<scene::BodyId> supplyBodies;
+            for (std::size_t i = 0; i < sc.stands.size(); ++i)
+                world.addBody(statics, "stand" + std::to_string(i), box(sc.stands[i].first), sc.stands[i].second);
+            for (const tamp::Part &p : sc.building.parts)
+                supplyBodies.push_back(world.addBody(supply, "supply_" + p.name, box(p.shape.size), p.X_world_start));
+            std::vector<std::unique_ptr<scene::RobotInstance>> robots;
+            std::vector<std::unique_ptr<scene::RobotCollisionGroup>> groups;
+            std::vector<scene::Kinematics> kins;
+            for (std::size_t k = 0; k < sc.robotBases.size(); ++k)
             {
-                plinth = world.addBody(statics, "plinth", box({3.4, 0.5, baseZ}), at(1.5, wallY, 0.5 * baseZ));
-                supply = world.addBody(statics, "supply", box({2.0, 0.6, baseZ}), at(1.5, wallY - 1.5, 0.5 * baseZ));
-                world.setAllowedContact(part, plinth);
-                world.setAllowedContact(part, supply);
+                robots.push_back(std::make_unique<scene::RobotInstance>("r" + std::to_string(k), model, sc.robotBases[k]));
+                groups.push_back(std::make_unique<scene::RobotCollisionGroup>(world, *robots.back()));
+                kins.push_back(robots.back()->makeKinematics());
+                groups.back()->update(world, kins.back(), model->home());
+                for (scene::BodyId b : world.groupBodies(groups.back()->group()))
+                    if (world.distance(b, ground).distance < 5e-3)
+                        world.setAllowedContact(b, ground);
             }
-            scene::RobotInstance robot("r", model, X_world_base);
-            scene::RobotCollisionGroup group(world, robot);
-            for (scene::BodyId b : world.groupBodies(group.group()))
-                if (world.distance(b, ground).distance < 5e-3)
-                    world.setAllowedContact(b, ground);
-            keyframes::Subproblem p;
-            p.part.size = brick;
-            keyframes::RobotSpec rs;
-            rs.robot = &robot;
-            rs.endEffector = model->endEffectors().front().name;
-            rs.tasks = {keyframes::TaskKind::Pick, keyframes::TaskKind::Place, keyframes::TaskKind::Retract};
-            p.robots = {rs};
-            p.world.world = &world;
-            p.world.robotGroups = {&group};
-            p.world.partBody = part;
+            std::vector<Eigen::VectorXd> qPrev(robots.size(), model->home());
             keyframes::KeyframeSolver solver(options);
-            std::mt19937_64 rng(static_cast<std::uint64_t>(seed) + 1);
-            Eigen::VectorXd qPrev = model->home();
-            for (int row = 0; row < 6; ++row)
+            for (std::size_t i = 0; i < nParts; ++i)
             {
-                for (int i = 0; i < 6; ++i)
-                {
-                    const double x = i * 0.5 + (row % 2 ? 0.0 : 0.25);
-                    const Eigen::Isometry3d goal = at(x, wallY, baseZ + 0.075 + 0.15 * row);
-                    // Supply spots in a row in front of the wall (within reach of the goal).
-                    const Eigen::Isometry3d start = at(0.75 + 0.5 * (i % 4), wallY - 1.5, baseZ + 0.075);
-                    p.part.X_world_part_start = start;
-                    p.part.X_world_part_goal = goal;
-                    p.robots[0].q_start = qPrev;
+                const tamp::Part &part = sc.building.parts[i];
+                const std::size_t k = i % robots.size();
+                world.setBodyEnabled(supplyBodies[i], false);
+                const auto partBody = world.addBody(partGroup, part.name, box(part.shape.size), part.X_world_start);
+                keyframes::Subproblem p;
+                p.part.name = part.name;
+                p.part.size = part.shape.size;
+                p.part.X_world_part_start = part.X_world_start;
+                p.part.X_world_part_goal = part.X_world_goal;
+                keyframes::RobotSpec rs;
+                rs.robot = robots[k].get();
+                rs.endEffector = model->endEffectors().front().name;
+                rs.tasks = {keyframes::TaskKind::Pick, keyframes::TaskKind::Place, keyframes::TaskKind::Retract};
+                rs.q_start = qPrev[k];
+                p.robots = {rs};
+                p.world.world = &world;
+                p.world.robotGroups = {groups[k].get()};
+                p.world.partBody = partBody;
+                // Bystanders stand where they last retracted (the scene is static in time here).
+                for (std::size_t b = 0; b < robots.size(); ++b)
+                    if (b != k)
+                        groups[b]->update(world, kins[b], qPrev[b]);
+                const auto rngSeed = static_cast<std::uint64_t>(seed) * 1000003u + i + 1;
+                const Outcome out = isolated([&] {
+                    Outcome o;
+                    std::mt19937_64 rng(rngSeed);
+                    const double c0 = cpuNow();
                     const auto t0 = std::chrono::steady_clock::now();
                     const auto kf = solver.solve(p, keyframes::SwitchTimes{{1.0, 2.0, 2.5}}, rng);
-                    const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-                    ++res.attempts;
-                    if (std::getenv("STAMP_KF_BENCH_VERBOSE"))
-                    {
-                        std::fprintf(stderr, "%s brick %d/%d: %s %.1f ms\n", robotName.c_str(), row, i, kf ? "ok" : "fail", 1e3 * dt);
-                        std::fflush(stderr);
-                    }
+                    o.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+                    o.cpuSeconds = cpuNow() - c0;
+                    o.ok = kf.has_value();
+                    o.restarts = solver.lastStats().restarts;
+                    o.evaluations = solver.lastStats().evaluations;
+                    std::snprintf(o.failure.data(), o.failure.size(), "%s", solver.lastStats().failure.c_str());
                     if (kf)
                     {
-                        ++res.successes;
-                        res.times.push_back(dt);
-                        qPrev = kf->configurations[0][2];
+                        o.dof = static_cast<int>(kf->configurations[0][2].size());
+                        for (int d = 0; d < o.dof && d < 16; ++d)
+                            o.qRetract[static_cast<std::size_t>(d)] = kf->configurations[0][2][d];
                     }
-                    // The brick stays in the wall either way (the wall is the scenario, not a plan).
-                    world.addBody(placed, "b" + std::to_string(row) + "_" + std::to_string(i), box(brick), goal);
+                    return o;
+                });
+                ++res.attempts;
+                if (!out.ran)
+                    ++res.crashes;
+                if (std::getenv("STAMP_KF_BENCH_VERBOSE"))
+                    std::fprintf(stderr, "%s %s seed %d: %s %.1f ms (cpu %.1f ms), %d restarts, %ld evaluations %s\n",
+                                 sc.label.c_str(), part.name.c_str(), seed, !out.ran ? "CRASH" : out.ok ? "ok" : "fail",
+                                 1e3 * out.seconds, 1e3 * out.cpuSeconds,
+                                 out.restarts, out.evaluations, out.ok ? "" : out.failure.data());
+                if (out.ok)
+                {
+                    ++res.successes;
+                    res.times.push_back(out.seconds);
+                    res.cpuTimes.push_back(out.cpuSeconds);
+                    res.restarts.push_back(out.restarts);
+                    res.evaluations.push_back(static_cast<double>(out.evaluations));
+                    for (int d = 0; d < out.dof && d < 16; ++d)
+                        qPrev[k][d] = out.qRetract[static_cast<std::size_t>(d)];
                 }
+                // The part ends in the building either way (the building is the scenario, not a plan).
+                world.setBodyEnabled(partBody, false);
+                world.addBody(placed, "placed_" + part.name, box(part.shape.size), part.X_world_goal);
             }
         }
         return res;
+    }
+
+    std::vector<Scenario> scenarios()
+    {
+        std::vector<Scenario> out;
+        const tamp::Building wall = tamp::makeWall();
+        out.push_back({"mobile_manipulator / wall", "mobile_manipulator", wall, {at(0, -2.0, 0)}, {}});
+        out.push_back({"iiwa_mobile / wall", "iiwa_mobile", wall, {at(0, -2.0, 0)}, {}});
+        {
+            // The crane never reaches below 1.2 m: the wall on a 1.3 m plinth, the supply on a deck
+            // of the same height in front of it, all within the crane's 0.8 .. 4 m radius.
+            Scenario c{"tower_crane / raised wall", "tower_crane", wall, {at(0.0, -2.0, 0.0)}, {}};
+            const double h = 1.3;
+            c.stands.push_back({Eigen::Vector3d(3.4, 0.4, h), at(0, 0, 0.5 * h)});
+            c.stands.push_back({Eigen::Vector3d(3.2, 0.8, h), at(0, -3.6, 0.5 * h)});
+            for (std::size_t i = 0; i < c.building.parts.size(); ++i)
+            {
+                tamp::Part &p = c.building.parts[i];
+                p.X_world_goal.translation().z() += h;
+                const int spot = static_cast<int>(i % 5);
+                p.X_world_start = at(-1.2 + 0.6 * spot, -3.6 + (i % 2 ? 0.2 : -0.2), h + 0.5 * p.shape.size.z());
+            }
+            out.push_back(c);
+        }
+        {
+            Scenario pa{"panda / two_arm_stack", "panda", tamp::makeTwoArmStack(), {}, {}};
+            for (const Eigen::Vector3d &b : tamp::twoArmBasePositions())
+                pa.robotBases.push_back(at(b.x(), b.y(), b.z()));
+            out.push_back(pa);
+        }
+        return out;
     }
 }  // namespace
 
 int main(int argc, char **argv)
 {
     const int seeds = argc > 1 ? std::atoi(argv[1]) : 3;
-    std::printf("| robot | algorithm | solves | success | median [ms] | p90 [ms] |\n|---|---|---|---|---|---|\n");
-    struct Case
+    const std::string only = argc > 2 ? argv[2] : "all";
+    const std::string mode = argc > 3 ? argv[3] : "";
+    const bool algorithms = mode == "algorithms";
+    std::printf("| robot / scenario | algorithm | solves | success | crashes | median [ms] | p90 [ms] | median CPU [ms] | "
+                "p90 CPU [ms] | median restarts | median evaluations |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+    for (const Scenario &sc : scenarios())
     {
-        std::string robot;
-        Eigen::Isometry3d base;
-        double wallY, baseZ;
-    };
-    const std::vector<Case> cases = {
-        {"mobile_manipulator", Eigen::Isometry3d::Identity(), 1.0, 0.0},
-        {"iiwa_mobile", Eigen::Isometry3d::Identity(), 1.0, 0.0},
-        {"tower_crane", at(1.5, -3.0, 0.0), 0.0, 1.3},
-    };
-    for (const Case &c : cases)
-    {
+        if (only != "all" && only != sc.robot)
+            continue;
         for (keyframes::Algorithm a :
              {keyframes::Algorithm::Slsqp, keyframes::Algorithm::AuglagSlsqp, keyframes::Algorithm::AuglagLbfgs})
         {
-            if (c.robot != "mobile_manipulator" && a != keyframes::Algorithm::Slsqp)
-                continue;  // the algorithm comparison runs on the paper's default robot
+            if (a != keyframes::Algorithm::Slsqp && !(algorithms && sc.robot == "mobile_manipulator"))
+                continue;
             keyframes::Options o;
             o.algorithm = a;
-            const Result r = runWall(c.robot, c.base, c.wallY, c.baseZ, o, seeds);
-            std::printf("| %s | %s | %d | %.0f %% | %.1f | %.1f |\n", c.robot.c_str(), keyframes::toString(a), r.attempts,
-                        100.0 * r.successes / std::max(1, r.attempts), 1e3 * percentile(r.times, 0.5),
-                        1e3 * percentile(r.times, 0.9));
+            if (mode == "seeded")
+                o.seededInitialization = true;
+            const Result r = run(sc, o, seeds);
+            std::printf("| %s | %s%s | %d | %.0f %% | %d | %.1f | %.1f | %.1f | %.1f | %.0f | %.0f |\n", sc.label.c_str(),
+                        keyframes::toString(a), mode == "seeded" ? " (seeded init)" : "", r.attempts,
+                        100.0 * r.successes / std::max(1, r.attempts), r.crashes, 1e3 * percentile(r.times, 0.5),
+                        1e3 * percentile(r.times, 0.9), 1e3 * percentile(r.cpuTimes, 0.5), 1e3 * percentile(r.cpuTimes, 0.9),
+                        percentile(r.restarts, 0.5), percentile(r.evaluations, 0.5));
             std::fflush(stdout);
         }
     }

@@ -73,6 +73,10 @@ namespace stamp::keyframes
             // Sampled tool positions and approach directions (root frame, base joints at 0): the
             // cheap pre-check of a grasp face's approach direction at a given place.
             std::vector<Eigen::Vector3d> samplePos, sampleDir;
+            // The sampled configurations and full tool orientations (the seeds of
+            // seedConfiguration); same order as samplePos.
+            std::vector<Eigen::VectorXd> sampleQ;
+            std::vector<Eigen::Matrix3d> sampleRot;
             /** The tool's approach axis never tilts (a crane hook): the two tilt rows of the
                 orientation residual have zero gradient, which makes SLSQP's equality Jacobian
                 rank-deficient (measured: it then ran to the cost minimum, ignoring the
@@ -128,6 +132,8 @@ namespace stamp::keyframes
                 const Eigen::Vector3d p = X_tool.translation();
                 info.samplePos.push_back(p);
                 info.sampleDir.push_back(X_tool.linear().col(2));
+                info.sampleQ.push_back(q);
+                info.sampleRot.push_back(X_tool.linear());
                 const double r = p.head<2>().norm();
                 info.reachMax = std::max(info.reachMax, r);
                 info.reachMin = std::min(info.reachMin, r);
@@ -148,6 +154,88 @@ namespace stamp::keyframes
             info.zMin -= slack;
             info.zMax += slack;
             return info;
+        }
+
+        double angleBetween(const Eigen::Matrix3d &A, const Eigen::Matrix3d &B)
+        {
+            const double c = std::clamp(0.5 * ((A.transpose() * B).trace() - 1.0), -1.0, 1.0);
+            return std::acos(c);
+        }
+
+        /** \a yaw shifted by multiples of 2 pi to within pi of \a ref (continuity of the base). */
+        double unwrapNear(double yaw, double ref)
+        {
+            while (yaw - ref > kPi)
+                yaw -= 2 * kPi;
+            while (yaw - ref < -kPi)
+                yaw += 2 * kPi;
+            return yaw;
+        }
+
+        /** Informed random initializations for one keyframe (Sec. IV-B): the kSeedCandidates
+            sampled postures of the model (ModelInfo) whose tool is closest to the target X_root_t
+            (root frame), in random order; the caller takes the first that is collision-free.
+            Mobile robots: only the height and the tilt of the tool have to match, the base supplies
+            the rest -- its yaw is the rotation about z that best aligns the sampled tool
+            orientation R_i with the target R_t (maximizes trace(R_t^T Rz(psi) R_i), closed form
+            psi = atan2(M01 - M10, M00 + M11) with M = R_i R_t^T), its x, y put the tool point onto
+            the target. So the optimizer starts next to the manifold of g_sw (Eq. 4b) instead of at
+            a random posture (measured in keyframes/README.md). */
+        constexpr int kSeedCandidates = 24;
+        std::vector<Eigen::VectorXd> seedCandidates(const ModelInfo &mi, const Eigen::Isometry3d &X_root_t,
+                                                    const Eigen::VectorXd &prev, std::mt19937_64 &rng)
+        {
+            const Eigen::Vector3d pt = X_root_t.translation();
+            const Eigen::Matrix3d Rt = X_root_t.linear();
+            std::array<std::pair<double, std::size_t>, kSeedCandidates> best;
+            best.fill({std::numeric_limits<double>::infinity(), 0});
+            std::array<double, kSeedCandidates> bestPsi{};
+            for (std::size_t i = 0; i < mi.samplePos.size(); ++i)
+            {
+                const Eigen::Matrix3d &Ri = mi.sampleRot[i];
+                double psi = 0.0, posErr = 0.0;
+                Eigen::Matrix3d Rw = Ri;
+                if (mi.mobile)
+                {
+                    const Eigen::Matrix3d M = Ri * Rt.transpose();
+                    psi = std::atan2(M(0, 1) - M(1, 0), M(0, 0) + M(1, 1));
+                    Rw = Eigen::AngleAxisd(psi, Eigen::Vector3d::UnitZ()) * Ri;
+                    posErr = std::abs(mi.samplePos[i].z() - pt.z());
+                }
+                else
+                    posErr = (mi.samplePos[i] - pt).norm();
+                const double score = posErr + 0.2 * angleBetween(Rw, Rt);  // 0.2 m per rad
+                if (score >= best.back().first)
+                    continue;
+                std::size_t k = best.size() - 1;
+                while (k > 0 && best[k - 1].first > score)
+                {
+                    best[k] = best[k - 1];
+                    bestPsi[k] = bestPsi[k - 1];
+                    --k;
+                }
+                best[k] = {score, i};
+                bestPsi[k] = psi;
+            }
+            std::vector<Eigen::VectorXd> out;
+            for (std::size_t c = 0; c < best.size(); ++c)
+            {
+                if (!std::isfinite(best[c].first))
+                    break;
+                const std::size_t i = best[c].second;
+                Eigen::VectorXd q = mi.sampleQ[i];
+                if (mi.mobile)
+                {
+                    const double psi = bestPsi[c];
+                    const Eigen::Vector3d p = Eigen::AngleAxisd(psi, Eigen::Vector3d::UnitZ()) * mi.samplePos[i];
+                    q[0] = pt.x() - p.x();
+                    q[1] = pt.y() - p.y();
+                    q[2] = unwrapNear(psi, prev.size() > 2 ? prev[2] : 0.0);
+                }
+                out.push_back(std::move(q));
+            }
+            std::shuffle(out.begin(), out.end(), rng);
+            return out;
         }
 
         /** One keyframe of the subproblem. */
@@ -171,6 +259,7 @@ namespace stamp::keyframes
             std::vector<const scene::EndEffector *> tools;
             bool hasHandover{false};
             double handoverTime{0.0};
+            int giver{-1}, taker{-1};  // robots of the handover (-1 without one)
         };
 
         Layout buildLayout(const Subproblem &p, const SwitchTimes &times, const FixedKeyframes *fixed)
@@ -245,6 +334,10 @@ namespace stamp::keyframes
                         L.hasHandover = true;
                         L.handoverTime = s.time;
                         (s.kind == TaskKind::HandoverGive ? haveGive : haveTake) = true;
+                        int &who = s.kind == TaskKind::HandoverGive ? L.giver : L.taker;
+                        if (who >= 0 && who != static_cast<int>(r))
+                            throw std::invalid_argument("keyframes: one handover per subproblem (one giver, one taker)");
+                        who = static_cast<int>(r);
                     }
                     if (isContact(s.kind))
                     {
@@ -257,6 +350,8 @@ namespace stamp::keyframes
             }
             if (haveGive != haveTake)
                 throw std::invalid_argument("keyframes: a handover needs both a give and a take");
+            if (haveGive && L.giver == L.taker)
+                throw std::invalid_argument("keyframes: a robot cannot hand the part over to itself");
             return L;
         }
     }  // namespace
@@ -265,19 +360,34 @@ namespace stamp::keyframes
     {
         Options options;
         SolveStats stats;
-        std::map<const RobotModel *, ModelInfo> infos;
+        // Keyed by model and tool (the reach samples are the tool's; a model may carry several).
+        // Each entry keeps its model alive, so a key's address cannot be reused by another model
+        // while cached (a long-lived solver sees many scenes).
+        struct CachedInfo
+        {
+            std::shared_ptr<const RobotModel> model;
+            ModelInfo info;
+        };
+        std::map<std::pair<const RobotModel *, std::string>, CachedInfo> infos;
         std::map<const scene::RobotInstance *, Kinematics> kinematics;
 
-        const ModelInfo &info(const RobotModel &model, const scene::EndEffector &ee)
+        const ModelInfo &info(const scene::RobotInstance &robot, const scene::EndEffector &ee)
         {
-            auto it = infos.find(&model);
+            const auto key = std::make_pair(&robot.model(), ee.name);
+            auto it = infos.find(key);
             if (it == infos.end())
-                it = infos.emplace(&model, analyse(model, ee)).first;
-            return it->second;
+                it = infos.emplace(key, CachedInfo{robot.modelPtr(), analyse(robot.model(), ee)}).first;
+            return it->second.info;
         }
         Kinematics &kin(const scene::RobotInstance &robot)
         {
             auto it = kinematics.find(&robot);
+            // A new instance at a freed instance's address may carry another model: rebuild then.
+            if (it != kinematics.end() && &it->second.model() != &robot.model())
+            {
+                kinematics.erase(it);
+                it = kinematics.end();
+            }
             if (it == kinematics.end())
                 it = kinematics.emplace(&robot, robot.makeKinematics()).first;
             it->second.setBasePose(robot.basePose());
@@ -291,7 +401,7 @@ namespace stamp::keyframes
         bool mayApproach(const RobotSpec &rs, const scene::EndEffector &ee, const Eigen::Vector3d &p_world,
                          const Eigen::Vector3d &d_world)
         {
-            const ModelInfo &mi = info(rs.robot->model(), ee);
+            const ModelInfo &mi = info(*rs.robot, ee);
             const Eigen::Vector3d p = rs.robot->basePose().inverse() * p_world;
             const Eigen::Vector3d d = rs.robot->basePose().linear().transpose() * d_world;
             for (std::size_t i = 0; i < mi.samplePos.size(); ++i)
@@ -309,7 +419,7 @@ namespace stamp::keyframes
 
         bool mayReach(const RobotSpec &rs, const scene::EndEffector &ee, const Eigen::Vector3d &p_world, double radius)
         {
-            const ModelInfo &mi = info(rs.robot->model(), ee);
+            const ModelInfo &mi = info(*rs.robot, ee);
             const Eigen::Vector3d p = rs.robot->basePose().inverse() * p_world;
             if (p.z() < mi.zMin - radius || p.z() > mi.zMax + radius)
                 return false;
@@ -576,8 +686,15 @@ namespace stamp::keyframes
                     stage(x, s, true);
                     const auto *group = sub->world.robotGroups[r];
                     pairs = world.distancesBelow(group->group(), opt->collisionMargin + opt->collisionActivation);
-                    std::sort(pairs.begin(), pairs.end(),
-                              [](const DistanceResult &a, const DistanceResult &b) { return a.distance < b.distance; });
+                    // Total order (ties by body ids): the constraint rows must not depend on the
+                    // order in which the broad phase happens to report pairs (determinism).
+                    std::sort(pairs.begin(), pairs.end(), [](const DistanceResult &a, const DistanceResult &b) {
+                        if (a.distance != b.distance)
+                            return a.distance < b.distance;
+                        if (a.bodyA != b.bodyA)
+                            return a.bodyA < b.bodyA;
+                        return a.bodyB < b.bodyB;
+                    });
                     J6.resize(6, dof);
                     gradScratch.resize(dof);
                     // kin[r] holds the slot's configuration (stage updated it last for robot r? make sure).
@@ -685,10 +802,68 @@ namespace stamp::keyframes
             return bodies;
         }
 
-        double angleBetween(const Eigen::Matrix3d &A, const Eigen::Matrix3d &B)
+        /** Phase 3: damped Gauss-Newton on the violated constraints of Eq. 4b/4c (the pose
+            equalities h and the collision rows g > 0), minimum-norm steps
+            dx = -J^T (J J^T + lambda I)^-1 r clamped to the bounds, the cost ignored. NLopt's SLSQP
+            often stops by xtol a few millimetres short of the manifold (measured on the 10-DoF iiwa:
+            most restarts ended with |h| of 1 .. 70 mm after 20 .. 40 evaluations); the verification
+            needs 1 mm / 0.5 deg, so a few Newton steps turn such a restart into a solution
+            instead of a failure. Evaluations count against the solve's budget. */
+        void polish(Problem &P, std::vector<double> &x, const std::vector<double> &lb, const std::vector<double> &ub,
+                    const Options &o, long budget)
         {
-            const double c = std::clamp(0.5 * ((A.transpose() * B).trace() - 1.0), -1.0, 1.0);
-            return std::acos(c);
+            auto violation = [&] {
+                return P.h.squaredNorm() + P.g.cwiseMax(0.0).squaredNorm();
+            };
+            P.evaluate(x.data());
+            double lambda = 1e-6;
+            std::vector<double> trial(x.size());
+            for (int it = 0; it < o.polishIterations && P.evaluations < budget; ++it)
+            {
+                const double v0 = violation();
+                if (P.h.cwiseAbs().maxCoeff() < 1e-6 && (P.g.size() == 0 || P.g.maxCoeff() < 1e-6))
+                    return;
+                // Rows: all equalities, and the collision rows within 1 mm of active.
+                std::vector<int> rows;
+                for (int i = 0; i < P.nIneq; ++i)
+                    if (P.g[i] > -1e-3)
+                        rows.push_back(i);
+                const int m = P.nEq + static_cast<int>(rows.size());
+                Eigen::MatrixXd J(m, P.n);
+                Eigen::VectorXd r(m);
+                J.topRows(P.nEq) = P.Jh;
+                r.head(P.nEq) = P.h;
+                for (std::size_t k = 0; k < rows.size(); ++k)
+                {
+                    // Push inactive-but-near rows to a small positive clearance too.
+                    J.row(P.nEq + static_cast<int>(k)) = P.Jg.row(rows[k]);
+                    r[P.nEq + static_cast<int>(k)] = P.g[rows[k]] + 1e-3;
+                }
+                const Eigen::MatrixXd JJt = J * J.transpose();
+                bool accepted = false;
+                while (!accepted && lambda < 1e2 && P.evaluations < budget)
+                {
+                    const Eigen::VectorXd y =
+                        (JJt + lambda * Eigen::MatrixXd::Identity(m, m)).ldlt().solve(r);
+                    const Eigen::VectorXd dx = -J.transpose() * y;
+                    for (std::size_t k = 0; k < x.size(); ++k)
+                        trial[k] = std::clamp(x[k] + dx[static_cast<Eigen::Index>(k)], lb[k], ub[k]);
+                    P.evaluate(trial.data());
+                    if (violation() < v0)
+                    {
+                        x = trial;
+                        lambda = std::max(1e-9, lambda * 0.1);
+                        accepted = true;
+                    }
+                    else
+                        lambda *= 10.0;
+                }
+                if (!accepted)
+                {
+                    P.evaluate(x.data());
+                    return;
+                }
+            }
         }
     }  // namespace
 
@@ -747,7 +922,7 @@ namespace stamp::keyframes
         {
             const RobotSpec &rs = sub.robots[r];
             P.kin.push_back(&I.kin(*rs.robot));
-            P.info.push_back(&I.info(rs.robot->model(), *L.tools[r]));
+            P.info.push_back(&I.info(*rs.robot, *L.tools[r]));
             P.home.push_back(rs.robot->model().home());
             P.qStart.push_back(rs.q_start.size() == rs.robot->dof() ? rs.q_start : rs.robot->model().home());
             P.toolBodies.push_back(rigidToolBodies(*sub.world.robotGroups[r], rs.robot->model(), L.tools[r]->link));
@@ -780,8 +955,7 @@ namespace stamp::keyframes
                     if (ok)
                         candidates.push_back(gf);
                 }
-                // Skip faces the tool cannot approach where the part is (sampled workspace);
-                // if the samples reject all, keep all (the pre-check must never be the only reason).
+                // Skip faces the tool cannot approach where the part is (sampled workspace).
                 for (const GraspFamily &gf : candidates)
                 {
                     bool plausible = true;
@@ -799,10 +973,18 @@ namespace stamp::keyframes
                     else
                         ++I.stats.skippedUnreachable;
                 }
-                if (families[r].empty())
-                    families[r] = candidates;
-                if (families[r].empty())
+                if (candidates.empty())
                     return fail("robot '" + rs.robot->name() + "': no grasp of the part fits its tool");
+                // No face approachable anywhere it must touch the part: infeasible without a
+                // single restart (an out-of-reach part must be rejected quickly). The sampled
+                // workspace is an inner approximation, but mayApproach's tolerances are wide
+                // (0.15 m in height, 0.3 in the axis' z for mobile robots; 0.25 m, 53 deg else).
+                if (families[r].empty())
+                {
+                    I.stats.skippedUnreachable = o.maxRestarts;
+                    return fail("robot '" + rs.robot->name() +
+                                "' cannot approach any face of the part where it must touch it (workspace samples)");
+                }
             }
         }
         bool handoverVariable = false;
@@ -870,19 +1052,67 @@ namespace stamp::keyframes
 
         std::vector<double> x, lb, ub;
         std::vector<std::size_t> famChoice(R, 0);
+        std::string budgetNote;
         for (int restart = 0; restart < o.maxRestarts; ++restart)
         {
-            if (seconds() > o.timeLimit)
+            // Count-based budgets only (deterministic); the wall clock only as an explicit opt-in.
+            if (P.evaluations >= o.maxTotalEvaluations)
+            {
+                budgetNote = "evaluation budget spent";
                 break;
+            }
+            if (seconds() > o.timeLimit)
+            {
+                budgetNote = "time limit";
+                break;
+            }
             // ---- random discrete choices: a grasp family (face) per grasping robot ----
+            // A handover needs two faces (both tools hold the part at once): the giver chooses
+            // first, the taker among the other faces.
             n = nConfig;
+            std::vector<std::size_t> order(R);
             for (std::size_t r = 0; r < R; ++r)
+                order[r] = r;
+            if (L.giver > 0)
+                std::swap(order[0], order[static_cast<std::size_t>(L.giver)]);
+            bool choiceOk = true;
+            for (const std::size_t r : order)
             {
                 P.family[r] = nullptr;
                 P.graspVar[r] = {-1, -1, -1};
+            }
+            for (const std::size_t r : order)
+            {
                 if (families[r].empty())
                     continue;
-                famChoice[r] = std::uniform_int_distribution<std::size_t>(0, families[r].size() - 1)(rng);
+                std::vector<std::size_t> allowed;
+                const int partner = static_cast<int>(r) == L.taker   ? L.giver
+                                    : static_cast<int>(r) == L.giver ? L.taker
+                                                                     : -1;
+                for (std::size_t k = 0; k < families[r].size(); ++k)
+                {
+                    const int face = families[r][k].face;
+                    bool ok = true;
+                    if (partner >= 0)
+                    {
+                        const auto g = static_cast<std::size_t>(partner);
+                        if (P.family[g])  // the partner chose already (the giver)
+                            ok = P.family[g]->face != face;
+                        else if (!families[g].empty())  // the partner chooses next: leave it a face
+                            ok = std::any_of(families[g].begin(), families[g].end(),
+                                             [&](const GraspFamily &f) { return f.face != face; });
+                        else if (g < fixed.grasps.size() && fixed.grasps[g])
+                            ok = fixed.grasps[g]->face != face;
+                    }
+                    if (ok)
+                        allowed.push_back(k);
+                }
+                if (allowed.empty())
+                {
+                    choiceOk = false;
+                    break;
+                }
+                famChoice[r] = allowed[std::uniform_int_distribution<std::size_t>(0, allowed.size() - 1)(rng)];
                 const GraspFamily &gf = families[r][famChoice[r]];
                 P.family[r] = &gf;
                 if (gf.rangeU > 0)
@@ -891,6 +1121,11 @@ namespace stamp::keyframes
                     P.graspVar[r][1] = n++;
                 if (gf.freeRotation)
                     P.graspVar[r][2] = n++;
+            }
+            if (!choiceOk)
+            {
+                I.stats.failure = "no grasp face left for the taker of the handover";
+                break;  // deterministic: every restart would make the same empty choice
             }
             P.handoverOffset = -1;
             if (handoverVariable)
@@ -915,90 +1150,33 @@ namespace stamp::keyframes
             ub.assign(static_cast<std::size_t>(n), HUGE_VAL);
             std::normal_distribution<double> noise(0.0, o.initNoise);
             std::uniform_real_distribution<double> U(0.0, 1.0);
+            // Grasp parameters and the handover pose first: the configurations are seeded from the
+            // tool targets they define.
+            for (std::size_t r = 0; r < R; ++r)
+            {
+                if (!P.family[r])
+                    continue;
+                const GraspFamily &gf = *P.family[r];
+                const auto &v = P.graspVar[r];
+                if (v[0] >= 0)
+                {
+                    lb[v[0]] = -gf.rangeU, ub[v[0]] = gf.rangeU;
+                    x[v[0]] = gf.rangeU * (2 * U(rng) - 1) * 0.5;
+                }
+                if (v[1] >= 0)
+                {
+                    lb[v[1]] = -gf.rangeV, ub[v[1]] = gf.rangeV;
+                    x[v[1]] = gf.rangeV * (2 * U(rng) - 1) * 0.5;
+                }
+                if (v[2] >= 0)
+                {
+                    lb[v[2]] = -2 * kPi, ub[v[2]] = 2 * kPi;
+                    x[v[2]] = 2 * kPi * U(rng) - kPi;
+                }
+            }
             Eigen::Vector3d handoverInit = 0.5 * (sub.part.X_world_part_start.translation() +
                                                   sub.part.X_world_part_goal.translation());
             handoverInit.z() = std::max(handoverInit.z(), 1.2) + 0.3 * U(rng);
-            for (std::size_t r = 0; r < R; ++r)
-            {
-                const RobotModel &m = sub.robots[r].robot->model();
-                const ModelInfo &mi = *P.info[r];
-                const int dof = m.dof();
-                PartAt lastAt = PartAt::Start;
-                double phi = 0.0, dist = 0.0, yawNoise = 0.0;
-                bool haveBase = false;
-                Eigen::VectorXd prev = P.qStart[r];
-                for (std::size_t j = 0; j < L.slotOf[r].size(); ++j)
-                {
-                    const Slot &s = slots[static_cast<std::size_t>(L.slotOf[r][j])];
-                    if (s.fixed)
-                    {
-                        prev = fixed.configurations[r][j];
-                        continue;
-                    }
-                    Eigen::VectorXd qi(dof);
-                    const bool uniform = !mi.mobile && U(rng) < 0.5;
-                    for (int k = 0; k < dof; ++k)
-                    {
-                        double lo = m.lowerLimits()[k], hi = m.upperLimits()[k];
-                        lb[static_cast<std::size_t>(s.offset + k)] = lo;
-                        ub[static_cast<std::size_t>(s.offset + k)] = hi;
-                        if (!std::isfinite(lo) || !std::isfinite(hi))
-                            lo = -kPi, hi = kPi;
-                        qi[k] = uniform ? lo + (hi - lo) * U(rng) : P.home[r][k] + noise(rng);
-                    }
-                    if (mi.mobile)
-                    {
-                        // Base around the part where this keyframe touches it, facing it; keyframes at
-                        // the same place (place, then retract) start from the same base.
-                        if (!haveBase || s.partAt != lastAt)
-                        {
-                            phi = 2 * kPi * U(rng);
-                            dist = mi.reachMax * (o.baseDistanceMin + (o.baseDistanceMax - o.baseDistanceMin) * U(rng));
-                            yawNoise = 0.3 * (2 * U(rng) - 1);
-                            haveBase = true;
-                        }
-                        const Eigen::Vector3d p_world =
-                            s.partAt == PartAt::Start  ? sub.part.X_world_part_start.translation()
-                            : s.partAt == PartAt::Goal ? sub.part.X_world_part_goal.translation()
-                                                       : handoverInit;
-                        const Eigen::Vector3d p = sub.robots[r].robot->basePose().inverse() * p_world;
-                        qi[0] = p.x() - dist * std::cos(phi);
-                        qi[1] = p.y() - dist * std::sin(phi);
-                        double yaw = phi - mi.forwardAngle + yawNoise;
-                        // Keep yaw close to the previous keyframe's (continuity of the base).
-                        while (yaw - prev[2] > kPi)
-                            yaw -= 2 * kPi;
-                        while (yaw - prev[2] < -kPi)
-                            yaw += 2 * kPi;
-                        qi[2] = yaw;
-                    }
-                    lastAt = s.partAt;
-                    qi = m.clampToLimits(qi);
-                    for (int k = 0; k < dof; ++k)
-                        x[static_cast<std::size_t>(s.offset + k)] = qi[k];
-                    prev = qi;
-                }
-                if (P.family[r])
-                {
-                    const GraspFamily &gf = *P.family[r];
-                    const auto &v = P.graspVar[r];
-                    if (v[0] >= 0)
-                    {
-                        lb[v[0]] = -gf.rangeU, ub[v[0]] = gf.rangeU;
-                        x[v[0]] = gf.rangeU * (2 * U(rng) - 1) * 0.5;
-                    }
-                    if (v[1] >= 0)
-                    {
-                        lb[v[1]] = -gf.rangeV, ub[v[1]] = gf.rangeV;
-                        x[v[1]] = gf.rangeV * (2 * U(rng) - 1) * 0.5;
-                    }
-                    if (v[2] >= 0)
-                    {
-                        lb[v[2]] = -2 * kPi, ub[v[2]] = 2 * kPi;
-                        x[v[2]] = 2 * kPi * U(rng) - kPi;
-                    }
-                }
-            }
             if (handoverVariable)
             {
                 const int h0 = P.handoverOffset;
@@ -1013,9 +1191,112 @@ namespace stamp::keyframes
                 lb[h0 + 3] = -2 * kPi;
                 ub[h0 + 3] = 2 * kPi;
             }
+            // Every other restart starts from a sampled posture that already puts the tool at the
+            // target (see seedConfiguration); the others keep the plain "base around the part, arm
+            // near home" start, for variety of the local optima (Sec. IV-B).
+            const bool seeded = o.seededInitialization && restart % 2 == 0;
+            for (std::size_t r = 0; r < R; ++r)
+            {
+                const RobotModel &m = sub.robots[r].robot->model();
+                const ModelInfo &mi = *P.info[r];
+                const int dof = m.dof();
+                PartAt lastAt = PartAt::Start;
+                double phi = 0.0, dist = 0.0, yawNoise = 0.0;
+                bool haveBase = false;
+                Eigen::VectorXd prev = P.qStart[r];
+                bool prevFree = false;
+                for (std::size_t j = 0; j < L.slotOf[r].size(); ++j)
+                {
+                    const Slot &s = slots[static_cast<std::size_t>(L.slotOf[r][j])];
+                    if (s.fixed)
+                    {
+                        prev = fixed.configurations[r][j];
+                        prevFree = false;
+                        continue;
+                    }
+                    for (int k = 0; k < dof; ++k)
+                    {
+                        lb[static_cast<std::size_t>(s.offset + k)] = m.lowerLimits()[k];
+                        ub[static_cast<std::size_t>(s.offset + k)] = m.upperLimits()[k];
+                    }
+                    Eigen::VectorXd qi(dof);
+                    if (seeded && s.kind == TaskKind::Retract && prevFree)
+                        qi = prev;  // 5 cm from the contact keyframe: start from it
+                    else if (seeded)
+                    {
+                        const Eigen::Isometry3d X_root_t =
+                            sub.robots[r].robot->basePose().inverse() * P.target(x.data(), s);
+                        const std::vector<Eigen::VectorXd> cands = seedCandidates(mi, X_root_t, prev, rng);
+                        qi = cands.empty() ? P.home[r] : cands.front();
+                        // The first candidate that is collision-free where the keyframe is (robot r
+                        // alone, the part posed, the tool allowed to touch it); sampled postures
+                        // are often in self-collision or under the floor, a poor start (measured).
+                        if (sub.world.prepareAt)
+                            sub.world.prepareAt(s.time);
+                        for (std::size_t r2 = 0; r2 < R; ++r2)
+                            world.setGroupEnabled(sub.world.robotGroups[r2]->group(), r2 == r);
+                        world.setBodyPose(sub.world.partBody, P.partPose(x.data(), s.partAt));
+                        for (BodyId b : P.toolBodies[r])
+                            world.setAllowedContact(b, P.partGroup, isContact(s.kind));
+                        const auto *group = sub.world.robotGroups[r];
+                        for (const Eigen::VectorXd &c : cands)
+                        {
+                            group->update(world, *P.kin[r], m.clampToLimits(c));
+                            if (!world.inCollision(group->group()))
+                            {
+                                qi = c;
+                                break;
+                            }
+                        }
+                        for (BodyId b : P.toolBodies[r])
+                            world.setAllowedContact(b, P.partGroup, false);
+                        for (std::size_t r2 = 0; r2 < R; ++r2)
+                            world.setGroupEnabled(sub.world.robotGroups[r2]->group(), true);
+                    }
+                    else
+                    {
+                        const bool uniform = !mi.mobile && U(rng) < 0.5;
+                        for (int k = 0; k < dof; ++k)
+                        {
+                            double lo = m.lowerLimits()[k], hi = m.upperLimits()[k];
+                            if (!std::isfinite(lo) || !std::isfinite(hi))
+                                lo = -kPi, hi = kPi;
+                            qi[k] = uniform ? lo + (hi - lo) * U(rng) : P.home[r][k] + noise(rng);
+                        }
+                        if (mi.mobile)
+                        {
+                            // Base around the part where this keyframe touches it, facing it;
+                            // keyframes at the same place (place, then retract) start from the
+                            // same base.
+                            if (!haveBase || s.partAt != lastAt)
+                            {
+                                phi = 2 * kPi * U(rng);
+                                dist = mi.reachMax * (o.baseDistanceMin + (o.baseDistanceMax - o.baseDistanceMin) * U(rng));
+                                yawNoise = 0.3 * (2 * U(rng) - 1);
+                                haveBase = true;
+                            }
+                            const Eigen::Vector3d p_world =
+                                s.partAt == PartAt::Start  ? sub.part.X_world_part_start.translation()
+                                : s.partAt == PartAt::Goal ? sub.part.X_world_part_goal.translation()
+                                                           : handoverInit;
+                            const Eigen::Vector3d p = sub.robots[r].robot->basePose().inverse() * p_world;
+                            qi[0] = p.x() - dist * std::cos(phi);
+                            qi[1] = p.y() - dist * std::sin(phi);
+                            qi[2] = unwrapNear(phi - mi.forwardAngle + yawNoise, prev[2]);
+                        }
+                    }
+                    lastAt = s.partAt;
+                    qi = m.clampToLimits(qi);
+                    for (int k = 0; k < dof; ++k)
+                        x[static_cast<std::size_t>(s.offset + k)] = qi[k];
+                    prev = qi;
+                    prevFree = true;
+                }
+            }
 
             // ---- NLopt ----
             long before = P.evaluations;
+            auto remaining = [&] { return std::max<long>(1, o.maxTotalEvaluations - P.evaluations); };
             if (o.feasibilityPhase)
             {
                 // Phase 1: LBFGS on the squared violation brings the start near the constraint
@@ -1025,7 +1306,7 @@ namespace stamp::keyframes
                 nlopt_set_lower_bounds(pre, lb.data());
                 nlopt_set_upper_bounds(pre, ub.data());
                 nlopt_set_min_objective(pre, &Problem::penalty, &P);
-                nlopt_set_maxeval(pre, o.feasibilityEvaluations);
+                nlopt_set_maxeval(pre, static_cast<int>(std::min<long>(o.feasibilityEvaluations, remaining())));
                 nlopt_set_stopval(pre, 1e-10);
                 nlopt_set_xtol_rel(pre, 1e-10);
                 double fp = 0.0;
@@ -1053,17 +1334,18 @@ namespace stamp::keyframes
             if (P.nIneq > 0)
                 nlopt_add_inequality_mconstraint(solver, static_cast<unsigned>(P.nIneq), &Problem::inequalities, &P,
                                                  tolIneq.data());
-            nlopt_set_maxeval(solver, o.maxEvaluations);
+            nlopt_set_maxeval(solver, static_cast<int>(std::min<long>(o.maxEvaluations, remaining())));
             nlopt_set_xtol_rel(solver, 1e-8);
             // No ftol: NLopt's SLSQP tests it on f alone and stops while still infeasible (measured:
             // most restarts ended after ~5 evaluations with 1e-10).
             nlopt_set_ftol_rel(solver, 0.0);
-            nlopt_set_maxtime(solver, std::max(1e-3, o.timeLimit - seconds()));
             double fval = 0.0;
             nlopt_optimize(solver, x.data(), &fval);  // the result is judged by the independent verification below
             nlopt_destroy(solver);
             if (local)
                 nlopt_destroy(local);
+            if (o.polishIterations > 0)
+                polish(P, x, lb, ub, o, o.maxTotalEvaluations);
             ++I.stats.restarts;
             I.stats.evaluations += P.evaluations - before;
 
@@ -1092,6 +1374,7 @@ namespace stamp::keyframes
             const Verification v = verify(sub, kf);
             if (v.ok)
             {
+                I.stats.failure.clear();  // earlier restarts' verification failures are history
                 I.stats.seconds = seconds();
                 I.stats.evaluations = P.evaluations;
                 return kf;
@@ -1100,7 +1383,10 @@ namespace stamp::keyframes
             I.stats.failure = v.message;
         }
         I.stats.evaluations = P.evaluations;
-        return fail(I.stats.failure.empty() ? "time limit before the first restart" : "no verified solution: " + I.stats.failure);
+        std::string why = I.stats.failure.empty() ? "no restart ran" : "no verified solution: " + I.stats.failure;
+        if (!budgetNote.empty())
+            why += " (" + budgetNote + ")";
+        return fail(why);
     }
 
     Verification KeyframeSolver::verify(const Subproblem &sub, const Keyframes &kf) const
@@ -1191,6 +1477,14 @@ namespace stamp::keyframes
                 if (width > L.tools[r]->maxOpening + o.positionTolerance || std::abs(p.dot(y)) > o.positionTolerance)
                     failWith("two-finger grasp not centred across a side that fits");
             }
+        }
+        // A handover: both tools hold the part at the same moment, so on different faces.
+        if (L.giver >= 0 && L.taker >= 0)
+        {
+            const auto &gg = kf.grasps[static_cast<std::size_t>(L.giver)];
+            const auto &gt = kf.grasps[static_cast<std::size_t>(L.taker)];
+            if (gg && gt && gg->face == gt->face)
+                failWith("giver and taker hold the part on the same face");
         }
         v.minDistance = std::numeric_limits<double>::infinity();
         for (const Slot &s : L.slots)

@@ -23,11 +23,9 @@ TEST(KeyframeRobots, IiwaOnMobileBase)
     s.addRobot("iiwa1", robotModel("iiwa_mobile"), "vacuum", pickPlaceRetract());
     s.problem.part.X_world_part_start = at(1.0, -1.0, 0.075);
     s.problem.part.X_world_part_goal = at(-1.0, 1.5, 0.075, 1.0);
-    // 10 DoF: a longer feasibility phase (SLSQP stalls from the 60-evaluation default, measured).
-    keyframes::Options o;
-    o.feasibilityEvaluations = 250;
-    o.timeLimit = 5.0;
-    KeyframeSolver solver(o);
+    // 10 DoF, default options: the Gauss-Newton polish after SLSQP (Options::polishIterations)
+    // replaced the 250-evaluation feasibility phase this case needed before.
+    KeyframeSolver solver;
     std::mt19937_64 rng(2);
     const auto kf = solver.solve(s.problem, SwitchTimes{{1, 2, 3}}, rng);
     ASSERT_TRUE(kf.has_value()) << solver.lastStats().failure;

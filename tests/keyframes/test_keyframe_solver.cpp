@@ -4,7 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include <chrono>
+#include <cmath>
 
 using namespace kftest;
 using keyframes::KeyframeSolver;
@@ -46,19 +46,102 @@ TEST(KeyframeSolver, MobileManipulatorBrickFloorToWallCourse)
     EXPECT_EQ(kf->grasps[0]->face, 4);
 }
 
+namespace
+{
+    /** Bit-identical keyframes (no tolerance): the determinism guarantee of KeyframeSolver::solve. */
+    void expectIdentical(const Keyframes &a, const Keyframes &b)
+    {
+        ASSERT_EQ(a.configurations.size(), b.configurations.size());
+        for (std::size_t r = 0; r < a.configurations.size(); ++r)
+        {
+            ASSERT_EQ(a.configurations[r].size(), b.configurations[r].size());
+            for (std::size_t j = 0; j < a.configurations[r].size(); ++j)
+                EXPECT_TRUE(a.configurations[r][j] == b.configurations[r][j]) << "robot " << r << " switch " << j;
+            ASSERT_EQ(a.grasps[r].has_value(), b.grasps[r].has_value());
+            if (a.grasps[r])
+            {
+                EXPECT_EQ(a.grasps[r]->face, b.grasps[r]->face);
+                EXPECT_TRUE(a.grasps[r]->X_part_tool.matrix() == b.grasps[r]->X_part_tool.matrix());
+            }
+        }
+        EXPECT_EQ(a.cost, b.cost);
+    }
+
+    /** A floor-to-floor brick for the mobile manipulator (the scene of the determinism tests). */
+    void brickScene(Scene &s)
+    {
+        s.addRobot("mm1", robotModel("mobile_manipulator"), "vacuum", pickPlaceRetract());
+        s.addPlaced("b0", kBrick, at(1.5, 1.6, 0.075));
+        s.world.setAllowedContact(s.partGroup, s.placedGroup);
+        s.problem.part.X_world_part_start = at(0.0, 0.0, 0.075);
+        s.problem.part.X_world_part_goal = at(1.5, 1.0, 0.075, 0.5);
+    }
+}  // namespace
+
 TEST(KeyframeSolver, SameSeedSameResult)
 {
+    // Budgets are counts (restarts, evaluations), not seconds: the same seed must give the same
+    // keyframes bit for bit, whatever the machine load and whatever was solved before.
     Scene s;
-    s.addRobot("mm1", robotModel("mobile_manipulator"), "vacuum", pickPlaceRetract());
-    s.problem.part.X_world_part_start = at(0.0, 0.0, 0.075);
-    s.problem.part.X_world_part_goal = at(1.5, 1.0, 0.075, 0.5);
+    brickScene(s);
+    const SwitchTimes times{{1, 2, 3}};
     KeyframeSolver solver;
-    std::mt19937_64 a(7), b(7);
-    const auto k1 = solver.solve(s.problem, SwitchTimes{{1, 2, 3}}, a);
-    const auto k2 = solver.solve(s.problem, SwitchTimes{{1, 2, 3}}, b);
-    ASSERT_TRUE(k1 && k2);
-    for (std::size_t j = 0; j < 3; ++j)
-        EXPECT_TRUE(k1->configurations[0][j].isApprox(k2->configurations[0][j], 1e-12));
+    std::mt19937_64 a(7);
+    const auto k1 = solver.solve(s.problem, times, a);
+    ASSERT_TRUE(k1.has_value()) << solver.lastStats().failure;
+    const keyframes::SolveStats st1 = solver.lastStats();
+
+    // Other problems in between (other seeds, another goal, a failing one), same solver and world.
+    std::mt19937_64 other(99);
+    keyframes::Subproblem p2 = s.problem;
+    p2.part.X_world_part_goal = at(-1.0, 1.5, 0.075, 2.0);
+    EXPECT_TRUE(solver.solve(p2, times, other).has_value());
+    p2.part.X_world_part_goal = at(1.5, 1.6, 0.075);  // blocked by b0
+    EXPECT_FALSE(solver.solve(p2, times, other).has_value());
+    std::mt19937_64 b(7);
+    const auto k2 = solver.solve(s.problem, times, b);
+    ASSERT_TRUE(k2.has_value());
+    expectIdentical(*k1, *k2);
+    EXPECT_EQ(solver.lastStats().restarts, st1.restarts);
+    EXPECT_EQ(solver.lastStats().evaluations, st1.evaluations);
+
+    // A fresh solver on the used world, and a fresh solver on a fresh world.
+    KeyframeSolver fresh;
+    std::mt19937_64 c(7);
+    const auto k3 = fresh.solve(s.problem, times, c);
+    ASSERT_TRUE(k3.has_value());
+    expectIdentical(*k1, *k3);
+    Scene s2;
+    brickScene(s2);
+    KeyframeSolver fresh2;
+    std::mt19937_64 d(7);
+    const auto k4 = fresh2.solve(s2.problem, times, d);
+    ASSERT_TRUE(k4.has_value());
+    expectIdentical(*k1, *k4);
+}
+
+TEST(KeyframeSolver, EvaluationBudgetIsACount)
+{
+    // A total budget smaller than one restart's phases: the solve stops by count (no clock), the
+    // same way every time, and reports the budget.
+    Scene s;
+    brickScene(s);
+    keyframes::Options o;
+    o.maxTotalEvaluations = 40;
+    KeyframeSolver solver(o);
+    for (int rep = 0; rep < 2; ++rep)
+    {
+        std::mt19937_64 rng(3);
+        const auto kf = solver.solve(s.problem, SwitchTimes{{1, 2, 3}}, rng);
+        EXPECT_LE(solver.lastStats().evaluations, o.maxTotalEvaluations + 1);
+        if (!kf)
+        {
+            EXPECT_NE(solver.lastStats().failure.find("evaluation budget"), std::string::npos)
+                << solver.lastStats().failure;
+        }
+        EXPECT_EQ(solver.lastStats().restarts, 1);
+    }
+    EXPECT_TRUE(std::isinf(keyframes::Options{}.timeLimit));  // the wall clock is opt-in only
 }
 
 TEST(KeyframeSolver, OutOfReachIsInfeasibleQuickly)
@@ -72,11 +155,12 @@ TEST(KeyframeSolver, OutOfReachIsInfeasibleQuickly)
     s.problem.part.X_world_part_goal = at(6.0, 0.0, 0.075);  // base cannot get there
     KeyframeSolver solver;
     std::mt19937_64 rng(1);
-    const auto t0 = std::chrono::steady_clock::now();
+    // "Quickly" as a count (a wall-clock bound would be flaky on a loaded machine): rejected by
+    // the workspace pre-check, not a single evaluation of Eq. 4.
     EXPECT_FALSE(solver.solve(s.problem, SwitchTimes{{1, 2, 3}}, rng).has_value());
-    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 0.01);
     EXPECT_NE(solver.lastStats().failure.find("cannot reach"), std::string::npos) << solver.lastStats().failure;
     EXPECT_EQ(solver.lastStats().restarts, 0);
+    EXPECT_EQ(solver.lastStats().evaluations, 0);
 }
 
 TEST(KeyframeSolver, BlockedGoalIsInfeasible)

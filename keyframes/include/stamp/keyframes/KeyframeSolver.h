@@ -18,6 +18,7 @@
 #include <stamp/keyframes/Subproblem.h>
 
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <random>
@@ -49,14 +50,26 @@ namespace stamp::keyframes
         double retractClearance{0.05};       // m, tool backs off along -z_tool [0.01, 0.3]
         double faceInset{0.03};              // m, tool point at least this far from the face edges [0, 0.1]
         double fingerDepth{0.02};            // m, two-finger: grasp point below the approached face [0, 0.05]
+        // ---- budgets: counts only, so a seed gives bit-identical results whatever the machine load ----
         int maxRestarts{30};                 // random initializations per solve [1, 1000]
-        int maxEvaluations{300};             // NLopt evaluations per restart [20, 10000]
-        double timeLimit{2.0};               // s, wall-clock limit of one solve over all restarts [0.01, 60]
+        int maxEvaluations{300};             // NLopt evaluations per restart, constrained phase [20, 10000]
+        /** Evaluations of Eq. 4 (cost + constraints at one point) per solve over all restarts and
+            both phases; a restart starts only while some remain, and its phases get at most what
+            remains [100, 1e6]. */
+        long maxTotalEvaluations{6000};
+        /** s, optional wall-clock safety net, checked only between restarts. Default: off. A finite
+            value makes the result depend on machine load (a restart that would have succeeded may
+            not run), i.e. breaks the same-seed-same-result guarantee; use the counts above to bound
+            the work instead. [0.01, inf] */
+        double timeLimit{std::numeric_limits<double>::infinity()};
         Algorithm algorithm{Algorithm::Slsqp};
         /** Before the constrained solve, minimize the squared constraint violation with LBFGS from
             the random start (SLSQP alone stalls far from feasibility, measured). */
         bool feasibilityPhase{true};
         int feasibilityEvaluations{60};      // [0, 1000]
+        /** After the constrained phase, at most this many damped Gauss-Newton steps on the
+            violated constraints (SLSQP often stops a few mm short; see keyframes/README.md) [0, 100]. */
+        int polishIterations{10};
         double stepWeight{1.0};              // w_step of c_d
         double postureWeight{0.05};          // w_posture of c_d (arm joints only)
         /** Collision constraints per keyframe: the this many closest pairs within margin +
@@ -68,12 +81,19 @@ namespace stamp::keyframes
         double baseDistanceMin{0.3};
         double baseDistanceMax{0.9};
         double initNoise{0.3};               // rad, arm joints around home at initialization
+        /** Every other restart (the even ones) starts each keyframe from one of the model's sampled
+            postures whose tool already (nearly) reaches the keyframe's target, collision-free, the
+            base of a mobile robot moved and turned under it; the odd restarts keep the plain random
+            start above. Off by default: measured slower than the plain start once the polish phase
+            exists (keyframes/README.md; the start near g_sw tends to sit in a poor local optimum of
+            the collision constraints). */
+        bool seededInitialization{false};
     };
 
     /** \brief What the solver did (for benchmarks and tamp's metrics). */
     struct SolveStats
     {
-        int restarts{0};            // initializations optimized
+        int restarts{0};            // initializations optimized (or cut short by the evaluation budget)
         int skippedUnreachable{0};  // restarts skipped by the reachability pre-check
         int verificationFailures{0};
         long evaluations{0};
@@ -106,7 +126,10 @@ namespace stamp::keyframes
         void setOptions(const Options &options);
 
         /** \brief Eq. 4 for the remaining switches of \a problem given \a fixed, at \a times;
-            restarts until a result passes verify() or the restart / time budget is spent.
+            restarts until a result passes verify() or a budget (Options: restarts, evaluations,
+            optional wall clock) is spent. Deterministic: the same problem, options and RNG state give
+            bit-identical keyframes (no wall-clock budget by default; no state carried between
+            solves affects the result).
             \throws std::invalid_argument on an ill-formed subproblem (unknown end effector, a place
             without pick or take, times of the wrong shape, mismatching handover times). */
         std::optional<Keyframes> solve(const Subproblem &problem, const FixedKeyframes &fixed, const SwitchTimes &times,

@@ -3,6 +3,7 @@
 #include <stamp/scene/SegmentDistance.h>
 
 #include "FclGeometry.h"
+#include "PenetrationDepth.h"
 
 #include <algorithm>
 #include <array>
@@ -354,8 +355,7 @@ namespace stamp::scene
             return n > kDegenerate ? Eigen::Vector3d(d / n) : Eigen::Vector3d::UnitZ();
         }
 
-        /** Penetration from FCL's collision contacts, for pairs where EPA is unavailable
-            (meshes) or failed. */
+        /** Penetration from FCL's collision contacts, for pairs with a mesh. */
         static bool contactPenetration(const ShapeEntry &a, const ShapeEntry &b, PairDistance &out)
         {
             fcl::CollisionRequestd request(100, true);
@@ -390,7 +390,7 @@ namespace stamp::scene
         }
 
         /** Separation of a sphere/capsule axis from a box: false if the axis touches or enters
-            the box (then only EPA knows the penetration). Otherwise exact, with A = the swept
+            the box (then see convexPenetration). Otherwise exact, with A = the swept
             sphere: distance = axis distance - radius, also when negative (the capsule is the
             axis grown by the radius, so its signed distance is the axis's minus the radius). */
         static bool sweptBoxDistance(const ShapeEntry &sw, const ShapeEntry &bx, PairDistance &out)
@@ -512,22 +512,40 @@ namespace stamp::scene
             }
         }
 
+        /** Signed distance of two overlapping convex primitives from their support functions
+            (see convexSignedDistance), instead of FCL's EPA: that aborts the whole process on
+            some cylinder-box overlaps (assertion isOutsidePolytopeFace in ComputeVisiblePatch,
+            FCL 0.7) and only converges to a tolerance on curved surfaces. */
+        static PairDistance convexPenetration(const ShapeEntry &a, const ShapeEntry &b)
+        {
+            const detail::ConvexDistance d =
+                detail::convexSignedDistance(detail::ConvexPrimitive::from(a.shape, a.object->getTransform()),
+                                             detail::ConvexPrimitive::from(b.shape, b.object->getTransform()));
+            PairDistance out;
+            out.distance = d.distance;
+            out.pointA = d.pointA;
+            out.pointB = d.pointB;
+            out.normal = d.normal;
+            return out;
+        }
+
         static PairDistance distanceBetween(const ShapeEntry &a, const ShapeEntry &b)
         {
             PairDistance out;
-            if (a.sweptSphere && b.isBox && sweptBoxDistance(a, b, out))
-                return out;
+            // A sphere/capsule axis that touches or enters a box, or two such axes that meet:
+            // certainly overlapping, so straight to the penetration depth.
+            if (a.sweptSphere && b.isBox)
+                return sweptBoxDistance(a, b, out) ? out : convexPenetration(a, b);
             if (a.isBox && b.sweptSphere)
             {
                 PairDistance swapped;
-                if (sweptBoxDistance(b, a, swapped))
-                {
-                    out.distance = swapped.distance;
-                    out.pointA = swapped.pointB;
-                    out.pointB = swapped.pointA;
-                    out.normal = -swapped.normal;
-                    return out;
-                }
+                if (!sweptBoxDistance(b, a, swapped))
+                    return convexPenetration(a, b);
+                out.distance = swapped.distance;
+                out.pointA = swapped.pointB;
+                out.pointB = swapped.pointA;
+                out.normal = -swapped.normal;
+                return out;
             }
             if (a.sweptSphere && b.sweptSphere)
             {
@@ -535,15 +553,13 @@ namespace stamp::scene
                 closestSegmentPoints(a.segmentA, a.segmentB, b.segmentA, b.segmentB, ca, cb);
                 const Eigen::Vector3d d = ca - cb;
                 const double axisDistance = d.norm();
-                if (axisDistance > kDegenerate)
-                {
-                    out.normal = d / axisDistance;
-                    out.distance = axisDistance - a.shape.radius - b.shape.radius;
-                    out.pointA = ca - a.shape.radius * out.normal;
-                    out.pointB = cb + b.shape.radius * out.normal;
-                    return out;
-                }
-                // Axes intersect: the direction is undefined here, let EPA decide below.
+                if (!(axisDistance > kDegenerate))
+                    return convexPenetration(a, b);  // axes meet: the normal is not along ca - cb
+                out.normal = d / axisDistance;
+                out.distance = axisDistance - a.shape.radius - b.shape.radius;
+                out.pointA = ca - a.shape.radius * out.normal;
+                out.pointB = cb + b.shape.radius * out.normal;
+                return out;
             }
 
             fcl::DistanceRequestd request(true, false);
@@ -560,42 +576,16 @@ namespace stamp::scene
                 return out;
             }
 
-            // In collision. For convex primitives, libccd's GJK + EPA gives the exact
-            // penetration depth with points on both surfaces; FCL's meshes only have a
+            // In collision. Boxes: exact separating axes. Other convex primitives (cylinders
+            // with anything): our support-function penetration depth. FCL's meshes only have a
             // contact-based estimate, which we compute directly to also get its normal.
             if (a.isBox && b.isBox)
             {
                 boxBoxSignedDistance(a, b, out);
                 return out;
             }
-            const bool primitives = a.object->getObjectType() == fcl::OT_GEOM && b.object->getObjectType() == fcl::OT_GEOM;
-            if (primitives)
-            {
-                try
-                {
-                    fcl::DistanceRequestd signedRequest(true, true);
-                    fcl::DistanceResultd signedResult;
-                    fcl::distance(a.object.get(), b.object.get(), signedRequest, signedResult);
-                    const Eigen::Vector3d d = signedResult.nearest_points[1] - signedResult.nearest_points[0];
-                    const double n = d.norm();
-                    if (signedResult.min_distance <= 0.0 && n > kDegenerate)
-                    {
-                        out.distance = signedResult.min_distance;
-                        out.pointA = signedResult.nearest_points[0];
-                        out.pointB = signedResult.nearest_points[1];
-                        // Penetrating: pointA lies inside B and pointB inside A, so the
-                        // direction from B towards A is pointB - pointA (and distance ==
-                        // normal . (pointA - pointB) is negative, as it must be).
-                        out.normal = d / n;
-                        return out;
-                    }
-                }
-                catch (const std::exception &)
-                {
-                    // libccd's EPA throws on degenerate configurations (e.g. exactly touching
-                    // faces); the contact-based estimate below still works there.
-                }
-            }
+            if (a.object->getObjectType() == fcl::OT_GEOM && b.object->getObjectType() == fcl::OT_GEOM)
+                return convexPenetration(a, b);
             if (contactPenetration(a, b, out))
                 return out;
             // Reported colliding by distance but not by collide: treat as touching.

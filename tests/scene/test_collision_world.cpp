@@ -567,8 +567,10 @@ TEST(CollisionWorld, ClosedFormSweptSphereBoxIsExact)
         }
         else
         {
-            // Axis inside the box: EPA (FCL) decides.
-            EXPECT_NEAR(d.distance, reference.min_distance, 1e-9) << "pair " << i;
+            // Axis inside the box: our support-function penetration depth. FCL's EPA as a second
+            // opinion: it approximates the capsule from inside, so its depth is a little short.
+            EXPECT_LE(d.distance, reference.min_distance + 1e-9) << "pair " << i;
+            EXPECT_NEAR(d.distance, reference.min_distance, 1e-5) << "pair " << i;
         }
         separated += d.distance > 1e-3 ? 1 : 0;
         penetrating += d.distance < -1e-3 ? 1 : 0;

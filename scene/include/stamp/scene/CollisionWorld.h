@@ -85,9 +85,12 @@ namespace stamp::scene
         The normal is continuous through contact (it does not flip when penetration begins).
 
         Accuracy: sphere/capsule pairs with spheres, capsules and boxes are computed in closed
-        form (exact; only a capsule axis that enters a box falls back to EPA). Other convex
-        pairs use FCL's libccd GJK (separated; converges from above, errors up to ~1e-4 m seen)
-        and EPA (penetrating; ~1e-6 m on boxes). Meshes are triangle surfaces: a penetration
+        form (exact). Other separated convex pairs use FCL's libccd GJK (converges from above,
+        errors up to ~1e-4 m seen). Penetrating boxes use the separating-axis test; all other
+        penetrating convex pairs (cylinders with anything, a capsule axis inside a box, crossing
+        capsule axes) minimize the overlap of the two support functions over directions (exact
+        up to ~1e-9 m, witness points on the touching features; FCL's EPA is never used).
+        Meshes are triangle surfaces: a penetration
         depth involving a mesh is FCL's contact-based estimate, its witness points straddle the
         deepest contact along the normal, and a body wholly inside a closed mesh is not in
         collision at all. */

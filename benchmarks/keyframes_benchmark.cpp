@@ -5,9 +5,12 @@
 //   mobile_manipulator, iiwa_mobile   tamp::makeWall() as generated (goals on the floor up to 0.9 m,
 //                                     starts on the supply spiral 3 .. 4.8 m from the centre);
 //   tower_crane                       the same wall on a 1.3 m plinth (the crane's tool never gets
-//                                     below 1.2 m), starts on a 1.3 m supply deck within its radius;
+//                                     below 1.2 m), starts on a 1.3 m supply deck within its radius
+//                                     (18 spots, restocked);
 //   panda                             tamp::makeTwoArmStack(): box i by arm i % 2, the other arm at
 //                                     its home configuration as an obstacle.
+// Robot bases: mobile robots start at (0, -2) and chain (each solve starts from the previous
+// retract); the crane's mast stands at (0, -2).
 // Reports the success rate, median / p90 wall time of the successful solves and median restarts /
 // evaluations (the deterministic work measure). Each solve runs in a forked child so that an abort
 // inside FCL (libccd EPA assertion, see keyframes/README.md) is counted as a crash instead of ending
@@ -209,10 +212,21 @@ namespace
                 p.world.world = &world;
                 p.world.robotGroups = {groups[k].get()};
                 p.world.partBody = partBody;
-                // Bystanders stand where they last retracted (the scene is static in time here).
+                // Bystanders (the other Panda) wait at home, out of the way (the scene is static in
+                // time here; where they retracted last would hover over the stack).
                 for (std::size_t b = 0; b < robots.size(); ++b)
                     if (b != k)
-                        groups[b]->update(world, kins[b], qPrev[b]);
+                        groups[b]->update(world, kins[b], model->home());
+                // A supply spot holds one part at a time: later parts for the same spot appear once
+                // the earlier ones are gone (as if restocked).
+                for (std::size_t j = i + 1; j < nParts; ++j)
+                {
+                    bool free = true;
+                    for (std::size_t e = i; e < j && free; ++e)
+                        free = (sc.building.parts[e].X_world_start.translation() -
+                                sc.building.parts[j].X_world_start.translation()).norm() > 0.3;
+                    world.setBodyEnabled(supplyBodies[j], free);
+                }
                 const auto rngSeed = static_cast<std::uint64_t>(seed) * 1000003u + i + 1;
                 const Outcome out = isolated([&] {
                     Outcome o;
@@ -272,13 +286,15 @@ namespace
             Scenario c{"tower_crane / raised wall", "tower_crane", wall, {at(0.0, -2.0, 0.0)}, {}};
             const double h = 1.3;
             c.stands.push_back({Eigen::Vector3d(3.4, 0.4, h), at(0, 0, 0.5 * h)});
-            c.stands.push_back({Eigen::Vector3d(3.2, 0.8, h), at(0, -3.6, 0.5 * h)});
+            c.stands.push_back({Eigen::Vector3d(4.6, 1.6, h), at(0, -3.85, 0.5 * h)});
             for (std::size_t i = 0; i < c.building.parts.size(); ++i)
             {
+                // 18 spots on the deck (3 rows of 6), each restocked when emptied; far enough apart
+                // that the hook's 0.4 m suction plate clears the neighbours.
                 tamp::Part &p = c.building.parts[i];
                 p.X_world_goal.translation().z() += h;
-                const int spot = static_cast<int>(i % 5);
-                p.X_world_start = at(-1.2 + 0.6 * spot, -3.6 + (i % 2 ? 0.2 : -0.2), h + 0.5 * p.shape.size.z());
+                const int spot = static_cast<int>(i % 18);
+                p.X_world_start = at(-1.875 + 0.75 * (spot % 6), -3.3 - 0.55 * (spot / 6), h + 0.5 * p.shape.size.z());
             }
             out.push_back(c);
         }

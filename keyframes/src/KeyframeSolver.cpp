@@ -399,7 +399,7 @@ namespace stamp::keyframes
             base supplies x, y and yaw). Fixed robots: a sample near the point and direction. The
             tolerances are loose: this only skips hopeless restarts (a face the tool cannot face). */
         bool mayApproach(const RobotSpec &rs, const scene::EndEffector &ee, const Eigen::Vector3d &p_world,
-                         const Eigen::Vector3d &d_world)
+                         const Eigen::Vector3d &d_world, double looseness = 1.0)
         {
             const ModelInfo &mi = info(*rs.robot, ee);
             const Eigen::Vector3d p = rs.robot->basePose().inverse() * p_world;
@@ -411,7 +411,7 @@ namespace stamp::keyframes
                     if (std::abs(mi.samplePos[i].z() - p.z()) < 0.15 && std::abs(mi.sampleDir[i].z() - d.z()) < 0.3)
                         return true;
                 }
-                else if ((mi.samplePos[i] - p).norm() < 0.25 && mi.sampleDir[i].dot(d) > 0.6)
+                else if ((mi.samplePos[i] - p).norm() < 0.25 * looseness && mi.sampleDir[i].dot(d) > 0.6 / looseness)
                     return true;
             }
             return false;
@@ -977,13 +977,37 @@ namespace stamp::keyframes
                     return fail("robot '" + rs.robot->name() + "': no grasp of the part fits its tool");
                 // No face approachable anywhere it must touch the part: infeasible without a
                 // single restart (an out-of-reach part must be rejected quickly). The sampled
-                // workspace is an inner approximation, but mayApproach's tolerances are wide
-                // (0.15 m in height, 0.3 in the axis' z for mobile robots; 0.25 m, 53 deg else).
+                // workspace is an inner approximation. Mobile robots: only height and tilt are
+                // tested, the 5000 samples cover that 2-D band densely, so the verdict stands.
+                // Fixed robots: the samples are sparse in 3-D (the crane: one per ~0.03 m^3,
+                // measured false rejections), so the verdict needs a re-check with 4x the radius
+                // and a 4x wider cone; if that finds a sample, all faces stay candidates.
                 if (families[r].empty())
                 {
-                    I.stats.skippedUnreachable = o.maxRestarts;
-                    return fail("robot '" + rs.robot->name() +
-                                "' cannot approach any face of the part where it must touch it (workspace samples)");
+                    bool loosely = false;
+                    const ModelInfo &mi = I.info(*rs.robot, *L.tools[r]);
+                    for (const GraspFamily &gf : candidates)
+                    {
+                        bool plausible = !mi.mobile;
+                        for (int si : L.slotOf[r])
+                        {
+                            const Slot &s = L.slots[static_cast<std::size_t>(si)];
+                            if (!plausible || s.partAt == PartAt::Handover || s.kind == TaskKind::Retract)
+                                continue;
+                            const Eigen::Isometry3d X = (s.partAt == PartAt::Start ? sub.part.X_world_part_start
+                                                                                    : sub.part.X_world_part_goal) *
+                                                        gf.pose(0, 0, gf.theta0);
+                            plausible = I.mayApproach(rs, *L.tools[r], X.translation(), X.linear().col(2), 4.0);
+                        }
+                        loosely = loosely || plausible;
+                    }
+                    if (!loosely)
+                    {
+                        I.stats.skippedUnreachable = o.maxRestarts;
+                        return fail("robot '" + rs.robot->name() +
+                                    "' cannot approach any face of the part where it must touch it (workspace samples)");
+                    }
+                    families[r] = candidates;
                 }
             }
         }

@@ -41,6 +41,7 @@ namespace stamp::scene
         entry->toolBody = entry->group.linkBody(ee->link);
         entry->group.update(world_, entry->kinematics, q_initial);
         robots_.push_back(std::move(entry));
+        worldConfigurations_.push_back(q_initial);
         const std::size_t index = timeline_.addRobot(robot.name(), q_initial);
         return index;
     }
@@ -53,6 +54,8 @@ namespace stamp::scene
         part.body = world_.addBody(part.group, name, shapes, X_world_part_start);
         parts_.push_back(part);
         allowedCarrier_.push_back(-1);
+        worldPartPoses_.push_back(X_world_part_start);
+        worldPartPoseKnown_.push_back(true);
         return timeline_.addPart(name, X_world_part_start);
     }
 
@@ -90,14 +93,34 @@ namespace stamp::scene
         applyTime(t, robots_.size());
     }
 
+    void Scene::invalidatePoses()
+    {
+        for (Eigen::VectorXd &q : worldConfigurations_)
+            q.resize(0);
+        std::fill(worldPartPoseKnown_.begin(), worldPartPoseKnown_.end(), false);
+    }
+
     void Scene::applyTime(double t, std::size_t skip)
     {
         timeline_.stateAt(t, state_);
         for (std::size_t r = 0; r < robots_.size(); ++r)
-            if (r != skip)
-                robots_[r]->group.update(world_, robots_[r]->kinematics, state_.robotConfigurations[r]);
+        {
+            if (r == skip)
+                continue;
+            const Eigen::VectorXd &q = state_.robotConfigurations[r];
+            if (worldConfigurations_[r].size() == q.size() && worldConfigurations_[r] == q)
+                continue;  // a waiting robot: no FK, no broad-phase refresh
+            robots_[r]->group.update(world_, robots_[r]->kinematics, q);
+            worldConfigurations_[r] = q;
+        }
         for (std::size_t p = 0; p < parts_.size(); ++p)
+        {
+            if (worldPartPoseKnown_[p] && worldPartPoses_[p].matrix() == state_.partPoses[p].matrix())
+                continue;  // a resting part
             world_.setBodyPose(parts_[p].body, state_.partPoses[p]);
+            worldPartPoses_[p] = state_.partPoses[p];
+            worldPartPoseKnown_[p] = true;
+        }
         updateCarriedContacts();
     }
 
@@ -105,6 +128,7 @@ namespace stamp::scene
     {
         RobotEntry &robot = *robots_.at(r);
         robot.group.update(world_, robot.kinematics, q);
+        worldConfigurations_[r] = q;
         groups.clear();
         groups.push_back(robot.group.group());
         const Eigen::Isometry3d X_world_tool = robot.kinematics.toolPose(*robot.endEffector);
@@ -114,7 +138,9 @@ namespace stamp::scene
                 continue;
             // The carried part keeps its grasp: X_ee_part from the timeline's phase at this time.
             const PartPhase &phase = timeline_.partPhaseAt(p, state_.time);
-            world_.setBodyPose(parts_[p].body, X_world_tool * phase.X_ee_part);
+            worldPartPoses_[p] = X_world_tool * phase.X_ee_part;
+            worldPartPoseKnown_[p] = true;
+            world_.setBodyPose(parts_[p].body, worldPartPoses_[p]);
             groups.push_back(parts_[p].group);
         }
     }

@@ -255,7 +255,12 @@ namespace stamp::tamp
             sp.world.world = &scene->world();
             sp.world.partBody = scene->partBody(part);
             scene::Scene *s = scene.get();
-            sp.world.prepareAt = [s](double t) { s->setTime(t); };
+            // The solver poses its own robots and the part in the world after this: the scene must not
+            // trust what it last put there.
+            sp.world.prepareAt = [s](double t) {
+                s->setTime(t);
+                s->invalidatePoses();
+            };
             return sp;
         }
 
@@ -505,7 +510,13 @@ namespace stamp::tamp
                 // move the robot's later nominal switches with the actual time.
                 fixed.configurations[i].push_back(qEnd);
                 if (kind == TaskKind::Pick || kind == TaskKind::HandoverTake)
+                {
+                    // The grasp as reached, not as optimized: the place is then solved for the
+                    // grasp the part really has, so the pick's residual does not add to the
+                    // place's (the part ends within one keyframe tolerance of its goal).
                     fixed.grasps[i] = reached->grasps[i];
+                    fixed.grasps[i]->X_part_tool = tl.partPhaseAt(part, tEnd).X_ee_part.inverse();
+                }
                 if (kind == TaskKind::HandoverGive)
                 {
                     handoverKeyframes = *reached;
@@ -565,21 +576,80 @@ namespace stamp::tamp
                     qLeave[iyaw] = qStart[iyaw];
             }
             qLeave = model.clampToLimits(qLeave);
-            if ((qLeave - qStart).cwiseAbs().maxCoeff() < 1e-6)
-                return;
+            moveRobot(r, qLeave, workPoints(part));
+        }
+
+        /** Plans robot r from where it ends to configuration q (any arrival time) and commits the
+            motion; false when no path was found (nothing is committed then). */
+        bool moveRobot(std::size_t r, const Eigen::VectorXd &q, const std::vector<Eigen::Vector3d> &points)
+        {
+            const scene::Timeline &timeline = scene->timeline();
+            const double tStart = timeline.plannedUntil(r);
+            const Eigen::VectorXd qStart = timeline.robotConfigurationAt(r, tStart);
+            if ((q - qStart).cwiseAbs().maxCoeff() < 1e-6)
+                return true;
             detail::SegmentGoal goal;
-            goal.configuration = qLeave;
+            goal.configuration = q;
             goal.tLo = tStart;
             goal.tHi = kInf;
-            goal.workPoints = workPoints(part);
+            goal.workPoints = points;
             const double noKeyframes = 0.0;
             detail::SegmentResult segment = segments->plan(r, qStart, tStart, goal, nextSeed(), noKeyframes,
                                                            [this] { return stop(); });
             metrics.pathPlanningSeconds += segment.stats.pathSeconds;
             metrics.postprocessSeconds += segment.stats.postSeconds;
             metrics.plannerIterations += segment.stats.iterations;
-            if (segment.ok)
-                scene->timeline().appendTrajectory(r, segment.trajectory);
+            if (!segment.ok)
+                return false;
+            scene->timeline().appendTrajectory(r, segment.trajectory);
+            return true;
+        }
+
+        /** Robots that finished stay where they stopped (Eq. 2), which may be exactly where a
+            later part must go (paper end of VI-A: "re-planned out of the way when that area is
+            needed"): send every robot whose tool or base rests within \a radius of one of the
+            parts' goals back to its initial configuration. Returns whether any robot moved. */
+        bool clearGoals(const std::vector<std::size_t> &parts, double radius)
+        {
+            bool moved = false;
+            for (std::size_t r = 0; r < problem.robots.size(); ++r)
+            {
+                const scene::Timeline &timeline = scene->timeline();
+                const Eigen::VectorXd q = timeline.robotConfigurationAt(r, timeline.plannedUntil(r));
+                const Eigen::VectorXd home = problem.robots[r].initialConfiguration();
+                if ((q - home).cwiseAbs().maxCoeff() < 1e-6)
+                    continue;
+                const Eigen::Vector3d tool = scene->toolPose(r, q).translation();
+                const Eigen::Vector3d base = basePosition(r, q);
+                bool blocking = false;
+                std::vector<Eigen::Vector3d> points;
+                for (std::size_t p : parts)
+                {
+                    const Eigen::Vector3d goal = problem.building.parts[p].X_world_goal.translation();
+                    points.push_back(goal);
+                    const auto horizontal = [&](const Eigen::Vector3d &x) { return (x - goal).head<2>().norm(); };
+                    blocking = blocking || horizontal(tool) < radius || horizontal(base) < radius;
+                }
+                if (blocking && moveRobot(r, home, points))
+                    moved = true;
+            }
+            return moved;
+        }
+
+        /** World position of a robot's base: its mobile base joints ("*base_x", "*base_y") if it
+            has them, else the fixed base pose. */
+        Eigen::Vector3d basePosition(std::size_t r, const Eigen::VectorXd &q) const
+        {
+            const auto names = scene->robot(r).model().variableNames();
+            Eigen::Vector3d local = Eigen::Vector3d::Zero();
+            for (std::size_t k = 0; k < names.size(); ++k)
+            {
+                if (endsWith(names[k], "base_x"))
+                    local.x() = q[static_cast<Eigen::Index>(k)];
+                else if (endsWith(names[k], "base_y"))
+                    local.y() = q[static_cast<Eigen::Index>(k)];
+            }
+            return scene->robot(r).basePose() * local;
         }
 
         std::uint32_t nextSeed()
@@ -620,8 +690,18 @@ namespace stamp::tamp
                 return a;
             };
             std::vector<Choice> choices;
-            for (TaskSequence &sequence :
-                 enumerateTaskSequences(robotsByAvailability(), abilities, options.allowHandovers ? 1 : 0))
+            std::vector<TaskSequence> sequences =
+                enumerateTaskSequences(robotsByAvailability(), abilities, options.allowHandovers ? 1 : 0);
+            // Handovers are for parts no single robot reaches at both ends (the paper's crane
+            // scenario): when one does, the pairs are not worth their joint keyframe searches.
+            const bool singleReaches = std::any_of(sequences.begin(), sequences.end(), [&](const TaskSequence &q) {
+                return q.numHandovers() == 0 && reachFailure(part, q).empty();
+            });
+            if (singleReaches)
+                sequences.erase(std::remove_if(sequences.begin(), sequences.end(),
+                                               [](const TaskSequence &q) { return q.numHandovers() > 0; }),
+                                sequences.end());
+            for (TaskSequence &sequence : sequences)
             {
                 Choice choice;
                 choice.part = part;
@@ -687,6 +767,7 @@ namespace stamp::tamp
             std::string node;  // the placement history: identifies a search node
             std::map<std::string, std::set<std::string>> infeasibleAt;  // node -> choice keys
             std::map<std::string, unsigned int> revisitsAt;
+            std::set<std::string> clearedAt;  // nodes where blocking robots were sent away
             std::size_t placedCount = 0;
 
             while (placedCount < numParts)
@@ -736,6 +817,14 @@ namespace stamp::tamp
                 {
                     placedCount = stack.size();
                     report(placedCount, "placed " + partName(stack.back().part));
+                    continue;
+                }
+                // Robots parked where the next parts go block them for good: move them away
+                // once per node and try again.
+                if (clearedAt.insert(node).second && clearGoals(graph->nextParts(placed), options.clearRadius))
+                {
+                    marked.clear();
+                    revisitsAt[node] = 0;
                     continue;
                 }
                 // No choice places any part here: rewind the last placement (backtracking) and

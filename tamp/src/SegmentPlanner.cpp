@@ -302,8 +302,8 @@ namespace stamp::tamp::detail
             limits.lower = model.lowerLimits();
             limits.upper = model.upperLimits();
             limits.maxVelocity = model.velocityLimits();
-            TrajectorySmootherOptions smoothing;
-            smoothing.validationResolution = options_.timeResolution * 0.5;
+            TrajectorySmootherOptions smoothing = options_.smoothing;
+            smoothing.validationResolution = options_.timeResolution;  // trajectoryValid() judges below
             TrajectorySmoother smoother(
                 limits,
                 [this, r](const Eigen::VectorXd &qs, double t) { return !scene_.robotInCollisionAt(r, qs, t, options_.clearance); },

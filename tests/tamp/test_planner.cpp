@@ -100,6 +100,8 @@ namespace
                     name, toString(result.status), m.makespan, m.totalSeconds, m.keyframeSeconds,
                     m.pathPlanningSeconds, m.postprocessSeconds, m.validationSeconds, m.subproblemsTried,
                     m.subproblemsInfeasible, m.backtracks, m.keyframeSolves, m.plannerIterations);
+        for (const InfeasibleChoice &c : result.infeasible)
+            std::printf("  marked: %s [%s] %s\n", c.sequence.c_str(), c.stage.c_str(), c.reason.c_str());
     }
 }  // namespace
 

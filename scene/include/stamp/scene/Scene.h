@@ -74,6 +74,11 @@ namespace stamp::scene
         /** \brief The timeline state of the last setTime(). */
         const SceneState &state() const { return state_; }
 
+        /** \brief Forget which poses the world holds: the next query sets every robot and part.
+            Call it after moving robots or parts in world() directly (an optimizer posing its own
+            robots); queries only update what changed since the last one otherwise. */
+        void invalidatePoses();
+
         /** \brief Robot r at configuration q at time t (with the part it carries then) in
             collision with, or closer than `margin` to, anything else as it is at t, or in
             self-collision. Leaves the world at time t with robot r at q. */
@@ -115,5 +120,11 @@ namespace stamp::scene
         GroupId staticGroup_;
         SceneState state_;
         std::vector<int> allowedCarrier_;  // per part: robot whose tool contact is allowed, or -1
+        // What the world holds (the last configuration / pose set), so a query only moves what
+        // changed: resting parts and waiting robots stay put from one query to the next, and
+        // the broad phase is not refreshed for them. Empty / invalid after invalidatePoses().
+        std::vector<Eigen::VectorXd> worldConfigurations_;
+        std::vector<Eigen::Isometry3d> worldPartPoses_;
+        std::vector<bool> worldPartPoseKnown_;
     };
 }  // namespace stamp::scene

@@ -12,6 +12,7 @@
 #include <stamp/tamp/PlanValidator.h>
 #include <stamp/tamp/Problem.h>
 #include <stamp/tamp/TaskSequences.h>
+#include <stamp/tamp/TrajectorySmoother.h>
 
 #include <stamp/keyframes/KeyframeSolver.h>
 
@@ -52,7 +53,16 @@ namespace stamp::tamp
         double timeLimit{600.0};
         SwitchTiming timing{SwitchTiming::Free};
         double fixedPeriod{2.0};  ///< s, the baseline's period T [0.1, 60]
-        keyframes::Options keyframes;  ///< the keyframe optimizer (Eq. 4)
+        /** The keyframe optimizer (Eq. 4). Its acceptance tolerances are tighter than its own
+            defaults: they bound the tool pose, and the part's origin lies up to a part's size away
+            from the tool, so 0.1 deg at the tool is about 0.4 mm at the far side of a brick. The
+            validator's 1 mm at the part's goal then holds. */
+        keyframes::Options keyframes = [] {
+            keyframes::Options o;
+            o.positionTolerance = 5e-4;
+            o.angleTolerance = 0.2 * 3.14159265358979323846 / 180.0;
+            return o;
+        }();
         /** ST-RRT iterations per segment before the segment counts as failed [100, 1e7]. */
         unsigned int segmentIterations{20000};
         /** New keyframe solves a segment's goal sampler may run; afterwards it reuses the goal
@@ -78,10 +88,22 @@ namespace stamp::tamp
         bool shortcut{true};                 ///< random shortcutting [63]
         bool retime{true};                   ///< move switches to the earliest valid time
         bool smooth{true};                   ///< acceleration smoothing [64] (kept only if valid)
+        /** The smoother's budgets: fewer evaluations and attempts than its stand-alone defaults,
+            because every segment is smoothed and the dense re-check judges the result anyway. */
+        TrajectorySmootherOptions smoothing = [] {
+            TrajectorySmootherOptions o;
+            o.maxEvaluations = 400;
+            o.maxAttempts = 2;
+            return o;
+        }();
         /** After its last task a robot drives its base back by this much (m) from the part and
             folds its arm to home, so it does not block later picks and places (paper end of
             VI-A); 0 disables the move [0, 5]. */
         double leaveDistance{0.8};
+        /** m: when no choice can place any next part, robots resting with their tool or base
+            within this horizontal distance of one of those parts' goals go back to their initial
+            configuration, and the choices are tried again before backtracking [0, 10]. */
+        double clearRadius{1.5};
         ValidationOptions validation;        ///< the final independent check
         std::function<void(const PlannerProgress &)> progress;  ///< called after every subproblem
         const std::atomic<bool> *cancel{nullptr};              ///< set to true to stop

@@ -15,6 +15,7 @@ packages=(
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   ompl-demos python3-matplotlib   # ompl_benchmark_statistics for benchmark logs
+  chromium               # headless browser test of report.html
 )
 
 missing=()

@@ -18,6 +18,7 @@ target_link_libraries(tamp PUBLIC stamp::scene stamp::keyframes stamp::ompl_st E
 target_compile_definitions(tamp PRIVATE STAMP_RESOURCE_DIR="${PROJECT_SOURCE_DIR}/resources")
 find_package(NLopt REQUIRED)  # TrajectorySmoother (Sec. IV-C smoothing); private, not in headers
 target_link_libraries(tamp PRIVATE NLopt::nlopt)
+include(report/Report.cmake)  # report.html: vendored three.js and the page, compiled in
 install(TARGETS tamp EXPORT stampTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

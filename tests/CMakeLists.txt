@@ -35,3 +35,15 @@ if(NOT STAMP_SANITIZE)
       -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/check_consumer.cmake)
   set_tests_properties(installed_package_consumer PROPERTIES TIMEOUT 600)
 endif()
+
+# report.html in headless Chromium (tests/report): report_fixture plans a 3-part tower and writes
+# the page, browser_test.sh runs its self-test. Skipped (exit 77), not failed, when chromium is not
+# installed or the library was built without three.js (tamp/report/Report.cmake).
+if(TARGET stamp::tamp)
+  add_executable(report_fixture report/report_fixture.cpp)
+  target_link_libraries(report_fixture PRIVATE stamp::tamp stamp_warnings)
+  add_test(NAME report_browser
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report/browser_test.sh $<TARGET_FILE:report_fixture>
+            ${CMAKE_CURRENT_BINARY_DIR}/report_browser)
+  set_tests_properties(report_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+endif()

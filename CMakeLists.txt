@@ -33,6 +33,7 @@ if(NOT STAMP_OMPL_ST_ONLY)
   add_subdirectory(scene)
   add_subdirectory(keyframes)
   add_subdirectory(tamp)
+  add_subdirectory(examples)
 endif()
 
 if(STAMP_BUILD_TESTS)

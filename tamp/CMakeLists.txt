@@ -19,6 +19,10 @@ target_compile_definitions(tamp PRIVATE STAMP_RESOURCE_DIR="${PROJECT_SOURCE_DIR
 find_package(NLopt REQUIRED)  # TrajectorySmoother (Sec. IV-C smoothing); private, not in headers
 target_link_libraries(tamp PRIVATE NLopt::nlopt)
 include(report/Report.cmake)  # report.html: vendored three.js and the page, compiled in
+# Scene files (SceneFile.cpp); private, not in headers. plan.json uses the header-only nlohmann-json.
+find_package(yaml-cpp REQUIRED)
+target_link_libraries(tamp PRIVATE yaml-cpp)
+target_compile_definitions(tamp PRIVATE STAMP_VERSION="${PROJECT_VERSION}")
 install(TARGETS tamp EXPORT stampTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
@@ -27,3 +31,9 @@ install(DIRECTORY include/stamp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 # Writes a building's parts (goal + start boxes) as CSV, for plots and inspection; not installed.
 add_executable(building_dump tools/building_dump.cpp)
 target_link_libraries(building_dump PRIVATE stamp::tamp stamp_warnings)
+
+# The `stamp` command: plan a scene, validate a plan file, list the built-in scenes.
+find_package(CLI11 CONFIG REQUIRED)
+add_executable(stamp tools/stamp.cpp)
+target_link_libraries(stamp PRIVATE stamp::tamp CLI11::CLI11 stamp_warnings)
+install(TARGETS stamp RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

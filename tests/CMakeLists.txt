@@ -23,6 +23,10 @@ endif()
 if(TARGET stamp::tamp)
   stamp_add_test_suite(tamp_tests tamp stamp::tamp)
 endif()
+# The `stamp` command (tests/cli): exit codes, messages, no partial output, validate.
+if(TARGET stamp)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_tests.cmake)
+endif()
 
 # The installed package must be usable by another CMake project: install this build into a
 # scratch prefix, then configure, build and run tests/consumer against it.

@@ -1,0 +1,942 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include <stamp/tamp/SceneFile.h>
+
+#include <stamp/tamp/PlanValidator.h>
+
+#include <stamp/keyframes/KeyframeSolver.h>
+#include <stamp/scene/RobotInstance.h>
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+namespace stamp::tamp
+{
+    namespace
+    {
+        constexpr double kPi = 3.14159265358979323846;
+
+        std::string location(const std::string &file, int line, int column)
+        {
+            std::string s = file;
+            if (line > 0)
+                s += ":" + std::to_string(line);
+            if (line > 0 && column > 0)
+                s += ":" + std::to_string(column);
+            return s;
+        }
+
+        std::string joined(const std::vector<std::string> &names)
+        {
+            std::string s;
+            for (const std::string &n : names)
+                s += (s.empty() ? "" : ", ") + n;
+            return s;
+        }
+
+        /** The robot models shipped in resources/robots (URDF file stems), sorted. */
+        std::vector<std::string> knownRobotTypes()
+        {
+            std::vector<std::string> types;
+            std::error_code ec;
+            for (const auto &entry : std::filesystem::directory_iterator(resourceDirectory() + "/robots", ec))
+                if (entry.path().extension() == ".urdf")
+                    types.push_back(entry.path().stem().string());
+            std::sort(types.begin(), types.end());
+            return types;
+        }
+
+        /** Default name prefix of a robot type (the paper's figures call them so). */
+        std::string defaultPrefix(const std::string &type)
+        {
+            if (type == "mobile_manipulator")
+                return "mm";
+            if (type == "iiwa_mobile")
+                return "kuka";
+            if (type == "tower_crane")
+                return "crane";
+            return type;
+        }
+
+        /** A planar base: the model's first three variables move the base in x, y and yaw (the
+            base pose of such a robot is its initial configuration, not X_world_base). */
+        bool hasPlanarBase(const scene::RobotModel &model)
+        {
+            const std::vector<std::string> names = model.variableNames();
+            auto endsWith = [](const std::string &s, const std::string &tail) {
+                return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+            };
+            return names.size() >= 3 && endsWith(names[0], "_x") && endsWith(names[1], "_y") &&
+                   endsWith(names[2], "_yaw");
+        }
+
+        Eigen::Isometry3d poseXyzRpy(const Eigen::Vector3d &xyz, const Eigen::Vector3d &rpy)
+        {
+            // URDF convention: fixed-axis roll, pitch, yaw, i.e. R = Rz(yaw) Ry(pitch) Rx(roll).
+            Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+            X.linear() = (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
+                          Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
+                          Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
+                             .toRotationMatrix();
+            X.translation() = xyz;
+            return X;
+        }
+
+        /** Reads one scene document; every accessor knows the file and reports the node's place. */
+        class Reader
+        {
+        public:
+            explicit Reader(std::string file) : file_(std::move(file)) {}
+
+            [[noreturn]] void fail(const YAML::Node &node, const std::string &field, const std::string &reason) const
+            {
+                const YAML::Mark mark = node.IsDefined() ? node.Mark() : YAML::Mark::null_mark();
+                fail(mark, field, reason);
+            }
+            [[noreturn]] void fail(const YAML::Mark &mark, const std::string &field, const std::string &reason) const
+            {
+                const bool known = mark.line >= 0;
+                throw SceneError(file_, known ? mark.line + 1 : 0, known ? mark.column + 1 : 0, field, reason);
+            }
+
+            /** Requires a mapping whose keys are all in \a allowed (a typo is an error, not a default). */
+            void checkMap(const YAML::Node &node, const std::string &field, const std::vector<std::string> &allowed) const
+            {
+                if (!node.IsMap())
+                    fail(node, field, "expected a mapping with keys " + joined(allowed));
+                std::set<std::string> seen;
+                for (auto it = node.begin(); it != node.end(); ++it)
+                {
+                    const std::string key = it->first.IsScalar() ? it->first.Scalar() : std::string();
+                    const std::string where = field.empty() ? key : field + "." + key;
+                    if (std::find(allowed.begin(), allowed.end(), key) == allowed.end())
+                        fail(it->first.Mark(), where, "unknown key (known here: " + joined(allowed) + ")");
+                    if (!seen.insert(key).second)
+                        fail(it->first.Mark(), where, "given twice");
+                }
+            }
+
+            static std::string sub(const std::string &field, const std::string &key)
+            {
+                return field.empty() ? key : field + "." + key;
+            }
+            static std::string index(const std::string &field, std::size_t i)
+            {
+                return field + "[" + std::to_string(i) + "]";
+            }
+
+            double number(const YAML::Node &node, const std::string &field) const
+            {
+                if (!node.IsScalar())
+                    fail(node, field, "expected a number");
+                const std::string &s = node.Scalar();
+                errno = 0;
+                char *end = nullptr;
+                const double v = std::strtod(s.c_str(), &end);
+                if (s.empty() || end != s.c_str() + s.size() || errno == ERANGE)
+                    fail(node, field, "'" + s + "' is not a number");
+                if (!std::isfinite(v))
+                    fail(node, field, "expected a finite number");
+                return v;
+            }
+            double number(const YAML::Node &node, const std::string &field, double lo, double hi,
+                          const std::string &range) const
+            {
+                const double v = number(node, field);
+                if (v < lo || v > hi)
+                    fail(node, field, node.Scalar() + " is out of range (" + range + ")");
+                return v;
+            }
+            long integer(const YAML::Node &node, const std::string &field) const
+            {
+                if (!node.IsScalar())
+                    fail(node, field, "expected a whole number");
+                const std::string &s = node.Scalar();
+                errno = 0;
+                char *end = nullptr;
+                const long v = std::strtol(s.c_str(), &end, 10);
+                if (s.empty() || end != s.c_str() + s.size() || errno == ERANGE)
+                    fail(node, field, "'" + s + "' is not a whole number");
+                return v;
+            }
+            std::string string(const YAML::Node &node, const std::string &field) const
+            {
+                if (!node.IsScalar())
+                    fail(node, field, "expected a string");
+                return node.Scalar();
+            }
+            bool boolean(const YAML::Node &node, const std::string &field) const
+            {
+                const std::string s = string(node, field);
+                if (s == "true" || s == "yes" || s == "on")
+                    return true;
+                if (s == "false" || s == "no" || s == "off")
+                    return false;
+                fail(node, field, "'" + s + "' is not true or false");
+            }
+            Eigen::VectorXd vector(const YAML::Node &node, const std::string &field, std::size_t n) const
+            {
+                if (!node.IsSequence() || node.size() != n)
+                    fail(node, field, "expected a list of " + std::to_string(n) + " numbers");
+                Eigen::VectorXd v(static_cast<Eigen::Index>(n));
+                for (std::size_t i = 0; i < n; ++i)
+                    v[static_cast<Eigen::Index>(i)] = number(node[i], index(field, i));
+                return v;
+            }
+            /** {xyz: [x, y, z], rpy: [roll, pitch, yaw]}, both optional (zero). */
+            Eigen::Isometry3d pose(const YAML::Node &node, const std::string &field) const
+            {
+                checkMap(node, field, {"xyz", "rpy"});
+                Eigen::Vector3d xyz = Eigen::Vector3d::Zero(), rpy = Eigen::Vector3d::Zero();
+                if (node["xyz"])
+                    xyz = vector(node["xyz"], sub(field, "xyz"), 3);
+                if (node["rpy"])
+                    rpy = vector(node["rpy"], sub(field, "rpy"), 3);
+                return poseXyzRpy(xyz, rpy);
+            }
+            /** Exactly one of box: [x, y, z], cylinder: {radius, length}, sphere: r in \a node
+                (a mapping that may hold other keys, checked by the caller). */
+            scene::Shape shape(const YAML::Node &node, const std::string &field, bool partsOnly) const
+            {
+                const int given = (node["box"] ? 1 : 0) + (node["cylinder"] ? 1 : 0) + (node["sphere"] ? 1 : 0);
+                if (given != 1)
+                    fail(node, field, partsOnly ? "give exactly one shape: box: [x, y, z] or cylinder: {radius, length}"
+                                                : "give exactly one shape: box, cylinder or sphere");
+                scene::Shape shape;
+                if (node["box"])
+                {
+                    const Eigen::Vector3d size = vector(node["box"], sub(field, "box"), 3);
+                    if ((size.array() <= 0.0).any())
+                        fail(node["box"], sub(field, "box"), "edge lengths must be > 0");
+                    shape = scene::Shape::box(size);
+                }
+                else if (node["cylinder"])
+                {
+                    const YAML::Node c = node["cylinder"];
+                    const std::string f = sub(field, "cylinder");
+                    checkMap(c, f, {"radius", "length"});
+                    if (!c["radius"] || !c["length"])
+                        fail(c, f, "needs radius and length");
+                    const double r = number(c["radius"], sub(f, "radius"));
+                    const double l = number(c["length"], sub(f, "length"));
+                    if (r <= 0.0 || l <= 0.0)
+                        fail(c, f, "radius and length must be > 0");
+                    shape = scene::Shape::cylinder(r, l);
+                }
+                else
+                {
+                    if (partsOnly)
+                        fail(node["sphere"], sub(field, "sphere"), "parts are boxes or cylinders");
+                    const double r = number(node["sphere"], sub(field, "sphere"));
+                    if (r <= 0.0)
+                        fail(node["sphere"], sub(field, "sphere"), "radius must be > 0");
+                    shape = scene::Shape::sphere(r);
+                }
+                return shape;
+            }
+
+        private:
+            std::string file_;
+        };
+
+        /** Where a robot came from in the file (for messages about the loaded problem). */
+        struct RobotOrigin
+        {
+            std::string field;  // e.g. "robots[1]"
+            YAML::Mark mark;
+        };
+
+        struct SupplyRule
+        {
+            bool keep{false};
+            std::optional<SupplySpiral> spiral;
+            YAML::Mark mark{YAML::Mark::null_mark()};
+        };
+
+        struct Loaded
+        {
+            Problem problem;
+            std::vector<RobotOrigin> robotOrigins;  // per robot of the problem
+            std::vector<YAML::Mark> partMarks;      // per part (null for generated ones)
+            YAML::Mark supplyMark{YAML::Mark::null_mark()};
+            bool supplyFromSpiral{false};
+            std::string generator;  // the building generator used, if any
+        };
+
+        SupplyRule readSupply(const Reader &in, const YAML::Node &node)
+        {
+            SupplyRule rule;
+            rule.mark = node.Mark();
+            if (node.IsScalar())
+            {
+                if (node.Scalar() != "keep")
+                    in.fail(node, "supply", "expected 'keep' or a mapping with 'spiral'");
+                rule.keep = true;
+                return rule;
+            }
+            in.checkMap(node, "supply", {"spiral"});
+            if (!node["spiral"])
+                in.fail(node, "supply", "expected 'keep' or a mapping with 'spiral'");
+            const YAML::Node s = node["spiral"];
+            const std::string f = "supply.spiral";
+            in.checkMap(s, f, {"centre", "base_radius", "radial_step", "gap", "start_angle"});
+            SupplySpiral spiral;
+            if (s["centre"])
+                spiral.centre = in.vector(s["centre"], Reader::sub(f, "centre"), 2);
+            if (s["base_radius"])
+                spiral.baseRadius = in.number(s["base_radius"], Reader::sub(f, "base_radius"), 0.1, 100.0, "0.1 .. 100 m");
+            if (s["radial_step"])
+                spiral.radialStepPerPart =
+                    in.number(s["radial_step"], Reader::sub(f, "radial_step"), 0.0, 1.0, "0 .. 1 m per part");
+            if (s["gap"])
+                spiral.gap = in.number(s["gap"], Reader::sub(f, "gap"), 0.0, 2.0, "0 .. 2 m");
+            if (s["start_angle"])
+                spiral.startAngle = in.number(s["start_angle"], Reader::sub(f, "start_angle"));
+            rule.spiral = spiral;
+            return rule;
+        }
+
+        /** The building: a generator name, or a mapping with a generator or inline parts. */
+        void readBuilding(const Reader &in, const YAML::Node &node, const SceneOverrides &overrides, Loaded &out,
+                          bool &generated, bool &dropped)
+        {
+            Building &building = out.problem.building;
+            generated = false;
+            dropped = false;
+            std::optional<long> first;
+            YAML::Node firstNode;
+            if (node.IsScalar())
+            {
+                try
+                {
+                    building = makeBuilding(node.Scalar());
+                    out.generator = node.Scalar();
+                }
+                catch (const std::invalid_argument &)
+                {
+                    in.fail(node, "building", "unknown building '" + node.Scalar() + "' (known: " +
+                                                  joined(buildingNames()) + ")");
+                }
+                generated = true;
+            }
+            else
+            {
+                in.checkMap(node, "building", {"generator", "name", "parts", "edges", "first"});
+                if (node["generator"] && node["parts"])
+                    in.fail(node, "building", "give either 'generator' or 'parts', not both");
+                if (node["generator"])
+                {
+                    const std::string g = in.string(node["generator"], "building.generator");
+                    try
+                    {
+                        building = makeBuilding(g);
+                        out.generator = g;
+                    }
+                    catch (const std::invalid_argument &)
+                    {
+                        in.fail(node["generator"], "building.generator",
+                                "unknown building '" + g + "' (known: " + joined(buildingNames()) + ")");
+                    }
+                    generated = true;
+                }
+                else if (node["parts"])
+                {
+                    const YAML::Node parts = node["parts"];
+                    if (!parts.IsSequence() || parts.size() == 0)
+                        in.fail(parts, "building.parts", "expected a non-empty list of parts");
+                    for (std::size_t i = 0; i < parts.size(); ++i)
+                    {
+                        const YAML::Node p = parts[i];
+                        const std::string f = Reader::index("building.parts", i);
+                        in.checkMap(p, f, {"name", "box", "cylinder", "goal", "start"});
+                        Part part;
+                        part.id = i;
+                        part.name = p["name"] ? in.string(p["name"], Reader::sub(f, "name"))
+                                              : "part_" + std::to_string(i);
+                        part.shape = in.shape(p, f, true);
+                        if (!p["goal"])
+                            in.fail(p, f, "needs a goal pose (goal: {xyz: [...], rpy: [...]})");
+                        part.X_world_goal = in.pose(p["goal"], Reader::sub(f, "goal"));
+                        // No start: the supply rule must give one (checked after reading the supply).
+                        part.X_world_start.matrix().setConstant(std::numeric_limits<double>::quiet_NaN());
+                        if (p["start"])
+                            part.X_world_start = in.pose(p["start"], Reader::sub(f, "start"));
+                        building.parts.push_back(part);
+                        out.partMarks.push_back(p.Mark());
+                    }
+                }
+                else
+                    in.fail(node, "building", "needs 'generator' (one of " + joined(buildingNames()) +
+                                                  ") or a list of 'parts'");
+                if (node["name"])
+                    building.name = in.string(node["name"], "building.name");
+                else if (!generated)
+                    building.name = "custom";
+                if (node["first"])
+                {
+                    firstNode = node["first"];
+                    first = in.integer(firstNode, "building.first");
+                    if (*first < 1)
+                        in.fail(firstNode, "building.first", "must be >= 1");
+                }
+                if (node["edges"])
+                {
+                    const YAML::Node e = node["edges"];
+                    if (!e.IsSequence())
+                        in.fail(e, "building.edges", "expected a list of [part, part] name pairs");
+                    std::vector<AssemblyEdge> edges;
+                    for (std::size_t i = 0; i < e.size(); ++i)
+                    {
+                        const std::string f = Reader::index("building.edges", i);
+                        if (!e[i].IsSequence() || e[i].size() != 2)
+                            in.fail(e[i], f, "expected a pair [part, part]");
+                        std::size_t ends[2];
+                        for (std::size_t k = 0; k < 2; ++k)
+                        {
+                            const std::string name = in.string(e[i][k], Reader::index(f, k));
+                            auto it = std::find_if(building.parts.begin(), building.parts.end(),
+                                                   [&](const Part &p) { return p.name == name; });
+                            if (it == building.parts.end())
+                                in.fail(e[i][k], Reader::index(f, k), "no part named '" + name + "'");
+                            ends[k] = static_cast<std::size_t>(it - building.parts.begin());
+                        }
+                        if (ends[0] == ends[1])
+                            in.fail(e[i], f, "an edge joins two different parts");
+                        edges.emplace_back(ends[0], ends[1]);
+                    }
+                    building.edges = edges;
+                }
+            }
+            if (generated)
+                out.partMarks.assign(building.parts.size(), node.Mark());
+            if (overrides.parts)
+            {
+                if (*overrides.parts < 1)
+                    throw SceneError("--parts", 0, 0, "", "must be >= 1");
+                first = first ? std::min<long>(*first, *overrides.parts) : *overrides.parts;
+            }
+            if (first && static_cast<std::size_t>(*first) < building.parts.size())
+            {
+                const std::size_t n = static_cast<std::size_t>(*first);
+                dropped = true;
+                building.parts.resize(n);
+                out.partMarks.resize(n);
+                if (building.edges)
+                {
+                    // Edges to dropped parts go; the rest keep their (unchanged) indices.
+                    auto &edges = *building.edges;
+                    edges.erase(std::remove_if(edges.begin(), edges.end(),
+                                               [n](const AssemblyEdge &e) { return e.first >= n || e.second >= n; }),
+                                edges.end());
+                }
+            }
+        }
+
+        void readRobots(const Reader &in, const YAML::Node &node, const SceneOverrides &overrides, Loaded &out)
+        {
+            if (!node.IsSequence() || node.size() == 0)
+                in.fail(node, "robots", "expected a non-empty list of robot groups");
+            const std::vector<std::string> known = knownRobotTypes();
+            std::map<std::string, std::string> nameOwner;  // robot name -> field that made it
+            for (std::size_t g = 0; g < node.size(); ++g)
+            {
+                const YAML::Node group = node[g];
+                const std::string f = Reader::index("robots", g);
+                in.checkMap(group, f, {"type", "count", "name", "end_effector", "ring", "poses", "initial"});
+                if (!group["type"])
+                    in.fail(group, f, "needs a type (one of " + joined(known) + ")");
+                const std::string type = in.string(group["type"], Reader::sub(f, "type"));
+                if (std::find(known.begin(), known.end(), type) == known.end())
+                    in.fail(group["type"], Reader::sub(f, "type"),
+                            "unknown robot type '" + type + "' (known: " + joined(known) + ")");
+                if (group["ring"] && group["poses"])
+                    in.fail(group, f, "give either 'ring' or 'poses', not both");
+                if (!group["ring"] && !group["poses"])
+                    in.fail(group, f, "needs a layout: ring: {radius: ...} or poses: [{x: ..., y: ..., yaw: ...}]");
+                long count = 1;
+                if (group["count"])
+                {
+                    count = in.integer(group["count"], Reader::sub(f, "count"));
+                    if (count < 1)
+                        in.fail(group["count"], Reader::sub(f, "count"),
+                                std::to_string(count) + ": the number of robots must be >= 1");
+                    if (count > 100)
+                        in.fail(group["count"], Reader::sub(f, "count"), "at most 100 robots per group");
+                }
+                else if (group["poses"] && group["poses"].IsSequence())
+                    count = static_cast<long>(group["poses"].size());
+                if (g == 0 && overrides.robots)
+                {
+                    if (*overrides.robots < 1)
+                        throw SceneError("--robots", 0, 0, "", std::to_string(*overrides.robots) +
+                                                                   ": the number of robots must be >= 1");
+                    if (group["poses"])
+                        in.fail(group["poses"], Reader::sub(f, "poses"),
+                                "--robots cannot change the number of robots of a group with explicit poses "
+                                "(give it a ring layout)");
+                    count = *overrides.robots;
+                }
+                const std::string prefix =
+                    group["name"] ? in.string(group["name"], Reader::sub(f, "name")) : defaultPrefix(type);
+
+                RobotSetup prototype;
+                try
+                {
+                    prototype = makeRobot(prefix, type);
+                }
+                catch (const std::exception &e)
+                {
+                    in.fail(group["type"], Reader::sub(f, "type"), std::string("cannot load the model: ") + e.what());
+                }
+                const scene::RobotModel &model = *prototype.model;
+                if (group["end_effector"])
+                {
+                    prototype.endEffector = in.string(group["end_effector"], Reader::sub(f, "end_effector"));
+                    if (!model.findEndEffector(prototype.endEffector))
+                    {
+                        std::vector<std::string> names;
+                        for (const auto &ee : model.endEffectors())
+                            names.push_back(ee.name);
+                        in.fail(group["end_effector"], Reader::sub(f, "end_effector"),
+                                "model '" + type + "' has no end effector '" + prototype.endEffector +
+                                    "' (it has: " + joined(names) + ")");
+                    }
+                }
+                Eigen::VectorXd q = model.home();
+                if (group["initial"])
+                {
+                    const YAML::Node init = group["initial"];
+                    const std::string fi = Reader::sub(f, "initial");
+                    if (!init.IsMap())
+                        in.fail(init, fi, "expected a mapping joint: position");
+                    const std::vector<std::string> joints = model.variableNames();
+                    for (auto it = init.begin(); it != init.end(); ++it)
+                    {
+                        const std::string joint = in.string(it->first, fi);
+                        const int k = model.variableIndex(joint);
+                        if (k < 0)
+                            in.fail(it->first.Mark(), Reader::sub(fi, joint),
+                                    "model '" + type + "' has no joint '" + joint + "' (joints: " + joined(joints) + ")");
+                        q[k] = in.number(it->second, Reader::sub(fi, joint));
+                    }
+                }
+                const bool planar = hasPlanarBase(model);
+
+                // Base poses (x, y, z, yaw) and names of the group's robots.
+                struct Placement
+                {
+                    std::string name;
+                    Eigen::Vector4d xyzYaw;
+                    YAML::Mark mark;
+                    std::string field;
+                };
+                std::vector<Placement> placements;
+                if (group["ring"])
+                {
+                    const YAML::Node ring = group["ring"];
+                    const std::string fr = Reader::sub(f, "ring");
+                    in.checkMap(ring, fr, {"radius", "centre", "start_angle", "facing"});
+                    if (!ring["radius"])
+                        in.fail(ring, fr, "needs a radius (m)");
+                    const double radius = in.number(ring["radius"], Reader::sub(fr, "radius"), 0.0, 100.0, "0 .. 100 m");
+                    Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+                    if (ring["centre"])
+                        centre = in.vector(ring["centre"], Reader::sub(fr, "centre"), 2);
+                    const double start = ring["start_angle"] ? in.number(ring["start_angle"], Reader::sub(fr, "start_angle")) : 0.0;
+                    std::string facing = "centre";
+                    if (ring["facing"])
+                    {
+                        facing = in.string(ring["facing"], Reader::sub(fr, "facing"));
+                        if (facing != "centre" && facing != "outward" && facing != "tangent")
+                            in.fail(ring["facing"], Reader::sub(fr, "facing"),
+                                    "'" + facing + "': expected centre, outward or tangent");
+                    }
+                    for (long i = 0; i < count; ++i)
+                    {
+                        const double a = start + 2.0 * kPi * static_cast<double>(i) / static_cast<double>(count);
+                        double yaw = a + kPi;
+                        if (facing == "outward")
+                            yaw = a;
+                        else if (facing == "tangent")
+                            yaw = a + 0.5 * kPi;
+                        yaw = std::remainder(yaw, 2.0 * kPi);
+                        placements.push_back({prefix + std::to_string(i + 1),
+                                              Eigen::Vector4d(centre.x() + radius * std::cos(a),
+                                                              centre.y() + radius * std::sin(a), 0.0, yaw),
+                                              ring.Mark(), fr});
+                    }
+                }
+                else
+                {
+                    const YAML::Node poses = group["poses"];
+                    const std::string fp = Reader::sub(f, "poses");
+                    if (!poses.IsSequence() || poses.size() == 0)
+                        in.fail(poses, fp, "expected a non-empty list of {name, x, y, z, yaw}");
+                    if (static_cast<long>(poses.size()) != count)
+                        in.fail(group["count"], Reader::sub(f, "count"),
+                                std::to_string(count) + " robots but " + std::to_string(poses.size()) + " poses");
+                    for (std::size_t i = 0; i < poses.size(); ++i)
+                    {
+                        const YAML::Node p = poses[i];
+                        const std::string fi = Reader::index(fp, i);
+                        in.checkMap(p, fi, {"name", "x", "y", "z", "yaw"});
+                        Eigen::Vector4d v = Eigen::Vector4d::Zero();
+                        const char *keys[4] = {"x", "y", "z", "yaw"};
+                        for (int k = 0; k < 4; ++k)
+                            if (p[keys[k]])
+                                v[k] = in.number(p[keys[k]], Reader::sub(fi, keys[k]));
+                        const std::string name = p["name"] ? in.string(p["name"], Reader::sub(fi, "name"))
+                                                           : (count == 1 && group["name"] ? prefix
+                                                                                          : prefix + std::to_string(i + 1));
+                        placements.push_back({name, v, p.Mark(), fi});
+                    }
+                }
+
+                for (const Placement &pl : placements)
+                {
+                    if (pl.name.empty() || pl.name.find('/') != std::string::npos)
+                        in.fail(pl.mark, pl.field, "robot name '" + pl.name + "' must be non-empty without '/'");
+                    auto [it, fresh] = nameOwner.emplace(pl.name, pl.field);
+                    if (!fresh)
+                        in.fail(pl.mark, pl.field, "robot name '" + pl.name + "' already used by " + it->second);
+                    RobotSetup robot = prototype;
+                    robot.name = pl.name;
+                    robot.q_initial = q;
+                    if (planar)
+                    {
+                        // The base joints carry the pose; the URDF root stays at the origin
+                        // (lifted by z if given, e.g. a platform).
+                        robot.X_world_base = Eigen::Isometry3d::Identity();
+                        robot.X_world_base.translation().z() = pl.xyzYaw[2];
+                        robot.q_initial[0] = pl.xyzYaw[0];
+                        robot.q_initial[1] = pl.xyzYaw[1];
+                        robot.q_initial[2] = pl.xyzYaw[3];
+                        const Eigen::VectorXd &lo = model.lowerLimits(), &hi = model.upperLimits();
+                        for (int k = 0; k < 3; ++k)
+                            if (robot.q_initial[k] < lo[k] || robot.q_initial[k] > hi[k])
+                                in.fail(pl.mark, pl.field,
+                                        "robot '" + pl.name + "': base " + model.variableNames()[static_cast<std::size_t>(k)] +
+                                            " = " + std::to_string(robot.q_initial[k]) + " is outside the joint limits [" +
+                                            std::to_string(lo[k]) + ", " + std::to_string(hi[k]) + "]");
+                    }
+                    else
+                        robot.X_world_base = poseXyzRpy(pl.xyzYaw.head<3>(), Eigen::Vector3d(0.0, 0.0, pl.xyzYaw[3]));
+                    if (!model.withinLimits(robot.q_initial, 1e-9))
+                        in.fail(group["initial"] ? group["initial"] : group, group["initial"] ? Reader::sub(f, "initial") : f,
+                                "the initial configuration is outside the joint limits of '" + type + "'");
+                    out.problem.robots.push_back(robot);
+                    out.robotOrigins.push_back({pl.field, pl.mark});
+                }
+            }
+        }
+
+        void readStatics(const Reader &in, const YAML::Node &node, Loaded &out)
+        {
+            if (!node.IsSequence())
+                in.fail(node, "statics", "expected a list of static bodies");
+            for (std::size_t s = 0; s < node.size(); ++s)
+            {
+                const YAML::Node b = node[s];
+                const std::string f = Reader::index("statics", s);
+                in.checkMap(b, f, {"name", "pose", "shapes"});
+                StaticBody body;
+                body.name = b["name"] ? in.string(b["name"], Reader::sub(f, "name")) : "static_" + std::to_string(s);
+                if (body.name == "ground" && out.problem.ground)
+                    in.fail(b["name"] ? b["name"] : b, Reader::sub(f, "name"),
+                            "'ground' is the ground slab's name (set options.ground: false to model your own)");
+                for (const StaticBody &other : out.problem.statics)
+                    if (other.name == body.name)
+                        in.fail(b["name"], Reader::sub(f, "name"), "duplicate static body name '" + body.name + "'");
+                if (b["pose"])
+                    body.X_world_body = in.pose(b["pose"], Reader::sub(f, "pose"));
+                const YAML::Node shapes = b["shapes"];
+                const std::string fs = Reader::sub(f, "shapes");
+                if (!shapes || !shapes.IsSequence() || shapes.size() == 0)
+                    in.fail(shapes ? shapes : b, fs, "expected a non-empty list of shapes");
+                for (std::size_t k = 0; k < shapes.size(); ++k)
+                {
+                    const std::string fk = Reader::index(fs, k);
+                    in.checkMap(shapes[k], fk, {"box", "cylinder", "sphere", "xyz", "rpy"});
+                    scene::PlacedShape placed;
+                    placed.shape = in.shape(shapes[k], fk, false);
+                    Eigen::Vector3d xyz = Eigen::Vector3d::Zero(), rpy = Eigen::Vector3d::Zero();
+                    if (shapes[k]["xyz"])
+                        xyz = in.vector(shapes[k]["xyz"], Reader::sub(fk, "xyz"), 3);
+                    if (shapes[k]["rpy"])
+                        rpy = in.vector(shapes[k]["rpy"], Reader::sub(fk, "rpy"), 3);
+                    placed.X_parent_shape = poseXyzRpy(xyz, rpy);
+                    body.shapes.push_back(placed);
+                }
+                out.problem.statics.push_back(body);
+            }
+        }
+
+        /** Every part's start within the workspace bound of a robot that can pick it. */
+        void checkSupplyReach(const Reader &in, const Loaded &L)
+        {
+            keyframes::KeyframeSolver solver;
+            std::vector<scene::RobotInstance> instances;
+            std::vector<keyframes::RobotSpec> specs;
+            instances.reserve(L.problem.robots.size());
+            for (const RobotSetup &r : L.problem.robots)
+            {
+                if (!r.can("pick"))
+                    continue;
+                instances.emplace_back(r.name, r.model, r.X_world_base);
+            }
+            for (const auto &instance : instances)
+            {
+                keyframes::RobotSpec spec;
+                spec.robot = &instance;
+                const int r = L.problem.findRobot(instance.name());
+                spec.endEffector = L.problem.robots[static_cast<std::size_t>(r)].endEffectorName();
+                specs.push_back(spec);
+            }
+            if (specs.empty())
+                in.fail(L.robotOrigins.front().mark, "robots", "no robot can pick parts (capability 'pick')");
+            for (std::size_t p = 0; p < L.problem.building.parts.size(); ++p)
+            {
+                const Part &part = L.problem.building.parts[p];
+                const OrientedBox box = part.startBox();
+                const double radius = box.half.norm();
+                const bool reachable = std::any_of(specs.begin(), specs.end(), [&](const keyframes::RobotSpec &s) {
+                    return solver.mayReach(s, part.X_world_start.translation(), radius);
+                });
+                if (!reachable)
+                {
+                    const Eigen::Vector3d c = part.X_world_start.translation();
+                    std::ostringstream why;
+                    why << "unreachable supply: part '" << part.name << "' starts at (" << c.x() << ", " << c.y() << ", "
+                        << c.z() << "), out of reach of every robot that can pick";
+                    in.fail(L.supplyFromSpiral ? L.supplyMark : L.partMarks[p],
+                            L.supplyFromSpiral ? "supply" : "building.parts[" + std::to_string(p) + "].start", why.str());
+                }
+            }
+        }
+
+        /** The robots at their initial configurations, every part at its start and again at its
+            goal: no robot may collide with anything (a robot standing in the building's footprint
+            would block it), and the supply must not overlap. Uses the independent validator's
+            collision world at t = 0. */
+        void checkStartCollisions(const Reader &in, const Loaded &L)
+        {
+            auto robotOf = [&](const std::string &subject) -> int {
+                const std::size_t slash = subject.find('/');
+                return slash == std::string::npos ? -1 : L.problem.findRobot(subject.substr(0, slash));
+            };
+            for (int pass = 0; pass < 2; ++pass)
+            {
+                Problem problem = L.problem;
+                if (pass == 1)
+                    for (Part &p : problem.building.parts)
+                        p.X_world_start = p.X_world_goal;
+                Plan plan;
+                for (const RobotSetup &r : problem.robots)
+                {
+                    scene::Trajectory t;
+                    t.times = {0.0};
+                    t.positions = {r.initialConfiguration()};
+                    plan.robotTrajectories.push_back(t);
+                }
+                for (const Part &p : problem.building.parts)
+                {
+                    scene::PartPhase phase;
+                    phase.X_world_part = p.X_world_start;
+                    plan.partPhases.push_back({phase});
+                }
+                ValidationOptions options;
+                options.collectAll = true;
+                options.maxViolations = 1000;
+                const ValidationReport report = validatePlan(problem, plan, options);
+                for (const Violation &v : report.violations)
+                {
+                    if (v.kind != Violation::Kind::Collision)
+                        continue;
+                    const int ra = robotOf(v.subjectA), rb = robotOf(v.subjectB);
+                    if (pass == 1 && ra < 0 && rb < 0)
+                        continue;  // parts of a building touch at their goals
+                    const int r = ra >= 0 ? ra : rb;
+                    const std::string where = pass == 0 ? "at the start" : "with the building at its goal";
+                    const std::string other = ra >= 0 ? v.subjectB : v.subjectA;
+                    if (r >= 0)
+                    {
+                        const RobotOrigin &o = L.robotOrigins[static_cast<std::size_t>(r)];
+                        in.fail(o.mark, o.field,
+                                "robot '" + L.problem.robots[static_cast<std::size_t>(r)].name +
+                                    "' starts in collision " + where + " ('" + (ra >= 0 ? v.subjectA : v.subjectB) +
+                                    "' with '" + other + "'); move it out of the building and the supply area");
+                    }
+                    const int pa = L.problem.findPart(v.subjectA);
+                    in.fail(L.supplyFromSpiral || pa < 0 ? L.supplyMark : L.partMarks[static_cast<std::size_t>(pa)],
+                            L.supplyFromSpiral || pa < 0 ? "supply" : "building.parts[" + std::to_string(pa) + "].start",
+                            "the supply overlaps: '" + v.subjectA + "' collides with '" + v.subjectB + "' at the start");
+                }
+            }
+        }
+
+        Problem load(const std::string &text, const std::string &source, const SceneOverrides &overrides)
+        {
+            Reader in(source);
+            YAML::Node document;
+            try
+            {
+                document = YAML::Load(text);
+            }
+            catch (const YAML::ParserException &e)
+            {
+                in.fail(e.mark, "", "malformed YAML: " + e.msg);
+            }
+            // Read through a const node: yaml-cpp's non-const operator[] may add the key it looks up.
+            const YAML::Node &root = document;
+            if (!root.IsMap())
+                in.fail(root, "", "the top level must be a mapping (keys format, name, building, robots, ...)");
+            in.checkMap(root, "", {"format", "name", "description", "building", "supply", "robots", "statics", "options"});
+            if (root["format"] && in.integer(root["format"], "format") != 1)
+                in.fail(root["format"], "format", "unsupported scene format (this version reads format 1)");
+
+            Loaded L;
+            Problem &problem = L.problem;
+            problem.name = root["name"] ? in.string(root["name"], "name")
+                                        : std::filesystem::path(source).stem().string();
+            if (root["description"])
+                in.string(root["description"], "description");
+            if (root["options"])
+            {
+                const YAML::Node o = root["options"];
+                in.checkMap(o, "options", {"contact_skin", "ground"});
+                if (o["contact_skin"])
+                    problem.contactSkin = in.number(o["contact_skin"], "options.contact_skin", 0.0, 0.01, "0 .. 0.01 m");
+                if (o["ground"])
+                    problem.ground = in.boolean(o["ground"], "options.ground");
+            }
+            if (!root["building"])
+                in.fail(root, "building", "missing (a generator name such as 'wall', or a mapping with parts)");
+            bool generated = false, dropped = false;
+            readBuilding(in, root["building"], overrides, L, generated, dropped);
+
+            SupplyRule supply;
+            if (root["supply"])
+                supply = readSupply(in, root["supply"]);
+            L.supplyMark = supply.mark;
+            if (supply.spiral)
+            {
+                layOutSupplySpiral(problem.building, *supply.spiral);
+                L.supplyFromSpiral = true;
+            }
+            else if (generated && !supply.keep)
+            {
+                // The generator's own supply (the two-arm stack's table positions are fixed, the
+                // others a spiral), re-laid when parts were dropped so that the kept ones lie on
+                // the spiral's first turns.
+                L.supplyFromSpiral = L.generator != "two_arm_stack";
+                if (dropped && L.supplyFromSpiral)
+                    layOutSupplySpiral(problem.building, SupplySpiral{});
+            }
+            if (L.supplyMark.is_null())
+                L.supplyMark = root["building"].Mark();
+            for (std::size_t p = 0; p < problem.building.parts.size(); ++p)
+                if (!problem.building.parts[p].X_world_start.matrix().allFinite())
+                    in.fail(L.partMarks[p], "building.parts[" + std::to_string(p) + "].start",
+                            "missing: give a start pose or a supply spiral (supply: {spiral: {base_radius: ...}})");
+
+            if (!root["robots"])
+                in.fail(root, "robots", "missing (a list of robot groups: type, count, ring or poses)");
+            readRobots(in, root["robots"], overrides, L);
+            if (root["statics"])
+                readStatics(in, root["statics"], L);
+
+            try
+            {
+                problem.validate();
+            }
+            catch (const ProblemError &e)
+            {
+                throw SceneError(source, 0, 0, "", e.what());
+            }
+            checkSupplyReach(in, L);
+            checkStartCollisions(in, L);
+            return problem;
+        }
+
+        std::string readFile(const std::string &path)
+        {
+            std::error_code ec;
+            if (!std::filesystem::exists(path, ec))
+                throw SceneError(path, 0, 0, "", "no such file (built-in scenes: run `stamp scenes`)");
+            if (std::filesystem::is_directory(path, ec))
+                throw SceneError(path, 0, 0, "", "is a directory, not a scene file");
+            std::ifstream f(path, std::ios::binary);
+            if (!f)
+                throw SceneError(path, 0, 0, "", "cannot open the file for reading");
+            std::ostringstream s;
+            s << f.rdbuf();
+            if (f.bad())
+                throw SceneError(path, 0, 0, "", "error while reading the file");
+            return s.str();
+        }
+
+        std::string descriptionOf(const std::string &path)
+        {
+            try
+            {
+                const YAML::Node root = YAML::LoadFile(path);
+                if (root.IsMap() && root["description"] && root["description"].IsScalar())
+                    return root["description"].Scalar();
+            }
+            catch (const YAML::Exception &)
+            {
+            }
+            return {};
+        }
+    }  // namespace
+
+    SceneError::SceneError(std::string file, int line, int column, std::string field, std::string reason)
+      : ProblemError(location(file, line, column) + ": " + (field.empty() ? std::string() : field + ": ") + reason)
+      , file_(std::move(file))
+      , line_(line)
+      , column_(column)
+      , field_(std::move(field))
+      , reason_(std::move(reason))
+    {
+    }
+
+    Problem loadSceneString(const std::string &yaml, const std::string &sourceName, const SceneOverrides &overrides)
+    {
+        return load(yaml, sourceName, overrides);
+    }
+
+    Problem loadSceneFile(const std::string &path, const SceneOverrides &overrides)
+    {
+        return load(readFile(path), path, overrides);
+    }
+
+    std::vector<BuiltinScene> builtinScenes()
+    {
+        std::vector<BuiltinScene> scenes;
+        for (const char *name : {"tower", "wall", "well", "pavilion", "handover_tower", "two_arm_stack"})
+        {
+            BuiltinScene s;
+            s.name = name;
+            s.path = resourceDirectory() + "/scenes/" + name + ".yaml";
+            s.description = descriptionOf(s.path);
+            scenes.push_back(s);
+        }
+        return scenes;
+    }
+
+    std::string resolveScenePath(const std::string &nameOrPath)
+    {
+        for (const BuiltinScene &s : builtinScenes())
+            if (s.name == nameOrPath)
+                return s.path;
+        return nameOrPath;
+    }
+}  // namespace stamp::tamp

@@ -1,0 +1,433 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The `stamp` command: plans a scene (built-in or a scene file) and writes the outputs, re-checks
+// a plan file with the independent validator, lists the built-in scenes.
+//
+// Exit codes: 0 a validated plan / a valid plan file; 1 no plan (infeasible, time limit, cancelled,
+// rejected by the validator) / an invalid plan file; 2 bad input (scene file, options, unreadable
+// plan file, output directory). Messages go to stderr, one line for an input error; on any exit
+// other than 0 no output directory is left behind.
+#include <stamp/tamp/PlanIO.h>
+#include <stamp/tamp/PlanValidator.h>
+#include <stamp/tamp/Planner.h>
+#include <stamp/tamp/Report.h>
+#include <stamp/tamp/SceneFile.h>
+
+#include <CLI/CLI.hpp>
+#include <ompl/util/Console.h>
+
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+namespace fs = std::filesystem;
+using namespace stamp::tamp;
+
+namespace
+{
+    constexpr int kExitOk = 0;
+    constexpr int kExitNoPlan = 1;
+    constexpr int kExitBadInput = 2;
+
+    /** Input errors of the command line itself (not of a file). */
+    struct UsageError : std::runtime_error
+    {
+        using std::runtime_error::runtime_error;
+    };
+
+    std::atomic<bool> gCancel{false};
+    extern "C" void onInterrupt(int) { gCancel.store(true); }
+
+    std::string fixed(double v, int digits)
+    {
+        char buf[64];
+        std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+        return buf;
+    }
+
+    /** The files of one plan, written into a fresh directory next to DIR and moved into place
+        only when all of them are complete, so DIR never holds a partial set. */
+    class OutputDirectory
+    {
+    public:
+        explicit OutputDirectory(fs::path dir) : dir_(std::move(dir))
+        {
+            std::error_code ec;
+            if (fs::exists(dir_, ec))
+            {
+                if (!fs::is_directory(dir_, ec))
+                    throw UsageError("--out " + dir_.string() + ": exists and is not a directory");
+                // Replacing DIR deletes it: only a directory holding nothing but our outputs.
+                for (const auto &entry : fs::directory_iterator(dir_, ec))
+                    if (!isOutput(entry.path().filename().string()))
+                        throw UsageError("--out " + dir_.string() + ": exists and holds '" +
+                                         entry.path().filename().string() +
+                                         "', which stamp did not write; choose another directory");
+            }
+        }
+
+        static bool isOutput(const std::string &name)
+        {
+            return name == "plan.json" || name == "trajectories.csv" || name == "schedule.svg" || name == "report.html";
+        }
+
+        /** Writes every file (name, content writer) and renames the set into place. */
+        template <typename WriteAll>
+        void commit(WriteAll &&writeAll)
+        {
+            const fs::path parent = dir_.has_parent_path() ? dir_.parent_path() : fs::path(".");
+            fs::create_directories(parent);
+            const std::string tag = "." + dir_.filename().string() + ".tmp-" + std::to_string(::getpid());
+            const fs::path tmp = parent / tag;
+            const fs::path old = parent / (tag + "-old");
+            fs::remove_all(tmp);
+            fs::create_directory(tmp);
+            try
+            {
+                writeAll(tmp);
+                std::error_code ec;
+                const bool replacing = fs::exists(dir_, ec);
+                if (replacing)
+                    fs::rename(dir_, old);
+                fs::rename(tmp, dir_);
+                if (replacing)
+                    fs::remove_all(old);
+            }
+            catch (...)
+            {
+                std::error_code ec;
+                fs::remove_all(tmp, ec);
+                throw;
+            }
+        }
+
+        const fs::path &path() const { return dir_; }
+
+    private:
+        fs::path dir_;
+    };
+
+    void writeFile(const fs::path &path, const std::function<void(std::ostream &)> &write)
+    {
+        std::ofstream f(path, std::ios::binary | std::ios::trunc);
+        if (!f)
+            throw std::runtime_error(path.string() + ": cannot open for writing");
+        write(f);
+        f.close();
+        if (!f)
+            throw std::runtime_error(path.string() + ": write failed");
+    }
+
+    /** Progress on stderr: a refreshing line on a terminal, else one line per subproblem. */
+    class ProgressPrinter
+    {
+    public:
+        explicit ProgressPrinter(bool quiet) : quiet_(quiet), tty_(::isatty(STDERR_FILENO) == 1) {}
+        void operator()(const PlannerProgress &p)
+        {
+            if (quiet_)
+                return;
+            std::string line = "[" + std::to_string(p.partsPlaced) + "/" + std::to_string(p.partsTotal) + " placed, " +
+                               fixed(p.elapsed, 1) + " s] " + p.current;
+            if (tty_)
+            {
+                if (line.size() > 110)
+                    line = line.substr(0, 107) + "...";
+                std::cerr << "\r\033[K" << line << std::flush;
+                dirty_ = true;
+            }
+            else
+            {
+                // A log file gets a line when the count of placed parts changes (a placement or a
+                // rewind), and otherwise at most one per 10 s of search.
+                const auto now = std::chrono::steady_clock::now();
+                if (p.partsPlaced != lastPlaced_ || now - lastLine_ > std::chrono::seconds(10))
+                {
+                    std::cerr << line << "\n";
+                    lastPlaced_ = p.partsPlaced;
+                    lastLine_ = now;
+                }
+            }
+        }
+        void finish()
+        {
+            if (dirty_)
+                std::cerr << "\r\033[K" << std::flush;
+            dirty_ = false;
+        }
+
+    private:
+        bool quiet_;
+        bool tty_;
+        bool dirty_{false};
+        std::size_t lastPlaced_{0};
+        std::chrono::steady_clock::time_point lastLine_{std::chrono::steady_clock::now()};
+    };
+
+    void printSummary(const Problem &problem, const PlanResult &result, const RunInfo &run)
+    {
+        const PlanMetrics &m = result.plan.metrics;
+        std::cout << "scene " << problem.name << ": " << problem.building.parts.size() << " parts, "
+                  << problem.robots.size() << " robots, method " << run.method << ", seed " << run.seed << "\n";
+        std::cout << "status: " << toString(result.status);
+        if (!result.message.empty())
+            std::cout << " (" << result.message << ")";
+        std::cout << "\n";
+        std::cout << "parts placed: " << result.plan.placementOrder.size() << "/" << problem.building.parts.size()
+                  << ", tasks: " << result.plan.tasks.size() << "\n";
+        if (result.solved())
+            std::cout << "makespan: " << fixed(m.makespan, 2) << " s\n";
+        std::cout << "compute time: keyframes " << fixed(m.keyframeSeconds, 2) << " s, path planning "
+                  << fixed(m.pathPlanningSeconds, 2) << " s, post-processing " << fixed(m.postprocessSeconds, 2)
+                  << " s, validation " << fixed(m.validationSeconds, 2) << " s, total " << fixed(m.totalSeconds, 2)
+                  << " s\n";
+        std::cout << "search: " << m.subproblemsTried << " subproblems tried, " << m.subproblemsInfeasible
+                  << " infeasible, " << m.backtracks << " backtracks, " << m.keyframeSolves << " keyframe solves, "
+                  << m.plannerIterations << " planner iterations\n";
+        std::cout << "robots:";
+        for (std::size_t r = 0; r < problem.robots.size(); ++r)
+        {
+            std::cout << (r ? ", " : " ") << problem.robots[r].name << " ("
+                      << fs::path(problem.robots[r].model->sourcePath()).stem().string();
+            if (r < m.busyFraction.size())
+                std::cout << ", busy " << fixed(100.0 * m.busyFraction[r], 0) << " %";
+            std::cout << ")";
+        }
+        std::cout << "\n";
+        std::cout << "validation: " << result.validation.summary() << "\n";
+    }
+
+    struct PlanArgs
+    {
+        std::string scene;
+        int robots{0};
+        bool robotsGiven{false};
+        int parts{0};
+        bool partsGiven{false};
+        std::string method{"stamp"};
+        double period{2.0};
+        std::uint64_t seed{1};
+        double timeLimit{600.0};
+        std::string out;
+        double csvStep{0.1};
+        bool writeFailed{false};
+        bool quiet{false};
+    };
+
+    int runPlan(const PlanArgs &args)
+    {
+        if (args.method != "stamp" && args.method != "fixed-time")
+            throw UsageError("--method " + args.method + ": expected stamp or fixed-time");
+        if (!(args.timeLimit > 0.0))
+            throw UsageError("--time-limit: must be > 0 s");
+        if (!(args.csvStep > 0.0))
+            throw UsageError("--csv-step: must be > 0 s");
+        if (!(args.period >= 0.1 && args.period <= 60.0))
+            throw UsageError("--period: must be in [0.1, 60] s");
+
+        SceneOverrides overrides;
+        if (args.robotsGiven)
+            overrides.robots = args.robots;
+        if (args.partsGiven)
+            overrides.parts = args.parts;
+        const std::string scenePath = resolveScenePath(args.scene);
+        const Problem problem = loadSceneFile(scenePath, overrides);
+
+        const std::string sceneName = scenePath == args.scene ? fs::path(args.scene).stem().string() : args.scene;
+        OutputDirectory out(args.out.empty() ? fs::path("stamp_out") / sceneName : fs::path(args.out));
+
+        PlannerOptions options;
+        options.seed = args.seed;
+        options.timeLimit = args.timeLimit;
+        options.timing = args.method == "stamp" ? SwitchTiming::Free : SwitchTiming::FixedPeriod;
+        options.fixedPeriod = args.period;
+        ProgressPrinter progress(args.quiet);
+        options.progress = [&](const PlannerProgress &p) { progress(p); };
+        options.cancel = &gCancel;
+        std::signal(SIGINT, onInterrupt);
+        std::signal(SIGTERM, onInterrupt);
+
+        if (!args.quiet)
+            std::cerr << "planning " << problem.name << " (" << problem.building.parts.size() << " parts, "
+                      << problem.robots.size() << " robots), time limit " << fixed(args.timeLimit, 0) << " s\n";
+        const PlanResult result = plan(problem, options);
+        progress.finish();
+        const RunInfo run = makeRunInfo(args.scene, options);
+        printSummary(problem, result, run);
+
+        if (!result.solved() && !args.writeFailed)
+        {
+            std::cerr << "stamp: no plan: " << toString(result.status) << ": " << result.message << "\n";
+            for (const InfeasibleChoice &c : result.infeasible)
+                std::cerr << "  " << c.sequence << " [" << c.stage << "] " << c.reason << "\n";
+            std::cerr << "stamp: nothing written (use --write-failed to keep the partial plan)\n";
+            return kExitNoPlan;
+        }
+        // report.html needs three.js, vendored at build time; a build without it still writes
+        // everything else (and says so) rather than failing a good plan.
+        const bool report = reportAvailable();
+        out.commit([&](const fs::path &dir) {
+            writeFile(dir / "plan.json", [&](std::ostream &o) { writePlanJson(o, problem, result, run); });
+            writeFile(dir / "trajectories.csv",
+                      [&](std::ostream &o) { writeTrajectoriesCsv(o, problem, result.plan, args.csvStep); });
+            writeFile(dir / "schedule.svg", [&](std::ostream &o) { o << scheduleSvg(problem, result.plan); });
+            if (report)
+            {
+                ReportOptions options;
+                options.title = "stamp: " + problem.name + " (" + run.method + ", seed " + std::to_string(run.seed) + ")";
+                writeFile(dir / "report.html", [&](std::ostream &o) { o << reportHtml(problem, result.plan, options); });
+            }
+        });
+        std::cout << "outputs: " << out.path().string() << "/ (plan.json, trajectories.csv, schedule.svg"
+                  << (report ? ", report.html" : "") << ")\n";
+        if (!report)
+            std::cerr << "stamp: report.html not written: " << reportThreeVersion() << "\n";
+        if (!result.solved())
+        {
+            std::cerr << "stamp: no plan: " << toString(result.status) << ": " << result.message << "\n";
+            return kExitNoPlan;
+        }
+        return kExitOk;
+    }
+
+    int runValidate(const std::string &path, bool all, double timeStep)
+    {
+        const PlanFile file = readPlanJson(path);
+        ValidationOptions options;
+        options.collectAll = all;
+        if (timeStep > 0.0)
+            options.timeStep = timeStep;
+        const ValidationReport report = validatePlan(file.problem, file.plan, options);
+        std::cout << path << ": " << report.summary() << "\n";
+        if (report.ok)
+            return kExitOk;
+        for (const Violation &v : report.violations)
+            std::cout << "  " << toString(v.kind) << ": " << v.message << "\n";
+        return kExitNoPlan;
+    }
+
+    int runScenes()
+    {
+        std::size_t width = 0;
+        const std::vector<BuiltinScene> scenes = builtinScenes();
+        for (const BuiltinScene &s : scenes)
+            width = std::max(width, s.name.size());
+        for (const BuiltinScene &s : scenes)
+            std::cout << s.name << std::string(width + 2 - s.name.size(), ' ') << s.description << "\n";
+        return kExitOk;
+    }
+}  // namespace
+
+int main(int argc, char **argv)
+{
+    ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+
+    CLI::App app{"stamp: Space-Time Assembly Multi-robot Planner"};
+    app.require_subcommand(1);
+    app.set_version_flag("--version", std::string("stamp ") + stampVersion());
+
+    PlanArgs planArgs;
+    CLI::App *planCmd = app.add_subcommand("plan", "plan a scene and write plan.json, trajectories.csv, schedule.svg and report.html");
+    planCmd->add_option("scene", planArgs.scene, "a built-in scene name (see `stamp scenes`) or a scene file")->required();
+    planCmd->add_option("--robots", planArgs.robots, "number of robots of the scene's first robot group");
+    planCmd->add_option("--parts", planArgs.parts, "plan only the first N parts of the building");
+    planCmd->add_option("--method", planArgs.method, "stamp (free switch times) or fixed-time (the baseline)")
+        ->capture_default_str();
+    planCmd->add_option("--period", planArgs.period, "s, switch period of --method fixed-time")->capture_default_str();
+    planCmd->add_option("--seed", planArgs.seed, "random seed (same seed, same plan)")->capture_default_str();
+    planCmd->add_option("--time-limit", planArgs.timeLimit, "s, wall-clock limit of the solve")->capture_default_str();
+    planCmd->add_option("--out", planArgs.out, "output directory (default stamp_out/<scene>)");
+    planCmd->add_option("--csv-step", planArgs.csvStep, "s, time step of trajectories.csv")->capture_default_str();
+    planCmd->add_flag("--write-failed", planArgs.writeFailed, "write the outputs of an unsolved run too (exit 1)");
+    planCmd->add_flag("-q,--quiet", planArgs.quiet, "no progress on stderr");
+
+    std::string planPath;
+    bool all = false;
+    double timeStep = 0.0;
+    CLI::App *validateCmd = app.add_subcommand("validate", "re-check a plan.json with the independent validator");
+    validateCmd->add_option("plan", planPath, "plan.json (or the output directory holding it)")->required();
+    validateCmd->add_flag("--all", all, "list every violation, not only the first");
+    validateCmd->add_option("--time-step", timeStep, "s, collision check step (default 0.01)");
+
+    CLI::App *scenesCmd = app.add_subcommand("scenes", "list the built-in scenes");
+
+    try
+    {
+        app.parse(argc, argv);
+    }
+    catch (const CLI::CallForHelp &e)
+    {
+        return app.exit(e);
+    }
+    catch (const CLI::CallForAllHelp &e)
+    {
+        return app.exit(e);
+    }
+    catch (const CLI::CallForVersion &e)
+    {
+        return app.exit(e);
+    }
+    catch (const CLI::ParseError &e)
+    {
+        std::cerr << "stamp: error: " << e.what() << " (see stamp --help)\n";
+        return kExitBadInput;
+    }
+
+    try
+    {
+        if (planCmd->parsed())
+        {
+            planArgs.robotsGiven = planCmd->count("--robots") > 0;
+            planArgs.partsGiven = planCmd->count("--parts") > 0;
+            return runPlan(planArgs);
+        }
+        if (validateCmd->parsed())
+        {
+            std::error_code ec;
+            if (fs::is_directory(planPath, ec))
+                planPath = (fs::path(planPath) / "plan.json").string();
+            return runValidate(planPath, all, timeStep);
+        }
+        if (scenesCmd->parsed())
+            return runScenes();
+    }
+    catch (const SceneError &e)
+    {
+        std::cerr << "stamp: error: " << e.what() << "\n";
+        return kExitBadInput;
+    }
+    catch (const PlanFileError &e)
+    {
+        std::cerr << "stamp: error: " << e.what() << "\n";
+        return kExitBadInput;
+    }
+    catch (const UsageError &e)
+    {
+        std::cerr << "stamp: error: " << e.what() << "\n";
+        return kExitBadInput;
+    }
+    catch (const ProblemError &e)
+    {
+        std::cerr << "stamp: error: " << e.what() << "\n";
+        return kExitBadInput;
+    }
+    catch (const fs::filesystem_error &e)
+    {
+        // The output directory cannot be made or replaced (permissions, a file in the way).
+        std::cerr << "stamp: error: " << e.what() << "\n";
+        return kExitBadInput;
+    }
+    catch (const std::exception &e)
+    {
+        // Anything else (an I/O failure while writing, a library error) is not the user's input.
+        std::cerr << "stamp: failed: " << e.what() << "\n";
+        return kExitNoPlan;
+    }
+    return kExitBadInput;
+}

@@ -6,6 +6,7 @@
 # back: enough non-background pixels), moving the slider moved the robots (world positions of the
 # drawn links before and after an input event), the picture and the chart cursor followed, and all
 # three parts end placed. --dump-dom prints the DOM once the virtual time budget has run out.
+# schedule.svg is also opened on its own, which fails on XML that is not well-formed.
 #
 # Flags: --headless=new with --use-angle=swiftshader --enable-unsafe-swiftshader gives WebGL on the
 # CPU (no GPU, no display); --no-sandbox because CI runs as root; a throw-away --user-data-dir so
@@ -45,6 +46,19 @@ rc=$?
 if [ $rc -ne 0 ]; then
   echo "FAIL: chromium exited with $rc; its log:"
   tail -n 30 "$out/chromium.log"
+  exit 1
+fi
+
+# schedule.svg opened as an XML document: Chromium's XML parser inserts a <parsererror> element
+# into what it shows when the file is not well-formed.
+if ! timeout 120 "$chromium" --headless=new --no-sandbox --disable-gpu --no-first-run --user-data-dir="$profile" \
+    --dump-dom "file://$out/schedule.svg" >"$out/schedule-dom.txt" 2>>"$out/chromium.log"; then
+  echo "FAIL: chromium could not open schedule.svg"
+  exit 1
+fi
+if grep -q "parsererror" "$out/schedule-dom.txt" || ! grep -q "<rect class=\"task" "$out/schedule-dom.txt"; then
+  echo "FAIL: schedule.svg is not well-formed XML with task bars:"
+  head -c 2000 "$out/schedule-dom.txt"
   exit 1
 fi
 

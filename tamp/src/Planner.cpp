@@ -104,6 +104,7 @@ namespace stamp::tamp
             std::function<std::optional<Eigen::VectorXd>(double)> inner;
             std::shared_ptr<keyframes::GoalSamplerState> state;
             std::function<bool(const keyframes::Keyframes &, double)> accept;  // e.g. the partner can make it
+            std::function<std::string()> solverFailure;  // why the last keyframe solve failed
             unsigned int maxSolves{6};
             unsigned int maxFailures{3};
             double *keyframeSeconds{nullptr};
@@ -136,7 +137,8 @@ namespace stamp::tamp
                     return q;
                 }
                 ++consecutiveFailures;
-                lastFailure = q ? "the handover partner cannot arrive in time" : "no keyframes";
+                lastFailure = q ? "the handover partner cannot arrive in time"
+                                : "no keyframes" + (solverFailure ? " (" + solverFailure() + ")" : std::string());
                 if (found.empty())
                     return std::nullopt;
                 return found[(reuse++) % found.size()].first;
@@ -169,6 +171,7 @@ namespace stamp::tamp
         std::vector<double> placeTime;  // per part, when it was placed (inf: not yet)
         std::uint32_t segmentCounter{0};
         std::vector<InfeasibleChoice> infeasibleLog;
+        std::map<std::pair<std::size_t, std::size_t>, bool> placeableAlone;  // canPlaceAlone memo
         PlanStatus abortStatus{PlanStatus::Solved};  // TimeLimit / Cancelled once stop() fired
 
         Impl(Problem p, PlannerOptions o) : problem(std::move(p)), options(std::move(o))
@@ -278,6 +281,26 @@ namespace stamp::tamp
             if (!solver.mayReach(robotSpec(placer.robot, placer.tasks), p.X_world_goal.translation(), radius))
                 return robotName(placer.robot) + " cannot reach the part's goal";
             return {};
+        }
+
+        /** The lower bound of Sec. IV-D.3 for one robot: is there any placement configuration of
+            the part at its goal by robot r (at the time r becomes free)? Memoized per part and
+            robot: it decides whether handovers are worth trying for the part at all. */
+        bool canPlaceAlone(std::size_t part, std::size_t r)
+        {
+            const auto key = std::make_pair(part, r);
+            auto it = placeableAlone.find(key);
+            if (it != placeableAlone.end())
+                return it->second;
+            TaskSequence single;
+            single.robots.push_back({r, {TaskKind::Pick, TaskKind::Place, TaskKind::Retract}});
+            keyframes::Subproblem sp = makeSubproblem(part, single);
+            const auto t0 = Clock::now();
+            const bool ok =
+                sampler->solver().placementFeasible(sp, scene->timeline().plannedUntil(r), sampler->rng(), 4);
+            metrics.keyframeSeconds += secondsSince(t0);
+            placeableAlone.emplace(key, ok);
+            return ok;
         }
 
         // ---- Alg. 2: one subproblem ----------------------------------------------------------
@@ -395,9 +418,10 @@ namespace stamp::tamp
                     // the same solution (Eq. 4 solved both jointly).
                     if (!handoverKeyframes)
                         throw std::logic_error("take planned before its give");
+                    // The giver holds the part still from the give on (its timeline keeps its
+                    // last configuration), so the take may come at the give or any time later.
                     goal.configuration = handoverKeyframes->configurations[i][j];
-                    goal.tLo = goal.tHi = tHandover;
-                    goal.retimable = false;
+                    goal.tLo = std::max(tHandover, tStart);
                 }
                 else
                 {
@@ -409,6 +433,7 @@ namespace stamp::tamp
                     recorder.maxFailures = options.goalFailuresPerSegment;
                     recorder.keyframeSeconds = &metrics.keyframeSeconds;
                     recorder.keyframeSolves = &metrics.keyframeSolves;
+                    recorder.solverFailure = [this] { return sampler->solver().lastStats().failure; };
                     if (kind == TaskKind::HandoverGive)
                     {
                         // The taker must be able to reach its take configuration by then.
@@ -431,7 +456,7 @@ namespace stamp::tamp
                     metrics.postprocessSeconds += planned.stats.postSeconds;
                     metrics.plannerIterations += planned.stats.iterations;
                 };
-                if (!fixedTime || kind == TaskKind::HandoverTake)
+                if (!fixedTime)
                 {
                     segment = segments->plan(r, qStart, tStart, goal, nextSeed(), metrics.keyframeSeconds,
                                              [this, &recorder] { return stop() || recorder.exhausted(); });
@@ -487,6 +512,16 @@ namespace stamp::tamp
                         // pose at that moment, so the part does not jump when it is attached.
                         const Eigen::Isometry3d X_world_part = tl.partPoseAt(part, tEnd);
                         const Eigen::Isometry3d X_ee_part = scene->toolPose(r, qEnd).inverse() * X_world_part;
+                        if (kind == TaskKind::HandoverTake)
+                        {
+                            // The giver held still until now: it lets go at the take.
+                            const std::size_t giver = sequence.robots[i - 1].robot;
+                            if (tl.plannedUntil(giver) < tEnd)
+                                tl.appendWait(giver, tEnd);
+                            for (TaskRecord &t : tasks)
+                                if (t.part == part && t.robot == giver && t.kind == TaskKind::HandoverGive)
+                                    t.end = tEnd;
+                        }
                         tl.attachPart(part, tEnd, r, X_ee_part);
                         break;
                     }
@@ -530,10 +565,21 @@ namespace stamp::tamp
                 const double shift = tEnd - times[i][j];
                 for (std::size_t k = j; k < times[i].size(); ++k)
                     times[i][k] += shift;
-                if (kind == TaskKind::HandoverGive)
+                if (kind == TaskKind::HandoverTake)
                 {
-                    const double takerShift = tEnd - times[i + 1][0];
-                    for (double &t : times[i + 1])
+                    // The give happened when the taker took the part: same time for both (Eq. 4).
+                    const double giverShift = tEnd - times[i - 1][1];
+                    for (std::size_t k = 1; k < times[i - 1].size(); ++k)
+                        times[i - 1][k] += giverShift;
+                }
+                // A give and its take stay at one time: move an unreached take (and the taker's
+                // later switches) with its give.
+                for (std::size_t g = 0; g + 1 < n; ++g)
+                {
+                    if (!fixed.configurations[g + 1].empty())
+                        continue;
+                    const double takerShift = times[g][1] - times[g + 1][0];
+                    for (double &t : times[g + 1])
                         t += takerShift;
                 }
             }
@@ -695,7 +741,7 @@ namespace stamp::tamp
             // Handovers are for parts no single robot reaches at both ends (the paper's crane
             // scenario): when one does, the pairs are not worth their joint keyframe searches.
             const bool singleReaches = std::any_of(sequences.begin(), sequences.end(), [&](const TaskSequence &q) {
-                return q.numHandovers() == 0 && reachFailure(part, q).empty();
+                return q.numHandovers() == 0 && reachFailure(part, q).empty() && canPlaceAlone(part, q.robots.front().robot);
             });
             if (singleReaches)
                 sequences.erase(std::remove_if(sequences.begin(), sequences.end(),
@@ -727,6 +773,7 @@ namespace stamp::tamp
             metrics = PlanMetrics{};
             tasks.clear();
             infeasibleLog.clear();
+            placeableAlone.clear();
             segmentCounter = 0;
             abortStatus = PlanStatus::Solved;
             buildScene();

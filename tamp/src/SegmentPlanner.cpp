@@ -232,6 +232,19 @@ namespace stamp::tamp::detail
         }
         pdef->addStartState(start);
         si->freeState(start);
+        if (goal.configuration && goal.tHi == goal.tLo)
+        {
+            // An exact arrival (a handover take): say so at once when the goal itself is blocked.
+            const auto pairs = scene_.robotCollisionsAt(r, *goal.configuration, goal.tLo, options_.clearance);
+            if (!pairs.empty() || !model.withinLimits(*goal.configuration, 1e-9))
+            {
+                result.failure = "the goal configuration is invalid at t = " + std::to_string(goal.tLo);
+                if (!pairs.empty())
+                    result.failure += " ('" + scene_.world().bodyName(pairs.front().a) + "' touches '" +
+                                      scene_.world().bodyName(pairs.front().b) + "')";
+                return result;
+            }
+        }
 
         auto timedGoal = std::make_shared<ompl_st::TimedGoal>(si);
         timedGoal->setTimeWindow(goal.tLo, goal.tHi);

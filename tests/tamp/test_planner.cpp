@@ -240,18 +240,20 @@ TEST(Planner, BacktracksWhenTheGreedyOrderBlocksItself)
 
 TEST(Planner, HandoverArmToCraneWhenNeitherCanAlone)
 {
-    // The brick lies on the floor, which the crane's hook never reaches; its goal is 2 m up on a
-    // stand, above anything the mobile manipulator reaches. Only arm -> crane in the air works.
+    // A post stands on the floor, which the crane's hook never reaches; its goal is on a 2 m
+    // stand, above anything the mobile manipulator reaches. Only arm -> crane in the air works:
+    // the arm holds a side, the crane takes the top (a flat brick could not be handed over: the
+    // crane only takes top faces and the arm only reaches a brick on the floor from the top).
     Problem problem;
     problem.name = "handover";
-    Part brick;
-    brick.name = "brick";
-    brick.shape = scene::Shape::box(Eigen::Vector3d(0.5, 0.25, 0.15));
-    brick.X_world_start = at(1.5, 0.0, 0.075);
-    brick.X_world_goal = at(0.0, 2.5, 2.0, 0.4);
+    Part post;
+    post.name = "post";
+    post.shape = scene::Shape::box(Eigen::Vector3d(0.2, 0.2, 0.6));
+    post.X_world_start = at(1.5, 0.0, 0.3);
+    post.X_world_goal = at(0.0, 2.5, 2.3, 0.4);
     problem.building.name = "handover";
-    problem.building.parts = {brick};
-    problem.statics.push_back(wall("stand", Eigen::Vector3d(0.6, 0.6, 1.925), Eigen::Vector3d(0.0, 2.5, 0.9625)));
+    problem.building.parts = {post};
+    problem.statics.push_back(wall("stand", Eigen::Vector3d(0.6, 0.6, 2.0), Eigen::Vector3d(0.0, 2.5, 1.0)));
     problem.robots.push_back(mobileManipulator("mm1", 2.5, -1.0, 3.1416));
     problem.robots.push_back(makeRobot("crane", "tower_crane", at(-1.5, 0.5, 0.0)));
 
@@ -280,8 +282,13 @@ TEST(Planner, HandoverArmToCraneWhenNeitherCanAlone)
     }
     EXPECT_DOUBLE_EQ(give, take);
     EXPECT_TRUE(cranePlaced);
-    // Single-robot choices were rejected by the reach bound, not by a failed search.
+    // Single-robot choices were rejected by the reach bounds (the planner's workspace check or
+    // the keyframe solver's face pre-check), not by a search that ran out of budget.
     for (const InfeasibleChoice &c : result.infeasible)
+    {
         if (c.sequence.find('|') == std::string::npos)
-            EXPECT_EQ(c.stage, "reach") << c.sequence << ": " << c.reason;
+        {
+            EXPECT_NE(c.reason.find("cannot"), std::string::npos) << c.sequence << ": " << c.reason;
+        }
+    }
 }

@@ -13,3 +13,6 @@ endif()
 if(TARGET stamp::keyframes)
   include(${CMAKE_CURRENT_SOURCE_DIR}/keyframes.cmake)
 endif()
+
+# the paper's assembly sweep (Tables I-II, Figs. 8, 9, 11, 12): stamp against fixed-time sampling.
+include(${CMAKE_CURRENT_SOURCE_DIR}/assembly.cmake)

@@ -51,3 +51,13 @@ if(TARGET stamp::tamp)
             ${CMAKE_CURRENT_BINARY_DIR}/report_browser)
   set_tests_properties(report_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 endif()
+
+# The assembly benchmark's OMPL logs (benchmarks/assembly.cmake) parse with Debian's
+# ompl_benchmark_statistics: a 2-part tower, one robot, both methods, then the SQLite runs table
+# must hold both runs, solved and validated. Skipped (77) without ompl_benchmark_statistics.
+if(STAMP_BUILD_BENCHMARKS AND TARGET stamp::tamp)
+  add_test(NAME assembly_benchmark_log
+    COMMAND sh -c "set -e; rm -rf \"$1\"; \"$0\" --scenarios tower --robots 1 --seeds 1 --parts 2 --time-limit 120 --no-plots --out \"$1\" >/dev/null; test -s \"$1/tower_m1.log\"; test -s \"$1/summary.md\"; command -v ompl_benchmark_statistics >/dev/null || exit 77; ompl_benchmark_statistics \"$1/tower_m1.log\" -d \"$1/runs.db\" >/dev/null; n=$(/usr/bin/python3 -c 'import sqlite3, sys; print(sqlite3.connect(sys.argv[1]).execute(\"select count(*), sum(solved), sum(validated), count(makespan_ratio) from runs\").fetchone())' \"$1/runs.db\"); echo \"runs (count, solved, validated, with ratio): $n\"; test \"$n\" = '(2, 2, 2, 2)'"
+            $<TARGET_FILE:assembly_benchmark> ${CMAKE_CURRENT_BINARY_DIR}/assembly_log)
+  set_tests_properties(assembly_benchmark_log PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+endif()

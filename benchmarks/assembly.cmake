@@ -1,0 +1,9 @@
+# Assembly benchmark (issue 7): the paper's Sec. V sweep (scenario x robots x method x seed) with
+# OMPL logs, a CSV, Markdown tables and plots. Included from benchmarks/CMakeLists.txt with
+# include(${CMAKE_CURRENT_SOURCE_DIR}/assembly.cmake); paths are relative to this file.
+if(TARGET stamp::tamp)
+  add_executable(assembly_benchmark ${CMAKE_CURRENT_LIST_DIR}/assembly_benchmark.cpp)
+  target_link_libraries(assembly_benchmark PRIVATE stamp::tamp stamp_warnings)
+  target_compile_definitions(assembly_benchmark PRIVATE
+    STAMP_BENCHMARK_SOURCE_DIR="${CMAKE_CURRENT_LIST_DIR}")
+endif()

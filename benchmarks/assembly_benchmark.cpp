@@ -1,0 +1,1148 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The assembly benchmark of the paper's Sec. V (tracker issue 7): a sweep over scenario (the
+// built-in scenes tower, wall, well, pavilion) x number of robots m x method (stamp's free switch
+// times, the fixed-time-sampling baseline) x seed. Every run loads the scene with m robots, plans
+// with its seed, and records the status, whether the plan passed the independent validator, the
+// planner's metrics (Table I split) and a lower bound on the makespan.
+//
+// Outputs in --out DIR:
+//   runs.csv (or runs.shard-I-of-N.csv with --shard)  one row per run, written as runs finish
+//   <scenario>_m<m>.log  OMPL benchmark log per (scenario, m), one "planner" per method
+//   summary.md           Table I (compute split) and Table II / Fig. 8 (makespan, speedup) in Markdown
+//   assembly_<scenario>_*.png  plots by plot_assembly.py (when python3 with matplotlib is present)
+//
+//   assembly_benchmark [--scenarios a,b] [--robots 1,2] [--methods stamp,fixed-time] [--seeds N]
+//                      [--seed-base N] [--time-limit S] [--period S] [--parts N] [--out DIR]
+//                      [--quick] [--shard I/N] [--no-plots]
+//   assembly_benchmark merge [--out DIR] [--no-plots] DIR...
+//
+// The runs are planned one after the other in this process (one planner at a time, so each run
+// has the machine's cores to itself as far as this program is concerned).
+#include <stamp/tamp/Planner.h>
+#include <stamp/tamp/SceneFile.h>
+
+#include <stamp/scene/Kinematics.h>
+
+#include <ompl/util/Console.h>
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <map>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#ifndef STAMP_BENCHMARK_SOURCE_DIR
+#define STAMP_BENCHMARK_SOURCE_DIR "."
+#endif
+
+namespace
+{
+    namespace fs = std::filesystem;
+    using namespace stamp::tamp;
+    constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+
+    // ------------------------------------------------------------------ options
+
+    struct Options
+    {
+        std::vector<std::string> scenarios{"tower", "wall", "well", "pavilion"};
+        std::vector<int> robots;  // empty: the paper's set per scenario
+        std::vector<std::string> methods{"stamp", "fixed-time"};
+        int seeds{0};  // 0: the paper's count per scenario
+        std::uint64_t seedBase{1};
+        double timeLimit{600.0};
+        double period{2.0};
+        int parts{0};  // 0: the whole building
+        std::string out{"assembly_out"};
+        bool quick{false};
+        int shardIndex{0};
+        int shardCount{1};
+        bool plots{true};
+        // merge mode
+        bool merge{false};
+        std::vector<std::string> mergeDirs;
+        bool outGiven{false};
+    };
+
+    [[noreturn]] void usage(const std::string &error, int code = 2)
+    {
+        if (!error.empty())
+            std::fprintf(stderr, "assembly_benchmark: %s\n", error.c_str());
+        std::fprintf(code == 0 ? stdout : stderr,
+                     "usage: assembly_benchmark [options]\n"
+                     "       assembly_benchmark merge [--out DIR] [--no-plots] DIR...\n"
+                     "  --scenarios a,b    built-in scenes (default tower,wall,well,pavilion)\n"
+                     "  --robots 1,2,4     robot counts m (default: tower/wall 1..10, well 1,5,6, pavilion 1,5,8)\n"
+                     "  --methods a,b      stamp, fixed-time (default both)\n"
+                     "  --seeds N          seeds per configuration (default 10 tower/wall, 5 well/pavilion)\n"
+                     "  --seed-base N      run k uses seed N + k (default 1)\n"
+                     "  --time-limit S     wall-clock limit per run (default 600; --quick 120)\n"
+                     "  --period S         switch period of fixed-time (default 2)\n"
+                     "  --parts N          plan only the first N parts of each building\n"
+                     "  --out DIR          output directory (default assembly_out)\n"
+                     "  --quick            tower and wall, m = 1, 2, 4, one seed\n"
+                     "  --shard I/N        run configurations I, I+N, I+2N, ... (0 <= I < N)\n"
+                     "  --no-plots         do not run plot_assembly.py\n"
+                     "merge: combine the runs*.csv of the given directories into --out (default the first)\n");
+        std::exit(code);
+    }
+
+    std::vector<std::string> splitList(const std::string &s, char sep = ',')
+    {
+        std::vector<std::string> out;
+        std::string item;
+        std::istringstream in(s);
+        while (std::getline(in, item, sep))
+            if (!item.empty())
+                out.push_back(item);
+        return out;
+    }
+
+    long parseInt(const std::string &value, const std::string &arg, long lo, long hi)
+    {
+        std::size_t used = 0;
+        long v = 0;
+        try
+        {
+            v = std::stol(value, &used);
+        }
+        catch (const std::logic_error &)
+        {
+            usage("invalid value '" + value + "' for " + arg);
+        }
+        if (used != value.size() || v < lo || v > hi)
+            usage("invalid value '" + value + "' for " + arg);
+        return v;
+    }
+
+    double parseDouble(const std::string &value, const std::string &arg, double lo, double hi)
+    {
+        std::size_t used = 0;
+        double v = 0.0;
+        try
+        {
+            v = std::stod(value, &used);
+        }
+        catch (const std::logic_error &)
+        {
+            usage("invalid value '" + value + "' for " + arg);
+        }
+        if (used != value.size() || !(v >= lo && v <= hi))
+            usage("invalid value '" + value + "' for " + arg);
+        return v;
+    }
+
+    Options parse(int argc, char **argv)
+    {
+        Options o;
+        int first = 1;
+        if (argc > 1 && std::string(argv[1]) == "merge")
+        {
+            o.merge = true;
+            first = 2;
+        }
+        bool timeGiven = false, scenariosGiven = false, robotsGiven = false, seedsGiven = false;
+        for (int i = first; i < argc; ++i)
+        {
+            const std::string arg = argv[i];
+            if (arg == "--help" || arg == "-h")
+                usage("", 0);
+            if (arg == "--quick")
+            {
+                o.quick = true;
+                continue;
+            }
+            if (arg == "--no-plots")
+            {
+                o.plots = false;
+                continue;
+            }
+            if (o.merge && arg.rfind("--", 0) != 0)
+            {
+                o.mergeDirs.push_back(arg);
+                continue;
+            }
+            if (i + 1 >= argc)
+                usage("missing value for '" + arg + "'");
+            const std::string value = argv[++i];
+            if (arg == "--out")
+            {
+                o.out = value;
+                o.outGiven = true;
+            }
+            else if (o.merge)
+                usage("merge takes only --out, --no-plots and directories, not '" + arg + "'");
+            else if (arg == "--scenarios")
+            {
+                o.scenarios = splitList(value);
+                scenariosGiven = true;
+            }
+            else if (arg == "--robots")
+            {
+                o.robots.clear();
+                for (const std::string &s : splitList(value))
+                    o.robots.push_back(static_cast<int>(parseInt(s, arg, 1, 100)));
+                robotsGiven = true;
+            }
+            else if (arg == "--methods")
+            {
+                o.methods = splitList(value);
+                for (const std::string &m : o.methods)
+                    if (m != "stamp" && m != "fixed-time")
+                        usage("--methods: unknown method '" + m + "' (known: stamp, fixed-time)");
+            }
+            else if (arg == "--seeds")
+            {
+                o.seeds = static_cast<int>(parseInt(value, arg, 1, 100000));
+                seedsGiven = true;
+            }
+            else if (arg == "--seed-base")
+                o.seedBase = static_cast<std::uint64_t>(parseInt(value, arg, 0, 1L << 40));
+            else if (arg == "--time-limit")
+            {
+                o.timeLimit = parseDouble(value, arg, 1e-3, 1e7);
+                timeGiven = true;
+            }
+            else if (arg == "--period")
+                o.period = parseDouble(value, arg, 0.1, 60.0);
+            else if (arg == "--parts")
+                o.parts = static_cast<int>(parseInt(value, arg, 1, 100000));
+            else if (arg == "--shard")
+            {
+                const std::size_t slash = value.find('/');
+                if (slash == std::string::npos)
+                    usage("--shard: expected I/N, got '" + value + "'");
+                o.shardIndex = static_cast<int>(parseInt(value.substr(0, slash), arg, 0, 100000));
+                o.shardCount = static_cast<int>(parseInt(value.substr(slash + 1), arg, 1, 100000));
+                if (o.shardIndex >= o.shardCount)
+                    usage("--shard: I must be smaller than N");
+            }
+            else
+                usage("unknown argument '" + arg + "'");
+        }
+        if (o.merge && o.mergeDirs.empty())
+            usage("merge: no directories given");
+        if (o.merge && !o.outGiven)
+            o.out = o.mergeDirs.front();
+        if (o.quick)
+        {
+            // Measured to finish in a few minutes on 2 loaded cores (benchmarks/README.md).
+            if (!scenariosGiven)
+                o.scenarios = {"tower", "wall"};
+            if (!robotsGiven)
+                o.robots = {1, 2, 4};
+            if (!seedsGiven)
+                o.seeds = 1;
+            if (!timeGiven)
+                o.timeLimit = 120.0;
+        }
+        if (o.scenarios.empty() || o.methods.empty())
+            usage("nothing to run");
+        return o;
+    }
+
+    std::vector<int> paperRobots(const std::string &scenario)
+    {
+        if (scenario == "well")
+            return {1, 5, 6};
+        if (scenario == "pavilion")
+            return {1, 5, 8};
+        return {1, 2, 3, 4, 5, 6, 7, 8, 9, 10};
+    }
+
+    int paperSeeds(const std::string &scenario)
+    {
+        return scenario == "well" || scenario == "pavilion" ? 5 : 10;
+    }
+
+    // ------------------------------------------------------------------ lower bound
+
+    /** An upper bound on the linear speed (m/s) of any point rigidly attached to the tool link
+        within \a extra metres of the tool origin: the tool point's velocity is sum_k J_k qdot_k,
+        so |v| <= sum_k |J_k| vmax_k (triangle inequality over the Jacobian's columns). A
+        prismatic column has norm 1; a revolute column's linear part is axis x r with |r| the
+        distance of the point from the joint, at most the lengths of the fixed offsets and the
+        largest prismatic travels between the joint and the tool, plus |X_link_tool| and
+        \a extra. Infinite when a prismatic joint beyond a revolute one is unbounded. */
+    double pointSpeedBound(const stamp::scene::RobotModel &model, const std::string &endEffector, double extra)
+    {
+        const stamp::scene::EndEffector &ee = model.endEffector(endEffector);
+        // Joints from the tool link back to the root.
+        std::vector<int> path;
+        for (int link = ee.link; link >= 0 && model.link(link).parentJoint >= 0;)
+        {
+            const int j = model.link(link).parentJoint;
+            path.push_back(j);
+            link = model.joint(j).parentLink;
+        }
+        double radius = ee.X_link_tool.translation().norm() + extra;  // from the tool link's frame
+        double speed = 0.0;
+        for (const int j : path)  // tool side first: radius grows towards the root
+        {
+            const stamp::scene::Joint &joint = model.joint(j);
+            if (joint.isActive())
+            {
+                if (joint.type == stamp::scene::JointType::Prismatic)
+                    speed += joint.maxVelocity;
+                else
+                    speed += joint.maxVelocity * radius;
+            }
+            // This joint's own motion and offset move everything tool-wards of its parent link.
+            if (joint.type == stamp::scene::JointType::Prismatic)
+                radius += std::max(std::abs(joint.lower), std::abs(joint.upper));
+            radius += joint.X_parent_joint.translation().norm();
+        }
+        return std::isfinite(speed) ? speed : kInf;
+    }
+
+    struct LowerBound
+    {
+        double single{0.0};       ///< s, (a): the slowest single part (approach + carry)
+        double carryShare{0.0};   ///< s, (b) with carries only (valid with handovers)
+        double workShare{0.0};    ///< s, (b) with the empty trips (valid for plans without handovers)
+        double toolSpeed{0.0};    ///< m/s, the largest bound on an empty tool's speed over the robots
+        double value(bool handovers) const { return std::max(single, handovers ? carryShare : workShare); }
+    };
+
+    /** Lower bound on the makespan of any plan of \a problem (see benchmarks/README.md). */
+    LowerBound makespanLowerBound(const Problem &problem)
+    {
+        ValidationOptions vopt;
+        // The tool origin lies on or inside the part's true surface up to this (validator).
+        const double graspSlack = vopt.graspTolerance + problem.contactSkin;
+        const std::size_t m = problem.robots.size();
+        std::vector<Eigen::Vector3d> toolStart(m);
+        std::vector<double> emptySpeed(m);
+        std::vector<bool> carrier(m);
+        for (std::size_t r = 0; r < m; ++r)
+        {
+            const RobotSetup &robot = problem.robots[r];
+            carrier[r] = robot.can("pick") || robot.can("place") || robot.can("handover");
+            stamp::scene::Kinematics fk(robot.model, robot.X_world_base);
+            fk.update(robot.initialConfiguration());
+            toolStart[r] = fk.toolPose(robot.model->endEffector(robot.endEffectorName())).translation();
+            emptySpeed[r] = pointSpeedBound(*robot.model, robot.endEffectorName(), 0.0);
+        }
+        const std::vector<Part> &parts = problem.building.parts;
+        const std::size_t n = parts.size();
+        std::vector<double> half(n), carry(n), approach(n, kInf);
+        for (std::size_t j = 0; j < n; ++j)
+        {
+            half[j] = boundingBox(parts[j].shape, Eigen::Isometry3d::Identity()).half.norm() + graspSlack;
+            double v = 0.0;
+            for (std::size_t r = 0; r < m; ++r)
+                if (carrier[r])
+                    v = std::max(v, pointSpeedBound(*problem.robots[r].model, problem.robots[r].endEffectorName(), half[j]));
+            const double d = (parts[j].X_world_goal.translation() - parts[j].X_world_start.translation()).norm();
+            carry[j] = v > 0.0 ? d / v : 0.0;
+            for (std::size_t r = 0; r < m; ++r)
+                if (carrier[r] && problem.robots[r].can("pick"))
+                {
+                    const double gap = std::max(0.0, (toolStart[r] - parts[j].X_world_start.translation()).norm() - half[j]);
+                    approach[j] = std::min(approach[j], gap / emptySpeed[r]);
+                }
+            if (!std::isfinite(approach[j]))
+                approach[j] = 0.0;
+        }
+        double vEmpty = 0.0;
+        for (std::size_t r = 0; r < m; ++r)
+            if (carrier[r])
+                vEmpty = std::max(vEmpty, emptySpeed[r]);
+        LowerBound b;
+        b.toolSpeed = vEmpty;
+        double carrySum = 0.0, workSum = 0.0;
+        for (std::size_t j = 0; j < n; ++j)
+        {
+            b.single = std::max(b.single, approach[j] + carry[j]);
+            // Before its pick, the picker either comes from its initial pose or from the goal of
+            // the part it placed last.
+            double in = approach[j];
+            for (std::size_t i = 0; i < n; ++i)
+                if (i != j && vEmpty > 0.0)
+                {
+                    const double gap = (parts[i].X_world_goal.translation() - parts[j].X_world_start.translation()).norm() -
+                                       half[i] - half[j];
+                    in = std::min(in, std::max(0.0, gap) / vEmpty);
+                }
+            carrySum += carry[j];
+            workSum += carry[j] + in;
+        }
+        const double count = static_cast<double>(std::max<std::size_t>(1, m));
+        b.carryShare = carrySum / count;
+        b.workShare = workSum / count;
+        return b;
+    }
+
+    // ------------------------------------------------------------------ runs
+
+    struct RunRecord
+    {
+        std::string scenario;
+        int parts{0};
+        int robots{0};
+        std::string method;
+        std::uint64_t seed{0};
+        std::string status;
+        bool solved{false};
+        bool validated{false};
+        double total{kNaN}, keyframes{kNaN}, pathPlanning{kNaN}, postprocess{kNaN}, validation{kNaN};
+        double makespan{kNaN}, lowerBound{kNaN}, ratio{kNaN}, busy{kNaN};
+        long partsPlaced{0}, tasks{0}, handovers{0}, tried{0}, infeasible{0}, revisited{0}, backtracks{0};
+        long keyframeSolves{0}, iterations{0};
+        double timeLimit{0.0};
+        std::string message;
+    };
+
+    /** The status enum of the logs: the planner's names, then "error" (the run threw). */
+    const std::vector<std::string> kStatuses{toString(PlanStatus::Solved), toString(PlanStatus::Infeasible),
+                                             toString(PlanStatus::TimeLimit), toString(PlanStatus::Cancelled),
+                                             toString(PlanStatus::InvalidPlan), "error"};
+
+    int statusIndex(const std::string &s)
+    {
+        for (std::size_t i = 0; i < kStatuses.size(); ++i)
+            if (kStatuses[i] == s)
+                return static_cast<int>(i);
+        return static_cast<int>(kStatuses.size() - 1);
+    }
+
+    const char *const kCsvHeader =
+        "scenario,parts,robots,method,seed,status,solved,validated,total_s,keyframes_s,path_planning_s,"
+        "postprocess_s,validation_s,makespan_s,lower_bound_s,makespan_ratio,busy_mean,parts_placed,tasks,"
+        "handovers,subproblems_tried,subproblems_infeasible,subproblems_revisited,backtracks,keyframe_solves,"
+        "planner_iterations,time_limit_s,message";
+
+    std::string num(double v, int digits = 4)
+    {
+        if (!std::isfinite(v))
+            return "nan";
+        char buf[64];
+        std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+        return buf;
+    }
+
+    std::string csvQuote(const std::string &s)
+    {
+        std::string out = "\"";
+        for (const char c : s)
+        {
+            if (c == '"')
+                out += "\"\"";
+            else if (c == '\n' || c == '\r')
+                out += ' ';
+            else
+                out += c;
+        }
+        return out + "\"";
+    }
+
+    std::string csvRow(const RunRecord &r)
+    {
+        std::ostringstream o;
+        o << r.scenario << ',' << r.parts << ',' << r.robots << ',' << r.method << ',' << r.seed << ',' << r.status
+          << ',' << (r.solved ? 1 : 0) << ',' << (r.validated ? 1 : 0) << ',' << num(r.total) << ','
+          << num(r.keyframes) << ',' << num(r.pathPlanning) << ',' << num(r.postprocess) << ','
+          << num(r.validation) << ',' << num(r.makespan) << ',' << num(r.lowerBound) << ',' << num(r.ratio) << ','
+          << num(r.busy) << ',' << r.partsPlaced << ',' << r.tasks << ',' << r.handovers << ',' << r.tried << ','
+          << r.infeasible << ',' << r.revisited << ',' << r.backtracks << ',' << r.keyframeSolves << ','
+          << r.iterations << ',' << num(r.timeLimit, 1) << ',' << csvQuote(r.message);
+        return o.str();
+    }
+
+    std::vector<std::string> csvFields(const std::string &line)
+    {
+        std::vector<std::string> fields(1);
+        bool quoted = false;
+        for (std::size_t i = 0; i < line.size(); ++i)
+        {
+            const char c = line[i];
+            if (quoted)
+            {
+                if (c == '"' && i + 1 < line.size() && line[i + 1] == '"')
+                {
+                    fields.back() += '"';
+                    ++i;
+                }
+                else if (c == '"')
+                    quoted = false;
+                else
+                    fields.back() += c;
+            }
+            else if (c == '"')
+                quoted = true;
+            else if (c == ',')
+                fields.emplace_back();
+            else
+                fields.back() += c;
+        }
+        return fields;
+    }
+
+    double toDouble(const std::string &s)
+    {
+        if (s.empty() || s == "nan")
+            return kNaN;
+        return std::stod(s);
+    }
+
+    std::vector<RunRecord> readCsv(const fs::path &file)
+    {
+        std::ifstream in(file);
+        if (!in)
+            throw std::runtime_error(file.string() + ": cannot open");
+        std::string line;
+        if (!std::getline(in, line) || line != kCsvHeader)
+            throw std::runtime_error(file.string() + ": not a runs CSV of this version (header differs)");
+        std::vector<RunRecord> runs;
+        int lineNo = 1;
+        while (std::getline(in, line))
+        {
+            ++lineNo;
+            if (line.empty())
+                continue;
+            const std::vector<std::string> f = csvFields(line);
+            if (f.size() != 28)
+                throw std::runtime_error(file.string() + ":" + std::to_string(lineNo) + ": expected 28 fields");
+            RunRecord r;
+            r.scenario = f[0];
+            r.parts = std::stoi(f[1]);
+            r.robots = std::stoi(f[2]);
+            r.method = f[3];
+            r.seed = std::stoull(f[4]);
+            r.status = f[5];
+            r.solved = f[6] == "1";
+            r.validated = f[7] == "1";
+            r.total = toDouble(f[8]);
+            r.keyframes = toDouble(f[9]);
+            r.pathPlanning = toDouble(f[10]);
+            r.postprocess = toDouble(f[11]);
+            r.validation = toDouble(f[12]);
+            r.makespan = toDouble(f[13]);
+            r.lowerBound = toDouble(f[14]);
+            r.ratio = toDouble(f[15]);
+            r.busy = toDouble(f[16]);
+            r.partsPlaced = std::stol(f[17]);
+            r.tasks = std::stol(f[18]);
+            r.handovers = std::stol(f[19]);
+            r.tried = std::stol(f[20]);
+            r.infeasible = std::stol(f[21]);
+            r.revisited = std::stol(f[22]);
+            r.backtracks = std::stol(f[23]);
+            r.keyframeSolves = std::stol(f[24]);
+            r.iterations = std::stol(f[25]);
+            r.timeLimit = toDouble(f[26]);
+            r.message = f[27];
+            runs.push_back(r);
+        }
+        return runs;
+    }
+
+    struct Config
+    {
+        std::string scenario;
+        int robots{0};
+        std::uint64_t seed{0};
+        std::string method;
+    };
+
+    /** All configurations in a fixed order (scenario, m, seed, method), so --shard I/N picks the
+        same runs on every machine; the methods alternate, so a slice holds both of them. */
+    std::vector<Config> configurations(const Options &o)
+    {
+        std::vector<Config> all;
+        for (const std::string &s : o.scenarios)
+        {
+            const std::vector<int> ms = o.robots.empty() ? paperRobots(s) : o.robots;
+            const int seeds = o.seeds > 0 ? o.seeds : paperSeeds(s);
+            for (const int m : ms)
+                for (int k = 0; k < seeds; ++k)
+                    for (const std::string &method : o.methods)
+                        all.push_back({s, m, o.seedBase + static_cast<std::uint64_t>(k), method});
+        }
+        return all;
+    }
+
+    RunRecord runOne(const Config &c, const Options &o, const Problem &problem, const LowerBound &bound)
+    {
+        RunRecord r;
+        r.scenario = c.scenario;
+        r.parts = static_cast<int>(problem.building.parts.size());
+        r.robots = c.robots;
+        r.method = c.method;
+        r.seed = c.seed;
+        r.timeLimit = o.timeLimit;
+        PlannerOptions options;
+        options.seed = c.seed;
+        options.timeLimit = o.timeLimit;
+        options.timing = c.method == "stamp" ? SwitchTiming::Free : SwitchTiming::FixedPeriod;
+        options.fixedPeriod = o.period;
+        try
+        {
+            const PlanResult result = plan(problem, options);
+            const PlanMetrics &mt = result.plan.metrics;
+            r.status = toString(result.status);
+            r.solved = result.solved();
+            r.validated = result.solved() && result.validation.ok;
+            r.total = mt.totalSeconds;
+            r.keyframes = mt.keyframeSeconds;
+            r.pathPlanning = mt.pathPlanningSeconds;
+            r.postprocess = mt.postprocessSeconds;
+            r.validation = mt.validationSeconds;
+            r.partsPlaced = static_cast<long>(result.plan.placementOrder.size());
+            r.tasks = static_cast<long>(result.plan.tasks.size());
+            for (const TaskRecord &t : result.plan.tasks)
+                if (t.kind == stamp::keyframes::TaskKind::HandoverTake)
+                    ++r.handovers;
+            r.tried = mt.subproblemsTried;
+            r.infeasible = mt.subproblemsInfeasible;
+            r.revisited = mt.subproblemsRevisited;
+            r.backtracks = mt.backtracks;
+            r.keyframeSolves = mt.keyframeSolves;
+            r.iterations = mt.plannerIterations;
+            if (!mt.busyFraction.empty())
+            {
+                double sum = 0.0;
+                for (const double b : mt.busyFraction)
+                    sum += b;
+                r.busy = sum / static_cast<double>(mt.busyFraction.size());
+            }
+            r.lowerBound = bound.value(r.handovers > 0);
+            if (r.solved)
+            {
+                r.makespan = mt.makespan;
+                if (r.lowerBound > 0.0)
+                    r.ratio = r.makespan / r.lowerBound;
+            }
+            r.message = result.message;
+            if (result.solved() && !result.validation.ok)
+                r.message += " | " + result.validation.summary();
+        }
+        catch (const std::exception &e)
+        {
+            r.status = "error";
+            r.message = e.what();
+        }
+        return r;
+    }
+
+    // ------------------------------------------------------------------ statistics and outputs
+
+    /** Percentile by linear interpolation between order statistics (numpy's default). */
+    double percentile(std::vector<double> v, double p)
+    {
+        v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
+        if (v.empty())
+            return kNaN;
+        std::sort(v.begin(), v.end());
+        const double pos = p * static_cast<double>(v.size() - 1);
+        const std::size_t lo = static_cast<std::size_t>(std::floor(pos));
+        const std::size_t hi = std::min(lo + 1, v.size() - 1);
+        return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+    }
+
+    std::string medianCell(const std::vector<double> &v, int digits = 2)
+    {
+        const double med = percentile(v, 0.5);
+        if (!std::isfinite(med))
+            return "–";
+        return num(med, digits) + " [" + num(percentile(v, 0.25), digits) + ", " + num(percentile(v, 0.75), digits) + "]";
+    }
+
+    using Group = std::vector<const RunRecord *>;
+    /** stamp before the baseline, as in the paper's tables. */
+    struct MethodLess
+    {
+        bool operator()(const std::string &a, const std::string &b) const
+        {
+            return std::make_pair(a != "stamp", a) < std::make_pair(b != "stamp", b);
+        }
+    };
+    using MethodGroups = std::map<std::string, Group, MethodLess>;
+    /** (scenario, m) -> method -> runs, scenarios in the paper's order. */
+    using Grouped = std::map<std::pair<int, int>, MethodGroups>;
+
+    int scenarioOrder(const std::string &s)
+    {
+        static const std::vector<std::string> order{"tower", "wall", "well", "pavilion"};
+        const auto it = std::find(order.begin(), order.end(), s);
+        return it == order.end() ? 100 : static_cast<int>(it - order.begin());
+    }
+
+    struct Grouping
+    {
+        std::vector<std::string> scenarioNames;  // index -> name
+        Grouped groups;
+    };
+
+    Grouping group(const std::vector<RunRecord> &runs)
+    {
+        Grouping g;
+        std::vector<std::string> names;
+        for (const RunRecord &r : runs)
+            if (std::find(names.begin(), names.end(), r.scenario) == names.end())
+                names.push_back(r.scenario);
+        std::stable_sort(names.begin(), names.end(),
+                         [](const std::string &a, const std::string &b) { return scenarioOrder(a) < scenarioOrder(b); });
+        g.scenarioNames = names;
+        for (const RunRecord &r : runs)
+        {
+            const int s = static_cast<int>(std::find(names.begin(), names.end(), r.scenario) - names.begin());
+            g.groups[{s, r.robots}][r.method].push_back(&r);
+        }
+        return g;
+    }
+
+    template <typename F>
+    std::vector<double> solvedValues(const Group &runs, F f)
+    {
+        std::vector<double> v;
+        for (const RunRecord *r : runs)
+            if (r->solved)
+                v.push_back(f(*r));
+        return v;
+    }
+
+    std::string hostName()
+    {
+        char buf[256] = {0};
+        if (::gethostname(buf, sizeof buf - 1) != 0)
+            return "unknown";
+        return buf;
+    }
+
+    std::string cpuInfo()
+    {
+        std::ifstream in("/proc/cpuinfo");
+        std::string line, model;
+        int cores = 0;
+        while (std::getline(in, line))
+        {
+            if (line.rfind("model name", 0) == 0 && model.empty())
+                model = line.substr(line.find(':') + 2);
+            if (line.rfind("processor", 0) == 0)
+                ++cores;
+        }
+        return (model.empty() ? std::string("unknown CPU") : model) + ", " + std::to_string(cores) + " logical cores";
+    }
+
+    std::string nowString()
+    {
+        const std::time_t t = std::time(nullptr);
+        char buf[64];
+        std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M:%S", std::localtime(&t));
+        return buf;
+    }
+
+    void writeAtomically(const fs::path &file, const std::string &content)
+    {
+        const fs::path tmp = file.string() + ".tmp";
+        {
+            std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+            f << content;
+            f.close();
+            if (!f)
+                throw std::runtime_error("cannot write " + tmp.string());
+        }
+        fs::rename(tmp, file);
+    }
+
+    /** One OMPL benchmark log (the format ompl_benchmark_statistics reads) per (scenario, m). */
+    std::string omplLog(const std::string &scenario, int m, const MethodGroups &methods)
+    {
+        const RunRecord &any = *methods.begin()->second.front();
+        std::size_t maxRuns = 0;
+        double totalTime = 0.0;
+        std::uint64_t minSeed = std::numeric_limits<std::uint64_t>::max();
+        for (const auto &[name, runs] : methods)
+        {
+            maxRuns = std::max(maxRuns, runs.size());
+            for (const RunRecord *r : runs)
+            {
+                if (std::isfinite(r->total))
+                    totalTime += r->total;
+                minSeed = std::min(minSeed, r->seed);
+            }
+        }
+        std::ostringstream o;
+        o << "stamp version 0.1\n";
+        o << "Experiment assembly_" << scenario << "_m" << m << "\n";
+        o << "3 experiment properties\n";
+        o << "scenario VARCHAR(128) = " << scenario << "\n";
+        o << "parts INTEGER = " << any.parts << "\n";
+        o << "robots INTEGER = " << m << "\n";
+        o << "Running on " << hostName() << "\n";
+        o << "Starting at " << nowString() << "\n";
+        o << "<<<|\nassembly_benchmark: built-in scene '" << scenario << "' with " << m << " robots, " << any.parts
+          << " parts; one planner per method (stamp: free switch times; fixed-time: switches at multiples of the "
+             "period); run k uses seed base + k\n|>>>\n";
+        o << "<<<|\n" << cpuInfo() << "\n|>>>\n";
+        o << (minSeed == std::numeric_limits<std::uint64_t>::max() ? 0 : minSeed) << " is the random seed\n";
+        o << any.timeLimit << " seconds per run\n";
+        o << "0 MB per run\n";
+        o << maxRuns << " runs per planner\n";
+        o << totalTime << " seconds spent to collect the data\n";
+        o << "1 enum type\n";
+        o << "status";
+        for (const std::string &s : kStatuses)
+            o << '|' << s;
+        o << "\n";
+        o << methods.size() << " planners\n";
+        for (const auto &[name, runs] : methods)
+        {
+            o << name << "\n";
+            o << "1 common properties\n";
+            o << "timing = " << (name == "stamp" ? "free" : "fixed period") << "\n";
+            // Names become SQL columns: letters, digits and spaces only.
+            o << "23 properties for each run\n"
+                 "time REAL\n"
+                 "keyframes time REAL\n"
+                 "path planning time REAL\n"
+                 "postprocessing time REAL\n"
+                 "validation time REAL\n"
+                 "makespan REAL\n"
+                 "lower bound REAL\n"
+                 "makespan ratio REAL\n"
+                 "solved BOOLEAN\n"
+                 "validated BOOLEAN\n"
+                 "status ENUM\n"
+                 "seed INTEGER\n"
+                 "parts placed INTEGER\n"
+                 "tasks INTEGER\n"
+                 "handovers INTEGER\n"
+                 "subproblems tried INTEGER\n"
+                 "subproblems infeasible INTEGER\n"
+                 "subproblems revisited INTEGER\n"
+                 "backtracks INTEGER\n"
+                 "keyframe solves INTEGER\n"
+                 "planner iterations INTEGER\n"
+                 "busy fraction REAL\n"
+                 "time limit REAL\n";
+            o << runs.size() << " runs\n";
+            for (const RunRecord *r : runs)
+            {
+                o << num(r->total) << "; " << num(r->keyframes) << "; " << num(r->pathPlanning) << "; "
+                  << num(r->postprocess) << "; " << num(r->validation) << "; " << num(r->makespan) << "; "
+                  << num(r->lowerBound) << "; " << num(r->ratio) << "; " << (r->solved ? 1 : 0) << "; "
+                  << (r->validated ? 1 : 0) << "; " << statusIndex(r->status) << "; " << r->seed << "; "
+                  << r->partsPlaced << "; " << r->tasks << "; " << r->handovers << "; " << r->tried << "; "
+                  << r->infeasible << "; " << r->revisited << "; " << r->backtracks << "; " << r->keyframeSolves
+                  << "; " << r->iterations << "; " << num(r->busy) << "; " << num(r->timeLimit, 1) << "; \n";
+            }
+            o << ".\n";
+        }
+        return o.str();
+    }
+
+    std::string summaryMarkdown(const std::vector<RunRecord> &runs, const std::string &command, double wallSeconds)
+    {
+        const Grouping g = group(runs);
+        std::ostringstream o;
+        o << "# Assembly benchmark (paper Sec. V, Tables I and II)\n\n";
+        o << "Host: " << hostName() << ", " << cpuInfo() << ". Written " << nowString() << " by `" << command << "`";
+        if (wallSeconds > 0.0)
+            o << " in " << num(wallSeconds / 60.0, 1) << " min of wall time";
+        o << ". " << runs.size() << " runs, planned one at a time.\n\n";
+        o << "Times are medians [25th, 75th percentile] in seconds over the **solved** runs of each cell; "
+             "`solved` counts runs that ended Solved (every part placed, validator passed), `valid` the runs "
+             "whose plan passed the independent validator. Unsolved runs are listed at the end.\n\n";
+
+        o << "## Table I: computation time\n\n";
+        o << "| scenario | parts | m | method | solved | valid | keyframes | path planning | post-processing | "
+             "validation | total |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
+        for (const auto &[key, methods] : g.groups)
+            for (const auto &[method, group] : methods)
+            {
+                int solved = 0, valid = 0;
+                for (const RunRecord *r : group)
+                {
+                    solved += r->solved ? 1 : 0;
+                    valid += r->validated ? 1 : 0;
+                }
+                o << "| " << g.scenarioNames[static_cast<std::size_t>(key.first)] << " | " << group.front()->parts
+                  << " | " << key.second << " | " << method << " | " << solved << "/" << group.size() << " | " << valid
+                  << "/" << group.size() << " | "
+                  << medianCell(solvedValues(group, [](const RunRecord &r) { return r.keyframes; })) << " | "
+                  << medianCell(solvedValues(group, [](const RunRecord &r) { return r.pathPlanning; })) << " | "
+                  << medianCell(solvedValues(group, [](const RunRecord &r) { return r.postprocess; })) << " | "
+                  << medianCell(solvedValues(group, [](const RunRecord &r) { return r.validation; })) << " | "
+                  << medianCell(solvedValues(group, [](const RunRecord &r) { return r.total; })) << " |\n";
+            }
+
+        o << "\n## Relative computation time (Fig. 9 / 11)\n\n";
+        o << "Share of the summed total over the solved runs of a cell; `other` is the rest of the wall clock "
+             "(search bookkeeping, scene and collision-world updates, problem setup).\n\n";
+        o << "| scenario | m | method | keyframes | path planning | post-processing | validation | other |\n"
+             "|---|---|---|---|---|---|---|---|\n";
+        for (const auto &[key, methods] : g.groups)
+            for (const auto &[method, group] : methods)
+            {
+                double k = 0, p = 0, q = 0, v = 0, t = 0;
+                for (const RunRecord *r : group)
+                    if (r->solved)
+                    {
+                        k += r->keyframes;
+                        p += r->pathPlanning;
+                        q += r->postprocess;
+                        v += r->validation;
+                        t += r->total;
+                    }
+                auto pct = [&](double x) { return t > 0.0 ? num(100.0 * x / t, 1) + " %" : std::string("–"); };
+                o << "| " << g.scenarioNames[static_cast<std::size_t>(key.first)] << " | " << key.second << " | "
+                  << method << " | " << pct(k) << " | " << pct(p) << " | " << pct(q) << " | " << pct(v) << " | "
+                  << pct(t - k - p - q - v) << " |\n";
+            }
+
+        o << "\n## Table II / Fig. 8: makespan (execution time)\n\n";
+        o << "Makespan in seconds of the solved runs; speedup = median fixed-time makespan / median stamp "
+             "makespan; bound = the lower bound of benchmarks/README.md, ratio = makespan / bound per run.\n\n";
+        o << "| scenario | m | stamp makespan | fixed-time makespan | speedup | stamp bound | stamp ratio | "
+             "fixed-time ratio |\n|---|---|---|---|---|---|---|---|\n";
+        for (const auto &[key, methods] : g.groups)
+        {
+            static const Group none;
+            const auto find = [&](const std::string &m) -> const Group & {
+                const auto it = methods.find(m);
+                return it == methods.end() ? none : it->second;
+            };
+            const Group &st = find("stamp");
+            const Group &ft = find("fixed-time");
+            const auto makespan = [](const RunRecord &r) { return r.makespan; };
+            const auto ratio = [](const RunRecord &r) { return r.ratio; };
+            const auto bound = [](const RunRecord &r) { return r.lowerBound; };
+            const double ms = percentile(solvedValues(st, makespan), 0.5);
+            const double mf = percentile(solvedValues(ft, makespan), 0.5);
+            o << "| " << g.scenarioNames[static_cast<std::size_t>(key.first)] << " | " << key.second << " | "
+              << medianCell(solvedValues(st, makespan), 1) << " | " << medianCell(solvedValues(ft, makespan), 1)
+              << " | " << (std::isfinite(ms) && std::isfinite(mf) && ms > 0 ? num(mf / ms, 2) + "×" : "–") << " | "
+              << medianCell(solvedValues(st, bound), 1) << " | " << medianCell(solvedValues(st, ratio), 1) << " | "
+              << medianCell(solvedValues(ft, ratio), 1) << " |\n";
+        }
+
+        o << "\n## Unsolved or invalid runs\n\n";
+        int failures = 0;
+        for (const RunRecord &r : runs)
+            if (!r.solved || !r.validated)
+            {
+                if (failures++ == 0)
+                    o << "| scenario | m | method | seed | status | parts placed | total (s) | message |\n"
+                         "|---|---|---|---|---|---|---|---|\n";
+                std::string msg = r.message;
+                std::replace(msg.begin(), msg.end(), '|', '/');
+                if (msg.size() > 200)
+                    msg = msg.substr(0, 197) + "...";
+                o << "| " << r.scenario << " | " << r.robots << " | " << r.method << " | " << r.seed << " | "
+                  << r.status << " | " << r.partsPlaced << "/" << r.parts << " | " << num(r.total, 1) << " | " << msg
+                  << " |\n";
+            }
+        if (failures == 0)
+            o << "None: every run was solved and validated.\n";
+        return o.str();
+    }
+
+    /** The first python3 that has matplotlib: the one on PATH, else Debian's (a pyenv or venv
+        python3 on PATH often lacks the Debian package python3-matplotlib). Empty when none. */
+    std::string pythonWithMatplotlib()
+    {
+        for (const char *python : {"python3", "/usr/bin/python3"})
+            if (std::system((std::string(python) + " -c 'import matplotlib' >/dev/null 2>&1").c_str()) == 0)
+                return python;
+        return {};
+    }
+
+    std::string shellQuote(const std::string &s)
+    {
+        std::string out = "'";
+        for (const char c : s)
+            out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+        return out + "'";
+    }
+
+    /** Logs, summary.md and plots from all runs. */
+    void writeReports(const std::vector<RunRecord> &runs, const Options &o, const std::string &command,
+                      double wallSeconds)
+    {
+        const fs::path out(o.out);
+        const Grouping g = group(runs);
+        for (const auto &[key, methods] : g.groups)
+        {
+            const std::string scenario = g.scenarioNames[static_cast<std::size_t>(key.first)];
+            writeAtomically(out / (scenario + "_m" + std::to_string(key.second) + ".log"),
+                            omplLog(scenario, key.second, methods));
+        }
+        const std::string md = summaryMarkdown(runs, command, wallSeconds);
+        writeAtomically(out / "summary.md", md);
+        std::printf("\n%s\n", md.c_str());
+        if (!o.plots)
+            return;
+        const std::string script = std::string(STAMP_BENCHMARK_SOURCE_DIR) + "/plot_assembly.py";
+        const std::string python = pythonWithMatplotlib();
+        if (!fs::exists(script) || python.empty())
+        {
+            std::fprintf(stderr, "assembly_benchmark: plots skipped (needs python3 with matplotlib and %s)\n",
+                         script.c_str());
+            return;
+        }
+        const std::string cmd = python + " " + shellQuote(script) + " " + shellQuote((out / "runs.csv").string()) + " " +
+                                shellQuote(out.string());
+        if (std::system(cmd.c_str()) != 0)
+            std::fprintf(stderr, "assembly_benchmark: plot_assembly.py failed (the tables and logs are written)\n");
+    }
+
+    std::string joinArgs(int argc, char **argv)
+    {
+        std::string s = "assembly_benchmark";
+        for (int i = 1; i < argc; ++i)
+            s += std::string(" ") + argv[i];
+        return s;
+    }
+
+    void writeCsv(const fs::path &file, const std::vector<RunRecord> &runs)
+    {
+        std::string content = std::string(kCsvHeader) + "\n";
+        for (const RunRecord &r : runs)
+            content += csvRow(r) + "\n";
+        writeAtomically(file, content);
+    }
+
+    int runMerge(const Options &o, const std::string &command)
+    {
+        // Later files win for a repeated (scenario, m, method, seed, parts), so a re-run shard
+        // replaces the earlier one.
+        std::map<std::tuple<std::string, int, std::string, std::uint64_t, int>, RunRecord> byKey;
+        for (const std::string &dir : o.mergeDirs)
+        {
+            std::vector<fs::path> files;
+            for (const auto &entry : fs::directory_iterator(dir))
+            {
+                const std::string name = entry.path().filename().string();
+                if (name.rfind("runs", 0) == 0 && entry.path().extension() == ".csv")
+                    files.push_back(entry.path());
+            }
+            std::sort(files.begin(), files.end());
+            for (const fs::path &f : files)
+                for (RunRecord &r : readCsv(f))
+                    byKey[{r.scenario, r.robots, r.method, r.seed, r.parts}] = r;
+        }
+        std::vector<RunRecord> runs;
+        for (auto &[key, r] : byKey)
+            runs.push_back(r);
+        std::stable_sort(runs.begin(), runs.end(), [](const RunRecord &a, const RunRecord &b) {
+            return std::make_tuple(scenarioOrder(a.scenario), a.scenario, a.robots, a.seed, a.method) <
+                   std::make_tuple(scenarioOrder(b.scenario), b.scenario, b.robots, b.seed, b.method);
+        });
+        if (runs.empty())
+            throw std::runtime_error("merge: no runs*.csv with runs found");
+        fs::create_directories(o.out);
+        writeCsv(fs::path(o.out) / "runs.csv", runs);
+        writeReports(runs, o, command, 0.0);
+        std::fprintf(stderr, "merged %zu runs into %s\n", runs.size(), o.out.c_str());
+        return 0;
+    }
+
+    int runSweep(const Options &o, const std::string &command)
+    {
+        const auto t0 = std::chrono::steady_clock::now();
+        const std::vector<Config> all = configurations(o);
+        std::vector<Config> mine;
+        for (std::size_t i = static_cast<std::size_t>(o.shardIndex); i < all.size(); i += static_cast<std::size_t>(o.shardCount))
+            mine.push_back(all[i]);
+        fs::create_directories(o.out);
+        const bool sharded = o.shardCount > 1;
+        const fs::path csv = fs::path(o.out) / (sharded ? "runs.shard-" + std::to_string(o.shardIndex) + "-of-" +
+                                                              std::to_string(o.shardCount) + ".csv"
+                                                        : std::string("runs.csv"));
+        std::fprintf(stderr, "assembly_benchmark: %zu of %zu runs, time limit %.0f s each, rows to %s\n", mine.size(),
+                     all.size(), o.timeLimit, csv.string().c_str());
+
+        // Problems and their bounds are the same for every seed and method.
+        std::map<std::pair<std::string, int>, std::pair<Problem, LowerBound>> problems;
+        std::vector<RunRecord> runs;
+        std::ofstream rows(csv, std::ios::trunc);
+        rows << kCsvHeader << "\n" << std::flush;
+        for (std::size_t i = 0; i < mine.size(); ++i)
+        {
+            const Config &c = mine[i];
+            const auto key = std::make_pair(c.scenario, c.robots);
+            RunRecord r;
+            try
+            {
+                auto it = problems.find(key);
+                if (it == problems.end())
+                {
+                    SceneOverrides overrides;
+                    overrides.robots = c.robots;
+                    if (o.parts > 0)
+                        overrides.parts = o.parts;
+                    Problem p = loadSceneFile(resolveScenePath(c.scenario), overrides);
+                    const LowerBound b = makespanLowerBound(p);
+                    std::fprintf(stderr,
+                                 "%s m=%d: %zu parts; makespan bound: one part %.2f s, carries / m %.2f s, "
+                                 "(carries + empty trips) / m %.2f s (tool speed <= %.2f m/s)\n",
+                                 c.scenario.c_str(), c.robots, p.building.parts.size(), b.single, b.carryShare,
+                                 b.workShare, b.toolSpeed);
+                    it = problems.emplace(key, std::make_pair(std::move(p), b)).first;
+                }
+                r = runOne(c, o, it->second.first, it->second.second);
+            }
+            catch (const std::exception &e)
+            {
+                // A scene that cannot be loaded with m robots is a failed run, not a crash of the sweep.
+                r.scenario = c.scenario;
+                r.robots = c.robots;
+                r.method = c.method;
+                r.seed = c.seed;
+                r.timeLimit = o.timeLimit;
+                r.status = "error";
+                r.message = e.what();
+            }
+            std::fprintf(stderr, "[%zu/%zu] %s m=%d %s seed %llu: %s%s, total %.1f s, makespan %s s (bound %s)%s%s\n",
+                         i + 1, mine.size(), c.scenario.c_str(), c.robots, c.method.c_str(),
+                         static_cast<unsigned long long>(c.seed), r.status.c_str(),
+                         r.solved ? (r.validated ? ", valid" : ", INVALID") : "", r.total, num(r.makespan, 1).c_str(),
+                         num(r.lowerBound, 1).c_str(), r.solved ? "" : ": ", r.solved ? "" : r.message.c_str());
+            rows << csvRow(r) << "\n" << std::flush;
+            runs.push_back(r);
+        }
+        rows.close();
+        const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        std::fprintf(stderr, "assembly_benchmark: %zu runs in %.1f s\n", runs.size(), wall);
+        if (sharded)
+        {
+            std::fprintf(stderr, "shard written; combine the shards with: assembly_benchmark merge --out DIR DIR1 DIR2 ...\n");
+            return 0;
+        }
+        writeReports(runs, o, command, wall);
+        return 0;
+    }
+}  // namespace
+
+int main(int argc, char **argv)
+{
+    const Options o = parse(argc, argv);
+    ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
+    const std::string command = joinArgs(argc, argv);
+    try
+    {
+        return o.merge ? runMerge(o, command) : runSweep(o, command);
+    }
+    catch (const std::exception &e)
+    {
+        std::fprintf(stderr, "assembly_benchmark: %s\n", e.what());
+        return 2;
+    }
+}

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cstdio>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -91,6 +92,31 @@ namespace stamp::tamp
             return std::filesystem::path(model.sourcePath()).stem().string();
         }
 
+        /** FNV-1a (64 bit) over the robot's URDF and sidecar bytes: a plan is only re-checked
+            against the robot it was made for (an edited model changes the collision geometry
+            without changing anything else the file records). */
+        std::string modelDigest(const scene::RobotModel &model)
+        {
+            std::uint64_t h = 14695981039346656037ull;
+            for (const std::string &path : {model.sourcePath(), model.sidecarPath()})
+            {
+                if (path.empty())
+                    continue;
+                std::ifstream f(path, std::ios::binary);
+                char c;
+                while (f.get(c))
+                {
+                    h ^= static_cast<unsigned char>(c);
+                    h *= 1099511628211ull;
+                }
+                h ^= 0xff;  // separates the files
+                h *= 1099511628211ull;
+            }
+            char buf[32];
+            std::snprintf(buf, sizeof buf, "fnv1a64:%016llx", static_cast<unsigned long long>(h));
+            return buf;
+        }
+
         ojson problemJson(const Problem &problem)
         {
             ojson j;
@@ -104,6 +130,7 @@ namespace stamp::tamp
                 o["name"] = r.name;
                 o["model"] = modelName(*r.model);
                 o["urdf"] = r.model->sourcePath();
+                o["model_digest"] = modelDigest(*r.model);
                 o["base"] = pose(r.X_world_base);
                 o["end_effector"] = r.endEffectorName();
                 ojson names = ojson::array();
@@ -534,6 +561,14 @@ namespace stamp::tamp
             catch (const std::exception &e)
             {
                 in.fail(Reader::sub(ptr, "model"), std::string("cannot load robot model '") + model + "': " + e.what());
+            }
+            if (o.contains("model_digest"))
+            {
+                const std::string digest = in.string(o, ptr, "model_digest");
+                if (digest != modelDigest(*robot.model))
+                    in.fail(Reader::sub(ptr, "model_digest"),
+                            "robot model '" + model + "' (" + robot.model->sourcePath() +
+                                " and its sidecar) differs from the one the plan was made with");
             }
             robot.X_world_base = in.pose(in.at(o, ptr, "base"), Reader::sub(ptr, "base"));
             robot.endEffector = in.string(o, ptr, "end_effector");

@@ -174,6 +174,11 @@ TEST_F(PlanIO, ReadingErrorsNameFileAndJsonPath)
     j["problem"]["robots"][0]["urdf"] = "/nonexistent/r2d2.urdf";
     EXPECT_NE(errorOf(j.dump()).find("/problem/robots/0/model: cannot load robot model 'r2d2'"), std::string::npos)
         << errorOf(j.dump());
+    j = nlohmann::json::parse(text);
+    j["problem"]["robots"][0]["model_digest"] = "fnv1a64:0000000000000000";
+    EXPECT_NE(errorOf(j.dump()).find("/problem/robots/0/model_digest: robot model 'mobile_manipulator'"),
+              std::string::npos)
+        << errorOf(j.dump());
     EXPECT_THROW(readPlanJson("/nonexistent/plan.json"), PlanFileError);
 }
 

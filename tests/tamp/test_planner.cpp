@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
+
 #include <ompl/util/Console.h>
 
 using namespace stamp;
@@ -291,4 +293,34 @@ TEST(Planner, HandoverArmToCraneWhenNeitherCanAlone)
             EXPECT_NE(c.reason.find("cannot"), std::string::npos) << c.sequence << ": " << c.reason;
         }
     }
+}
+
+TEST(Planner, CancelFlagAndTimeLimitEndTheSolveCleanly)
+{
+    // Cancelled from the progress callback once the first part is placed: the solve stops at the
+    // next check and reports what it has, without a plan claiming success.
+    std::atomic<bool> cancel{false};
+    PlannerOptions options;
+    options.seed = 3;
+    options.cancel = &cancel;
+    std::vector<std::size_t> placedSeen;
+    options.progress = [&](const PlannerProgress &p) {
+        placedSeen.push_back(p.partsPlaced);
+        EXPECT_EQ(p.partsTotal, 6u);
+        if (p.partsPlaced >= 1)
+            cancel = true;
+    };
+    const PlanResult cancelled = plan(smallWall(2), options);
+    EXPECT_EQ(cancelled.status, PlanStatus::Cancelled) << describe(cancelled);
+    EXPECT_GE(cancelled.plan.placementOrder.size(), 1u);
+    EXPECT_LT(cancelled.plan.placementOrder.size(), 6u);
+    ASSERT_FALSE(placedSeen.empty());
+
+    // A time limit far too short for six bricks: TimeLimit, with the reason in the message.
+    PlannerOptions hurried;
+    hurried.timeLimit = 0.05;
+    const PlanResult late = plan(smallWall(2), hurried);
+    EXPECT_EQ(late.status, PlanStatus::TimeLimit) << describe(late);
+    EXPECT_NE(late.message.find("time limit"), std::string::npos) << late.message;
+    EXPECT_LT(late.plan.metrics.totalSeconds, 5.0);
 }

@@ -2,6 +2,7 @@
 // Alg. 1 (the decomposition with backtracking) and Alg. 2 (one subproblem) of the paper.
 #include <stamp/tamp/Planner.h>
 
+#include "PlannerSupport.h"
 #include "SegmentPlanner.h"
 
 #include <stamp/tamp/AssemblyGraph.h>
@@ -54,18 +55,9 @@ namespace stamp::tamp
 
     namespace
     {
-        using Clock = std::chrono::steady_clock;
+        using detail::Clock;
+        using detail::secondsSince;
         constexpr double kInf = std::numeric_limits<double>::infinity();
-
-        double secondsSince(Clock::time_point t0)
-        {
-            return std::chrono::duration<double>(Clock::now() - t0).count();
-        }
-
-        bool endsWith(const std::string &s, const std::string &suffix)
-        {
-            return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-        }
 
         /** Order of planning within one switch time: the give before the take, the take before
             anything that needs the part in the taker's hand. */
@@ -598,17 +590,8 @@ namespace stamp::tamp
             const double tStart = timeline.plannedUntil(r);
             const Eigen::VectorXd qStart = timeline.robotConfigurationAt(r, tStart);
             Eigen::VectorXd qLeave = model.home();
-            const auto names = model.variableNames();
-            int ix = -1, iy = -1, iyaw = -1;
-            for (std::size_t k = 0; k < names.size(); ++k)
-            {
-                if (endsWith(names[k], "base_x"))
-                    ix = static_cast<int>(k);
-                else if (endsWith(names[k], "base_y"))
-                    iy = static_cast<int>(k);
-                else if (endsWith(names[k], "base_yaw"))
-                    iyaw = static_cast<int>(k);
-            }
+            const detail::BaseJoints base = detail::baseJoints(model);
+            const int ix = base.x, iy = base.y, iyaw = base.yaw;
             if (ix >= 0 && iy >= 0)
             {
                 // Back off horizontally, away from the part's goal, in the base frame.
@@ -686,15 +669,10 @@ namespace stamp::tamp
             has them, else the fixed base pose. */
         Eigen::Vector3d basePosition(std::size_t r, const Eigen::VectorXd &q) const
         {
-            const auto names = scene->robot(r).model().variableNames();
+            const detail::BaseJoints base = detail::baseJoints(scene->robot(r).model());
             Eigen::Vector3d local = Eigen::Vector3d::Zero();
-            for (std::size_t k = 0; k < names.size(); ++k)
-            {
-                if (endsWith(names[k], "base_x"))
-                    local.x() = q[static_cast<Eigen::Index>(k)];
-                else if (endsWith(names[k], "base_y"))
-                    local.y() = q[static_cast<Eigen::Index>(k)];
-            }
+            if (base.mobile())
+                local << q[base.x], q[base.y], 0.0;
             return scene->robot(r).basePose() * local;
         }
 

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "SegmentPlanner.h"
 
+#include "PlannerSupport.h"
+
 #include <stamp/tamp/TrajectorySmoother.h>
 
 #include <ompl_st/STRRT.h>
@@ -25,17 +27,8 @@ namespace stamp::tamp::detail
 {
     namespace
     {
-        using Clock = std::chrono::steady_clock;
-
-        double secondsSince(Clock::time_point t0)
-        {
-            return std::chrono::duration<double>(Clock::now() - t0).count();
-        }
-
-        bool endsWith(const std::string &s, const std::string &suffix)
-        {
-            return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-        }
+        using detail::Clock;
+        using detail::secondsSince;
 
         void toState(const Eigen::VectorXd &q, double t, ob::State *state)
         {
@@ -160,7 +153,7 @@ namespace stamp::tamp::detail
             lo = lo.cwiseMin(pb);
             hi = hi.cwiseMax(pb);
         }
-        const auto names = model.variableNames();
+        const BaseJoints base = baseJoints(model);
         for (int i = 0; i < dof; ++i)
         {
             double l = model.lowerLimits()[i], u = model.upperLimits()[i];
@@ -171,8 +164,8 @@ namespace stamp::tamp::detail
                 l = q_start[i] - 4.0 * M_PI;
                 u = q_start[i] + 4.0 * M_PI;
             }
-            const bool baseX = endsWith(names[static_cast<std::size_t>(i)], "base_x");
-            const bool baseY = endsWith(names[static_cast<std::size_t>(i)], "base_y");
+            const bool baseX = i == base.x;
+            const bool baseY = i == base.y;
             if (baseX || baseY)
             {
                 const int axis = baseX ? 0 : 1;

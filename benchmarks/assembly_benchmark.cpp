@@ -856,7 +856,12 @@ namespace
         o << "Host: " << hostName() << ", " << cpuInfo() << ". Written " << nowString() << " by `" << command << "`";
         if (wallSeconds > 0.0)
             o << " in " << num(wallSeconds / 60.0, 1) << " min of wall time";
-        o << ". " << runs.size() << " runs, planned one at a time.\n\n";
+        double planned = 0.0;
+        for (const RunRecord &r : runs)
+            if (std::isfinite(r.total))
+                planned += r.total;
+        o << ". " << runs.size() << " runs, planned one at a time, " << num(planned / 60.0, 1)
+          << " min of planning in total (sum of the runs' wall clocks).\n\n";
         o << "Times are medians [25th, 75th percentile] in seconds over the **solved** runs of each cell; "
              "`solved` counts runs that ended Solved (every part placed, validator passed), `valid` the runs "
              "whose plan passed the independent validator. Unsolved runs are listed at the end.\n\n";
@@ -909,8 +914,8 @@ namespace
 
         o << "\n## Table II / Fig. 8: makespan (execution time)\n\n";
         o << "Makespan in seconds of the solved runs; speedup = median fixed-time makespan / median stamp "
-             "makespan; bound = the lower bound of benchmarks/README.md, ratio = makespan / bound per run.\n\n";
-        o << "| scenario | m | stamp makespan | fixed-time makespan | speedup | stamp bound | stamp ratio | "
+             "makespan; bound = the lower bound of benchmarks/README.md (all runs of the cell), ratio = makespan / bound per solved run.\n\n";
+        o << "| scenario | m | stamp makespan | fixed-time makespan | speedup | bound | stamp ratio | "
              "fixed-time ratio |\n|---|---|---|---|---|---|---|---|\n";
         for (const auto &[key, methods] : g.groups)
         {
@@ -923,13 +928,17 @@ namespace
             const Group &ft = find("fixed-time");
             const auto makespan = [](const RunRecord &r) { return r.makespan; };
             const auto ratio = [](const RunRecord &r) { return r.ratio; };
-            const auto bound = [](const RunRecord &r) { return r.lowerBound; };
+            // The bound belongs to the problem (and the handover case), not to a solved plan.
+            std::vector<double> bounds;
+            for (const auto &[method, group] : methods)
+                for (const RunRecord *r : group)
+                    bounds.push_back(r->lowerBound);
             const double ms = percentile(solvedValues(st, makespan), 0.5);
             const double mf = percentile(solvedValues(ft, makespan), 0.5);
             o << "| " << g.scenarioNames[static_cast<std::size_t>(key.first)] << " | " << key.second << " | "
               << medianCell(solvedValues(st, makespan), 1) << " | " << medianCell(solvedValues(ft, makespan), 1)
               << " | " << (std::isfinite(ms) && std::isfinite(mf) && ms > 0 ? num(mf / ms, 2) + "×" : "–") << " | "
-              << medianCell(solvedValues(st, bound), 1) << " | " << medianCell(solvedValues(st, ratio), 1) << " | "
+              << medianCell(bounds, 1) << " | " << medianCell(solvedValues(st, ratio), 1) << " | "
               << medianCell(solvedValues(ft, ratio), 1) << " |\n";
         }
 

@@ -97,6 +97,7 @@ namespace stamp::tamp
             std::shared_ptr<keyframes::GoalSamplerState> state;
             std::function<bool(const keyframes::Keyframes &, double)> accept;  // e.g. the partner can make it
             std::function<std::string()> solverFailure;  // why the last keyframe solve failed
+            std::function<void()> afterSolve;            // the solver moved bodies: see Scene::invalidatePoses
             unsigned int maxSolves{6};
             unsigned int maxFailures{3};
             double *keyframeSeconds{nullptr};
@@ -120,6 +121,7 @@ namespace stamp::tamp
                 ++solves;
                 const auto t0 = Clock::now();
                 std::optional<Eigen::VectorXd> q = inner(t);
+                afterSolve();
                 *keyframeSeconds += secondsSince(t0);
                 ++*keyframeSolves;
                 if (q && state->lastKeyframes && (!accept || accept(*state->lastKeyframes, t)))
@@ -268,9 +270,14 @@ namespace stamp::tamp
             keyframes::KeyframeSolver &solver = sampler->solver();
             const RobotTasks &picker = sequence.robots.front();
             const RobotTasks &placer = sequence.robots.back();
-            if (!solver.mayReach(robotSpec(picker.robot, picker.tasks), p.X_world_start.translation(), radius))
+            const bool pickReachable =
+                solver.mayReach(robotSpec(picker.robot, picker.tasks), p.X_world_start.translation(), radius);
+            const bool placeReachable =
+                pickReachable && solver.mayReach(robotSpec(placer.robot, placer.tasks), p.X_world_goal.translation(), radius);
+            scene->invalidatePoses();  // whatever the solver touched, the scene sets again
+            if (!pickReachable)
                 return robotName(picker.robot) + " cannot reach the part's start";
-            if (!solver.mayReach(robotSpec(placer.robot, placer.tasks), p.X_world_goal.translation(), radius))
+            if (!placeReachable)
                 return robotName(placer.robot) + " cannot reach the part's goal";
             return {};
         }
@@ -290,6 +297,7 @@ namespace stamp::tamp
             const auto t0 = Clock::now();
             const bool ok =
                 sampler->solver().placementFeasible(sp, scene->timeline().plannedUntil(r), sampler->rng(), 4);
+            scene->invalidatePoses();  // the solver posed robots and the part itself
             metrics.keyframeSeconds += secondsSince(t0);
             placeableAlone.emplace(key, ok);
             return ok;
@@ -426,6 +434,7 @@ namespace stamp::tamp
                     recorder.keyframeSeconds = &metrics.keyframeSeconds;
                     recorder.keyframeSolves = &metrics.keyframeSolves;
                     recorder.solverFailure = [this] { return sampler->solver().lastStats().failure; };
+                    recorder.afterSolve = [this] { scene->invalidatePoses(); };
                     if (kind == TaskKind::HandoverGive)
                     {
                         // The taker must be able to reach its take configuration by then.
@@ -520,6 +529,13 @@ namespace stamp::tamp
                     case TaskKind::Place:
                         tl.releasePart(part, tEnd);
                         placeTime[part] = tEnd;
+                        if (!segments->partRestsClear(part, tEnd))
+                        {
+                            attempt.stage = "path";
+                            attempt.reason = partName(part) + " placed at t = " + std::to_string(tEnd) +
+                                             " would be in the way of motion planned earlier for a later time";
+                            return attempt;
+                        }
                         break;
                     case TaskKind::HandoverGive:
                     case TaskKind::Retract:

@@ -107,6 +107,16 @@ namespace stamp::tamp::detail
         if (grid > 0.0 && !trajectory.times.empty())
             for (double t = std::ceil(trajectory.times.front() / grid) * grid; t < trajectory.times.back(); t += grid)
                 times.push_back(t);
+        // After its last point the robot holds still (Eq. 2) — possibly where motion planned
+        // earlier for a later time passes (robots are planned up to different times T_r): the
+        // held configuration must stay clear of everything already committed after it.
+        const double horizon = committedHorizon();
+        if (!trajectory.times.empty() && horizon > trajectory.times.back())
+        {
+            const double step = grid > 0.0 ? grid : dtMax;
+            for (double t = std::ceil(trajectory.times.back() / step) * step; t <= horizon + step; t += step)
+                times.push_back(t);
+        }
         std::sort(times.begin(), times.end());
         for (const double t : times)
         {
@@ -123,6 +133,30 @@ namespace stamp::tamp::detail
                 }
                 return false;
             }
+        }
+        return true;
+    }
+
+    double SegmentPlanner::committedHorizon() const
+    {
+        const scene::Timeline &timeline = scene_.timeline();
+        double horizon = 0.0;
+        for (std::size_t r = 0; r < timeline.numRobots(); ++r)
+            horizon = std::max(horizon, timeline.plannedUntil(r));
+        for (std::size_t p = 0; p < timeline.numParts(); ++p)
+            horizon = std::max(horizon, timeline.partPlannedUntil(p));
+        return horizon;
+    }
+
+    bool SegmentPlanner::partRestsClear(std::size_t part, double tFrom)
+    {
+        const double horizon = committedHorizon();
+        const double step = options_.validation.timeStep > 0.0 ? options_.validation.timeStep : options_.timeResolution;
+        for (double t = std::ceil(tFrom / step) * step; t <= horizon + step; t += step)
+        {
+            scene_.setTime(t);
+            if (scene_.world().inCollision(scene_.partGroup(part), options_.clearance))
+                return false;
         }
         return true;
     }

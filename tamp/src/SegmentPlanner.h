@@ -66,8 +66,17 @@ namespace stamp::tamp::detail
                            std::uint32_t seed, const double &keyframeSeconds, const std::function<bool()> &stop);
 
         /** \brief Dense check of a trajectory of robot r against the scene's timeline (every half
-            collisionResolution in joint space and timeResolution / 2 in time). */
+            collisionResolution in joint space and timeResolution / 2 in time, plus the
+            validator's grid), and of its last configuration, held, up to committedHorizon(). */
         bool trajectoryValid(std::size_t r, const scene::Trajectory &trajectory, std::string *why = nullptr);
+
+        /** \brief The latest time anything is planned until (robots' T_r, parts' last phases). */
+        double committedHorizon() const;
+
+        /** \brief A part resting from \a tFrom on (just placed) stays clear of every motion
+            already committed for later times (checked on the validator's grid up to
+            committedHorizon()). */
+        bool partRestsClear(std::size_t part, double tFrom);
 
         /** \brief max_j |q_b - q_a|_j / vmax_j: the shortest time robot r needs from a to b. */
         double minTravelTime(std::size_t r, const Eigen::VectorXd &a, const Eigen::VectorXd &b) const;

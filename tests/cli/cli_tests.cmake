@@ -79,3 +79,9 @@ stamp_cli_test(validate_unreadable EXPECT_RC 2 ARGS validate|${cli_dir}/tiny_tow
   EXPECT_ERR "tiny_tower.yaml:[0-9]+: malformed JSON")
 stamp_cli_test(validate_missing EXPECT_RC 2 ARGS validate|${cli_work}/no_such_plan.json ONE_LINE_ERR
   EXPECT_ERR "no_such_plan.json: no such file")
+
+# The README's main job: the default scene (wall, 36 bricks, 4 mobile manipulators, seed 1) plans,
+# validates, and writes its outputs (about a minute of planning).
+stamp_cli_test(default_scene EXPECT_RC 0 ARGS plan|wall|--robots|4|--seed|1|-q|--out|${cli_work}/out_default
+  CLEAN ${cli_work}/out_default PRESENT ${cli_work}/out_default/plan.json EXPECT_OUT "status: solved")
+set_tests_properties(cli_default_scene PROPERTIES TIMEOUT 900)

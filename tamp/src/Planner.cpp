@@ -410,6 +410,9 @@ namespace stamp::tamp
                 goal.workPoints = workPoints(part);
                 goal.tLo = tStart;
                 goal.tHi = kInf;
+                // The robot moves on from every switch but its last one right away; where it ends
+                // up after the subproblem is checked by tryChoice (after the leave move).
+                goal.checkHold = false;
                 RecordingGoalSampler recorder;
                 const bool fixedTime = options.timing == SwitchTiming::FixedPeriod;
                 if (kind == TaskKind::HandoverTake)
@@ -597,10 +600,10 @@ namespace stamp::tamp
 
         /** After its tasks a robot backs off from the part and folds its arm (paper end of VI-A),
             so it does not stand in the way of later picks and places. Best effort. */
-        void leave(std::size_t r, std::size_t part)
+        bool leave(std::size_t r, std::size_t part)
         {
             if (options.leaveDistance <= 0.0)
-                return;
+                return false;
             const scene::RobotModel &model = scene->robot(r).model();
             const scene::Timeline &timeline = scene->timeline();
             const double tStart = timeline.plannedUntil(r);
@@ -621,7 +624,7 @@ namespace stamp::tamp
                     qLeave[iyaw] = qStart[iyaw];
             }
             qLeave = model.clampToLimits(qLeave);
-            moveRobot(r, qLeave, workPoints(part));
+            return moveRobot(r, qLeave, workPoints(part));
         }
 
         /** Plans robot r from where it ends to configuration q (any arrival time) and commits the
@@ -953,8 +956,22 @@ namespace stamp::tamp
                 }
                 return false;
             }
+            // Every robot of the subproblem ends somewhere it may stay: after its leave move
+            // (checked when planned), or where it retracted if that stays clear of what others
+            // do later.
             for (const RobotTasks &rt : choice.sequence.robots)
-                leave(rt.robot, choice.part);
+            {
+                std::string why;
+                if (leave(rt.robot, choice.part) || segments->holdClear(rt.robot, &why))
+                    continue;
+                scene->timeline().rollback(placement.checkpoint);
+                tasks.resize(placement.tasksBefore);
+                placeTime = placement.placeTimeBefore;
+                ++metrics.subproblemsInfeasible;
+                infeasibleLog.push_back({choice.part, choice.key, "path",
+                                         robotName(rt.robot) + " would end in the way of later motion (" + why + ")"});
+                return false;
+            }
             placed[choice.part] = true;
             stack.push_back(std::move(placement));
             node += "|" + choice.key;

@@ -85,7 +85,17 @@ namespace stamp::tamp::detail
         return ((b - a).cwiseAbs().array() / vmax.array()).maxCoeff();
     }
 
-    bool SegmentPlanner::trajectoryValid(std::size_t r, const scene::Trajectory &trajectory, std::string *why)
+    bool SegmentPlanner::holdClear(std::size_t r, std::string *why)
+    {
+        const scene::Timeline &timeline = scene_.timeline();
+        scene::Trajectory held;
+        held.times = {timeline.plannedUntil(r)};
+        held.positions = {timeline.robotConfigurationAt(r, held.times.front())};
+        return trajectoryValid(r, held, why, true);
+    }
+
+    bool SegmentPlanner::trajectoryValid(std::size_t r, const scene::Trajectory &trajectory, std::string *why,
+                                         bool checkHold)
     {
         // The times checked: a fine sampling of every piece (half the planner's resolutions) and
         // every point of the validator's time grid, so the independent validator (same geometry,
@@ -111,7 +121,7 @@ namespace stamp::tamp::detail
         // earlier for a later time passes (robots are planned up to different times T_r): the
         // held configuration must stay clear of everything already committed after it.
         const double horizon = committedHorizon();
-        if (!trajectory.times.empty() && horizon > trajectory.times.back())
+        if (checkHold && !trajectory.times.empty() && horizon > trajectory.times.back())
         {
             const double step = grid > 0.0 ? grid : dtMax;
             for (double t = std::ceil(trajectory.times.back() / step) * step; t <= horizon + step; t += step)
@@ -329,7 +339,7 @@ namespace stamp::tamp::detail
         result.trajectory.positions.front() = q_start;
         result.trajectory.times.front() = t_start;
 
-        if (!trajectoryValid(r, result.trajectory, &result.failure))
+        if (!trajectoryValid(r, result.trajectory, &result.failure, goal.checkHold))
         {
             result.stats.postSeconds = secondsSince(t1);
             result.failure = "the path failed its dense re-check: " + result.failure;
@@ -349,7 +359,7 @@ namespace stamp::tamp::detail
                 [this, r](const Eigen::VectorXd &qs, double t) { return !scene_.robotInCollisionAt(r, qs, t, options_.clearance); },
                 {}, smoothing);
             SmoothingResult smoothed = smoother.smooth(result.trajectory);
-            if (smoothed.smoothed && trajectoryValid(r, smoothed.trajectory))
+            if (smoothed.smoothed && trajectoryValid(r, smoothed.trajectory, nullptr, goal.checkHold))
             {
                 result.trajectory = std::move(smoothed.trajectory);
                 result.stats.smoothed = true;

@@ -34,6 +34,10 @@ namespace stamp::tamp::detail
         bool retimable{true};
         /** ST-RRT iterations; 0 = PlannerOptions::segmentIterations. */
         unsigned int iterationBudget{0};
+        /** Whether the end configuration, held, must stay clear of everything committed for later
+            times (the robot's last motion in a while). Off for switches the robot moves on from
+            right away: its next segment is checked then. */
+        bool checkHold{true};
     };
 
     struct SegmentStats
@@ -68,7 +72,12 @@ namespace stamp::tamp::detail
         /** \brief Dense check of a trajectory of robot r against the scene's timeline (every half
             collisionResolution in joint space and timeResolution / 2 in time, plus the
             validator's grid), and of its last configuration, held, up to committedHorizon(). */
-        bool trajectoryValid(std::size_t r, const scene::Trajectory &trajectory, std::string *why = nullptr);
+        bool trajectoryValid(std::size_t r, const scene::Trajectory &trajectory, std::string *why = nullptr,
+                             bool checkHold = true);
+
+        /** \brief Robot r holding its timeline's last configuration from its T_r on stays clear of
+            everything committed for later times. */
+        bool holdClear(std::size_t r, std::string *why = nullptr);
 
         /** \brief The latest time anything is planned until (robots' T_r, parts' last phases). */
         double committedHorizon() const;

@@ -493,6 +493,8 @@ namespace
         return fields;
     }
 
+    /** A CSV number; an empty field or "nan" is a value the run did not produce (an unsolved
+        run has no makespan, a run without a plan no ratio), read back as NaN. */
     double toDouble(const std::string &s)
     {
         if (s.empty() || s == "nan")

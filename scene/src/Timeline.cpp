@@ -7,6 +7,25 @@
 
 namespace stamp::scene
 {
+    void interpolate(const Trajectory &trajectory, double t, Eigen::VectorXd &q)
+    {
+        const std::vector<double> &times = trajectory.times;
+        if (t <= times.front())
+        {
+            q = trajectory.positions.front();
+            return;
+        }
+        if (t >= times.back())
+        {
+            q = trajectory.positions.back();
+            return;
+        }
+        // First point strictly after t: t lies in (times[i-1], times[i]].
+        const std::size_t i = static_cast<std::size_t>(std::upper_bound(times.begin(), times.end(), t) - times.begin());
+        const double s = (t - times[i - 1]) / (times[i] - times[i - 1]);
+        q = (1.0 - s) * trajectory.positions[i - 1] + s * trajectory.positions[i];
+    }
+
     namespace
     {
         std::string num(double v)

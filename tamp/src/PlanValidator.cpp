@@ -121,27 +121,6 @@ namespace stamp::tamp
             std::vector<Violation> list_;
         };
 
-        /** Linear interpolation of a (validated) trajectory at t; the last point is held after the
-            end (and the first before the start, which is t = 0). */
-        void interpolate(const scene::Trajectory &trajectory, double t, Eigen::VectorXd &q)
-        {
-            const std::vector<double> &times = trajectory.times;
-            const auto upper = std::upper_bound(times.begin(), times.end(), t);
-            if (upper == times.begin())
-            {
-                q = trajectory.positions.front();
-                return;
-            }
-            if (upper == times.end())
-            {
-                q = trajectory.positions.back();
-                return;
-            }
-            const std::size_t i = static_cast<std::size_t>(upper - times.begin()) - 1;
-            const double s = (t - times[i]) / (times[i + 1] - times[i]);
-            q = trajectory.positions[i] + s * (trajectory.positions[i + 1] - trajectory.positions[i]);
-        }
-
         /** Index of the phase in effect at t: the last one starting at or before t (phases are
             intervals [start, next start); the first one also covers everything before). */
         std::size_t phaseIndexAt(const std::vector<PartPhase> &phases, double t)
@@ -303,7 +282,7 @@ namespace stamp::tamp
 
             Eigen::Isometry3d toolPoseAt(double t, Eigen::VectorXd &q)
             {
-                interpolate(*trajectory, t, q);
+                scene::interpolate(*trajectory, t, q);
                 kinematics->update(q);
                 return kinematics->toolPose(*endEffector);
             }
@@ -973,7 +952,7 @@ namespace stamp::tamp
                     moving.clear();
                     for (std::size_t r = 0; r < nR; ++r)
                     {
-                        interpolate(*robots_[r].trajectory, t, q);
+                        scene::interpolate(*robots_[r].trajectory, t, q);
                         if (!first && q == lastQ[r])
                             continue;
                         lastQ[r] = q;

@@ -301,21 +301,7 @@ namespace stamp::tamp
                 q = q_initial;
                 return;
             }
-            const std::vector<double> &times = trajectory.times;
-            if (t <= times.front())
-            {
-                q = trajectory.positions.front();
-                return;
-            }
-            if (t >= times.back())
-            {
-                q = trajectory.positions.back();
-                return;
-            }
-            const std::size_t i =
-                static_cast<std::size_t>(std::upper_bound(times.begin(), times.end(), t) - times.begin());
-            const double u = (t - times[i - 1]) / (times[i] - times[i - 1]);
-            q = (1.0 - u) * trajectory.positions[i - 1] + u * trajectory.positions[i];
+            scene::interpolate(trajectory, t, q);
         }
 
         /** A body of the playback: its shapes (JSON, in the body frame) and world poses per frame. */

@@ -63,18 +63,6 @@ namespace stamp::tamp::detail
         }
     }  // namespace
 
-    Eigen::VectorXd trajectoryAt(const scene::Trajectory &trajectory, double t)
-    {
-        const auto &ts = trajectory.times;
-        if (t <= ts.front())
-            return trajectory.positions.front();
-        if (t >= ts.back())
-            return trajectory.positions.back();
-        const std::size_t k = static_cast<std::size_t>(std::upper_bound(ts.begin(), ts.end(), t) - ts.begin());
-        const double s = (t - ts[k - 1]) / (ts[k] - ts[k - 1]);
-        return trajectory.positions[k - 1] + s * (trajectory.positions[k] - trajectory.positions[k - 1]);
-    }
-
     SegmentPlanner::SegmentPlanner(scene::Scene &scene, const PlannerOptions &options) : scene_(scene), options_(options)
     {
     }
@@ -128,9 +116,10 @@ namespace stamp::tamp::detail
                 times.push_back(t);
         }
         std::sort(times.begin(), times.end());
+        Eigen::VectorXd q;
         for (const double t : times)
         {
-            const Eigen::VectorXd q = trajectoryAt(trajectory, t);
+            scene::interpolate(trajectory, t, q);
             if (scene_.robotInCollisionAt(r, q, t, options_.clearance))
             {
                 if (why != nullptr)

@@ -95,6 +95,4 @@ namespace stamp::tamp::detail
         const PlannerOptions &options_;
     };
 
-    /** \brief Linear interpolation of a trajectory at time t (held before / after its ends). */
-    Eigen::VectorXd trajectoryAt(const scene::Trajectory &trajectory, double t);
 }  // namespace stamp::tamp::detail

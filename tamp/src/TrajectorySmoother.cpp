@@ -21,29 +21,6 @@ namespace stamp::tamp
     {
         constexpr double kInf = std::numeric_limits<double>::infinity();
 
-        /** Linear interpolation of the trajectory at t (clamped to its time range). */
-        void interpolate(const scene::Trajectory &trajectory, double t, Eigen::VectorXd &q)
-        {
-            const std::vector<double> &times = trajectory.times;
-            if (t <= times.front())
-            {
-                q = trajectory.positions.front();
-                return;
-            }
-            if (t >= times.back())
-            {
-                q = trajectory.positions.back();
-                return;
-            }
-            // First point strictly after t; t is inside (times[i-1], times[i]].
-            const auto it = std::upper_bound(times.begin(), times.end(), t);
-            const std::size_t i = static_cast<std::size_t>(it - times.begin());
-            const double t0 = times[i - 1];
-            const double t1 = times[i];
-            const double s = (t - t0) / (t1 - t0);
-            q = (1.0 - s) * trajectory.positions[i - 1] + s * trajectory.positions[i];
-        }
-
         /** Uniform grid times t0 + k h (k = 0..N), the last exactly the end time. */
         std::vector<double> gridTimes(double start, double end, std::size_t intervals)
         {
@@ -277,7 +254,7 @@ namespace stamp::tamp
         std::vector<Eigen::VectorXd> q(times.size());
         for (std::size_t k = 0; k < times.size(); ++k)
         {
-            interpolate(trajectory, times[k], q[k]);
+            scene::interpolate(trajectory, times[k], q[k]);
         }
         return gridCost(q, (end - start) / static_cast<double>(intervals));
     }
@@ -425,7 +402,7 @@ namespace stamp::tamp
         std::vector<Eigen::VectorXd> original(intervals + 1);
         for (std::size_t k = 0; k <= intervals; ++k)
         {
-            interpolate(trajectory, P.times[k], original[k]);
+            scene::interpolate(trajectory, P.times[k], original[k]);
         }
         // Exactly the caller's endpoints (interpolate returns them, but be explicit).
         original.front() = P.first;

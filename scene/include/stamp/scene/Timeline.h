@@ -24,6 +24,11 @@ namespace stamp::scene
         std::vector<Eigen::VectorXd> positions;
     };
 
+    /** \brief The trajectory's configuration at time t into q: linear interpolation between its
+        points, its first point before it starts and its last point after it ends (the Timeline's
+        convention). The trajectory must have at least one point. */
+    void interpolate(const Trajectory &trajectory, double t, Eigen::VectorXd &q);
+
     /** \brief World pose of a robot's end effector (tool frame) at configuration q:
         X_world_ee(robot, q). The timeline only stores joint vectors; the caller (who owns the
         robot models) supplies forward kinematics through this function. */

@@ -25,10 +25,11 @@ building:
     - {name: tower_13, box: [0.40, 0.20, 0.07], goal: {xyz: [0, 0, 0.945], rpy: [0, 0, 1.5707963267948966]}}
     - {name: tower_14, box: [0.40, 0.20, 0.07], goal: {xyz: [0, 0, 1.015], rpy: [0, 0, 0]}}
 supply:
-  spiral: {base_radius: 2.6, radial_step: 0.05, gap: 0.1}
+  spiral: {base_radius: 3.0, radial_step: 0.05, gap: 0.1}   # from 3 m, as the authors' code lays it
 robots:
   - type: mobile_manipulator
     count: 2
     name: mm
-    # between the tower and the supply (from 2.4 m)
-    ring: {radius: 1.5, start_angle: 0.0, facing: centre}
+    # between the tower and the supply (from 2.8 m); many robots spread out to 1.25 m apart
+    # (10 robots: radius 2.02 m) so that they do not fence the tower in
+    ring: {radius: 1.5, start_angle: 0.0, facing: centre, min_spacing: 1.25}

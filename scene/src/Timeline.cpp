@@ -370,6 +370,8 @@ namespace stamp::scene
         return out;
     }
 
+    const std::vector<double> &Timeline::robotTimes(std::size_t r) const { return robot(r).times; }
+
     const std::vector<PartPhase> &Timeline::partPhases(std::size_t p) const
     {
         return part(p).phases;

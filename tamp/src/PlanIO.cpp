@@ -867,6 +867,8 @@ namespace stamp::tamp
                        {"segment_iterations", static_cast<std::int64_t>(options.segmentIterations)},
                        {"goal_solves_per_segment", static_cast<std::int64_t>(options.goalSolvesPerSegment)},
                        {"segment_horizon", options.segmentHorizon},
+                       {"wait_lead", options.waitLead},
+                       {"arrival_improvement", options.arrivalImprovement},
                        {"attempts_per_choice", static_cast<std::int64_t>(options.attemptsPerChoice)},
                        {"max_backtracks", static_cast<std::int64_t>(options.maxBacktracks)},
                        {"allow_handovers", options.allowHandovers},

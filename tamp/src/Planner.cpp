@@ -343,6 +343,33 @@ namespace stamp::tamp
             const std::size_t n = sequence.robots.size();
             const scene::Timeline &timeline = scene->timeline();
 
+            // The place cannot come before its goal pose is free for good: the robot that placed
+            // the part below may still be retracting through it, or a robot may rest there. Ask
+            // robots resting in the way to go home (paper end of VI-A: "re-planned out of the
+            // way"); what moves out later only delays the place.
+            std::vector<std::size_t> movers;
+            for (const RobotTasks &rt : sequence.robots)
+                movers.push_back(rt.robot);
+            const Eigen::Isometry3d &X_goal = problem.building.parts[part].X_world_goal;
+            detail::GoalClearance clear = segments->goalClearFrom(part, X_goal, placeNotBefore(part), movers);
+            if (!std::isfinite(clear.from))
+            {
+                for (std::size_t blocker : clear.blockers)
+                    moveRobot(blocker, problem.robots[blocker].initialConfiguration(), workPoints(part));
+                clear = segments->goalClearFrom(part, X_goal, placeNotBefore(part), movers);
+            }
+            if (!std::isfinite(clear.from))
+            {
+                std::string names;
+                for (std::size_t blocker : clear.blockers)
+                    names += (names.empty() ? "" : ", ") + robotName(blocker);
+                attempt.stage = "placement";
+                attempt.reason = "the goal of " + partName(part) + " is blocked for good by " +
+                                 (names.empty() ? std::string("a placed part or a static body") : names);
+                return attempt;
+            }
+            const double placeFrom = clear.from;
+
             // Nominal switch times (Sec. IV-B: sampled, then moved by the goal sampler to the
             // times the space-time planner asks for). A handover's give and take share a time.
             constexpr double kMove = 3.0, kRetract = 1.0;
@@ -358,7 +385,7 @@ namespace stamp::tamp
                     else
                         t += kind == TaskKind::Retract ? kRetract : kMove;
                     if (kind == TaskKind::Place)
-                        t = std::max(t, placeNotBefore(part) + kMove);
+                        t = std::max(t, placeFrom + kMove);
                     if (kind == TaskKind::HandoverGive && i + 1 < n)
                         t = std::max(t, timeline.plannedUntil(sequence.robots[i + 1].robot) + kMove);
                     if (kind == TaskKind::HandoverGive)
@@ -429,7 +456,13 @@ namespace stamp::tamp
                 else
                 {
                     if (kind == TaskKind::Place)
-                        goal.tLo = std::max(goal.tLo, placeNotBefore(part) + 1e-3);
+                        goal.tLo = std::max(goal.tLo, placeFrom + 1e-3);
+                    // A part whose place must wait is not picked long before: a robot carrying
+                    // it about is a bigger obstacle, and waiting (SegmentPlanner) is easier
+                    // where the robot stands idle than at the supply among other picks.
+                    const auto &robotTasks = sequence.robots[i].tasks;
+                    if (kind == TaskKind::Pick && j + 1 < robotTasks.size() && robotTasks[j + 1] == TaskKind::Place)
+                        goal.tLo = std::max(goal.tLo, placeFrom - 2.0 * kMove);
                     recorder.state = std::make_shared<keyframes::GoalSamplerState>();
                     recorder.inner = keyframes::makeGoalSampler(*sampler, sp, fixed, times, i, recorder.state);
                     recorder.maxSolves = options.goalSolvesPerSegment;
@@ -598,8 +631,12 @@ namespace stamp::tamp
             return attempt;
         }
 
-        /** After its tasks a robot backs off from the part and folds its arm (paper end of VI-A),
-            so it does not stand in the way of later picks and places. Best effort. */
+        /** After its tasks a robot gets out of the way (paper end of VI-A), so it does not stand
+            where later picks and places happen: it backs its base off from the part by
+            leaveDistance with the arm folded, unless that spot is another robot's starting place
+            or on the supply (the robots at t = 0 show both), or else goes back to where it
+            started. Spots another robot rests on for good are skipped without planning. Best
+            effort: false when no move was planned. */
         bool leave(std::size_t r, std::size_t part)
         {
             if (options.leaveDistance <= 0.0)
@@ -608,23 +645,31 @@ namespace stamp::tamp
             const scene::Timeline &timeline = scene->timeline();
             const double tStart = timeline.plannedUntil(r);
             const Eigen::VectorXd qStart = timeline.robotConfigurationAt(r, tStart);
-            Eigen::VectorXd qLeave = model.home();
+            std::vector<Eigen::VectorXd> candidates;
             const detail::BaseJoints base = detail::baseJoints(model);
-            const int ix = base.x, iy = base.y, iyaw = base.yaw;
-            if (ix >= 0 && iy >= 0)
+            if (base.mobile())
             {
                 // Back off horizontally, away from the part's goal, in the base frame.
+                Eigen::VectorXd qBack = model.home();
                 const Eigen::Vector3d goalInBase =
                     scene->robot(r).basePose().inverse() * problem.building.parts[part].X_world_goal.translation();
-                Eigen::Vector2d away(qStart[ix] - goalInBase.x(), qStart[iy] - goalInBase.y());
+                Eigen::Vector2d away(qStart[base.x] - goalInBase.x(), qStart[base.y] - goalInBase.y());
                 away = away.norm() > 1e-6 ? away.normalized() : Eigen::Vector2d::UnitX();
-                qLeave[ix] = qStart[ix] + options.leaveDistance * away.x();
-                qLeave[iy] = qStart[iy] + options.leaveDistance * away.y();
-                if (iyaw >= 0)
-                    qLeave[iyaw] = qStart[iyaw];
+                qBack[base.x] = qStart[base.x] + options.leaveDistance * away.x();
+                qBack[base.y] = qStart[base.y] + options.leaveDistance * away.y();
+                if (base.yaw >= 0)
+                    qBack[base.yaw] = qStart[base.yaw];
+                qBack = model.clampToLimits(qBack);
+                if (!scene->robotInCollisionAt(r, qBack, 0.0, options.clearance))
+                    candidates.push_back(qBack);
             }
-            qLeave = model.clampToLimits(qLeave);
-            return moveRobot(r, qLeave, workPoints(part));
+            else
+                candidates.push_back(model.home());
+            candidates.push_back(problem.robots[r].initialConfiguration());
+            for (const Eigen::VectorXd &q : candidates)
+                if (segments->restsClear(r, q) && moveRobot(r, q, workPoints(part)))
+                    return true;
+            return false;
         }
 
         /** Plans robot r from where it ends to configuration q (any arrival time) and commits the

@@ -543,10 +543,19 @@ namespace stamp::tamp
                 {
                     const YAML::Node ring = group["ring"];
                     const std::string fr = Reader::sub(f, "ring");
-                    in.checkMap(ring, fr, {"radius", "centre", "start_angle", "facing"});
+                    in.checkMap(ring, fr, {"radius", "centre", "start_angle", "facing", "min_spacing"});
                     if (!ring["radius"])
                         in.fail(ring, fr, "needs a radius (m)");
-                    const double radius = in.number(ring["radius"], Reader::sub(fr, "radius"), 0.0, 100.0, "0 .. 100 m");
+                    double radius = in.number(ring["radius"], Reader::sub(fr, "radius"), 0.0, 100.0, "0 .. 100 m");
+                    // Many robots on a small ring would stand shoulder to shoulder, a fence every
+                    // trip between the supply and the building has to squeeze through: the ring
+                    // grows until neighbours are min_spacing apart (chord length).
+                    if (ring["min_spacing"] && count > 1)
+                    {
+                        const double spacing =
+                            in.number(ring["min_spacing"], Reader::sub(fr, "min_spacing"), 0.0, 20.0, "0 .. 20 m");
+                        radius = std::max(radius, spacing / (2.0 * std::sin(kPi / static_cast<double>(count))));
+                    }
                     Eigen::Vector2d centre = Eigen::Vector2d::Zero();
                     if (ring["centre"])
                         centre = in.vector(ring["centre"], Reader::sub(fr, "centre"), 2);

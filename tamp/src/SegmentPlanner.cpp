@@ -115,7 +115,12 @@ namespace stamp::tamp::detail
             for (double t = std::ceil(trajectory.times.back() / step) * step; t <= horizon + step; t += step)
                 times.push_back(t);
         }
+        // Where other robots' motions kink (their waypoints) and parts change phase: the validator
+        // samples there too, and a pass-by between two samples of ours may be closest there.
+        if (!times.empty())
+            addCommittedKnots(trajectory.times.front(), *std::max_element(times.begin(), times.end()), r, times);
         std::sort(times.begin(), times.end());
+        times.erase(std::unique(times.begin(), times.end()), times.end());
         Eigen::VectorXd q;
         for (const double t : times)
         {
@@ -136,6 +141,44 @@ namespace stamp::tamp::detail
         return true;
     }
 
+    double SegmentPlanner::holdClearUntil(std::size_t r, const Eigen::VectorXd &q, double tFrom)
+    {
+        const double step = options_.validation.timeStep > 0.0 ? options_.validation.timeStep : options_.timeResolution;
+        const double horizon = committedHorizon();
+        for (double t = tFrom; t <= horizon + step; t += step)
+            if (scene_.robotInCollisionAt(r, q, t, options_.clearance))
+                return t;
+        return std::numeric_limits<double>::infinity();
+    }
+
+    void SegmentPlanner::addCommittedKnots(double from, double to, std::size_t except, std::vector<double> &times) const
+    {
+        const scene::Timeline &timeline = scene_.timeline();
+        for (std::size_t k = 0; k < timeline.numRobots(); ++k)
+        {
+            if (k == except)
+                continue;
+            const std::vector<double> &knots = timeline.robotTimes(k);
+            for (auto it = std::lower_bound(knots.begin(), knots.end(), from); it != knots.end() && *it <= to; ++it)
+                times.push_back(*it);
+        }
+        for (std::size_t p = 0; p < timeline.numParts(); ++p)
+            for (const scene::PartPhase &phase : timeline.partPhases(p))
+                if (phase.start >= from && phase.start <= to)
+                    times.push_back(phase.start);
+    }
+
+    bool SegmentPlanner::restsClear(std::size_t r, const Eigen::VectorXd &q, std::string *why)
+    {
+        const double step = options_.validation.timeStep > 0.0 ? options_.validation.timeStep : options_.timeResolution;
+        const double t = std::max(committedHorizon(), scene_.timeline().plannedUntil(r)) + step;
+        const auto pairs = scene_.robotCollisionsAt(r, q, t, options_.clearance);
+        if (!pairs.empty() && why != nullptr)
+            *why = "'" + scene_.world().bodyName(pairs.front().a) + "' touches '" +
+                   scene_.world().bodyName(pairs.front().b) + "'";
+        return pairs.empty();
+    }
+
     double SegmentPlanner::committedHorizon() const
     {
         const scene::Timeline &timeline = scene_.timeline();
@@ -151,7 +194,12 @@ namespace stamp::tamp::detail
     {
         const double horizon = committedHorizon();
         const double step = options_.validation.timeStep > 0.0 ? options_.validation.timeStep : options_.timeResolution;
+        std::vector<double> times;
         for (double t = std::ceil(tFrom / step) * step; t <= horizon + step; t += step)
+            times.push_back(t);
+        addCommittedKnots(tFrom, horizon + step, scene_.timeline().numRobots(), times);
+        std::sort(times.begin(), times.end());
+        for (const double t : times)
         {
             scene_.setTime(t);
             if (scene_.world().inCollision(scene_.partGroup(part), options_.clearance))
@@ -160,9 +208,106 @@ namespace stamp::tamp::detail
         return true;
     }
 
+    GoalClearance SegmentPlanner::goalClearFrom(std::size_t part, const Eigen::Isometry3d &X_goal, double tFrom,
+                                                const std::vector<std::size_t> &movers, double step)
+    {
+        scene::CollisionWorld &world = scene_.world();
+        const scene::BodyId body = scene_.partBody(part);
+        const scene::GroupId group = scene_.partGroup(part);
+        // Poses the world at t with the part at its goal and the movers out; only the part's
+        // pose is changed by hand, and it is put back, so the scene's pose cache stays true.
+        const auto blockedAt = [&](double t, std::vector<std::size_t> *who) {
+            scene_.setTime(t);
+            const Eigen::Isometry3d X_timeline = world.bodyPose(body);
+            for (std::size_t m : movers)
+                world.setGroupEnabled(scene_.robotGroup(m).group(), false);
+            world.setBodyPose(body, X_goal);
+            bool hit = world.inCollision(group, options_.clearance);
+            if (hit && who != nullptr)
+                for (const scene::CollisionPair &pair : world.collidingPairs(group, options_.clearance))
+                {
+                    const scene::BodyId other = world.bodyGroup(pair.a) == group ? pair.b : pair.a;
+                    for (std::size_t r = 0; r < scene_.numRobots(); ++r)
+                        if (world.bodyGroup(other) == scene_.robotGroup(r).group() &&
+                            std::find(who->begin(), who->end(), r) == who->end())
+                            who->push_back(r);
+                }
+            for (std::size_t m : movers)
+                world.setGroupEnabled(scene_.robotGroup(m).group(), true);
+            world.setBodyPose(body, X_timeline);
+            return hit;
+        };
+        GoalClearance clearance;
+        const double horizon = std::max(committedHorizon(), tFrom);
+        // After the horizon everything holds still: blocked then is blocked for good.
+        if (blockedAt(horizon + step, &clearance.blockers))
+        {
+            clearance.from = std::numeric_limits<double>::infinity();
+            return clearance;
+        }
+        clearance.blockers.clear();
+        // Search back from the horizon for the last blocked time.
+        clearance.from = tFrom;
+        for (double t = horizon; t >= tFrom; t -= step)
+            if (blockedAt(t, nullptr))
+            {
+                clearance.from = t + step;
+                break;
+            }
+        return clearance;
+    }
+
     SegmentResult SegmentPlanner::plan(std::size_t r, const Eigen::VectorXd &q_start, double t_start,
                                        const SegmentGoal &goal, std::uint32_t seed, const double &keyframeSeconds,
                                        const std::function<bool()> &stop)
+    {
+        // A goal window that opens long after the robot is free (the part below is placed
+        // later; a handover partner comes later) means waiting. Waiting where the robot is,
+        // when that is clear, and searching only the last waitLead seconds spares the
+        // space-time search a long stretch of time among moving robots; otherwise (or when
+        // that search fails within a quarter of the budget) search the whole stretch.
+        SegmentStats spent;
+        if (options_.waitLead > 0.0 && goal.tLo - t_start > options_.waitLead)
+        {
+            // Wait until the lead time, or until shortly before something would come too close.
+            double t_go = std::min(goal.tLo - options_.waitLead, holdClearUntil(r, q_start, t_start) - 0.5);
+            scene::Trajectory wait;
+            wait.times = {t_start, t_go};
+            wait.positions = {q_start, q_start};
+            if (t_go - t_start > 1.0 && trajectoryValid(r, wait, nullptr, false))
+            {
+                SegmentGoal late = goal;
+                late.iterationBudget = std::max(100u, (goal.iterationBudget > 0 ? goal.iterationBudget
+                                                                                : options_.segmentIterations) / 4);
+                SegmentResult delayed = planFrom(r, q_start, t_go, late, seed, keyframeSeconds, stop);
+                if (delayed.ok)
+                {
+                    delayed.trajectory.times.insert(delayed.trajectory.times.begin(), t_start);
+                    delayed.trajectory.positions.insert(delayed.trajectory.positions.begin(), q_start);
+                    return delayed;
+                }
+                spent = delayed.stats;
+            }
+        }
+        SegmentResult result = planFrom(r, q_start, t_start, goal, seed, keyframeSeconds, stop);
+        // A path the dense re-check rejected was nearly good: one more search (another seed)
+        // is cheaper than failing the subproblem.
+        if (result.recheckFailed && !stop())
+        {
+            spent.pathSeconds += result.stats.pathSeconds;
+            spent.postSeconds += result.stats.postSeconds;
+            spent.iterations += result.stats.iterations;
+            result = planFrom(r, q_start, t_start, goal, seed ^ 0x5bd1e995u, keyframeSeconds, stop);
+        }
+        result.stats.pathSeconds += spent.pathSeconds;
+        result.stats.postSeconds += spent.postSeconds;
+        result.stats.iterations += spent.iterations;
+        return result;
+    }
+
+    SegmentResult SegmentPlanner::planFrom(std::size_t r, const Eigen::VectorXd &q_start, double t_start,
+                                           const SegmentGoal &goal, std::uint32_t seed, const double &keyframeSeconds,
+                                           const std::function<bool()> &stop)
     {
         SegmentResult result;
         const scene::RobotModel &model = scene_.robot(r).model();
@@ -272,6 +417,18 @@ namespace stamp::tamp::detail
             }
         }
 
+        if (goal.configuration && !std::isfinite(goal.tHi) && goal.checkHold)
+        {
+            // A place to stay, reached at any time: hopeless when it is blocked even after all
+            // committed motion (a robot resting there), which no number of iterations changes.
+            std::string why;
+            if (!restsClear(r, *goal.configuration, &why))
+            {
+                result.failure = "the goal configuration is blocked for good (" + why + ")";
+                return result;
+            }
+        }
+
         auto timedGoal = std::make_shared<ompl_st::TimedGoal>(si);
         timedGoal->setTimeWindow(goal.tLo, goal.tHi);
         timedGoal->setSamplingHorizon(tMax);
@@ -295,8 +452,25 @@ namespace stamp::tamp::detail
         planner.setProblemDefinition(pdef);
         planner.setup();
         const unsigned long budget = goal.iterationBudget > 0 ? goal.iterationBudget : options_.segmentIterations;
-        const ob::PlannerTerminationCondition ptc(
-            [&planner, budget, &stop] { return planner.getIterations() >= budget || stop(); });
+        // Anytime (STRRT's optimize mode): after the first solution, keep searching for an
+        // earlier arrival for a share of the iterations the first one took (at least 50), since
+        // a late arrival delays everything that waits for this switch.
+        const double improve = options_.arrivalImprovement;
+        planner.setOptimize(improve > 0.0);
+        unsigned long firstSolutionAt = 0;
+        const ob::PlannerTerminationCondition ptc([&planner, budget, &stop, improve, &firstSolutionAt] {
+            const unsigned long it = planner.getIterations();
+            if (it >= budget || stop())
+                return true;
+            if (improve > 0.0 && std::isfinite(planner.getBestArrivalTime()))
+            {
+                if (firstSolutionAt == 0)
+                    firstSolutionAt = std::max(1ul, it);
+                return static_cast<double>(it - firstSolutionAt) >=
+                       std::max(50.0, improve * static_cast<double>(firstSolutionAt));
+            }
+            return false;
+        });
         const auto t0 = Clock::now();
         const double keyframeBefore = keyframeSeconds;
         const ob::PlannerStatus status = planner.solve(ptc);
@@ -332,6 +506,7 @@ namespace stamp::tamp::detail
         {
             result.stats.postSeconds = secondsSince(t1);
             result.failure = "the path failed its dense re-check: " + result.failure;
+            result.recheckFailed = true;
             result.trajectory = {};
             return result;
         }

@@ -10,6 +10,7 @@
 #include <stamp/scene/Scene.h>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include <chrono>
 #include <cstdint>
@@ -53,7 +54,19 @@ namespace stamp::tamp::detail
         bool ok{false};
         scene::Trajectory trajectory;  ///< from (q_start, t_start) to the goal, when ok
         std::string failure;
+        /** The search found a path but the dense re-check rejected it (a grazing contact
+            between the search's motion checks): a new search may well succeed. */
+        bool recheckFailed{false};
         SegmentStats stats;
+    };
+
+    /** \brief When a part's goal pose is free for good (see SegmentPlanner::goalClearFrom). */
+    struct GoalClearance
+    {
+        /** The earliest time from which the part at its goal stays clear of everything committed;
+            +inf when robots resting for good (\a blockers) are in the way. */
+        double from{0.0};
+        std::vector<std::size_t> blockers;  ///< robots in the way at rest (when from is +inf)
     };
 
     /** \brief Plans segments of robot motions in a Scene. Holds references: the scene and the
@@ -79,6 +92,9 @@ namespace stamp::tamp::detail
             everything committed for later times. */
         bool holdClear(std::size_t r, std::string *why = nullptr);
 
+        /** \brief Robot r at rest at \a q after everything committed (all robots holding,
+            parts resting) is clear: a place it may go to and stay. */
+        bool restsClear(std::size_t r, const Eigen::VectorXd &q, std::string *why = nullptr);
         /** \brief The latest time anything is planned until (robots' T_r, parts' last phases). */
         double committedHorizon() const;
 
@@ -86,11 +102,28 @@ namespace stamp::tamp::detail
             already committed for later times (checked on the validator's grid up to
             committedHorizon()). */
         bool partRestsClear(std::size_t part, double tFrom);
+        /** \brief The earliest time t >= \a tFrom from which the part, put at \a X_goal,
+            stays clear of all committed motion (robots other than \a movers, held after their
+            T_r, and carried parts) up to committedHorizon() and beyond. A lower bound for the
+            place (the robot that placed the part below may still be retracting from where this
+            one goes), sampled on a grid of \a step s; it is no collision check of a plan. */
+        GoalClearance goalClearFrom(std::size_t part, const Eigen::Isometry3d &X_goal, double tFrom,
+                                    const std::vector<std::size_t> &movers, double step = 0.05);
 
         /** \brief max_j |q_b - q_a|_j / vmax_j: the shortest time robot r needs from a to b. */
         double minTravelTime(std::size_t r, const Eigen::VectorXd &a, const Eigen::VectorXd &b) const;
 
     private:
+        /** One space-time search from (q_start, t_start) and its post-processing. */
+        SegmentResult planFrom(std::size_t r, const Eigen::VectorXd &q_start, double t_start, const SegmentGoal &goal,
+                               std::uint32_t seed, const double &keyframeSeconds, const std::function<bool()> &stop);
+        /** The first time (on the validator's grid) from \a tFrom on at which robot r holding
+            still at \a q would touch committed motion; +inf when never. */
+        double holdClearUntil(std::size_t r, const Eigen::VectorXd &q, double tFrom);
+        /** Appends the committed knots in [from, to]: other robots' waypoint times (all but
+            robot \a except) and parts' phase starts, where the validator samples too. */
+        void addCommittedKnots(double from, double to, std::size_t except, std::vector<double> &times) const;
+
         scene::Scene &scene_;
         const PlannerOptions &options_;
     };

@@ -218,6 +218,7 @@ namespace
         double csvStep{0.1};
         bool writeFailed{false};
         bool quiet{false};
+        bool verbose{false};
     };
 
     int runPlan(const PlanArgs &args)
@@ -260,6 +261,9 @@ namespace
         progress.finish();
         const RunInfo run = makeRunInfo(args.scene, options);
         printSummary(problem, result, run);
+        if (args.verbose && result.solved())
+            for (const InfeasibleChoice &c : result.infeasible)
+                std::cout << "  failed: " << c.sequence << " [" << c.stage << "] " << c.reason << "\n";
 
         if (!result.solved() && !args.writeFailed)
         {
@@ -346,6 +350,8 @@ int main(int argc, char **argv)
     planCmd->add_option("--csv-step", planArgs.csvStep, "s, time step of trajectories.csv")->capture_default_str();
     planCmd->add_flag("--write-failed", planArgs.writeFailed, "write the outputs of an unsolved run too (exit 1)");
     planCmd->add_flag("-q,--quiet", planArgs.quiet, "no progress on stderr");
+    planCmd->add_flag("-v,--verbose", planArgs.verbose,
+                      "list every subproblem that failed on the way (stage and reason), also when solved");
 
     std::string planPath;
     bool all = false;

@@ -6,6 +6,9 @@
 
 #include <Eigen/Geometry>
 
+#include <cmath>
+#include <random>
+
 using namespace stamp::scene;
 
 namespace
@@ -111,4 +114,125 @@ TEST(Scene, RejectsBadRobots)
     scene.addRobot(RobotInstance("a", model), model->home());
     EXPECT_THROW(scene.addRobot(RobotInstance("a", model), model->home()), std::invalid_argument);
     EXPECT_THROW(scene.addRobot(RobotInstance("b", model), model->home(), "no_such_tool"), std::invalid_argument);
+}
+
+namespace
+{
+    std::shared_ptr<const RobotModel> robotModel(const std::string &name)
+    {
+        return RobotModel::loadFile(std::string(STAMP_RESOURCE_DIR) + "/robots/" + name + ".urdf");
+    }
+
+    Eigen::VectorXd randomConfiguration(const RobotModel &model, std::mt19937 &rng, const Eigen::VectorXd &around,
+                                        double baseSpread)
+    {
+        Eigen::VectorXd q(model.dof());
+        for (int i = 0; i < model.dof(); ++i)
+        {
+            double lo = model.lowerLimits()[i], hi = model.upperLimits()[i];
+            const std::string name = model.variableNames()[static_cast<std::size_t>(i)];
+            const bool planar = name.size() >= 6 && (name.compare(name.size() - 6, 6, "base_x") == 0 ||
+                                                     name.compare(name.size() - 6, 6, "base_y") == 0);
+            if (planar)
+            {
+                lo = std::max(lo, around[i] - baseSpread);
+                hi = std::min(hi, around[i] + baseSpread);
+            }
+            if (!std::isfinite(lo) || !std::isfinite(hi))
+            {
+                lo = -M_PI;
+                hi = M_PI;
+            }
+            q[i] = std::uniform_real_distribution<double>(lo, hi)(rng);
+        }
+        return q;
+    }
+}  // namespace
+
+TEST(SceneCulling, ReachRadiusHoldsEveryLinkInEveryConfiguration)
+{
+    std::mt19937 rng(7);
+    for (const char *name : {"mobile_manipulator", "iiwa_mobile", "panda", "tower_crane"})
+    {
+        Scene scene;
+        auto model = robotModel(name);
+        const std::size_t r = scene.addRobot(RobotInstance("robot", model, at(1.0, -2.0, 0.0)), model->home());
+        const double reach = scene.reachRadius(r);
+        ASSERT_TRUE(std::isfinite(reach)) << name;
+        Kinematics kinematics = scene.robot(r).makeKinematics();
+        double largest = 0.0;
+        for (int k = 0; k < 500; ++k)
+        {
+            kinematics.update(randomConfiguration(*model, rng, model->home(), 3.0));
+            const Eigen::Vector3d anchor = kinematics.linkPose(scene.anchorLink(r)).translation();
+            for (std::size_t l = 0; l < model->links().size(); ++l)
+            {
+                const Link &link = model->links()[l];
+                if (!link.hasGeometry())
+                    continue;
+                const Eigen::Vector3d centre = kinematics.linkPose(static_cast<int>(l)) * link.boundCenter;
+                largest = std::max(largest, (centre - anchor).norm() + link.boundRadius);
+            }
+        }
+        EXPECT_LE(largest, reach + 1e-9) << name;
+        EXPECT_GT(largest, 0.5 * reach) << name << ": the bound is far too loose to cull anything";
+    }
+}
+
+TEST(SceneCulling, LeavesOutOnlyRobotsThatCannotTouchAndGivesTheSameAnswers)
+{
+    // Six mobile manipulators on a line 1.6 m apart, each driving about at random; robot 2
+    // carries a long bar for a while. Every query is answered with and without culling.
+    auto model = mobileManipulator();
+    const int baseX = model->variableIndex("base_x");
+    ASSERT_GE(baseX, 0);
+    Scene scene;
+    std::mt19937 rng(11);
+    std::vector<Eigen::VectorXd> homes;
+    for (int i = 0; i < 6; ++i)
+    {
+        scene.addRobot(RobotInstance("mm" + std::to_string(i), model, at(1.6 * i, 0.0, 0.0)), model->home());
+        homes.push_back(model->home());
+    }
+    for (std::size_t r = 0; r < 6; ++r)
+    {
+        std::vector<double> times{0.0};
+        std::vector<Eigen::VectorXd> points{homes[r]};
+        for (int k = 1; k <= 8; ++k)
+        {
+            times.push_back(1.5 * k);
+            points.push_back(randomConfiguration(*model, rng, homes[r], 0.9));
+        }
+        scene.timeline().appendTrajectory(r, times, points);
+    }
+    Eigen::Isometry3d X_tool_bar = Eigen::Isometry3d::Identity();
+    X_tool_bar.translation() = Eigen::Vector3d(0, 0, 0.05);
+    const std::size_t bar = scene.addPart(
+        "bar", {PlacedShape{Shape::box({1.2, 0.1, 0.1}), Eigen::Isometry3d::Identity()}}, at(3.2, 3.0, 0.05));
+    scene.timeline().attachPart(bar, 2.0, 2, X_tool_bar);
+    scene.timeline().releasePart(bar, 9.0);
+
+    int hits = 0, culledQueries = 0;
+    for (int k = 0; k < 3000; ++k)
+    {
+        const std::size_t r = std::uniform_int_distribution<std::size_t>(0, 5)(rng);
+        const Eigen::VectorXd q = randomConfiguration(*model, rng, homes[r], 1.2);
+        const double t = std::uniform_real_distribution<double>(0.0, 14.0)(rng);
+        const double margin = k % 2 == 0 ? 0.0 : 0.05;
+        scene.setProximityCulling(true);
+        const bool culled = scene.robotInCollisionAt(r, q, t, margin);
+        const std::size_t left = scene.lastCulledCount();
+        const auto culledPairs = scene.robotCollisionsAt(r, q, t, margin);
+        scene.setProximityCulling(false);
+        const bool full = scene.robotInCollisionAt(r, q, t, margin);
+        const auto fullPairs = scene.robotCollisionsAt(r, q, t, margin);
+        ASSERT_EQ(culled, full) << "query " << k;
+        ASSERT_EQ(culledPairs.size(), fullPairs.size()) << "query " << k;
+        hits += full ? 1 : 0;
+        culledQueries += left > 0 ? 1 : 0;
+    }
+    // Both answers occur, and culling did leave robots out (the test would notice if it stopped).
+    EXPECT_GT(hits, 100);
+    EXPECT_LT(hits, 2900);
+    EXPECT_GT(culledQueries, 1000);
 }

@@ -30,6 +30,12 @@ namespace stamp::scene
 
         robotInCollisionAt(r, q, t) is the query of a planner working on robot r: robot r at q,
         everything else as at time t, and a part that r carries at t moving rigidly with r's tool.
+        Such a query poses only the robots that can come near robot r (proximity culling, on by
+        default): every robot has a bounding sphere about its base anchor (the frame its planar
+        base joints move, or its root) that holds all its links in every arm configuration, and
+        a robot whose sphere, with the part it carries, is apart from robot r's at time t is
+        neither moved nor checked. The answer is the same as without culling (tested); only
+        the forward kinematics and broad-phase updates of far robots are saved.
         Not thread-safe: one Scene per planning thread. */
     class Scene
     {
@@ -74,6 +80,18 @@ namespace stamp::scene
         /** \brief The timeline state of the last setTime(). */
         const SceneState &state() const { return state_; }
 
+        /** \brief Turn the proximity culling of robotInCollisionAt / robotCollisionsAt on or off. */
+        void setProximityCulling(bool enabled) { culling_ = enabled; }
+        bool proximityCulling() const { return culling_; }
+        /** \brief Radius about robot r's base anchor that holds all its links in every
+            configuration (a bound from the kinematic chain; +inf when the base moves other
+            than by translations that come first in the chain). */
+        double reachRadius(std::size_t r) const { return robots_.at(r)->reach; }
+        /** \brief The link whose frame origin is robot r's base anchor. */
+        int anchorLink(std::size_t r) const { return robots_.at(r)->anchorLink; }
+        /** \brief How many robots the last robotInCollisionAt / robotCollisionsAt left out. */
+        std::size_t lastCulledCount() const { return lastCulled_; }
+
         /** \brief Forget which poses the world holds: the next query sets every robot and part.
             Call it after moving robots or parts in world() directly (an optimizer posing its own
             robots); queries only update what changed since the last one otherwise. */
@@ -100,18 +118,34 @@ namespace stamp::scene
             RobotCollisionGroup group;
             const EndEffector *endEffector{nullptr};
             BodyId toolBody;
+            // Proximity bound: the leading prismatic (and fixed) joints that carry the base
+            // anchor, a sphere about the anchor holding every link, and one about it holding the
+            // tool point.
+            std::vector<int> anchorJoints;
+            int anchorLink{0};
+            double reach{0.0};
+            double toolReach{0.0};
         };
         struct PartEntry
         {
             GroupId group;
             BodyId body;
+            double radius{0.0};  // about the part frame's origin, holding all its shapes (+inf: unknown)
         };
 
         /** Place robot r at q; move the part it carries (if any) with it; queried groups out. */
         void placeRobot(std::size_t r, const Eigen::VectorXd &q, std::vector<GroupId> &groups);
         void updateCarriedContacts();
-        /** setTime() without the FK of robot \a skip (its pose is set by the caller next). */
-        void applyTime(double t, std::size_t skip);
+        /** setTime() without the FK of robot \a skip (its pose is set by the caller next). With
+            \a q_skip (robot skip's query configuration) and culling on, robots that cannot
+            reach robot skip there are disabled instead of posed (see culled_). */
+        void applyTime(double t, std::size_t skip, const Eigen::VectorXd *q_skip = nullptr, double margin = 0.0);
+        /** World position of robot r's base anchor at configuration q. */
+        Eigen::Vector3d anchorPosition(std::size_t r, const Eigen::VectorXd &q) const;
+        /** Robot r's bounding radius about its anchor, with part p (-1: none) held at X_ee_part. */
+        double extent(std::size_t r, int part, const Eigen::Isometry3d &X_ee_part) const;
+        /** Re-enables the robots the last culled query disabled. */
+        void restoreCulled();
 
         CollisionWorld world_;
         Timeline timeline_;
@@ -126,5 +160,9 @@ namespace stamp::scene
         std::vector<Eigen::VectorXd> worldConfigurations_;
         std::vector<Eigen::Isometry3d> worldPartPoses_;
         std::vector<bool> worldPartPoseKnown_;
+        bool culling_{true};
+        std::vector<std::size_t> culled_;  // robots disabled for the current query
+        std::size_t lastCulled_{0};
+        std::vector<int> carriedPart_;     // per robot, the part it carries at the query time (-1: none)
     };
 }  // namespace stamp::scene

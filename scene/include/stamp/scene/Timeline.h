@@ -163,6 +163,8 @@ namespace stamp::scene
             appended points (the first point of an appended trajectory at exactly T_r is merged
             with the point before it). */
         Trajectory robotTrajectory(std::size_t robot) const;
+        /** \brief The times of the robot's stored points (those of robotTrajectory), without a copy. */
+        const std::vector<double> &robotTimes(std::size_t robot) const;
         const std::vector<PartPhase> &partPhases(std::size_t part) const;
 
         // ---- undo -------------------------------------------------------------------------------

@@ -71,6 +71,15 @@ namespace stamp::tamp
         /** Consecutive failed keyframe solves after which a segment gives up [1, 100]. */
         unsigned int goalFailuresPerSegment{3};
         double segmentHorizon{120.0};        ///< s, latest arrival of a segment after its start [1, 1e4]
+        /** s: when a segment's goal window opens more than this after the robot is free, the
+            robot first waits where it is (if that is clear) and the space-time search covers
+            only the last waitLead seconds before the window; 0 always searches the whole
+            stretch [0, 60]. */
+        double waitLead{4.0};
+        /** After a segment's first solution the space-time search goes on for this share of
+            the iterations that solution took (at least 50; STRRT's anytime mode) to find an
+            earlier arrival; 0 returns the first solution [0, 10]. */
+        double arrivalImprovement{0.5};
         double collisionResolution{0.01};    ///< rad or m, motion check step in joint space [1e-3, 0.1]
         /** m, clearance every planned motion keeps from everything it may not touch (round-off
             between the planner's and the validator's poses). Keep it below Problem::contactSkin

@@ -2,6 +2,7 @@
 #include <stamp/tamp/AssemblyGraph.h>
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -148,6 +149,13 @@ namespace stamp::tamp
                 return true;
         }
         return false;
+    }
+
+    bool AssemblyGraph::isBeside(std::size_t a, std::size_t b) const
+    {
+        const OrientedBox &ga = goals_.at(a), &gb = goals_.at(b);
+        const double tol = options_.supportTolerance;
+        return std::abs(ga.minZ() - gb.minZ()) <= tol && std::abs(ga.maxZ() - gb.maxZ()) <= tol;
     }
 
     double AssemblyGraph::goalDistance(std::size_t a, std::size_t b) const

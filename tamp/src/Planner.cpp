@@ -312,13 +312,15 @@ namespace stamp::tamp
             std::string reason;
         };
 
-        /** The goal window's lower end for a place: after every placed neighbour (a part is placed
-            only when what supports it is there, phi of Eq. 6). */
+        /** The goal window's lower end for a place: after every placed neighbour that is not
+            beside it in the same course (what supports it, and what it would slide under). Bricks
+            of one course do not wait for each other: robots lay them side by side at once, and
+            goalClearFrom / partRestsClear keep the one placed first clear of the other's motion. */
         double placeNotBefore(std::size_t part) const
         {
             double t = 0.0;
             for (std::size_t n : graph->neighbours(part))
-                if (std::isfinite(placeTime[n]))
+                if (std::isfinite(placeTime[n]) && !graph->isBeside(part, n))
                     t = std::max(t, placeTime[n]);
             return t;
         }
@@ -877,6 +879,10 @@ namespace stamp::tamp
                     }
                     for (std::size_t part : graph->nextParts(placed))
                     {
+                        // phi of Eq. 6 admits a part held only by a neighbour beside it; the plan
+                        // would fail the validator's support check, so wait until one below it is there.
+                        if (!graph->isSupported(part, placed))
+                            continue;
                         for (const Choice &choice : choicesFor(part))
                         {
                             const bool isMarked = marked.count(choice.key) > 0;

@@ -261,47 +261,54 @@ namespace stamp::tamp::detail
                                        const SegmentGoal &goal, std::uint32_t seed, const double &keyframeSeconds,
                                        const std::function<bool()> &stop)
     {
+        // The searches tried in turn, each with a share of the iteration budget and a seed of
+        // its own: RRT run times are heavy-tailed, so restarts beat one long run.
+        struct Search
+        {
+            double tFrom;
+            double share;
+        };
+        std::vector<Search> searches;
         // A goal window that opens long after the robot is free (the part below is placed
         // later; a handover partner comes later) means waiting. Waiting where the robot is,
         // when that is clear, and searching only the last waitLead seconds spares the
-        // space-time search a long stretch of time among moving robots; otherwise (or when
-        // that search fails within a quarter of the budget) search the whole stretch.
-        SegmentStats spent;
+        // space-time search a long stretch of time among moving robots.
         if (options_.waitLead > 0.0 && goal.tLo - t_start > options_.waitLead)
         {
             // Wait until the lead time, or until shortly before something would come too close.
-            double t_go = std::min(goal.tLo - options_.waitLead, holdClearUntil(r, q_start, t_start) - 0.5);
+            const double t_go = std::min(goal.tLo - options_.waitLead, holdClearUntil(r, q_start, t_start) - 0.5);
             scene::Trajectory wait;
             wait.times = {t_start, t_go};
             wait.positions = {q_start, q_start};
             if (t_go - t_start > 1.0 && trajectoryValid(r, wait, nullptr, false))
-            {
-                SegmentGoal late = goal;
-                late.iterationBudget = std::max(100u, (goal.iterationBudget > 0 ? goal.iterationBudget
-                                                                                : options_.segmentIterations) / 4);
-                SegmentResult delayed = planFrom(r, q_start, t_go, late, seed, keyframeSeconds, stop);
-                if (delayed.ok)
-                {
-                    delayed.trajectory.times.insert(delayed.trajectory.times.begin(), t_start);
-                    delayed.trajectory.positions.insert(delayed.trajectory.positions.begin(), q_start);
-                    return delayed;
-                }
-                spent = delayed.stats;
-            }
+                searches.push_back({t_go, 0.25});
         }
-        SegmentResult result = planFrom(r, q_start, t_start, goal, seed, keyframeSeconds, stop);
-        // A path the dense re-check rejected was nearly good: one more search (another seed)
-        // is cheaper than failing the subproblem.
-        if (result.recheckFailed && !stop())
+        searches.push_back({t_start, 0.25});
+        searches.push_back({t_start, 0.5});
+
+        const unsigned int budget = goal.iterationBudget > 0 ? goal.iterationBudget : options_.segmentIterations;
+        SegmentStats spent;
+        SegmentResult result;
+        for (std::size_t k = 0; k < searches.size(); ++k)
         {
-            spent.pathSeconds += result.stats.pathSeconds;
-            spent.postSeconds += result.stats.postSeconds;
-            spent.iterations += result.stats.iterations;
-            result = planFrom(r, q_start, t_start, goal, seed ^ 0x5bd1e995u, keyframeSeconds, stop);
+            if (k > 0 && stop())
+                break;
+            SegmentGoal attempt = goal;
+            attempt.iterationBudget = std::max(100u, static_cast<unsigned int>(searches[k].share * budget));
+            const std::uint32_t searchSeed = seed ^ (static_cast<std::uint32_t>(k) * 0x5bd1e995u);
+            result = planFrom(r, q_start, searches[k].tFrom, attempt, searchSeed, keyframeSeconds, stop);
+            if (result.ok && searches[k].tFrom > t_start)
+            {
+                result.trajectory.times.insert(result.trajectory.times.begin(), t_start);
+                result.trajectory.positions.insert(result.trajectory.positions.begin(), q_start);
+            }
+            result.stats.pathSeconds += spent.pathSeconds;
+            result.stats.postSeconds += spent.postSeconds;
+            result.stats.iterations += spent.iterations;
+            if (result.ok)
+                break;
+            spent = result.stats;
         }
-        result.stats.pathSeconds += spent.pathSeconds;
-        result.stats.postSeconds += spent.postSeconds;
-        result.stats.iterations += spent.iterations;
         return result;
     }
 
@@ -506,7 +513,6 @@ namespace stamp::tamp::detail
         {
             result.stats.postSeconds = secondsSince(t1);
             result.failure = "the path failed its dense re-check: " + result.failure;
-            result.recheckFailed = true;
             result.trajectory = {};
             return result;
         }

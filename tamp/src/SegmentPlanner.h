@@ -54,9 +54,6 @@ namespace stamp::tamp::detail
         bool ok{false};
         scene::Trajectory trajectory;  ///< from (q_start, t_start) to the goal, when ok
         std::string failure;
-        /** The search found a path but the dense re-check rejected it (a grazing contact
-            between the search's motion checks): a new search may well succeed. */
-        bool recheckFailed{false};
         SegmentStats stats;
     };
 

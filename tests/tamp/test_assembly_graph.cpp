@@ -116,3 +116,14 @@ TEST(AssemblyGraph, SupportNeedsAPlacedPartBelow)
     placed[wallBrick(0, 2)] = true;  // the brick below its right half does
     EXPECT_TRUE(g.isSupported(wallBrick(1, 1), placed));
 }
+
+TEST(AssemblyGraph, BricksOfOneCourseAreBesideEachOtherNotAboveOrBelow)
+{
+    const AssemblyGraph g(makeWall());
+    EXPECT_TRUE(g.isBeside(wallBrick(2, 2), wallBrick(2, 3)));
+    EXPECT_TRUE(g.isBeside(wallBrick(2, 3), wallBrick(2, 2)));
+    EXPECT_FALSE(g.isBeside(wallBrick(2, 2), wallBrick(1, 2)));  // below
+    EXPECT_FALSE(g.isBeside(wallBrick(2, 2), wallBrick(3, 2)));  // above
+    const AssemblyGraph tower(makeTower());
+    EXPECT_FALSE(tower.isBeside(0, 1));
+}

@@ -2,6 +2,7 @@
 // End-to-end planning (Alg. 1 + 2): small problems solved, validated, deterministic.
 #include <stamp/tamp/AssemblyGraph.h>
 #include <stamp/tamp/Planner.h>
+#include <stamp/tamp/SceneFile.h>
 
 #include <gtest/gtest.h>
 
@@ -323,4 +324,35 @@ TEST(Planner, CancelFlagAndTimeLimitEndTheSolveCleanly)
     EXPECT_EQ(late.status, PlanStatus::TimeLimit) << describe(late);
     EXPECT_NE(late.message.find("time limit"), std::string::npos) << late.message;
     EXPECT_LT(late.plan.metrics.totalSeconds, 5.0);
+}
+
+TEST(Planner, TenRobotsShoulderToShoulderAroundATowerNeedNoRetries)
+{
+    // The tower scene's first four slabs with ten mobile manipulators on a 1.5 m ring (0.94 m
+    // apart, bases 0.5 m wide), the supply from 3 m. Each slab goes to the robot free first, so
+    // every place comes right after the previous robot's place, while it still retracts from
+    // where the next slab goes, and robots that are done park among the others. Planned
+    // without waiting for the goal to be free and without parking off other robots' homes,
+    // 32 of 36 subproblems failed here (142 000 ST-RRT iterations); now none do.
+    SceneOverrides overrides;
+    overrides.robots = 10;
+    overrides.parts = 4;
+    Problem problem = loadSceneFile(resolveScenePath("tower"), overrides);
+    ASSERT_EQ(problem.robots.size(), 10u);
+    for (std::size_t i = 0; i < problem.robots.size(); ++i)
+    {
+        const double a = 2.0 * M_PI * static_cast<double>(i) / 10.0;
+        RobotSetup &robot = problem.robots[i];
+        robot.q_initial[0] = 1.5 * std::cos(a);
+        robot.q_initial[1] = 1.5 * std::sin(a);
+        robot.q_initial[2] = std::remainder(a + M_PI, 2.0 * M_PI);
+    }
+    PlannerOptions options;
+    options.seed = 1;
+    options.timeLimit = 240.0;
+    const PlanResult result = plan(problem, options);
+    printMetrics("tower4 x10 tight ring", result);
+    ASSERT_TRUE(result.solved()) << describe(result);
+    EXPECT_LE(result.plan.metrics.subproblemsInfeasible, 1) << describe(result);
+    EXPECT_LT(result.plan.metrics.plannerIterations, 40000);
 }

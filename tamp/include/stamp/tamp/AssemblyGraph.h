@@ -76,6 +76,11 @@ namespace stamp::tamp
             contact is always measured on the goal geometry. */
         bool isSupported(std::size_t part, const PlacedSet &placed) const;
 
+        /** Part b lies beside part a in the same course: their goal boxes span the same
+            heights (lowest and highest points within supportTolerance). Neither holds the other
+            up, so they may be placed in either order or at once. */
+        bool isBeside(std::size_t a, std::size_t b) const;
+
         /** Exact signed distance between two parts' goal boxes (computed on demand). */
         double goalDistance(std::size_t a, std::size_t b) const;
 

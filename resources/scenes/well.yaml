@@ -4,7 +4,7 @@ name: well
 description: "well of 52 segments in 4 ring courses (2.3 m across), 4 mobile manipulators around it (paper Sec. V-A)"
 building: well
 supply:
-  spiral: {base_radius: 3.0, radial_step: 0.03, gap: 0.1}
+  spiral: {base_radius: 3.0, radial_step: 0.03, gap: 0.1, orientation: upright}   # segments standing as in the well
 robots:
   - type: mobile_manipulator
     count: 4

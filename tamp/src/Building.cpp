@@ -70,6 +70,51 @@ namespace stamp::tamp
         return pose(Eigen::Vector3d(xy.x(), xy.y(), 0.5 * shape.size[axes[0]]), R);
     }
 
+    namespace
+    {
+        /** Of a box standing as at its goal: the local axis closest to vertical there, and the
+            sign it points up with. */
+        std::pair<int, double> goalVerticalAxis(const Part &part)
+        {
+            const Eigen::Matrix3d R = part.X_world_goal.linear();
+            int axis = 0;
+            for (int k = 1; k < 3; ++k)
+                if (std::abs(R(2, k)) > std::abs(R(2, axis)))
+                    axis = k;
+            return {axis, R(2, axis) >= 0.0 ? 1.0 : -1.0};
+        }
+
+        /** Horizontal extents (along, across) of the part in the supply. */
+        std::pair<double, double> supplyFootprint(const Part &part, bool upright)
+        {
+            if (!upright || part.shape.type != scene::Shape::Type::Box)
+                return flatFootprint(part.shape);
+            const int v = goalVerticalAxis(part).first;
+            const double a = part.shape.size[(v + 1) % 3], b = part.shape.size[(v + 2) % 3];
+            return {std::max(a, b), std::min(a, b)};
+        }
+    }  // namespace
+
+    Eigen::Isometry3d uprightStartPose(const Part &part, const Eigen::Vector2d &xy, double yaw)
+    {
+        const scene::Shape &shape = part.shape;
+        if (shape.type != scene::Shape::Type::Box)
+            return flatStartPose(shape, xy, yaw);
+        const auto [v, up] = goalVerticalAxis(part);
+        const int a = (v + 1) % 3, b = (v + 2) % 3;
+        const int longest = shape.size[a] >= shape.size[b] ? a : b;
+        const int other = longest == a ? b : a;
+        const Eigen::Vector3d along(std::cos(yaw), std::sin(yaw), 0.0);
+        const Eigen::Vector3d across(-std::sin(yaw), std::cos(yaw), 0.0);
+        Eigen::Matrix3d R;
+        R.col(v) = up * Eigen::Vector3d::UnitZ();
+        R.col(longest) = along;
+        R.col(other) = across;
+        if (R.determinant() < 0.0)
+            R.col(other) = -across;  // keep a proper rotation
+        return pose(Eigen::Vector3d(xy.x(), xy.y(), 0.5 * shape.size[v]), R);
+    }
+
     void layOutSupplySpiral(Building &building, const SupplySpiral &spiral)
     {
         if (!(spiral.baseRadius > 0.0) || spiral.radialStepPerPart < 0.0 || spiral.gap < 0.0)
@@ -100,7 +145,7 @@ namespace stamp::tamp
         for (std::size_t i = 0; i < building.parts.size(); ++i)
         {
             Part &part = building.parts[i];
-            const double length = flatFootprint(part.shape).first;
+            const double length = supplyFootprint(part, spiral.upright).first;
             radius = std::max(radius, spiral.baseRadius + spiral.radialStepPerPart * static_cast<double>(i));
             if (i > 0)
             {
@@ -111,7 +156,8 @@ namespace stamp::tamp
             for (;;)
             {
                 const Eigen::Vector2d xy = spiral.centre + radius * Eigen::Vector2d(std::cos(angle), std::sin(angle));
-                part.X_world_start = flatStartPose(part.shape, xy, angle + 0.5 * kPi);
+                part.X_world_start = spiral.upright ? uprightStartPose(part, xy, angle + 0.5 * kPi)
+                                                    : flatStartPose(part.shape, xy, angle + 0.5 * kPi);
                 const OrientedBox box = part.startBox();
                 const int c = conflict(box);
                 if (c == 0)
@@ -180,7 +226,11 @@ namespace stamp::tamp
                        Eigen::Vector3d(chord, thickness, height),
                        pose(Eigen::Vector3d(centre.x(), centre.y(), (c + 0.5) * height), yawRotation(mid - 0.5 * kPi)));
             }
-        layOutSupplySpiral(b);
+        // Standing as they will stand: a segment laid on its side would have to be turned over
+        // between pick and place, which a robot grasping from the top cannot do.
+        SupplySpiral supply;
+        supply.upright = true;
+        layOutSupplySpiral(b, supply);
         return b;
     }
 

@@ -287,7 +287,7 @@ namespace stamp::tamp
                 in.fail(node, "supply", "expected 'keep' or a mapping with 'spiral'");
             const YAML::Node s = node["spiral"];
             const std::string f = "supply.spiral";
-            in.checkMap(s, f, {"centre", "base_radius", "radial_step", "gap", "start_angle"});
+            in.checkMap(s, f, {"centre", "base_radius", "radial_step", "gap", "start_angle", "orientation"});
             SupplySpiral spiral;
             if (s["centre"])
                 spiral.centre = in.vector(s["centre"], Reader::sub(f, "centre"), 2);
@@ -300,6 +300,13 @@ namespace stamp::tamp
                 spiral.gap = in.number(s["gap"], Reader::sub(f, "gap"), 0.0, 2.0, "0 .. 2 m");
             if (s["start_angle"])
                 spiral.startAngle = in.number(s["start_angle"], Reader::sub(f, "start_angle"));
+            if (s["orientation"])
+            {
+                const std::string o = in.string(s["orientation"], Reader::sub(f, "orientation"));
+                if (o != "flat" && o != "upright")
+                    in.fail(s["orientation"], Reader::sub(f, "orientation"), "'" + o + "': expected flat or upright");
+                spiral.upright = o == "upright";
+            }
             rule.spiral = spiral;
             return rule;
         }
@@ -847,7 +854,11 @@ namespace stamp::tamp
                 // the spiral's first turns.
                 L.supplyFromSpiral = L.generator != "two_arm_stack";
                 if (dropped && L.supplyFromSpiral)
-                    layOutSupplySpiral(problem.building, SupplySpiral{});
+                {
+                    SupplySpiral spiral;
+                    spiral.upright = L.generator == "well";  // as makeWell() lays its segments
+                    layOutSupplySpiral(problem.building, spiral);
+                }
             }
             if (L.supplyMark.is_null())
                 L.supplyMark = root["building"].Mark();

@@ -191,3 +191,21 @@ TEST(Buildings, SupplySpiralFollowsItsParameters)
     }
     EXPECT_THROW(layOutSupplySpiral(b, SupplySpiral{Eigen::Vector2d::Zero(), -1.0}), std::invalid_argument);
 }
+
+TEST(Buildings, WellSegmentsStandInTheSupplyAsInTheWell)
+{
+    // A robot that grasps from the top keeps its grasp to the place: the face on top at the goal
+    // must be on top in the supply too (laid flat, a segment would lie on its inner face).
+    const Building b = makeWell();
+    for (const Part &p : b.parts)
+    {
+        const Eigen::Matrix3d Rg = p.X_world_goal.linear(), Rs = p.X_world_start.linear();
+        EXPECT_NEAR(Rs(2, 2), Rg(2, 2), 1e-12) << p.name;  // the segments' local z is their height
+        EXPECT_NEAR(Rs(2, 2), 1.0, 1e-12) << p.name;
+        EXPECT_NEAR(p.X_world_start.translation().z(), 0.5 * p.shape.size.z(), 1e-12) << p.name;
+    }
+    // The flat rule would have put the thinnest extent (0.15 m) vertical instead.
+    Building flat = makeWell();
+    layOutSupplySpiral(flat, SupplySpiral{});
+    EXPECT_NEAR(std::abs(flat.parts[0].X_world_start.linear()(2, 1)), 1.0, 1e-12);
+}

@@ -59,6 +59,11 @@ namespace stamp::tamp
         double radialStepPerPart{0.05};  ///< radius added per part (m)
         double gap{0.1};                 ///< clearance between supply parts and to the building (m)
         double startAngle{0.0};          ///< polar angle of the first part (rad)
+        /** Keep each part standing as it stands at its goal (the face on top at the goal is on
+            top in the supply; only the turn about z changes) instead of laying it flat. For
+            robots that grasp from the top and keep the grasp to the place (the mobile
+            manipulator), a part laid on another face could not be placed at all. */
+        bool upright{false};
     };
 
     /** \brief Sets X_world_start of every part of `building` by the spiral rule (in part order). */
@@ -67,6 +72,10 @@ namespace stamp::tamp
     /** \brief The start pose a part gets when laid flat at (x, y) with its longest extent along
         `yaw` (rad). */
     Eigen::Isometry3d flatStartPose(const scene::Shape &shape, const Eigen::Vector2d &xy, double yaw);
+
+    /** \brief The start pose a part gets standing as at its goal (see SupplySpiral::upright) at
+        (x, y), its longest horizontal extent along `yaw` (rad). */
+    Eigen::Isometry3d uprightStartPose(const Part &part, const Eigen::Vector2d &xy, double yaw);
 
     // ---- generators (goal poses + supply spiral) ----
 

@@ -10,6 +10,10 @@
 // BM_Urdf*: the same scene with resources/robots/mobile_manipulator.urdf through RobotModel,
 // Kinematics and RobotCollisionGroup, i.e. what a motion validator pays per state (FK of all 8
 // robots included).
+// BM_PenetrationDepth/<pair>: one CollisionWorld::distance query of two overlapping convex
+// primitives (our support-function penetration depth), cycling through 200 fixed random overlaps
+// of that pair type; capsule-box cases have the capsule's centre inside the box (the axis enters
+// it, so the closed form does not apply).
 #include <stamp/scene/CollisionWorld.h>
 #include <stamp/scene/RobotCollisionGroup.h>
 
@@ -17,6 +21,7 @@
 
 #include <array>
 #include <cmath>
+#include <memory>
 #include <random>
 #include <vector>
 
@@ -401,6 +406,86 @@ namespace
             c = (c + 1) % kConfigurations;
         }
     }
+    /** The pair types of BM_PenetrationDepth (the argument is the index). */
+    struct PenetrationPair
+    {
+        Shape::Type a;
+        Shape::Type b;
+        const char *name;
+    };
+    constexpr std::array<PenetrationPair, 6> kPenetrationPairs{{
+        {Shape::Type::Cylinder, Shape::Type::Box, "cylinder-box"},
+        {Shape::Type::Cylinder, Shape::Type::Cylinder, "cylinder-cylinder"},
+        {Shape::Type::Cylinder, Shape::Type::Capsule, "cylinder-capsule"},
+        {Shape::Type::Cylinder, Shape::Type::Sphere, "cylinder-sphere"},
+        {Shape::Type::Capsule, Shape::Type::Box, "capsule-box (axis inside)"},
+        {Shape::Type::Capsule, Shape::Type::Capsule, "capsule-capsule (axes meet)"},
+    }};
+    constexpr int kPenetrationCases = 200;
+
+    /** Two bodies of one pair type, and 200 fixed random poses of A that overlap B. */
+    struct PenetrationCases
+    {
+        CollisionWorld world;
+        BodyId a, b;
+        std::vector<Eigen::Isometry3d> poses;
+
+        explicit PenetrationCases(const PenetrationPair &pair)
+        {
+            std::mt19937 rng(17);
+            std::uniform_real_distribution<double> size(0.02, 0.8);
+            std::uniform_real_distribution<double> unit(-1.0, 1.0);
+            std::normal_distribution<double> gauss;
+            auto shape = [&](Shape::Type type) {
+                PlacedShape s;
+                s.shape.type = type;
+                s.shape.size = Eigen::Vector3d(size(rng), size(rng), size(rng));
+                s.shape.radius = 0.5 * size(rng);
+                s.shape.length = size(rng);
+                return s;
+            };
+            const PlacedShape sa = shape(pair.a);
+            const PlacedShape sb = shape(pair.b);
+            a = world.addBody(world.addGroup("a", BodyKind::Part), "a", {sa});
+            b = world.addBody(world.addGroup("b", BodyKind::Static), "b", {sb});
+            const Eigen::Vector3d halfBox = 0.5 * sb.shape.size;
+            while (static_cast<int>(poses.size()) < kPenetrationCases)
+            {
+                Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+                X.linear() = Eigen::Quaterniond(gauss(rng), gauss(rng), gauss(rng), gauss(rng)).normalized().toRotationMatrix();
+                const Eigen::Vector3d r(unit(rng), unit(rng), unit(rng));
+                if (pair.b == Shape::Type::Box && pair.a == Shape::Type::Capsule)
+                    X.translation() = r.cwiseProduct(halfBox);
+                else if (pair.a == Shape::Type::Capsule && pair.b == Shape::Type::Capsule)
+                {
+                    // Axes that cross: A's centre on B's axis.
+                    X.translation() = unit(rng) * 0.5 * sb.shape.length * Eigen::Vector3d::UnitZ();
+                }
+                else
+                    X.translation() = 0.5 * r;
+                world.setBodyPose(a, X);
+                if (world.distance(a, b).distance < -1e-6)
+                    poses.push_back(X);
+            }
+        }
+    };
+
+    void BM_PenetrationDepth(benchmark::State &state)
+    {
+        const PenetrationPair &pair = kPenetrationPairs[static_cast<std::size_t>(state.range(0))];
+        static std::array<std::unique_ptr<PenetrationCases>, kPenetrationPairs.size()> cases;
+        auto &c = cases[static_cast<std::size_t>(state.range(0))];
+        if (!c)
+            c = std::make_unique<PenetrationCases>(pair);
+        state.SetLabel(pair.name);
+        std::size_t i = 0;
+        for (auto _ : state)
+        {
+            c->world.setBodyPose(c->a, c->poses[i]);
+            benchmark::DoNotOptimize(c->world.distance(c->a, c->b).distance);
+            i = (i + 1) % c->poses.size();
+        }
+    }
 }  // namespace
 
 BENCHMARK(BM_CollisionRobotVsWorld)->Arg(0)->Arg(2)->Unit(benchmark::kMicrosecond)->Repetitions(5)->ReportAggregatesOnly(true);
@@ -411,5 +496,7 @@ BENCHMARK(BM_SetPosesOnly)->Unit(benchmark::kMicrosecond)->Repetitions(5)->Repor
 BENCHMARK(BM_UrdfCollisionRobotVsWorld)->Unit(benchmark::kMicrosecond)->Repetitions(5)->ReportAggregatesOnly(true);
 BENCHMARK(BM_UrdfMinDistanceRobotVsWorld)->Unit(benchmark::kMicrosecond)->Repetitions(5)->ReportAggregatesOnly(true);
 BENCHMARK(BM_UrdfFkAndPosesOnly)->Unit(benchmark::kMicrosecond)->Repetitions(5)->ReportAggregatesOnly(true);
+
+BENCHMARK(BM_PenetrationDepth)->DenseRange(0, 5)->Unit(benchmark::kMicrosecond)->Repetitions(5)->ReportAggregatesOnly(true);
 
 BENCHMARK_MAIN();

@@ -14,16 +14,26 @@ namespace stamp::scene::detail
         // A direction component below this (unit vectors) counts as zero when picking the
         // touching feature (face, edge, side line, cap) of a shape.
         constexpr double kFeatureTolerance = 1e-9;
-        // Within this of a kink of the overlap function the exact kink point is tried.
-        constexpr double kKinkTolerance = 1e-6;
-        // Nelder-Mead stops when its simplex is this small (radians, about): coarsely for all
-        // seeds, finely for the best. At a smooth minimum the overlap's error is quadratic in
-        // the direction's; minima on kinks are made exact by polishKinks.
-        constexpr double kCoarseTolerance = 2e-3;
-        constexpr double kFineTolerance = 1e-9;
-        constexpr int kMaxSimplexIterations = 300;
+        // The global search: the best few distinct directions among fixed samples of the sphere
+        // (and the kink crossings), each refined to its local minimum.
         constexpr int kNumSeeds = 5;
         constexpr int kNumSphereSamples = 128;
+        // The exact local solvers. Newton on the smooth piece around a direction: steps at most
+        // kNewtonMaxStep (radians) long and never across a kink, halved at most kMaxHalvings
+        // times (a step that fails that often is leaving a kink the minimum lies on). Then the
+        // kinks within kKinkRange: their crossings and disc poles as points, and each circle
+        // by a 1-D search in a window of kCircleWindow either side, which moves along while
+        // its best point is one of its ends and grows on the way (by kCircleGrowth, up to
+        // kMaxCircleWindow: a wider window could hide a minimum inside one smooth arc).
+        constexpr int kMaxNewtonIterations = 20;
+        constexpr double kNewtonMaxStep = 0.05;
+        constexpr int kMaxHalvings = 4;
+        constexpr double kKinkRange = 0.02;
+        constexpr int kMaxRefineRounds = 6;
+        constexpr int kMaxCircleWalks = 16;
+        constexpr double kCircleWindow = 0.04;
+        constexpr double kCircleGrowth = 1.5;
+        constexpr double kMaxCircleWindow = 0.12;
 
         /** The overlap of the two shapes along a unit direction n (from B towards A):
             h_B(n) + h_A(-n) = c . n + sum_k w_k |u_k . n| + sum_j r_j |a_j x n| + constant, with c
@@ -84,6 +94,68 @@ namespace stamp::scene::detail
                     f += discRadius[j] * disc[j].cross(n).norm();
                 return f;
             }
+
+            /** The overlap's smooth piece that contains `side` (the signs of the u_k . n are
+                taken there; zero on the kink itself), at n: value, gradient in R^3 (the support
+                point of B - A along n, without the constant) and, as a quadratic form, Hessian.
+                Extended beyond its piece this is still smooth, which the 1-D and Newton steps
+                below rely on. */
+            struct Piece
+            {
+                double f{0.0};
+                Eigen::Vector3d s{Eigen::Vector3d::Zero()};
+                // Hessian = sum_j curvature_j (I - a_j a_j^T - e_j e_j^T), e_j the unit radial
+                // direction of disc j (only the discs away from their poles).
+                std::array<double, 2> curvature{};
+                std::array<Eigen::Vector3d, 2> axis;
+                std::array<Eigen::Vector3d, 2> radial;
+                int numTerms{0};
+
+                double hessian(const Eigen::Vector3d &v, const Eigen::Vector3d &w) const
+                {
+                    double h = 0.0;
+                    for (int j = 0; j < numTerms; ++j)
+                    {
+                        const std::size_t i = static_cast<std::size_t>(j);
+                        h += curvature[i] * (v.dot(w) - axis[i].dot(v) * axis[i].dot(w) - radial[i].dot(v) * radial[i].dot(w));
+                    }
+                    return h;
+                }
+            };
+
+            Piece piece(const Eigen::Vector3d &n, const Eigen::Vector3d &side) const
+            {
+                Piece out;
+                double f = c.dot(n) + constant;
+                out.s = c;
+                for (int k = 0; k < numU; ++k)
+                {
+                    const Eigen::Vector3d &uk = u[static_cast<std::size_t>(k)];
+                    const double at = uk.dot(side);
+                    const double wk = w[static_cast<std::size_t>(k)];
+                    const double signedWeight = at > 0.0 ? wk : (at < 0.0 ? -wk : 0.0);
+                    f += signedWeight * uk.dot(n);
+                    out.s += signedWeight * uk;
+                }
+                for (int j = 0; j < numDiscs; ++j)
+                {
+                    const Eigen::Vector3d &a = disc[static_cast<std::size_t>(j)];
+                    const double r = discRadius[static_cast<std::size_t>(j)];
+                    const double rho = a.cross(n).norm();
+                    f += r * rho;
+                    // At the pole itself the disc term has no derivative (it is a cone's tip).
+                    if (rho > 1e-12)
+                    {
+                        const std::size_t i = static_cast<std::size_t>(out.numTerms++);
+                        out.radial[i] = (n - a.dot(n) * a) / rho;
+                        out.axis[i] = a;
+                        out.curvature[i] = r / rho;
+                        out.s += r * out.radial[i];
+                    }
+                }
+                out.f = f;
+                return out;
+            }
         };
 
         struct Direction
@@ -120,6 +192,9 @@ namespace stamp::scene::detail
             {
                 const double value = f(n);
                 if (!std::isfinite(value))
+                    return;
+                // No better than all kept ones: it can neither join nor replace a neighbour.
+                if (size == kNumSeeds && !(value < best[kNumSeeds - 1].f))
                     return;
                 // Strict comparisons: among equal values the first offered wins.
                 for (int i = 0; i < size; ++i)
@@ -160,129 +235,197 @@ namespace stamp::scene::detail
             }
         };
 
-        /** Nelder-Mead in the tangent chart x -> normalize(n + x1 t1 + x2 t2) at the current
-            direction: derivative-free, so the kinks of the overlap do not matter to it. */
-        void nelderMead(const Overlap &f, Direction &d, double step, double tolerance)
+        /** Newton's method on the sphere for the smooth piece around d (Riemannian gradient and
+            Hessian in a tangent basis, backtracking on the true overlap). Converges in a few
+            steps to a smooth minimum; near a kink it stalls, and the kink solvers take over. */
+        void newton(const Overlap &f, Direction &d)
         {
-            const Eigen::Vector3d n0 = d.n;
-            const Eigen::Vector3d t1 = n0.unitOrthogonal();
-            const Eigen::Vector3d t2 = n0.cross(t1);
-            auto at = [&](const Eigen::Vector2d &x) -> Eigen::Vector3d {
-                return (n0 + x[0] * t1 + x[1] * t2).normalized();
-            };
-            std::array<Eigen::Vector2d, 3> x{Eigen::Vector2d::Zero(), Eigen::Vector2d(step, 0.0), Eigen::Vector2d(0.0, step)};
-            std::array<double, 3> v{d.f, f(at(x[1])), f(at(x[2]))};
-            auto order = [&] {
-                for (int i = 1; i < 3; ++i)
-                    for (int j = i; j > 0 && v[static_cast<std::size_t>(j)] < v[static_cast<std::size_t>(j - 1)]; --j)
-                    {
-                        std::swap(v[static_cast<std::size_t>(j)], v[static_cast<std::size_t>(j - 1)]);
-                        std::swap(x[static_cast<std::size_t>(j)], x[static_cast<std::size_t>(j - 1)]);
-                    }
-            };
-            for (int iteration = 0; iteration < kMaxSimplexIterations; ++iteration)
+            int backtracked = 0;
+            // The piece at the accepted point is also its value: one evaluation per step.
+            Overlap::Piece m = f.piece(d.n, d.n);
+            for (int iteration = 0; iteration < kMaxNewtonIterations; ++iteration)
             {
-                order();
-                if ((x[1] - x[0]).lpNorm<Eigen::Infinity>() < tolerance &&
-                    (x[2] - x[0]).lpNorm<Eigen::Infinity>() < tolerance)
+                const Eigen::Vector3d t1 = d.n.unitOrthogonal();
+                const Eigen::Vector3d t2 = d.n.cross(t1);
+                const Eigen::Vector2d g(m.s.dot(t1), m.s.dot(t2));
+                const double gnorm = g.norm();
+                if (!(gnorm > 1e-15 * (1.0 + std::abs(d.f))))
                     break;
-                const Eigen::Vector2d centroid = 0.5 * (x[0] + x[1]);
-                const Eigen::Vector2d reflected = 2.0 * centroid - x[2];
-                const double fr = f(at(reflected));
-                if (fr < v[0])
+                // The sphere's curvature turns the Euclidean Hessian into H - (s . n) I on the
+                // tangent plane (the constant radii have no tangential derivatives).
+                const double sn = m.s.dot(d.n);
+                const double h12 = m.hessian(t1, t2);
+                Eigen::Matrix2d h;
+                h << m.hessian(t1, t1) - sn, h12, h12, m.hessian(t2, t2) - sn;
+                const double det = h.determinant();
+                Eigen::Vector2d x;
+                if (h(0, 0) > 0.0 && det > 1e-12 * h.squaredNorm())
+                    x = -h.inverse() * g;
+                else
+                    x = -(kNewtonMaxStep / gnorm) * g;  // not convex here (a flat piece): downhill
+                if (x.norm() > kNewtonMaxStep)
+                    x *= kNewtonMaxStep / x.norm();
+                // The piece ends where a u_k . n changes sign: step at most onto that kink
+                // (the model is not valid beyond it) and stop there, the kink solvers take over.
+                // A kink we are already on does not limit the step: the line search decides
+                // whether leaving it pays.
+                const Eigen::Vector3d step = x[0] * t1 + x[1] * t2;
+                double t = 1.0;
+                for (int k = 0; k < f.numU; ++k)
                 {
-                    const Eigen::Vector2d expanded = 3.0 * centroid - 2.0 * x[2];
-                    const double fe = f(at(expanded));
-                    if (fe < fr)
+                    const double un = f.u[static_cast<std::size_t>(k)].dot(d.n);
+                    const double us = f.u[static_cast<std::size_t>(k)].dot(step);
+                    if (std::abs(un) > 1e-12 && un * us < 0.0 && -un / us < t)
+                        t = -un / us;
+                }
+                const bool toKink = t < 1.0;
+                bool accepted = false;
+                for (int halving = 0; halving < kMaxHalvings && t * x.norm() > 1e-15; ++halving, t *= 0.5)
+                {
+                    const Eigen::Vector3d n = (d.n + t * step).normalized();
+                    const Overlap::Piece next = f.piece(n, n);
+                    if (next.f < d.f)
                     {
-                        x[2] = expanded;
-                        v[2] = fe;
+                        d = {n, next.f};
+                        m = next;
+                        accepted = true;
+                        break;
                     }
-                    else
-                    {
-                        x[2] = reflected;
-                        v[2] = fr;
-                    }
-                    continue;
                 }
-                if (fr < v[1])
-                {
-                    x[2] = reflected;
-                    v[2] = fr;
-                    continue;
-                }
-                const bool outside = fr < v[2];
-                const Eigen::Vector2d contracted = outside ? Eigen::Vector2d(0.5 * (centroid + reflected))
-                                                           : Eigen::Vector2d(0.5 * (centroid + x[2]));
-                const double fc = f(at(contracted));
-                if (fc < (outside ? fr : v[2]))
-                {
-                    x[2] = contracted;
-                    v[2] = fc;
-                    continue;
-                }
-                for (int i = 1; i < 3; ++i)
-                {
-                    x[static_cast<std::size_t>(i)] = 0.5 * (x[0] + x[static_cast<std::size_t>(i)]);
-                    v[static_cast<std::size_t>(i)] = f(at(x[static_cast<std::size_t>(i)]));
-                }
+                if (!accepted || toKink)
+                    break;
+                // Steps cut short again and again: not converging here, leave it to the kinks.
+                if (t < 1.0 ? ++backtracked >= 2 : (backtracked = 0, false))
+                    break;
+                if (t * x.norm() < 1e-13)
+                    break;
             }
-            order();
-            if (v[0] < d.f)
-                d = {at(x[0]), v[0]};
         }
 
-        /** Golden-section search of the overlap along the great circle orthogonal to u, within
-            `range` radians of d: the minimizer often lies on such a kink (a box edge's normals,
-            a cylinder's side), where Nelder-Mead only creeps along the valley. */
+        /** The minimum of the overlap on the kink circle u . n = 0 within `range` of d's
+            projection p onto it, exactly: the circle's own kinks (where it crosses the other
+            circles, and disc poles on it) split it into arcs, each smooth, and on each the
+            derivative's sign change is bracketed and its root found by safeguarded Newton. When
+            the best point is an end of the window, the window moves on to it. The circle is
+            parametrized as n(t) = (p + t q) / |p + t q| with t = tan(angle): no trigonometry,
+            and its kinks are where a linear function of t vanishes. */
         void searchCircle(const Overlap &f, const Eigen::Vector3d &u, double range, Direction &d)
         {
-            Eigen::Vector3d p = d.n - u.dot(d.n) * u;
-            const double norm = p.norm();
-            if (!(norm > 0.5))
-                return;
-            p /= norm;
-            const Eigen::Vector3d q = u.cross(p);
-            auto at = [&](double phi) -> Eigen::Vector3d { return std::cos(phi) * p + std::sin(phi) * q; };
-            const double ratio = 0.5 * (std::sqrt(5.0) - 1.0);
-            double lo = -range;
-            double hi = range;
-            double x1 = hi - ratio * (hi - lo);
-            double x2 = lo + ratio * (hi - lo);
-            double f1 = f(at(x1));
-            double f2 = f(at(x2));
-            for (int i = 0; i < 80 && hi - lo > 1e-13; ++i)
+            // The window walks along the circle while its best point is one of its ends, and
+            // grows a little on the way (a long walk is along a smooth stretch).
+            for (int walk = 0; walk < kMaxCircleWalks; ++walk, range = std::min(kCircleGrowth * range, kMaxCircleWindow))
             {
-                if (f1 <= f2)
+                Eigen::Vector3d p = d.n - u.dot(d.n) * u;
+                const double norm = p.norm();
+                if (!(norm > 0.5))
+                    return;
+                p /= norm;
+                const Eigen::Vector3d q = u.cross(p);
+                auto at = [&](double t) -> Eigen::Vector3d { return (p + t * q) / std::sqrt(1.0 + t * t); };
+                std::array<double, 2 + 6 + 2> breaks{};
+                int numBreaks = 0;
+                breaks[static_cast<std::size_t>(numBreaks++)] = -range;
+                breaks[static_cast<std::size_t>(numBreaks++)] = range;
+                auto addBreak = [&](double t) {
+                    if (t > -range && t < range)
+                        breaks[static_cast<std::size_t>(numBreaks++)] = t;
+                };
+                for (int k = 0; k < f.numU; ++k)
                 {
-                    hi = x2;
-                    x2 = x1;
-                    f2 = f1;
-                    x1 = hi - ratio * (hi - lo);
-                    f1 = f(at(x1));
+                    // v . (p + t q) = 0: the crossing on this side of the circle.
+                    const Eigen::Vector3d &v = f.u[static_cast<std::size_t>(k)];
+                    const double vp = v.dot(p);
+                    const double vq = v.dot(q);
+                    if (std::abs(vq) > 1e-12 * (1.0 + std::abs(vp)))
+                        addBreak(-vp / vq);
                 }
-                else
+                for (int j = 0; j < f.numDiscs; ++j)
                 {
-                    lo = x1;
-                    x1 = x2;
-                    f1 = f2;
-                    x2 = lo + ratio * (hi - lo);
-                    f2 = f(at(x2));
+                    const Eigen::Vector3d &a = f.disc[static_cast<std::size_t>(j)];
+                    if (std::abs(a.dot(u)) < 1e-12 && std::abs(a.dot(p)) > 1e-12)
+                        addBreak(a.dot(q) / a.dot(p));  // the pole (or its antipode) on the circle
                 }
-            }
-            for (const double phi : {0.0, x1, x2})
-            {
-                const Eigen::Vector3d n = at(phi);
-                const double value = f(n);
-                if (value < d.f)
-                    d = {n, value};
+                std::sort(breaks.begin(), breaks.begin() + numBreaks);
+                bool atEnd = false;
+                auto tryT = [&](double t) {
+                    const Eigen::Vector3d n = at(t);
+                    const double value = f(n);
+                    if (value <= d.f)
+                    {
+                        d = {n, value};
+                        atEnd = std::abs(t) == range;
+                    }
+                };
+                for (int i = 0; i + 1 < numBreaks; ++i)
+                {
+                    double lo = breaks[static_cast<std::size_t>(i)];
+                    double hi = breaks[static_cast<std::size_t>(i + 1)];
+                    if (!(hi - lo > 1e-15))
+                        continue;
+                    const Eigen::Vector3d side = at(0.5 * (lo + hi));
+                    // First and second derivatives of the arc's smooth piece by the angle (the
+                    // angle grows with t, so the signs are those of the derivatives by t).
+                    auto derivatives = [&](double t, double &d1, double &d2) {
+                        const double length = std::sqrt(1.0 + t * t);
+                        const Eigen::Vector3d n = (p + t * q) / length;
+                        const Eigen::Vector3d tangent = (q - t * p) / length;
+                        const Overlap::Piece m = f.piece(n, side);
+                        d1 = m.s.dot(tangent);
+                        d2 = m.hessian(tangent, tangent) - m.s.dot(n);
+                    };
+                    double dlo, dhi, unused;
+                    derivatives(lo, dlo, unused);
+                    if (dlo >= 0.0)
+                        continue;  // rises from lo: lo itself is a kink point, tried below
+                    derivatives(hi, dhi, unused);
+                    if (dhi <= 0.0)
+                        continue;
+                    double t = 0.5 * (lo + hi);
+                    for (int iteration = 0; iteration < 60 && hi - lo > 1e-15; ++iteration)
+                    {
+                        double d1, d2;
+                        derivatives(t, d1, d2);
+                        if (d1 < 0.0)
+                            lo = t;
+                        else if (d1 > 0.0)
+                            hi = t;
+                        else
+                            break;
+                        // A Newton step in the angle, dt = (1 + t^2) dangle to first order.
+                        const double next = d2 > 0.0 ? t - (1.0 + t * t) * d1 / d2 : 0.5 * (lo + hi);
+                        const double previous = t;
+                        t = next > lo && next < hi ? next : 0.5 * (lo + hi);
+                        if (std::abs(t - previous) < 1e-15)
+                            break;
+                    }
+                    tryT(t);
+                }
+                for (int i = 0; i < numBreaks; ++i)
+                    tryT(breaks[static_cast<std::size_t>(i)]);
+                if (!atEnd)
+                    break;
             }
         }
 
-        /** Near a kink, the kink itself: a disc's pole, the crossing of two kink circles (a face
-            normal of a box, a box edge crossed with a cylinder axis, ...) or the best point on one
-            kink circle. These are exact where Nelder-Mead is only close. */
-        void polishKinks(const Overlap &f, Direction &d, double range)
+        /** The kinks within `range` of n, as a bit set: bit k for the circle u_k . n = 0, bit
+            6 + j for the pole of disc j. */
+        unsigned nearKinks(const Overlap &f, const Eigen::Vector3d &n, double range)
+        {
+            unsigned near = 0;
+            for (int k = 0; k < f.numU; ++k)
+                if (std::abs(f.u[static_cast<std::size_t>(k)].dot(n)) < range)
+                    near |= 1u << k;
+            for (int j = 0; j < f.numDiscs; ++j)
+                if (f.disc[static_cast<std::size_t>(j)].cross(n).norm() < range)
+                    near |= 1u << (6 + j);
+            return near;
+        }
+
+        /** The kinks within `range` of d, solved exactly: a disc's pole, the crossing of two
+            kink circles (a face normal of a box, a box edge crossed with a cylinder axis, ...)
+            and the minimum on each kink circle. Minima on kinks are where Newton only gets
+            close. Returns the kinks it solved (nearKinks of d on entry). */
+        unsigned polishKinks(const Overlap &f, Direction &d, double range)
         {
             auto tryDirection = [&](const Eigen::Vector3d &m) {
                 const double norm = m.norm();
@@ -293,13 +436,14 @@ namespace stamp::scene::detail
                 if (value <= d.f)
                     d = {n, value};
             };
+            const unsigned near = nearKinks(f, d.n, range);
             for (int j = 0; j < f.numDiscs; ++j)
-                if (f.disc[static_cast<std::size_t>(j)].cross(d.n).norm() < kKinkTolerance)
+                if (near & (1u << (6 + j)))
                     tryDirection(f.disc[static_cast<std::size_t>(j)]);
             std::array<int, 6> active{};
             int numActive = 0;
             for (int k = 0; k < f.numU; ++k)
-                if (std::abs(f.u[static_cast<std::size_t>(k)].dot(d.n)) < kKinkTolerance)
+                if (near & (1u << k))
                     active[static_cast<std::size_t>(numActive++)] = k;
             for (int i = 0; i < numActive; ++i)
                 for (int j = i + 1; j < numActive; ++j)
@@ -309,24 +453,36 @@ namespace stamp::scene::detail
                     if (m.norm() > 1e-6)
                         tryDirection(m);
                 }
+            // From the pre-kink direction, so that every circle is searched around the same spot.
+            const Direction start = d;
             for (int i = 0; i < numActive; ++i)
-                searchCircle(f, f.u[static_cast<std::size_t>(active[static_cast<std::size_t>(i)])], range, d);
+            {
+                Direction onCircle = start;
+                onCircle.f = std::numeric_limits<double>::infinity();
+                searchCircle(f, f.u[static_cast<std::size_t>(active[static_cast<std::size_t>(i)])], kCircleWindow, onCircle);
+                if (onCircle.f <= d.f)
+                    d = onCircle;
+            }
+            return near;
         }
 
-        /** Local minimum of the overlap near a (coarsely refined) seed: Nelder-Mead, then the
-            kinks, restarted with a fresh small simplex while that still gains (a simplex can
-            collapse across a kink valley before reaching its bottom). */
+        /** Local minimum of the overlap near a seed: Newton's method on its
+            smooth piece, then the kinks nearby solved exactly, repeated while that still gains
+            (the minimum can be on a kink next to the one first found). */
         void refine(const Overlap &f, Direction &d)
         {
-            double step = 1e-3;
-            for (int round = 0; round < 6; ++round)
+            unsigned solved = 0;
+            for (int round = 0; round < kMaxRefineRounds; ++round)
             {
                 const double before = d.f;
-                nelderMead(f, d, step, kFineTolerance);
-                polishKinks(f, d, step);
-                if (round > 0 && !(d.f < before - 1e-15 * (1.0 + std::abs(before))))
+                newton(f, d);
+                // Where Newton cannot move, kinks already solved from there would give the
+                // same answer again.
+                if (round > 0 && !(d.f < before) && (nearKinks(f, d.n, kKinkRange) & ~solved) == 0)
                     break;
-                step = 1e-4;
+                solved = polishKinks(f, d, kKinkRange);
+                if (!(d.f < before - 1e-15 * (1.0 + std::abs(before))))
+                    break;
             }
         }
 
@@ -597,16 +753,16 @@ namespace stamp::scene::detail
         for (const Eigen::Vector3d &n : sphereSamples())
             seeds.offer(f, n);
 
-        // Every seed's basin roughly, then the best one exactly.
+        // Every seed to its local minimum, exactly (Newton and the kink solvers are cheap
+        // enough for all of them, so no coarse pass first); the first of equal ones wins.
         Direction best;
         for (int i = 0; i < seeds.size; ++i)
         {
             Direction d = seeds.best[static_cast<std::size_t>(i)];
-            nelderMead(f, d, 0.06, kCoarseTolerance);
+            refine(f, d);
             if (d.f < best.f)
                 best = d;
         }
-        refine(f, best);
 
         ConvexDistance out;
         out.normal = best.n;

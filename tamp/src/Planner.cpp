@@ -488,6 +488,30 @@ namespace stamp::tamp
                     }
                     goal.sampler = [&recorder](double t) { return recorder(t); };
                 }
+                // A place is approached from above, as bricks are laid: the search goes to the
+                // solution's retract configuration (the tool kDownMove s of travel above the place,
+                // the same grasp), then a straight move down ends at the place. Carried parts
+                // then stay out of the empty goal slots beside their own, where they would block
+                // neighbours' places until they have passed.
+                constexpr double kDownMove = 0.5;
+                const auto &tasksOfRobot = sequence.robots[i].tasks;
+                const bool fromAbove = options.placeFromAbove && kind == TaskKind::Place &&
+                                       j + 1 < tasksOfRobot.size() && tasksOfRobot[j + 1] == TaskKind::Retract;
+                std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> aboveToPlace;
+                if (fromAbove)
+                {
+                    goal.tLo = std::max(tStart, goal.tLo - kDownMove);
+                    goal.sampler = [&recorder, &aboveToPlace, i, j](double t) -> std::optional<Eigen::VectorXd> {
+                        const std::optional<Eigen::VectorXd> place = recorder(t + kDownMove);
+                        if (!place)
+                            return std::nullopt;
+                        const keyframes::Keyframes *kf = recorder.keyframesFor(*place);
+                        if (kf == nullptr || kf->configurations[i].size() <= j + 1)
+                            return std::nullopt;
+                        aboveToPlace.emplace_back(kf->configurations[i][j + 1], *place);
+                        return kf->configurations[i][j + 1];
+                    };
+                }
 
                 detail::SegmentResult segment;
                 const auto account = [this](const detail::SegmentResult &planned) {
@@ -506,12 +530,13 @@ namespace stamp::tamp
                     // The baseline (Sec. V-C): the switch happens at a multiple of the period;
                     // try the grid times one after the other, each with a share of the budget.
                     constexpr unsigned int kGridTries = 6;
-                    double tGrid = nextPeriod(std::max(goal.tLo, tStart));
+                    const double down = fromAbove ? kDownMove : 0.0;
+                    double tGrid = nextPeriod(std::max(goal.tLo, tStart) + down);
                     for (unsigned int k = 0; k < kGridTries && !segment.ok && !recorder.exhausted();
                          ++k, tGrid += options.fixedPeriod)
                     {
                         detail::SegmentGoal gridGoal = goal;
-                        gridGoal.tLo = gridGoal.tHi = tGrid;
+                        gridGoal.tLo = gridGoal.tHi = fromAbove ? tGrid - kDownMove : tGrid;
                         gridGoal.retimable = false;
                         gridGoal.iterationBudget = std::max(100u, options.segmentIterations / kGridTries);
                         segment = segments->plan(r, qStart, tStart, gridGoal, nextSeed(), metrics.keyframeSeconds,
@@ -525,6 +550,33 @@ namespace stamp::tamp
                     attempt.reason = robotName(r) + " to " + keyframes::toString(kind) + ": " +
                                      (recorder.exhausted() ? recorder.lastFailure : segment.failure);
                     return attempt;
+                }
+                if (fromAbove)
+                {
+                    // The straight move down, kDownMove long (or longer if the joints need it;
+                    // exactly that long for the fixed-time baseline, whose place is on its grid).
+                    const Eigen::VectorXd above = segment.trajectory.positions.back();
+                    const Eigen::VectorXd *place = nullptr;
+                    for (const auto &entry : aboveToPlace)
+                        if ((entry.first - above).cwiseAbs().maxCoeff() < 1e-9)
+                            place = &entry.second;
+                    if (place == nullptr)
+                        throw std::logic_error("the approach ended at a configuration no keyframe solve produced");
+                    const double needed = 1.5 * segments->minTravelTime(r, above, *place);
+                    const double tAbove = segment.trajectory.times.back();
+                    scene::Trajectory down;
+                    down.times = {tAbove, tAbove + (fixedTime ? kDownMove : std::max(kDownMove, needed))};
+                    down.positions = {above, *place};
+                    std::string why;
+                    if (needed > down.times.back() - tAbove || !segments->trajectoryValid(r, down, &why, false))
+                    {
+                        attempt.stage = "path";
+                        attempt.reason = robotName(r) + " to place: the straight move down from above is blocked" +
+                                         (why.empty() ? std::string() : " (" + why + ")");
+                        return attempt;
+                    }
+                    segment.trajectory.times.push_back(down.times.back());
+                    segment.trajectory.positions.push_back(*place);
                 }
 
                 const double tEnd = segment.trajectory.times.back();

@@ -2,6 +2,9 @@
 // End-to-end planning (Alg. 1 + 2): small problems solved, validated, deterministic.
 #include <stamp/tamp/AssemblyGraph.h>
 #include <stamp/tamp/Planner.h>
+#include <stamp/scene/Kinematics.h>
+#include <stamp/scene/RobotInstance.h>
+#include <stamp/scene/Timeline.h>
 #include <stamp/tamp/SceneFile.h>
 
 #include <gtest/gtest.h>
@@ -73,6 +76,28 @@ TEST(Planner, ThreePartTowerWithOneRobot)
     EXPECT_TRUE(result.validation.ok) << result.validation.summary();
     EXPECT_EQ(result.plan.placementOrder.size(), 3u);
     EXPECT_EQ(result.plan.tasks.size(), 9u);  // pick, place, retract per part
+    // Every place is approached from above: half a second before it the tool is straight above
+    // where it places (the retract keyframe, 5 cm back along the tool axis, pointing down).
+    const scene::RobotModel &model = *problem.robots[0].model;
+    scene::Kinematics kinematics = scene::RobotInstance("mm1", problem.robots[0].model).makeKinematics();
+    const scene::EndEffector &tool = model.endEffectors().front();
+    int places = 0;
+    for (const TaskRecord &task : result.plan.tasks)
+    {
+        if (task.kind != keyframes::TaskKind::Place)
+            continue;
+        ++places;
+        Eigen::VectorXd q;
+        scene::interpolate(result.plan.robotTrajectories[0], task.end, q);
+        kinematics.update(q);
+        const Eigen::Vector3d atPlace = kinematics.toolPose(tool).translation();
+        scene::interpolate(result.plan.robotTrajectories[0], task.end - 0.5, q);
+        kinematics.update(q);
+        const Eigen::Vector3d before = kinematics.toolPose(tool).translation();
+        EXPECT_NEAR(before.z() - atPlace.z(), 0.05, 0.01) << "place " << places;
+        EXPECT_LT((before - atPlace).head<2>().norm(), 0.01) << "place " << places;
+    }
+    EXPECT_EQ(places, 3);
     const PlanMetrics &m = result.plan.metrics;
     EXPECT_GT(m.makespan, 0.0);
     std::printf("tower3: makespan %.2f s, total %.2f s (keyframes %.2f, paths %.2f, post %.2f, validation %.2f), "

@@ -80,6 +80,9 @@ namespace stamp::tamp
             the iterations that solution took (at least 50; STRRT's anytime mode) to find an
             earlier arrival; 0 returns the first solution [0, 10]. */
         double arrivalImprovement{0.5};
+        /** Approach every place from above: the space-time search ends at the keyframe solution's
+            retract configuration, then a straight move down reaches the place. */
+        bool placeFromAbove{true};
         double collisionResolution{0.01};    ///< rad or m, motion check step in joint space [1e-3, 0.1]
         /** m, clearance every planned motion keeps from everything it may not touch (round-off
             between the planner's and the validator's poses). Keep it below Problem::contactSkin

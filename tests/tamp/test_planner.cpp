@@ -71,6 +71,7 @@ TEST(Planner, ThreePartTowerWithOneRobot)
     PlannerOptions options;
     options.seed = 7;
     options.timeLimit = 120.0;
+    options.placeFromAbove = true;
     const PlanResult result = plan(problem, options);
     ASSERT_TRUE(result.solved()) << describe(result);
     EXPECT_TRUE(result.validation.ok) << result.validation.summary();

@@ -81,8 +81,11 @@ namespace stamp::tamp
             earlier arrival; 0 returns the first solution [0, 10]. */
         double arrivalImprovement{0.5};
         /** Approach every place from above: the space-time search ends at the keyframe solution's
-            retract configuration, then a straight move down reaches the place. */
-        bool placeFromAbove{true};
+            retract configuration, then a straight move down reaches the place. Off by default
+            until measured on more seeds: on the wall with 10 robots (seed 1) it shortened the
+            first 18 bricks (makespan 47 -> 41 s, compute 81 -> 57 s) but the whole wall then hit
+            600 s at 33 of 36 bricks, where the default solves it in 258 s. */
+        bool placeFromAbove{false};
         double collisionResolution{0.01};    ///< rad or m, motion check step in joint space [1e-3, 0.1]
         /** m, clearance every planned motion keeps from everything it may not touch (round-off
             between the planner's and the validator's poses). Keep it below Problem::contactSkin

@@ -113,30 +113,15 @@ namespace
         return out;
     }
 
-    long parseInt(const std::string &value, const std::string &arg, long lo, long hi)
+    /** A whole-string number in [lo, hi] (std::stol or std::stod as \a convert), else usage(). */
+    template <typename T, typename Convert>
+    T parseNumber(const std::string &value, const std::string &arg, T lo, T hi, Convert convert)
     {
         std::size_t used = 0;
-        long v = 0;
+        T v{};
         try
         {
-            v = std::stol(value, &used);
-        }
-        catch (const std::logic_error &)
-        {
-            usage("invalid value '" + value + "' for " + arg);
-        }
-        if (used != value.size() || v < lo || v > hi)
-            usage("invalid value '" + value + "' for " + arg);
-        return v;
-    }
-
-    double parseDouble(const std::string &value, const std::string &arg, double lo, double hi)
-    {
-        std::size_t used = 0;
-        double v = 0.0;
-        try
-        {
-            v = std::stod(value, &used);
+            v = convert(value, &used);
         }
         catch (const std::logic_error &)
         {
@@ -145,6 +130,18 @@ namespace
         if (used != value.size() || !(v >= lo && v <= hi))
             usage("invalid value '" + value + "' for " + arg);
         return v;
+    }
+
+    long parseInt(const std::string &value, const std::string &arg, long lo, long hi)
+    {
+        return parseNumber<long>(value, arg, lo, hi,
+                                 [](const std::string &s, std::size_t *used) { return std::stol(s, used); });
+    }
+
+    double parseDouble(const std::string &value, const std::string &arg, double lo, double hi)
+    {
+        return parseNumber<double>(value, arg, lo, hi,
+                                   [](const std::string &s, std::size_t *used) { return std::stod(s, used); });
     }
 
     Options parse(int argc, char **argv)
@@ -521,34 +518,42 @@ namespace
             if (f.size() != 28)
                 throw std::runtime_error(file.string() + ":" + std::to_string(lineNo) + ": expected 28 fields");
             RunRecord r;
-            r.scenario = f[0];
-            r.parts = std::stoi(f[1]);
-            r.robots = std::stoi(f[2]);
-            r.method = f[3];
-            r.seed = std::stoull(f[4]);
-            r.status = f[5];
-            r.solved = f[6] == "1";
-            r.validated = f[7] == "1";
-            r.total = toDouble(f[8]);
-            r.keyframes = toDouble(f[9]);
-            r.pathPlanning = toDouble(f[10]);
-            r.postprocess = toDouble(f[11]);
-            r.validation = toDouble(f[12]);
-            r.makespan = toDouble(f[13]);
-            r.lowerBound = toDouble(f[14]);
-            r.ratio = toDouble(f[15]);
-            r.busy = toDouble(f[16]);
-            r.partsPlaced = std::stol(f[17]);
-            r.tasks = std::stol(f[18]);
-            r.handovers = std::stol(f[19]);
-            r.tried = std::stol(f[20]);
-            r.infeasible = std::stol(f[21]);
-            r.revisited = std::stol(f[22]);
-            r.backtracks = std::stol(f[23]);
-            r.keyframeSolves = std::stol(f[24]);
-            r.iterations = std::stol(f[25]);
-            r.timeLimit = toDouble(f[26]);
-            r.message = f[27];
+            try
+            {
+                r.scenario = f[0];
+                r.parts = std::stoi(f[1]);
+                r.robots = std::stoi(f[2]);
+                r.method = f[3];
+                r.seed = std::stoull(f[4]);
+                r.status = f[5];
+                r.solved = f[6] == "1";
+                r.validated = f[7] == "1";
+                r.total = toDouble(f[8]);
+                r.keyframes = toDouble(f[9]);
+                r.pathPlanning = toDouble(f[10]);
+                r.postprocess = toDouble(f[11]);
+                r.validation = toDouble(f[12]);
+                r.makespan = toDouble(f[13]);
+                r.lowerBound = toDouble(f[14]);
+                r.ratio = toDouble(f[15]);
+                r.busy = toDouble(f[16]);
+                r.partsPlaced = std::stol(f[17]);
+                r.tasks = std::stol(f[18]);
+                r.handovers = std::stol(f[19]);
+                r.tried = std::stol(f[20]);
+                r.infeasible = std::stol(f[21]);
+                r.revisited = std::stol(f[22]);
+                r.backtracks = std::stol(f[23]);
+                r.keyframeSolves = std::stol(f[24]);
+                r.iterations = std::stol(f[25]);
+                r.timeLimit = toDouble(f[26]);
+                r.message = f[27];
+            }
+            catch (const std::logic_error &)
+            {
+                // std::stoi / stod on a field that is not a number: say where.
+                throw std::runtime_error(file.string() + ":" + std::to_string(lineNo) + ": a numeric field is not a number");
+            }
             runs.push_back(r);
         }
         return runs;

@@ -141,11 +141,11 @@ namespace stamp::tamp::detail
         return true;
     }
 
-    double SegmentPlanner::holdClearUntil(std::size_t r, const Eigen::VectorXd &q, double tFrom)
+    double SegmentPlanner::holdClearUntil(std::size_t r, const Eigen::VectorXd &q, double tFrom, double tUntil)
     {
         const double step = options_.validation.timeStep > 0.0 ? options_.validation.timeStep : options_.timeResolution;
-        const double horizon = committedHorizon();
-        for (double t = tFrom; t <= horizon + step; t += step)
+        const double end = std::min(tUntil, committedHorizon() + step);
+        for (double t = tFrom; t <= end; t += step)
             if (scene_.robotInCollisionAt(r, q, t, options_.clearance))
                 return t;
         return std::numeric_limits<double>::infinity();
@@ -276,7 +276,8 @@ namespace stamp::tamp::detail
         if (options_.waitLead > 0.0 && goal.tLo - t_start > options_.waitLead)
         {
             // Wait until the lead time, or until shortly before something would come too close.
-            const double t_go = std::min(goal.tLo - options_.waitLead, holdClearUntil(r, q_start, t_start) - 0.5);
+            const double t_lead = goal.tLo - options_.waitLead;
+            const double t_go = std::min(t_lead, holdClearUntil(r, q_start, t_start, t_lead + 0.5) - 0.5);
             scene::Trajectory wait;
             wait.times = {t_start, t_go};
             wait.positions = {q_start, q_start};

@@ -114,9 +114,10 @@ namespace stamp::tamp::detail
         /** One space-time search from (q_start, t_start) and its post-processing. */
         SegmentResult planFrom(std::size_t r, const Eigen::VectorXd &q_start, double t_start, const SegmentGoal &goal,
                                std::uint32_t seed, const double &keyframeSeconds, const std::function<bool()> &stop);
-        /** The first time (on the validator's grid) from \a tFrom on at which robot r holding
-            still at \a q would touch committed motion; +inf when never. */
-        double holdClearUntil(std::size_t r, const Eigen::VectorXd &q, double tFrom);
+        /** The first time (on the validator's grid) in [\a tFrom, \a tUntil] at which robot r
+            holding still at \a q would touch committed motion; +inf when none (only the wait
+            that is planned matters, not all of the committed horizon). */
+        double holdClearUntil(std::size_t r, const Eigen::VectorXd &q, double tFrom, double tUntil);
         /** Appends the committed knots in [from, to]: other robots' waypoint times (all but
             robot \a except) and parts' phase starts, where the validator samples too. */
         void addCommittedKnots(double from, double to, std::size_t except, std::vector<double> &times) const;

@@ -208,6 +208,15 @@ namespace stamp::scene
 
         struct Tree
         {
+            Tree()
+            {
+                // FCL rebalances the tree by 10 leaf re-insertions after every update that moved
+                // a leaf: with carried parts moving in every query, that was ~11 % of a 10-robot
+                // plan (perf). The tree holds tens of parts and statics, whose insertion order
+                // keeps it shallow enough; a badly skewed tree is still rebuilt top-down by
+                // FCL's own height check.
+                manager.tree_incremental_balance_pass = 0;
+            }
             fcl::DynamicAABBTreeCollisionManagerd manager;
             std::vector<fcl::CollisionObjectd *> dirty;
             std::size_t size{0};

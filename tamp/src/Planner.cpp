@@ -105,6 +105,7 @@ namespace stamp::tamp
             unsigned int solves{0};
             unsigned int consecutiveFailures{0};
             unsigned int reuse{0};
+            unsigned int calls{0};
             std::vector<std::pair<Eigen::VectorXd, keyframes::Keyframes>> found;
             std::string lastFailure;
 
@@ -112,7 +113,14 @@ namespace stamp::tamp
 
             std::optional<Eigen::VectorXd> operator()(double t)
             {
-                if (solves >= maxSolves || consecutiveFailures >= maxFailures)
+                ++calls;
+                // Once a goal is known, new solves are spaced out (calls 1, 2, 4, 8, ...): a
+                // solve costs as much as ~60 ST-RRT iterations, and a known goal configuration
+                // at another time is a goal as good (the planner checks it at that time); a
+                // segment that keeps asking still gets its maxSolves fresh keyframes.
+                // (A handover give checks each solution against its partner: solved every time.)
+                const bool spaced = !found.empty() && !accept && (calls & (calls - 1)) != 0;
+                if (solves >= maxSolves || consecutiveFailures >= maxFailures || spaced)
                 {
                     if (found.empty())
                         return std::nullopt;

@@ -66,6 +66,7 @@ namespace stamp::scene
         track.times.push_back(0.0);
         track.positions.assign(q_initial.data(), q_initial.data() + q_initial.size());
         robots_.push_back(std::move(track));
+        ++revision_;
         return robots_.size() - 1;
     }
 
@@ -81,6 +82,7 @@ namespace stamp::scene
         start.X_world_part = X_world_part_start;
         track.phases.push_back(start);
         parts_.push_back(std::move(track));
+        ++revision_;
         return parts_.size() - 1;
     }
 
@@ -149,6 +151,7 @@ namespace stamp::scene
     void Timeline::log(LogEntry::Kind kind, std::size_t index, std::size_t previousSize)
     {
         log_.push_back({kind, index, previousSize, nextSerial_++});
+        ++revision_;
     }
 
     void Timeline::appendTrajectory(std::size_t r, const std::vector<double> &times,
@@ -403,6 +406,7 @@ namespace stamp::scene
                 parts_[entry.index].phases.resize(entry.previousSize);
             }
             log_.pop_back();
+            ++revision_;
         }
     }
 }  // namespace stamp::scene

@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 using namespace stamp::scene;
@@ -149,33 +150,74 @@ namespace
     }
 }  // namespace
 
-TEST(SceneCulling, ReachRadiusHoldsEveryLinkInEveryConfiguration)
+TEST(SceneCulling, SweptBoundsHoldTheRobotAndItsPartAtEveryTimeOfTheBucket)
 {
+    // Each robot model drives / swings through random configurations 0.37 s apart (points fall
+    // inside buckets) and carries a bar for a while; at dense times every link sphere and the
+    // bar's sphere must lie in the box of the bucket holding that time.
     std::mt19937 rng(7);
     for (const char *name : {"mobile_manipulator", "iiwa_mobile", "panda", "tower_crane"})
     {
         Scene scene;
         auto model = robotModel(name);
         const std::size_t r = scene.addRobot(RobotInstance("robot", model, at(1.0, -2.0, 0.0)), model->home());
-        const double reach = scene.reachRadius(r);
-        ASSERT_TRUE(std::isfinite(reach)) << name;
-        Kinematics kinematics = scene.robot(r).makeKinematics();
-        double largest = 0.0;
-        for (int k = 0; k < 500; ++k)
+        std::vector<double> times;
+        std::vector<Eigen::VectorXd> points;
+        for (int k = 0; k <= 12; ++k)
         {
-            kinematics.update(randomConfiguration(*model, rng, model->home(), 3.0));
-            const Eigen::Vector3d anchor = kinematics.linkPose(scene.anchorLink(r)).translation();
+            times.push_back(0.37 * k);
+            points.push_back(k == 0 ? model->home() : randomConfiguration(*model, rng, model->home(), 1.0));
+        }
+        scene.timeline().appendTrajectory(r, times, points);
+        Eigen::Isometry3d X_tool_bar = at(0.2, 0.0, 0.05);
+        const std::size_t bar = scene.addPart(
+            "bar", {PlacedShape{Shape::box({0.8, 0.1, 0.1}), Eigen::Isometry3d::Identity()}}, at(3.0, 3.0, 0.05));
+        scene.timeline().attachPart(bar, 1.03, r, X_tool_bar);
+        scene.timeline().releasePart(bar, 3.21);
+        const Eigen::Vector3d barHalf(0.4, 0.05, 0.05);
+
+        Kinematics kinematics = scene.robot(r).makeKinematics();
+        double slack = std::numeric_limits<double>::infinity();  // smallest gap to a box face seen
+        double volume = 0.0;
+        for (int i = 0; i <= 5000; ++i)
+        {
+            const double t = 5.0 * i / 5000.0;
+            const Eigen::AlignedBox3d box = scene.sweptBounds(r, t);
+            ASSERT_FALSE(box.isEmpty()) << name;
+            volume += box.volume() / 5001.0;
+            kinematics.update(scene.timeline().robotConfigurationAt(r, t));
+            const auto inside = [&](const Eigen::Vector3d &c, double radius) {
+                const Eigen::Vector3d lo = c - Eigen::Vector3d::Constant(radius) - box.min();
+                const Eigen::Vector3d hi = box.max() - c - Eigen::Vector3d::Constant(radius);
+                slack = std::min(slack, std::min(lo.minCoeff(), hi.minCoeff()));
+                return lo.minCoeff() >= -1e-9 && hi.minCoeff() >= -1e-9;
+            };
             for (std::size_t l = 0; l < model->links().size(); ++l)
             {
                 const Link &link = model->links()[l];
                 if (!link.hasGeometry())
                     continue;
-                const Eigen::Vector3d centre = kinematics.linkPose(static_cast<int>(l)) * link.boundCenter;
-                largest = std::max(largest, (centre - anchor).norm() + link.boundRadius);
+                ASSERT_TRUE(inside(kinematics.linkPose(static_cast<int>(l)) * link.boundCenter, link.boundRadius))
+                    << name << ": link " << link.name << " at t = " << t;
+            }
+            if (t >= 1.03 && t < 3.21)
+            {
+                const Eigen::Isometry3d X_world_bar = scene.timeline().partPoseAt(bar, t);
+                ASSERT_TRUE(inside(X_world_bar.translation(), barHalf.norm())) << name << ": the bar at t = " << t;
             }
         }
-        EXPECT_LE(largest, reach + 1e-9) << name;
-        EXPECT_GT(largest, 0.5 * reach) << name << ": the bound is far too loose to cull anything";
+        // The bound is not trivial: some box face comes within 2 cm of the robot, and the boxes
+        // stay finite.
+        EXPECT_LT(slack, 0.02) << name;
+        EXPECT_TRUE(std::isfinite(volume)) << name;
+        // No bound before time 0; a new trajectory point changes the boxes (the cache follows
+        // the timeline).
+        EXPECT_FALSE(std::isfinite(scene.sweptBounds(r, -1.0).volume())) << name;
+        const Eigen::AlignedBox3d before = scene.sweptBounds(r, 5.05);
+        Eigen::VectorXd far = model->home();
+        scene.timeline().appendTrajectory(r, {5.0, 5.1}, {points.back(), far});
+        const Eigen::AlignedBox3d after = scene.sweptBounds(r, 5.05);
+        EXPECT_FALSE(before.isApprox(after)) << name;
     }
 }
 

@@ -12,8 +12,10 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace stamp::scene
@@ -31,11 +33,14 @@ namespace stamp::scene
         robotInCollisionAt(r, q, t) is the query of a planner working on robot r: robot r at q,
         everything else as at time t, and a part that r carries at t moving rigidly with r's tool.
         Such a query poses only the robots that can come near robot r (proximity culling, on by
-        default): every robot has a bounding sphere about its base anchor (the frame its planar
-        base joints move, or its root) that holds all its links in every arm configuration, and
-        a robot whose sphere, with the part it carries, is apart from robot r's at time t is
-        neither moved nor checked. The answer is the same as without culling (tested); only
-        the forward kinematics and broad-phase updates of far robots are saved.
+        default): the timeline is cut into short time buckets, and for each other robot and
+        bucket a box holds everything the robot (with what it carries) sweeps in that bucket
+        (its link spheres at the bucket's ends and waypoints, grown by half the largest point
+        displacement between them: see sweptBounds). A robot whose box is apart from robot r's
+        own (at q, with its part) by more than the margin is neither moved nor checked. The
+        boxes are computed when first needed and kept until the timeline changes. The answer is
+        the same as without culling (tested); only the forward kinematics and broad-phase
+        updates of far robots are saved.
         Not thread-safe: one Scene per planning thread. */
     class Scene
     {
@@ -83,12 +88,17 @@ namespace stamp::scene
         /** \brief Turn the proximity culling of robotInCollisionAt / robotCollisionsAt on or off. */
         void setProximityCulling(bool enabled) { culling_ = enabled; }
         bool proximityCulling() const { return culling_; }
-        /** \brief Radius about robot r's base anchor that holds all its links in every
-            configuration (a bound from the kinematic chain; +inf when the base moves other
-            than by translations that come first in the chain). */
-        double reachRadius(std::size_t r) const { return robots_.at(r)->reach; }
-        /** \brief The link whose frame origin is robot r's base anchor. */
-        int anchorLink(std::size_t r) const { return robots_.at(r)->anchorLink; }
+        /** \brief Length of the time buckets of the swept bounds. */
+        static constexpr double kSweptBucket = 0.1;  // s
+        /** \brief A box (world frame) holding robot r and the parts it carries at every time of
+            the bucket [k h, (k + 1) h] (h = kSweptBucket) that holds t, as the timeline says.
+            Robot motion is linear in q between the timeline's points, so a point of the robot
+            moves by at most D = sum_j rho_j |dq_j| between two consecutive sample times (rho_j:
+            a bound on its distance from joint j's axis, from the kinematic chain; 1 for
+            prismatic joints) and stays within D / 2 of where it is at one of them; the box is
+            the union of the link (and part) spheres at the samples grown by that. Empty (no
+            bound) for t < 0 or far beyond any plan. */
+        Eigen::AlignedBox3d sweptBounds(std::size_t r, double t);
         /** \brief How many robots the last robotInCollisionAt / robotCollisionsAt left out. */
         std::size_t lastCulledCount() const { return lastCulled_; }
 
@@ -110,7 +120,10 @@ namespace stamp::scene
         struct RobotEntry
         {
             RobotEntry(CollisionWorld &world, const RobotInstance &robot)
-              : instance(robot), kinematics(robot.makeKinematics()), group(world, robot)
+              : instance(robot),
+                kinematics(robot.makeKinematics()),
+                group(world, robot),
+                boundKinematics(robot.makeKinematics())
             {
             }
             RobotInstance instance;
@@ -118,13 +131,14 @@ namespace stamp::scene
             RobotCollisionGroup group;
             const EndEffector *endEffector{nullptr};
             BodyId toolBody;
-            // Proximity bound: the leading prismatic (and fixed) joints that carry the base
-            // anchor, a sphere about the anchor holding every link, and one about it holding the
-            // tool point.
-            std::vector<int> anchorJoints;
-            int anchorLink{0};
-            double reach{0.0};
-            double toolReach{0.0};
+            // Swept bounds: per joint of the model, a bound on the distance of any link point
+            // downstream of it (linkReach) and of the tool point (toolReach) from its axis
+            // (+inf: no bound, e.g. meshes); a kinematics of its own; the boxes per bucket.
+            std::vector<double> linkReach;
+            std::vector<double> toolReach;
+            Kinematics boundKinematics;
+            std::vector<Eigen::AlignedBox3d> buckets;
+            std::vector<char> bucketKnown;
         };
         struct PartEntry
         {
@@ -140,10 +154,13 @@ namespace stamp::scene
             \a q_skip (robot skip's query configuration) and culling on, robots that cannot
             reach robot skip there are disabled instead of posed (see culled_). */
         void applyTime(double t, std::size_t skip, const Eigen::VectorXd *q_skip = nullptr, double margin = 0.0);
-        /** World position of robot r's base anchor at configuration q. */
-        Eigen::Vector3d anchorPosition(std::size_t r, const Eigen::VectorXd &q) const;
-        /** Robot r's bounding radius about its anchor, with part p (-1: none) held at X_ee_part. */
-        double extent(std::size_t r, int part, const Eigen::Isometry3d &X_ee_part) const;
+        /** Adds to \a box the link spheres of the robot whose kinematics holds its pose, and
+            the spheres of the parts it holds at the given grasps, grown by \a grow. */
+        void addSpheres(const RobotEntry &robot, const Kinematics &kinematics,
+                        const std::vector<std::pair<std::size_t, Eigen::Isometry3d>> &held, double grow,
+                        Eigen::AlignedBox3d &box) const;
+        /** The swept box of robot r over bucket k (computed, not cached). */
+        Eigen::AlignedBox3d computeBucket(std::size_t r, long k);
         /** Re-enables the robots the last culled query disabled. */
         void restoreCulled();
 
@@ -162,7 +179,7 @@ namespace stamp::scene
         std::vector<bool> worldPartPoseKnown_;
         bool culling_{true};
         std::vector<std::size_t> culled_;  // robots disabled for the current query
+        std::uint64_t bucketsRevision_{~std::uint64_t{0}};  // timeline revision the boxes are of
         std::size_t lastCulled_{0};
-        std::vector<int> carriedPart_;     // per robot, the part it carries at the query time (-1: none)
     };
 }  // namespace stamp::scene

@@ -167,6 +167,11 @@ namespace stamp::scene
         const std::vector<double> &robotTimes(std::size_t robot) const;
         const std::vector<PartPhase> &partPhases(std::size_t part) const;
 
+        /** \brief A counter that changes with every change of any robot's or part's timeline
+            (appends, attach / place, rollback, new robots or parts): caches of what the timeline
+            says (Scene's swept bounds) compare it to know they are stale. */
+        std::uint64_t revision() const { return revision_; }
+
         // ---- undo -------------------------------------------------------------------------------
 
         TimelineCheckpoint checkpoint() const;
@@ -217,5 +222,6 @@ namespace stamp::scene
         std::vector<PartTrack> parts_;
         std::vector<LogEntry> log_;
         std::uint64_t nextSerial_{1};
+        std::uint64_t revision_{0};
     };
 }  // namespace stamp::scene

@@ -2,7 +2,9 @@
 # OMPL logs, a CSV, Markdown tables and plots. Included from benchmarks/CMakeLists.txt with
 # include(${CMAKE_CURRENT_SOURCE_DIR}/assembly.cmake); paths are relative to this file.
 if(TARGET stamp::tamp)
-  add_executable(assembly_benchmark ${CMAKE_CURRENT_LIST_DIR}/assembly_benchmark.cpp)
+  # MakespanBound.cpp is also compiled into tests/benchmarks (tests/CMakeLists.txt).
+  add_executable(assembly_benchmark ${CMAKE_CURRENT_LIST_DIR}/assembly_benchmark.cpp
+                                    ${CMAKE_CURRENT_LIST_DIR}/MakespanBound.cpp)
   target_link_libraries(assembly_benchmark PRIVATE stamp::tamp stamp_warnings)
   target_compile_definitions(assembly_benchmark PRIVATE
     STAMP_BENCHMARK_SOURCE_DIR="${CMAKE_CURRENT_LIST_DIR}")

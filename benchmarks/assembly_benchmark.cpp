@@ -14,14 +14,17 @@
 //   assembly_benchmark [--scenarios a,b] [--robots 1,2] [--methods stamp,fixed-time] [--seeds N]
 //                      [--seed-base N] [--time-limit S] [--period S] [--parts N] [--out DIR]
 //                      [--quick] [--shard I/N] [--no-plots]
-//   assembly_benchmark merge [--out DIR] [--no-plots] DIR...
+//   assembly_benchmark merge [--out DIR] [--no-plots] [--recompute-bound] DIR...
+//
+// merge --recompute-bound recomputes every row's lower bound and ratio from its scene (scenario,
+// m, parts) and its handover count, so recorded runs get the current bound without re-planning.
 //
 // The runs are planned one after the other in this process (one planner at a time, so each run
 // has the machine's cores to itself as far as this program is concerned).
 #include <stamp/tamp/Planner.h>
 #include <stamp/tamp/SceneFile.h>
 
-#include <stamp/scene/Kinematics.h>
+#include "MakespanBound.h"
 
 #include <ompl/util/Console.h>
 
@@ -75,6 +78,7 @@ namespace
         bool plots{true};
         // merge mode
         bool merge{false};
+        bool recomputeBound{false};
         std::vector<std::string> mergeDirs;
         bool outGiven{false};
     };
@@ -85,7 +89,7 @@ namespace
             std::fprintf(stderr, "assembly_benchmark: %s\n", error.c_str());
         std::fprintf(code == 0 ? stdout : stderr,
                      "usage: assembly_benchmark [options]\n"
-                     "       assembly_benchmark merge [--out DIR] [--no-plots] DIR...\n"
+                     "       assembly_benchmark merge [--out DIR] [--no-plots] [--recompute-bound] DIR...\n"
                      "  --scenarios a,b    built-in scenes (default tower,wall,well,pavilion)\n"
                      "  --robots 1,2,4     robot counts m (default: tower/wall 1..10, well 1,5,6, pavilion 1,5,8)\n"
                      "  --methods a,b      stamp, fixed-time (default both)\n"
@@ -98,7 +102,8 @@ namespace
                      "  --quick            tower and wall, m = 1, 2, 4, one seed\n"
                      "  --shard I/N        run configurations I, I+N, I+2N, ... (0 <= I < N)\n"
                      "  --no-plots         do not run plot_assembly.py\n"
-                     "merge: combine the runs*.csv of the given directories into --out (default the first)\n");
+                     "merge: combine the runs*.csv of the given directories into --out (default the first);\n"
+                     "  --recompute-bound  recompute each run's lower bound and ratio from its scene\n");
         std::exit(code);
     }
 
@@ -169,6 +174,13 @@ namespace
                 o.plots = false;
                 continue;
             }
+            if (arg == "--recompute-bound")
+            {
+                if (!o.merge)
+                    usage("--recompute-bound is an option of merge");
+                o.recomputeBound = true;
+                continue;
+            }
             if (o.merge && arg.rfind("--", 0) != 0)
             {
                 o.mergeDirs.push_back(arg);
@@ -183,7 +195,7 @@ namespace
                 o.outGiven = true;
             }
             else if (o.merge)
-                usage("merge takes only --out, --no-plots and directories, not '" + arg + "'");
+                usage("merge takes only --out, --no-plots, --recompute-bound and directories, not '" + arg + "'");
             else if (arg == "--scenarios")
             {
                 o.scenarios = splitList(value);
@@ -269,120 +281,21 @@ namespace
 
     // ------------------------------------------------------------------ lower bound
 
-    /** An upper bound on the linear speed (m/s) of any point rigidly attached to the tool link
-        within \a extra metres of the tool origin: the tool point's velocity is sum_k J_k qdot_k,
-        so |v| <= sum_k |J_k| vmax_k (triangle inequality over the Jacobian's columns). A
-        prismatic column has norm 1; a revolute column's linear part is axis x r with |r| the
-        distance of the point from the joint, at most the lengths of the fixed offsets and the
-        largest prismatic travels between the joint and the tool, plus |X_link_tool| and
-        \a extra. Infinite when a prismatic joint beyond a revolute one is unbounded. */
-    double pointSpeedBound(const stamp::scene::RobotModel &model, const std::string &endEffector, double extra)
-    {
-        const stamp::scene::EndEffector &ee = model.endEffector(endEffector);
-        // Joints from the tool link back to the root.
-        std::vector<int> path;
-        for (int link = ee.link; link >= 0 && model.link(link).parentJoint >= 0;)
-        {
-            const int j = model.link(link).parentJoint;
-            path.push_back(j);
-            link = model.joint(j).parentLink;
-        }
-        double radius = ee.X_link_tool.translation().norm() + extra;  // from the tool link's frame
-        double speed = 0.0;
-        for (const int j : path)  // tool side first: radius grows towards the root
-        {
-            const stamp::scene::Joint &joint = model.joint(j);
-            if (joint.isActive())
-            {
-                if (joint.type == stamp::scene::JointType::Prismatic)
-                    speed += joint.maxVelocity;
-                else
-                    speed += joint.maxVelocity * radius;
-            }
-            // This joint's own motion and offset move everything tool-wards of its parent link.
-            if (joint.type == stamp::scene::JointType::Prismatic)
-                radius += std::max(std::abs(joint.lower), std::abs(joint.upper));
-            radius += joint.X_parent_joint.translation().norm();
-        }
-        return std::isfinite(speed) ? speed : kInf;
-    }
+    using stamp::benchmarks::MakespanBound;
 
-    struct LowerBound
+    /** The bound that holds for \a plan: with its number of extra part phases (handovers), and
+        for its longest trajectory (the velocity slack the validator allows per point). */
+    double boundFor(const Problem &problem, const MakespanBound &bound, const Plan &plan)
     {
-        double single{0.0};       ///< s, (a): the slowest single part (approach + carry)
-        double carryShare{0.0};   ///< s, (b) with carries only (valid with handovers)
-        double workShare{0.0};    ///< s, (b) with the empty trips (valid for plans without handovers)
-        double toolSpeed{0.0};    ///< m/s, the largest bound on an empty tool's speed over the robots
-        double value(bool handovers) const { return std::max(single, handovers ? carryShare : workShare); }
-    };
-
-    /** Lower bound on the makespan of any plan of \a problem (see benchmarks/README.md). */
-    LowerBound makespanLowerBound(const Problem &problem)
-    {
-        ValidationOptions vopt;
-        // The tool origin lies on or inside the part's true surface up to this (validator).
-        const double graspSlack = vopt.graspTolerance + problem.contactSkin;
-        const std::size_t m = problem.robots.size();
-        std::vector<Eigen::Vector3d> toolStart(m);
-        std::vector<double> emptySpeed(m);
-        std::vector<bool> carrier(m);
-        for (std::size_t r = 0; r < m; ++r)
-        {
-            const RobotSetup &robot = problem.robots[r];
-            carrier[r] = robot.can("pick") || robot.can("place") || robot.can("handover");
-            stamp::scene::Kinematics fk(robot.model, robot.X_world_base);
-            fk.update(robot.initialConfiguration());
-            toolStart[r] = fk.toolPose(robot.model->endEffector(robot.endEffectorName())).translation();
-            emptySpeed[r] = pointSpeedBound(*robot.model, robot.endEffectorName(), 0.0);
-        }
-        const std::vector<Part> &parts = problem.building.parts;
-        const std::size_t n = parts.size();
-        std::vector<double> half(n), carry(n), approach(n, kInf);
-        for (std::size_t j = 0; j < n; ++j)
-        {
-            half[j] = boundingBox(parts[j].shape, Eigen::Isometry3d::Identity()).half.norm() + graspSlack;
-            double v = 0.0;
-            for (std::size_t r = 0; r < m; ++r)
-                if (carrier[r])
-                    v = std::max(v, pointSpeedBound(*problem.robots[r].model, problem.robots[r].endEffectorName(), half[j]));
-            const double d = (parts[j].X_world_goal.translation() - parts[j].X_world_start.translation()).norm();
-            carry[j] = v > 0.0 ? d / v : 0.0;
-            for (std::size_t r = 0; r < m; ++r)
-                if (carrier[r] && problem.robots[r].can("pick"))
-                {
-                    const double gap = std::max(0.0, (toolStart[r] - parts[j].X_world_start.translation()).norm() - half[j]);
-                    approach[j] = std::min(approach[j], gap / emptySpeed[r]);
-                }
-            if (!std::isfinite(approach[j]))
-                approach[j] = 0.0;
-        }
-        double vEmpty = 0.0;
-        for (std::size_t r = 0; r < m; ++r)
-            if (carrier[r])
-                vEmpty = std::max(vEmpty, emptySpeed[r]);
-        LowerBound b;
-        b.toolSpeed = vEmpty;
-        double carrySum = 0.0, workSum = 0.0;
-        for (std::size_t j = 0; j < n; ++j)
-        {
-            b.single = std::max(b.single, approach[j] + carry[j]);
-            // Before its pick, the picker either comes from its initial pose or from the goal of
-            // the part it placed last.
-            double in = approach[j];
-            for (std::size_t i = 0; i < n; ++i)
-                if (i != j && vEmpty > 0.0)
-                {
-                    const double gap = (parts[i].X_world_goal.translation() - parts[j].X_world_start.translation()).norm() -
-                                       half[i] - half[j];
-                    in = std::min(in, std::max(0.0, gap) / vEmpty);
-                }
-            carrySum += carry[j];
-            workSum += carry[j] + in;
-        }
-        const double count = static_cast<double>(std::max<std::size_t>(1, m));
-        b.carryShare = carrySum / count;
-        b.workShare = workSum / count;
-        return b;
+        std::size_t longest = 0;
+        for (const stamp::scene::Trajectory &t : plan.robotTrajectories)
+            longest = std::max(longest, t.times.size());
+        const std::size_t extra = stamp::benchmarks::extraPhases(plan);
+        stamp::benchmarks::BoundOptions options;
+        if (longest <= options.maxTrajectoryPoints)
+            return bound.value(extra);
+        options.maxTrajectoryPoints = longest;
+        return stamp::benchmarks::makespanLowerBound(problem, options).value(extra);
     }
 
     // ------------------------------------------------------------------ runs
@@ -584,7 +497,7 @@ namespace
         return all;
     }
 
-    RunRecord runOne(const Config &c, const Options &o, const Problem &problem, const LowerBound &bound)
+    RunRecord runOne(const Config &c, const Options &o, const Problem &problem, const MakespanBound &bound)
     {
         RunRecord r;
         r.scenario = c.scenario;
@@ -628,7 +541,7 @@ namespace
                     sum += b;
                 r.busy = sum / static_cast<double>(mt.busyFraction.size());
             }
-            r.lowerBound = bound.value(r.handovers > 0);
+            r.lowerBound = boundFor(problem, bound, result.plan);
             if (r.solved)
             {
                 r.makespan = mt.makespan;
@@ -1035,6 +948,39 @@ namespace
         writeAtomically(file, content);
     }
 
+    /** Every run's bound and ratio from its scene, as the sweep would compute them now. The CSV
+        keeps the handover count, not the plan: for tamp's plans the extra part phases are the
+        handovers (a part is never put down between its pick and its place). */
+    void recomputeBounds(std::vector<RunRecord> &runs)
+    {
+        std::map<std::tuple<std::string, int, int>, MakespanBound> bounds;
+        for (RunRecord &r : runs)
+        {
+            if (r.parts <= 0)
+                continue;  // the scene did not load for this run: no problem, no bound
+            const auto key = std::make_tuple(r.scenario, r.robots, r.parts);
+            auto it = bounds.find(key);
+            if (it == bounds.end())
+            {
+                SceneOverrides overrides;
+                overrides.robots = r.robots;
+                Problem p = loadSceneFile(resolveScenePath(r.scenario), overrides);
+                if (static_cast<int>(p.building.parts.size()) != r.parts)
+                {
+                    overrides.parts = r.parts;
+                    p = loadSceneFile(resolveScenePath(r.scenario), overrides);
+                }
+                if (static_cast<int>(p.building.parts.size()) != r.parts)
+                    throw std::runtime_error("--recompute-bound: scene '" + r.scenario + "' has " +
+                                             std::to_string(p.building.parts.size()) + " parts, the run " +
+                                             std::to_string(r.parts));
+                it = bounds.emplace(key, stamp::benchmarks::makespanLowerBound(p)).first;
+            }
+            r.lowerBound = it->second.value(static_cast<std::size_t>(std::max(0L, r.handovers)));
+            r.ratio = r.solved && std::isfinite(r.makespan) && r.lowerBound > 0.0 ? r.makespan / r.lowerBound : kNaN;
+        }
+    }
+
     int runMerge(const Options &o, const std::string &command)
     {
         // Later files win for a repeated (scenario, m, method, seed, parts), so a re-run shard
@@ -1063,6 +1009,8 @@ namespace
         });
         if (runs.empty())
             throw std::runtime_error("merge: no runs*.csv with runs found");
+        if (o.recomputeBound)
+            recomputeBounds(runs);
         fs::create_directories(o.out);
         writeCsv(fs::path(o.out) / "runs.csv", runs);
         writeReports(runs, o, command, 0.0);
@@ -1086,7 +1034,7 @@ namespace
                      all.size(), o.timeLimit, csv.string().c_str());
 
         // Problems and their bounds are the same for every seed and method.
-        std::map<std::pair<std::string, int>, std::pair<Problem, LowerBound>> problems;
+        std::map<std::pair<std::string, int>, std::pair<Problem, MakespanBound>> problems;
         std::vector<RunRecord> runs;
         std::ofstream rows(csv, std::ios::trunc);
         rows << kCsvHeader << "\n" << std::flush;
@@ -1105,12 +1053,12 @@ namespace
                     if (o.parts > 0)
                         overrides.parts = o.parts;
                     Problem p = loadSceneFile(resolveScenePath(c.scenario), overrides);
-                    const LowerBound b = makespanLowerBound(p);
+                    const MakespanBound b = stamp::benchmarks::makespanLowerBound(p);
                     std::fprintf(stderr,
-                                 "%s m=%d: %zu parts; makespan bound: one part %.2f s, carries / m %.2f s, "
-                                 "(carries + empty trips) / m %.2f s (tool speed <= %.2f m/s)\n",
-                                 c.scenario.c_str(), c.robots, p.building.parts.size(), b.single, b.carryShare,
-                                 b.workShare, b.toolSpeed);
+                                 "%s m=%d: %zu parts; makespan bound %.2f s: one part %.2f s, (carries + empty "
+                                 "trips) / %zu carriers %.2f s; with handovers %.2f s (tool speed <= %.2f m/s)\n",
+                                 c.scenario.c_str(), c.robots, p.building.parts.size(), b.value(0), b.single,
+                                 b.carriers, b.workShare, b.value(1), b.toolSpeed);
                     it = problems.emplace(key, std::make_pair(std::move(p), b)).first;
                 }
                 r = runOne(c, o, it->second.first, it->second.second);

@@ -23,6 +23,13 @@ endif()
 if(TARGET stamp::tamp)
   stamp_add_test_suite(tamp_tests tamp stamp::tamp)
 endif()
+# The assembly benchmark's makespan lower bound (benchmarks/MakespanBound.cpp), built here from
+# its source so that the tests run with or without STAMP_BUILD_BENCHMARKS.
+if(TARGET stamp::tamp)
+  stamp_add_test_suite(benchmark_tests benchmarks stamp::tamp)
+  target_sources(benchmark_tests PRIVATE ${PROJECT_SOURCE_DIR}/benchmarks/MakespanBound.cpp)
+  target_include_directories(benchmark_tests PRIVATE ${PROJECT_SOURCE_DIR}/benchmarks)
+endif()
 # The `stamp` command (tests/cli): exit codes, messages, no partial output, validate.
 if(TARGET stamp)
   include(${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_tests.cmake)

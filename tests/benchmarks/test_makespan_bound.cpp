@@ -1,0 +1,336 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The assembly benchmark's makespan lower bound (benchmarks/MakespanBound.h): exact values on
+// hand-checkable problems, never above the makespan of real validated plans (stamp and the
+// fixed-time baseline, with and without a handover), and tighter than the previous bound on the
+// benchmark's scenes. Nothing here is timed.
+#include "MakespanBound.h"
+
+#include <stamp/tamp/Planner.h>
+#include <stamp/tamp/SceneFile.h>
+
+#include <gtest/gtest.h>
+
+#include <ompl/util/Console.h>
+
+#include <cmath>
+#include <string>
+
+using namespace stamp;
+using namespace stamp::tamp;
+using stamp::benchmarks::BoundOptions;
+using stamp::benchmarks::MakespanBound;
+using stamp::benchmarks::makespanLowerBound;
+
+namespace
+{
+    const bool kQuietOmpl = [] {
+        ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+        return true;
+    }();
+
+    Eigen::Isometry3d at(double x, double y, double z, double yaw = 0.0)
+    {
+        Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+        X.translation() = Eigen::Vector3d(x, y, z);
+        X.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+        return X;
+    }
+
+    RobotSetup mobileManipulator(const std::string &name, double x, double y, double yaw = 0.0)
+    {
+        RobotSetup robot = makeRobot(name, "mobile_manipulator");
+        robot.q_initial = robot.model->home();
+        robot.q_initial[0] = x;
+        robot.q_initial[1] = y;
+        robot.q_initial[2] = yaw;
+        return robot;
+    }
+
+    Part cube(const std::string &name, const Eigen::Vector2d &start, const Eigen::Vector2d &goal)
+    {
+        Part part;
+        part.name = name;
+        part.shape = scene::Shape::box(Eigen::Vector3d(0.2, 0.2, 0.2));
+        part.X_world_start = at(start.x(), start.y(), 0.1);
+        part.X_world_goal = at(goal.x(), goal.y(), 0.1);
+        return part;
+    }
+
+    /** No tolerances at all: the bound's hand values are then exact. */
+    BoundOptions exactOptions()
+    {
+        BoundOptions o;
+        o.validation.positionTolerance = 0.0;
+        o.validation.angleTolerance = 0.0;
+        o.validation.velocityTolerance = 0.0;
+        o.validation.velocitySlack = 0.0;
+        o.validation.configurationTolerance = 0.0;
+        o.validation.jointLimitTolerance = 0.0;
+        o.validation.graspTolerance = 0.0;
+        return o;
+    }
+
+    /** The mobile manipulator's tool, at floor heights [0, 0.2]: its shoulder is 0.7 m above the
+        base anchor and 1.2 m of arm follow it, so the tool is at most sqrt(1.2^2 - 0.5^2) from
+        the anchor's vertical line. */
+    const double kFloorReach = std::sqrt(1.2 * 1.2 - 0.5 * 0.5);
+
+    /** The time every part is at rest at its goal: the start of its last phase. */
+    double lastPlace(const Plan &plan)
+    {
+        double t = 0.0;
+        for (const std::vector<scene::PartPhase> &phases : plan.partPhases)
+            t = std::max(t, phases.back().start);
+        return t;
+    }
+
+    /** The first n parts of a generated building, their supply re-laid on a closer spiral (as in
+        tests/tamp/test_planner.cpp). */
+    Building firstParts(Building building, std::size_t n, double radius)
+    {
+        building.parts.resize(n);
+        building.edges.reset();
+        SupplySpiral spiral;
+        spiral.baseRadius = radius;
+        layOutSupplySpiral(building, spiral);
+        return building;
+    }
+
+    /** Plans \a problem, requires a validated plan and checks the bound against its makespan. */
+    void expectBelowMakespan(const Problem &problem, const PlannerOptions &options, const char *what,
+                             std::size_t expectedExtraPhases = 0)
+    {
+        const PlanResult result = plan(problem, options);
+        ASSERT_TRUE(result.solved()) << what << ": " << toString(result.status) << ": " << result.message;
+        ASSERT_TRUE(result.validation.ok) << what << ": " << result.validation.summary();
+        const std::size_t extra = stamp::benchmarks::extraPhases(result.plan);
+        EXPECT_EQ(extra, expectedExtraPhases) << what;
+        const MakespanBound bound = makespanLowerBound(problem);
+        const double value = bound.value(extra);
+        const double makespan = result.plan.metrics.makespan;
+        std::printf("%s: makespan %.2f s (last place %.2f s), bound %.2f s (one part %.2f, work share %.2f), "
+                    "ratio %.2f; previous bound %.2f s\n",
+                    what, makespan, lastPlace(result.plan), value, bound.single, bound.workShare,
+                    makespan / value,
+                    stamp::benchmarks::speedOnlyBound(problem, extra > 0));
+        EXPECT_GT(value, 0.0) << what;
+        EXPECT_LE(value, lastPlace(result.plan)) << what;
+        EXPECT_LE(value, makespan) << what;
+        EXPECT_GE(value, stamp::benchmarks::speedOnlyBound(problem, extra > 0)) << what;
+    }
+}  // namespace
+
+// ---- hand-checkable values ---------------------------------------------------------------------
+
+TEST(MakespanBound, ToolSpeedOfTheMobileManipulator)
+{
+    // Per joint: velocity limit x distance of the point from the joint axis. Wrist: the tool
+    // origin lies on its axis (0); elbow: forearm + tool, 0.22 + 0.08; shoulder and base yaw:
+    // the whole arm, 0.9 + 0.3 (the yaw axis is vertical through the 0.7 m shoulder offset); base
+    // x and y: orthogonal, 1 m/s each, sqrt(2) together. A point 0.1 m from the tool adds 0.1 to
+    // every revolute radius.
+    const RobotSetup mm = mobileManipulator("mm", 0.0, 0.0);
+    EXPECT_NEAR(stamp::benchmarks::toolSpeedBound(*mm.model, "vacuum", 0.0), 1.5 * (0.3 + 1.2 + 1.2) + std::sqrt(2.0),
+                1e-9);
+    EXPECT_NEAR(stamp::benchmarks::toolSpeedBound(*mm.model, "vacuum", 0.1),
+                1.5 * (0.1 + 0.4 + 1.3 + 1.3) + std::sqrt(2.0), 1e-9);
+}
+
+TEST(MakespanBound, BaseTravelTimeIsPerAxis)
+{
+    using stamp::benchmarks::baseTravelTime;
+    const Eigen::Vector2d v(1.0, 1.0), zero(0.0, 0.0);
+    // Along an axis: the distance less the disc, at that axis' speed.
+    EXPECT_NEAR(baseTravelTime(Eigen::Vector2d(3.0, 0.0), zero, 1.0, v), 2.0, 1e-9);
+    EXPECT_NEAR(baseTravelTime(Eigen::Vector2d(0.0, -3.0), zero, 1.0, Eigen::Vector2d(1.0, 0.5)), 4.0, 1e-9);
+    // A rectangle of targets: its near edge.
+    EXPECT_NEAR(baseTravelTime(Eigen::Vector2d(3.0, 0.0), Eigen::Vector2d(0.5, 0.2), 1.0, v), 1.5, 1e-9);
+    // Diagonally both axes work: (|d| - r) / sqrt(2), faster than one axis alone.
+    const double s = 3.0 / std::sqrt(2.0);
+    EXPECT_NEAR(baseTravelTime(Eigen::Vector2d(s, s), zero, 1.0, v), 2.0 / std::sqrt(2.0), 1e-9);
+    // Already within reach.
+    EXPECT_EQ(baseTravelTime(Eigen::Vector2d(0.5, 0.5), zero, 1.0, v), 0.0);
+}
+
+TEST(MakespanBound, OneRobotOnePartExact)
+{
+    // A 0.2 m cube from x = 5 to x = -5 on the floor, the robot's base at the origin. To pick,
+    // the base must come within kFloorReach of the cube's near face (x = 4.9): 4.9 - reach at
+    // 1 m/s. To place, the base moves with the cube, less the reach at both ends: 10 - 2 reach.
+    // Both are far slower than the tool-speed bound (5.46 m/s).
+    Problem problem;
+    problem.name = "one";
+    problem.contactSkin = 0.0;
+    problem.building.parts = {cube("c", {5.0, 0.0}, {-5.0, 0.0})};
+    problem.robots = {mobileManipulator("mm", 0.0, 0.0)};
+    const MakespanBound exact = makespanLowerBound(problem, exactOptions());
+    const double approach = 4.9 - kFloorReach, carry = 10.0 - 2.0 * kFloorReach;
+    EXPECT_NEAR(exact.parts[0].approach, approach, 1e-9);
+    EXPECT_NEAR(exact.parts[0].carry, carry, 1e-9);
+    EXPECT_NEAR(exact.single, approach + carry, 1e-9);
+    EXPECT_NEAR(exact.workShare, approach + carry, 1e-9);  // m = 1: the only trip is from the start
+    EXPECT_NEAR(exact.value(0), approach + carry, 1e-9);
+    // A part already at its goal never has to be picked: it adds nothing.
+    Problem settled = problem;
+    settled.building.parts.push_back(cube("d", {20.0, 0.0}, {20.0, 0.0}));
+    const MakespanBound withSettled = makespanLowerBound(settled, exactOptions());
+    EXPECT_FALSE(withSettled.parts[1].mustCarry);
+    EXPECT_NEAR(withSettled.value(0), approach + carry, 1e-9);
+    // With the validator's tolerances the bound gives a few millimetres away.
+    problem.contactSkin = 0.003;
+    const MakespanBound loose = makespanLowerBound(problem);
+    EXPECT_LT(loose.value(0), approach + carry);
+    EXPECT_GT(loose.value(0), approach + carry - 0.05);
+    // The same trip along the diagonal uses both base axes at once: sqrt(2) faster. The cube's
+    // corner nearest the robot is 0.1 sqrt(2) closer than its centre.
+    Problem diagonal = problem;
+    diagonal.contactSkin = 0.0;
+    const double c = 5.0 / std::sqrt(2.0);
+    diagonal.building.parts = {cube("c", {c, c}, {-c, -c})};
+    const MakespanBound d = makespanLowerBound(diagonal, exactOptions());
+    EXPECT_NEAR(d.parts[0].carry, (10.0 - 2.0 * kFloorReach) / std::sqrt(2.0), 1e-9);
+    EXPECT_NEAR(d.parts[0].approach, (5.0 - 0.1 * std::sqrt(2.0) - kFloorReach) / std::sqrt(2.0), 1e-9);
+}
+
+TEST(MakespanBound, EmptyTripsAreAnAssignment)
+{
+    // Two cubes on the x axis: A from 5 to -5, B from 6 to -6; robots start at the origin. One
+    // robot does one trip from its start and one from a goal: A first (4.9 - r), then from A's
+    // goal to B's start (11 - 0.2 - 2 r), cheaper than B first (5.9 - r + 10.8 - 2 r). The
+    // per-part minimum would let both trips start at the robot's start.
+    Problem problem;
+    problem.name = "two";
+    problem.contactSkin = 0.0;
+    problem.building.parts = {cube("a", {5.0, 0.0}, {-5.0, 0.0}), cube("b", {6.0, 0.0}, {-6.0, 0.0})};
+    problem.robots = {mobileManipulator("mm1", 0.0, 0.0)};
+    const double r = kFloorReach;
+    const double carries = (10.0 - 2.0 * r) + (12.0 - 2.0 * r);
+    const MakespanBound one = makespanLowerBound(problem, exactOptions());
+    EXPECT_NEAR(one.emptyTrips, (4.9 - r) + (10.8 - 2.0 * r), 1e-9);
+    EXPECT_NEAR(one.workShare, carries + (4.9 - r) + (10.8 - 2.0 * r), 1e-9);
+    EXPECT_NEAR(one.single, (5.9 - r) + (12.0 - 2.0 * r), 1e-9);  // B: the farther part
+    EXPECT_NEAR(one.value(0), one.workShare, 1e-12);
+    // Two robots: both trips from the starts, the work halves, and B's own time dominates.
+    problem.robots.push_back(mobileManipulator("mm2", 0.0, 0.0));
+    const MakespanBound two = makespanLowerBound(problem, exactOptions());
+    EXPECT_EQ(two.carriers, 2u);
+    EXPECT_NEAR(two.emptyTrips, (4.9 - r) + (5.9 - r), 1e-9);
+    EXPECT_NEAR(two.workShare, (carries + two.emptyTrips) / 2.0, 1e-9);
+    EXPECT_NEAR(two.value(0), (5.9 - r) + (12.0 - 2.0 * r), 1e-9);
+    // With handovers only the terms for any number of carriers are left, which are lower.
+    EXPECT_LE(two.value(1), two.value(0));
+    EXPECT_GT(two.value(1), 0.0);
+}
+
+// ---- never above the makespan of a validated plan -----------------------------------------------
+
+TEST(MakespanBound, BelowThreePartTowerWithOneRobot)
+{
+    Problem problem;
+    problem.name = "tower3";
+    problem.building = firstParts(makeTower(), 3, 2.0);
+    problem.robots.push_back(mobileManipulator("mm1", -1.2, 0.0));
+    PlannerOptions options;
+    options.seed = 7;
+    options.timeLimit = 120.0;
+    expectBelowMakespan(problem, options, "tower3 x1 stamp");
+    options.timing = SwitchTiming::FixedPeriod;
+    options.fixedPeriod = 2.0;
+    expectBelowMakespan(problem, options, "tower3 x1 fixed-time");
+}
+
+TEST(MakespanBound, BelowThreePartTowerWithTwoRobots)
+{
+    Problem problem;
+    problem.name = "tower3";
+    problem.building = firstParts(makeTower(), 3, 2.0);
+    problem.robots.push_back(mobileManipulator("mm1", -1.2, 0.0));
+    problem.robots.push_back(mobileManipulator("mm2", 1.2, 0.0, M_PI));
+    PlannerOptions options;
+    options.seed = 7;
+    options.timeLimit = 120.0;
+    expectBelowMakespan(problem, options, "tower3 x2 stamp");
+    options.timing = SwitchTiming::FixedPeriod;
+    options.fixedPeriod = 2.0;
+    expectBelowMakespan(problem, options, "tower3 x2 fixed-time");
+}
+
+namespace
+{
+    Problem smallWall()
+    {
+        Problem problem;
+        problem.name = "wall6";
+        problem.building = firstParts(makeWall(), 6, 2.2);
+        problem.robots.push_back(mobileManipulator("mm1", -1.2, -1.0));
+        problem.robots.push_back(mobileManipulator("mm2", 1.2, -1.0));
+        return problem;
+    }
+}  // namespace
+
+TEST(MakespanBound, BelowSixBrickWallStamp)
+{
+    PlannerOptions options;
+    options.seed = 3;
+    options.timeLimit = 120.0;
+    expectBelowMakespan(smallWall(), options, "wall6 x2 stamp");
+}
+
+TEST(MakespanBound, BelowSixBrickWallFixedTime)
+{
+    PlannerOptions options;
+    options.seed = 5;
+    options.timeLimit = 120.0;
+    options.timing = SwitchTiming::FixedPeriod;
+    options.fixedPeriod = 2.0;
+    expectBelowMakespan(smallWall(), options, "wall6 x2 fixed-time");
+}
+
+TEST(MakespanBound, BelowHandoverPlan)
+{
+    // tests/tamp/test_planner.cpp's handover: a post from the floor onto a 2 m stand, arm to crane.
+    Problem problem;
+    problem.name = "handover";
+    Part post;
+    post.name = "post";
+    post.shape = scene::Shape::box(Eigen::Vector3d(0.2, 0.2, 0.6));
+    post.X_world_start = at(1.5, 0.0, 0.3);
+    post.X_world_goal = at(0.0, 2.5, 2.3, 0.4);
+    problem.building.name = "handover";
+    problem.building.parts = {post};
+    StaticBody stand;
+    stand.name = "stand";
+    scene::PlacedShape shape;
+    shape.shape = scene::Shape::box(Eigen::Vector3d(0.6, 0.6, 2.0));
+    stand.shapes = {shape};
+    stand.X_world_body = at(0.0, 2.5, 1.0);
+    problem.statics.push_back(stand);
+    problem.robots.push_back(mobileManipulator("mm1", 2.5, -1.0, 3.1416));
+    problem.robots.push_back(makeRobot("crane", "tower_crane", at(-1.5, 0.5, 0.0)));
+    PlannerOptions options;
+    options.seed = 4;
+    options.timeLimit = 120.0;
+    expectBelowMakespan(problem, options, "handover", 1);
+}
+
+// ---- tighter than the previous bound on the benchmark's scenes -----------------------------------
+
+TEST(MakespanBound, TighterThanTheSpeedBoundOnTowerAndWall)
+{
+    for (const char *scenario : {"tower", "wall"})
+        for (const int m : {1, 2, 4, 10})
+        {
+            SceneOverrides overrides;
+            overrides.robots = m;
+            const Problem problem = loadSceneFile(resolveScenePath(scenario), overrides);
+            const MakespanBound bound = makespanLowerBound(problem);
+            const double before = stamp::benchmarks::speedOnlyBound(problem, false);
+            const double beforeShared = stamp::benchmarks::speedOnlyBound(problem, true);
+            std::printf("%s m=%d: bound %.2f s (one part %.2f, work share %.2f; with handovers %.2f)"
+                        ", previous %.2f s (with handovers %.2f)\n",
+                        scenario, m, bound.value(0), bound.single, bound.workShare, bound.value(1),
+                        before, beforeShared);
+            EXPECT_GT(bound.value(0), 1.2 * before) << scenario << " m=" << m;
+            EXPECT_GE(bound.value(1), beforeShared) << scenario << " m=" << m;
+        }
+}

@@ -301,20 +301,52 @@ namespace stamp::scene
 
     void Scene::applyTime(double t, std::size_t skip, const Eigen::VectorXd *q_skip, double margin)
     {
-        timeline_.stateAt(t, state_);
+        const bool query = q_skip != nullptr && skip < robots_.size();
+        if (!query)
+        {
+            timeline_.stateAt(t, state_);
+            for (std::size_t r = 0; r < robots_.size(); ++r)
+                poseRobot(r);
+            for (std::size_t p = 0; p < parts_.size(); ++p)
+                posePart(p, state_.partPoses[p]);
+            updateCarriedContacts();
+            return;
+        }
+        // A query for robot skip: who carries what comes from the phases alone; configurations
+        // and forward kinematics only for the robots that are not culled (robot skip is placed
+        // at q_skip by the caller).
+        state_.time = t;
+        state_.robotConfigurations.resize(robots_.size());
+        state_.partPoses.resize(parts_.size());
+        state_.carrier.resize(parts_.size());
+        for (std::size_t p = 0; p < parts_.size(); ++p)
+        {
+            const PartPhase &phase = timeline_.partPhaseAt(p, t);
+            if (phase.mode == PartPhase::Mode::Resting)
+            {
+                state_.carrier[p] = -1;
+                state_.partPoses[p] = phase.X_world_part;
+            }
+            else
+            {
+                state_.carrier[p] = static_cast<int>(phase.robot);
+            }
+        }
         // Proximity culling: the robots whose swept boxes over this time's bucket stay apart
         // from robot skip's own box (at q_skip, with its part) by more than the query margin
-        // cannot touch it; they are disabled for this query rather than posed.
-        if (culling_ && q_skip != nullptr && skip < robots_.size())
+        // cannot touch it; they and the parts they carry are disabled for this query rather
+        // than posed (a carried part lies inside its carrier's box).
+        culledRobot_.assign(robots_.size(), 0);
+        if (culling_)
         {
-            RobotEntry &query = *robots_[skip];
+            RobotEntry &queried = *robots_[skip];
             std::vector<std::pair<std::size_t, Eigen::Isometry3d>> held;
             for (std::size_t p = 0; p < parts_.size(); ++p)
                 if (state_.carrier[p] == static_cast<int>(skip))
                     held.emplace_back(p, timeline_.partPhaseAt(p, t).X_ee_part);
-            query.boundKinematics.update(*q_skip);
+            queried.boundKinematics.update(*q_skip);
             Eigen::AlignedBox3d queryBox;
-            addSpheres(query, query.boundKinematics, held, margin + 1e-6, queryBox);
+            addSpheres(queried, queried.boundKinematics, held, margin + 1e-6, queryBox);
             for (std::size_t r = 0; r < robots_.size(); ++r)
             {
                 if (r == skip || sweptBounds(r, t).intersects(queryBox))
@@ -324,27 +356,67 @@ namespace stamp::scene
                     continue;  // disabled by the caller: leave it so
                 world_.setGroupEnabled(robots_[r]->group.group(), false);
                 culled_.push_back(r);
+                culledRobot_[r] = 1;
             }
         }
+        std::vector<char> &fresh = freshKinematics_;
+        fresh.assign(robots_.size(), 0);
         for (std::size_t r = 0; r < robots_.size(); ++r)
         {
-            if (r == skip || std::find(culled_.begin(), culled_.end(), r) != culled_.end())
+            if (r == skip || culledRobot_[r])
                 continue;
-            const Eigen::VectorXd &q = state_.robotConfigurations[r];
-            if (worldConfigurations_[r].size() == q.size() && worldConfigurations_[r] == q)
-                continue;  // a waiting robot: no FK, no broad-phase refresh
-            robots_[r]->group.update(world_, robots_[r]->kinematics, q);
-            worldConfigurations_[r] = q;
+            timeline_.robotConfigurationAt(r, t, state_.robotConfigurations[r]);
+            fresh[r] = poseRobot(r) ? 1 : 0;
         }
         for (std::size_t p = 0; p < parts_.size(); ++p)
         {
-            if (worldPartPoseKnown_[p] && worldPartPoses_[p].matrix() == state_.partPoses[p].matrix())
-                continue;  // a resting part
-            world_.setBodyPose(parts_[p].body, state_.partPoses[p]);
-            worldPartPoses_[p] = state_.partPoses[p];
-            worldPartPoseKnown_[p] = true;
+            const int carrier = state_.carrier[p];
+            if (carrier < 0)
+            {
+                posePart(p, state_.partPoses[p]);
+                continue;
+            }
+            const auto c = static_cast<std::size_t>(carrier);
+            if (c == skip)
+                continue;  // moves with robot skip: placeRobot
+            if (culledRobot_[c])
+            {
+                const std::vector<BodyId> &bodies = world_.groupBodies(parts_[p].group);
+                if (!bodies.empty() && world_.bodyEnabled(bodies.front()))
+                {
+                    world_.setGroupEnabled(parts_[p].group, false);
+                    culledParts_.push_back(p);
+                }
+                continue;
+            }
+            // The carrier's kinematics holds its configuration if it was just posed; else (it
+            // waits) compute its tool pose.
+            const RobotEntry &robot = *robots_[c];
+            const Eigen::Isometry3d X_world_tool =
+                fresh[c] ? robot.kinematics.toolPose(*robot.endEffector) : toolPose(c, state_.robotConfigurations[c]);
+            state_.partPoses[p] = X_world_tool * timeline_.partPhaseAt(p, t).X_ee_part;
+            posePart(p, state_.partPoses[p]);
         }
         updateCarriedContacts();
+    }
+
+    bool Scene::poseRobot(std::size_t r)
+    {
+        const Eigen::VectorXd &q = state_.robotConfigurations[r];
+        if (worldConfigurations_[r].size() == q.size() && worldConfigurations_[r] == q)
+            return false;  // a waiting robot: no FK, no broad-phase refresh
+        robots_[r]->group.update(world_, robots_[r]->kinematics, q);
+        worldConfigurations_[r] = q;
+        return true;
+    }
+
+    void Scene::posePart(std::size_t p, const Eigen::Isometry3d &X_world_part)
+    {
+        if (worldPartPoseKnown_[p] && worldPartPoses_[p].matrix() == X_world_part.matrix())
+            return;  // a resting part
+        world_.setBodyPose(parts_[p].body, X_world_part);
+        worldPartPoses_[p] = X_world_part;
+        worldPartPoseKnown_[p] = true;
     }
 
     void Scene::restoreCulled()
@@ -352,7 +424,10 @@ namespace stamp::scene
         lastCulled_ = culled_.size();
         for (std::size_t r : culled_)
             world_.setGroupEnabled(robots_[r]->group.group(), true);
+        for (std::size_t p : culledParts_)
+            world_.setGroupEnabled(parts_[p].group, true);
         culled_.clear();
+        culledParts_.clear();
     }
 
     void Scene::placeRobot(std::size_t r, const Eigen::VectorXd &q, std::vector<GroupId> &groups)

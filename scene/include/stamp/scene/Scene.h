@@ -82,7 +82,8 @@ namespace stamp::scene
 
         /** \brief Every robot and part as the timeline says at time t. */
         void setTime(double t);
-        /** \brief The timeline state of the last setTime(). */
+        /** \brief The timeline state of the last setTime() (a query since fills it only for
+            the robots and parts it posed). */
         const SceneState &state() const { return state_; }
 
         /** \brief Turn the proximity culling of robotInCollisionAt / robotCollisionsAt on or off. */
@@ -161,8 +162,13 @@ namespace stamp::scene
                         Eigen::AlignedBox3d &box) const;
         /** The swept box of robot r over bucket k (computed, not cached). */
         Eigen::AlignedBox3d computeBucket(std::size_t r, long k);
-        /** Re-enables the robots the last culled query disabled. */
+        /** Re-enables the robots and parts the last culled query disabled. */
         void restoreCulled();
+        /** Puts robot r at state_'s configuration unless the world has it there; true if it
+            moved it (its kinematics then hold that configuration). */
+        bool poseRobot(std::size_t r);
+        /** Puts part p at X_world_part unless the world has it there. */
+        void posePart(std::size_t p, const Eigen::Isometry3d &X_world_part);
 
         CollisionWorld world_;
         Timeline timeline_;
@@ -178,7 +184,10 @@ namespace stamp::scene
         std::vector<Eigen::Isometry3d> worldPartPoses_;
         std::vector<bool> worldPartPoseKnown_;
         bool culling_{true};
-        std::vector<std::size_t> culled_;  // robots disabled for the current query
+        std::vector<std::size_t> culled_;       // robots disabled for the current query
+        std::vector<std::size_t> culledParts_;  // parts (carried by culled robots) disabled for it
+        std::vector<char> culledRobot_;         // per robot: culled in the current query
+        std::vector<char> freshKinematics_;     // per robot: its kinematics hold this query's pose
         std::uint64_t bucketsRevision_{~std::uint64_t{0}};  // timeline revision the boxes are of
         std::size_t lastCulled_{0};
     };

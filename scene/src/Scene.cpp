@@ -313,8 +313,8 @@ namespace stamp::scene
             return;
         }
         // A query for robot skip: who carries what comes from the phases alone; configurations
-        // and forward kinematics only for the robots that are not culled (robot skip is placed
-        // at q_skip by the caller).
+        // and forward kinematics only for the robots that are not culled, robot skip at q_skip
+        // (its groups, with the part it carries, in queryGroups_).
         state_.time = t;
         state_.robotConfigurations.resize(robots_.size());
         state_.partPoses.resize(parts_.size());
@@ -336,6 +336,8 @@ namespace stamp::scene
         // from robot skip's own box (at q_skip, with its part) by more than the query margin
         // cannot touch it; they and the parts they carry are disabled for this query rather
         // than posed (a carried part lies inside its carrier's box).
+        // Robot skip at q_skip first: its kinematics then give its box.
+        placeRobot(skip, *q_skip, queryGroups_);
         culledRobot_.assign(robots_.size(), 0);
         if (culling_)
         {
@@ -344,9 +346,8 @@ namespace stamp::scene
             for (std::size_t p = 0; p < parts_.size(); ++p)
                 if (state_.carrier[p] == static_cast<int>(skip))
                     held.emplace_back(p, timeline_.partPhaseAt(p, t).X_ee_part);
-            queried.boundKinematics.update(*q_skip);
             Eigen::AlignedBox3d queryBox;
-            addSpheres(queried, queried.boundKinematics, held, margin + 1e-6, queryBox);
+            addSpheres(queried, queried.kinematics, held, margin + 1e-6, queryBox);
             for (std::size_t r = 0; r < robots_.size(); ++r)
             {
                 if (r == skip || sweptBounds(r, t).intersects(queryBox))
@@ -378,7 +379,7 @@ namespace stamp::scene
             }
             const auto c = static_cast<std::size_t>(carrier);
             if (c == skip)
-                continue;  // moves with robot skip: placeRobot
+                continue;  // moves with robot skip: placed above
             if (culledRobot_[c])
             {
                 const std::vector<BodyId> &bodies = world_.groupBodies(parts_[p].group);
@@ -453,9 +454,8 @@ namespace stamp::scene
 
     bool Scene::robotInCollisionAt(std::size_t r, const Eigen::VectorXd &q, double t, double margin)
     {
-        applyTime(t, r, &q, margin);  // robot r is placed at q right after: no FK at its timeline configuration
-        std::vector<GroupId> groups;
-        placeRobot(r, q, groups);
+        applyTime(t, r, &q, margin);  // robot r at q, everything else at time t
+        const std::vector<GroupId> &groups = queryGroups_;
         const bool hit =
             groups.size() == 1 ? world_.inCollision(groups.front(), margin) : world_.inCollision(groups, margin);
         restoreCulled();
@@ -466,9 +466,7 @@ namespace stamp::scene
                                                         double margin)
     {
         applyTime(t, r, &q, margin);
-        std::vector<GroupId> groups;
-        placeRobot(r, q, groups);
-        std::vector<CollisionPair> pairs = world_.collidingPairs(groups, margin);
+        std::vector<CollisionPair> pairs = world_.collidingPairs(queryGroups_, margin);
         restoreCulled();
         return pairs;
     }

@@ -151,9 +151,10 @@ namespace stamp::scene
         /** Place robot r at q; move the part it carries (if any) with it; queried groups out. */
         void placeRobot(std::size_t r, const Eigen::VectorXd &q, std::vector<GroupId> &groups);
         void updateCarriedContacts();
-        /** setTime() without the FK of robot \a skip (its pose is set by the caller next). With
-            \a q_skip (robot skip's query configuration) and culling on, robots that cannot
-            reach robot skip there are disabled instead of posed (see culled_). */
+        /** setTime(t) (skip = numRobots()), or the world of a query: robot \a skip at \a q_skip
+            (its groups in queryGroups_), everything else at time t; with culling on, the robots
+            that cannot reach it there, and what they carry, are disabled instead of posed (see
+            culled_; restoreCulled() undoes that). */
         void applyTime(double t, std::size_t skip, const Eigen::VectorXd *q_skip = nullptr, double margin = 0.0);
         /** Adds to \a box the link spheres of the robot whose kinematics holds its pose, and
             the spheres of the parts it holds at the given grasps, grown by \a grow. */
@@ -188,6 +189,7 @@ namespace stamp::scene
         std::vector<std::size_t> culledParts_;  // parts (carried by culled robots) disabled for it
         std::vector<char> culledRobot_;         // per robot: culled in the current query
         std::vector<char> freshKinematics_;     // per robot: its kinematics hold this query's pose
+        std::vector<GroupId> queryGroups_;      // the queried robot's group and its carried parts'
         std::uint64_t bucketsRevision_{~std::uint64_t{0}};  // timeline revision the boxes are of
         std::size_t lastCulled_{0};
     };

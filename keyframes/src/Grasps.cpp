@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <utility>
 
 namespace stamp::keyframes
 {
@@ -29,6 +31,68 @@ namespace stamp::keyframes
             }
         }
         return faces;
+    }
+
+    namespace
+    {
+        /** Radius of a sphere about the body origin that holds the placed shape (meshes:
+            unbounded, so they are always measured exactly). */
+        double placedShapeRadius(const scene::PlacedShape &placed)
+        {
+            const scene::Shape &shape = placed.shape;
+            double r = std::numeric_limits<double>::infinity();
+            switch (shape.type)
+            {
+                case scene::Shape::Type::Box: r = 0.5 * shape.size.norm(); break;
+                case scene::Shape::Type::Cylinder: r = std::hypot(shape.radius, 0.5 * shape.length); break;
+                case scene::Shape::Type::Sphere: r = shape.radius; break;
+                case scene::Shape::Type::Capsule: r = shape.radius + 0.5 * shape.length; break;
+                case scene::Shape::Type::Mesh: break;
+            }
+            return placed.X_parent_shape.translation().norm() + r;
+        }
+    }  // namespace
+
+    bool restsOnFace(scene::CollisionWorld &world, scene::BodyId partBody, const Eigen::Vector3d &size,
+                     const Eigen::Isometry3d &X_world_part, const Eigen::Vector3d &n_part)
+    {
+        const Eigen::Vector3d n = X_world_part.linear() * n_part;
+        if (n.z() >= -0.7)
+            return false;
+        const double partRadius = 0.5 * size.norm();
+        const scene::GroupId partGroup = world.bodyGroup(partBody);
+        world.setBodyPose(partBody, X_world_part);
+        std::vector<std::pair<scene::BodyId, double>> touching;  // bodies within the probe now, and their distance
+        for (std::uint32_t i = 0; i < world.numBodies(); ++i)
+        {
+            const scene::BodyId b{i};
+            const scene::GroupId g = world.bodyGroup(b);
+            if (g == partGroup || !world.bodyEnabled(b) || world.groupKind(g) == scene::BodyKind::RobotLink)
+                continue;
+            double radius = 0.0;
+            for (const scene::PlacedShape &ps : world.bodyShapes(b))
+                radius = std::max(radius, placedShapeRadius(ps));
+            if ((world.bodyPose(b).translation() - X_world_part.translation()).norm() > partRadius + radius + kRestProbe)
+                continue;  // bounding spheres apart by more than the probe
+            const double d0 = world.distance(partBody, b).distance;
+            if (d0 < kRestProbe)
+                touching.emplace_back(b, d0);
+        }
+        bool rests = false;
+        if (!touching.empty())
+        {
+            Eigen::Isometry3d X_moved = X_world_part;
+            X_moved.translation() += kRestProbe * n;
+            world.setBodyPose(partBody, X_moved);
+            for (const auto &[b, d0] : touching)
+                if (d0 - world.distance(partBody, b).distance > 0.7 * kRestProbe)
+                {
+                    rests = true;
+                    break;
+                }
+            world.setBodyPose(partBody, X_world_part);
+        }
+        return rests;
     }
 
     Eigen::Isometry3d GraspFamily::pose(double s, double w, double theta) const

@@ -936,7 +936,9 @@ namespace stamp::keyframes
             }
             else if (gt >= 0)
             {
-                // Faces the part rests on at start (pick) or goal (place) cannot be touched.
+                // Faces the part rests on at its pick (start) or its place (goal) cannot be
+                // touched (restsOnFace: facing down onto a support, in the world at the switch
+                // time; robots are no supports).
                 std::vector<GraspFamily> candidates;
                 for (const GraspFamily &gf : graspFamilies(*L.tools[r], sub.part.size, o.faceInset, o.fingerDepth))
                 {
@@ -945,12 +947,15 @@ namespace stamp::keyframes
                     for (int si : L.slotOf[r])
                     {
                         const Slot &s = L.slots[static_cast<std::size_t>(si)];
-                        if (s.partAt == PartAt::Handover)
+                        if (!ok || s.partAt == PartAt::Handover || !isContact(s.kind))
                             continue;
                         const Eigen::Isometry3d &X = s.partAt == PartAt::Start ? sub.part.X_world_part_start
                                                                                 : sub.part.X_world_part_goal;
-                        if ((X.linear() * n).z() < -0.7)
-                            ok = false;
+                        if ((X.linear() * n).z() >= -0.7)
+                            continue;  // not facing down: nothing to test (and no world update)
+                        if (sub.world.prepareAt)
+                            sub.world.prepareAt(s.time);
+                        ok = !restsOnFace(world, sub.world.partBody, sub.part.size, X, n);
                     }
                     if (ok)
                         candidates.push_back(gf);

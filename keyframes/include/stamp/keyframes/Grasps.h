@@ -4,6 +4,7 @@
 // touch is the default manipulation constraint).
 #pragma once
 
+#include <stamp/scene/CollisionWorld.h>
 #include <stamp/scene/EndEffector.h>
 
 #include <Eigen/Geometry>
@@ -44,4 +45,25 @@ namespace stamp::keyframes
         along the face's long direction, theta0 in {0, pi} (two families per face). */
     std::vector<GraspFamily> graspFamilies(const scene::EndEffector &tool, const Eigen::Vector3d &size, double inset,
                                            double fingerDepth);
+
+    /** \brief m: how far restsOnFace() moves the part along the face normal. More than twice the
+        largest contact skin tamp allows (0.01 m per part), so two touching parts, each shrunk by
+        its skin, overlap after the move. */
+    constexpr double kRestProbe = 0.025;
+
+    /** \brief Does the box part (\a size, body \a partBody of \a world) rest on its face with
+        outward normal \a n_part (part frame) when it is at \a X_world_part? Neither a vacuum cup
+        nor a finger can get onto such a face (gripping by touch, paper Sec. V-A), so it is no
+        grasp there. Resting needs both: the face points down (its normal within 45 deg of -z;
+        only such a face carries the part's weight), and a support lies against it -- the ground,
+        a static body or another part, posed and enabled as the world has them now (the caller
+        has set the switch time). "Against" is measured by moving the part kRestProbe along the
+        normal: a support under the face comes closer by (nearly) the whole move; a neighbour that
+        touches the part only along an edge (the rows of a vault) or beside it (a course) comes
+        closer by much less, or not at all. Facing down alone is not resting: the inner face of a
+        cassette high up in a vault faces down over open space, and a cup from below is the only
+        way to hold it there. Robot links are never supports. Leaves the part body at
+        \a X_world_part; exact distances (allowed contacts do not hide a support). */
+    bool restsOnFace(scene::CollisionWorld &world, scene::BodyId partBody, const Eigen::Vector3d &size,
+                     const Eigen::Isometry3d &X_world_part, const Eigen::Vector3d &n_part);
 }  // namespace stamp::keyframes

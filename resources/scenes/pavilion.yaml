@@ -1,10 +1,10 @@
 # stamp scene (format: resources/scenes/README.md)
 format: 1
 name: pavilion
-description: "pavilion of 113 distinct cassettes on a barrel vault (4.1 x 4.0 m, 2.06 m high), 4 mobile manipulators (paper Sec. V-A)"
+description: "pavilion of 113 distinct cassettes on a barrel vault (3.6 x 4.0 m, 1.81 m high), 4 mobile manipulators (paper Sec. V-A)"
 building: pavilion
 supply:
-  # outside the vault's corners (2.9 m from the centre)
+  # outside the vault's corners (2.7 m from the centre)
   spiral: {base_radius: 4.2, radial_step: 0.02, gap: 0.1}
 robots:
   - type: mobile_manipulator

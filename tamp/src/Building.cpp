@@ -238,7 +238,9 @@ namespace stamp::tamp
     {
         Building b;
         b.name = "pavilion";
-        const double radius = 2.0, length = 4.0, thickness = 0.06;
+        // Inner radius: the crown's inner face (1.74 m) must be within the mobile manipulator's
+        // reach from below (at most 1.90 m, arm straight up); see Building.h.
+        const double radius = 1.75, length = 4.0, thickness = 0.06;
         const std::vector<int> perRow{10, 8, 9, 8, 9, 8, 9, 8, 9, 8, 9, 8, 10};  // 113 cassettes
         const int rows = static_cast<int>(perRow.size());
         // Uneven angular widths (a fixed pseudo-random pattern) make the rows, and so the

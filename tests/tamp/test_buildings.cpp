@@ -136,6 +136,21 @@ TEST(Buildings, PavilionCassettesAreDistinct)
     EXPECT_EQ(onGround, 20u);  // the two springing rows of 10
 }
 
+TEST(Buildings, PavilionInnerFacesWithinMobileManipulatorReach)
+{
+    // Cassettes are held by their inner face (box +z) and placed from below; the mobile
+    // manipulator's tool reaches 1.90 m at most (arm straight up). Keep the crown well below.
+    const Building b = makePavilion();
+    double highest = 0.0;
+    for (const auto &p : b.parts)
+    {
+        const Eigen::Vector3d inner = p.X_world_goal * Eigen::Vector3d(0.0, 0.0, 0.5 * p.shape.size.z());
+        highest = std::max(highest, inner.z());
+    }
+    EXPECT_GT(highest, 1.6);
+    EXPECT_LT(highest, 1.76);
+}
+
 TEST(Buildings, TwoArmStackWithinPandaReach)
 {
     const Building b = makeTwoArmStack();

@@ -96,12 +96,18 @@ namespace stamp::tamp
         courses are turned by half a segment. 1.0 m high, about 2.3 m outer diameter. */
     Building makeWell();
 
-    /** \brief Pavilion of 113 distinct cassettes on a barrel vault (semicircular, radius 2.0 m,
-        axis along x, 4.0 m long). 13 rows across the arc with different angular widths (so
-        different chord lengths 0.41 .. 0.56 m), rows of 10, 8, 9, 8, ... , 8, 10 cassettes whose
-        lengths along the axis differ (0.30 .. 0.63 m); every cassette is a 0.06 m thick box
+    /** \brief Pavilion of 113 distinct cassettes on a barrel vault (semicircular, inner radius
+        1.75 m, axis along x, 4.0 m long). 13 rows across the arc with different angular widths
+        (so different chord lengths 0.36 .. 0.49 m), rows of 10, 8, 9, 8, ... , 8, 10 cassettes
+        whose lengths along the axis differ (0.30 .. 0.63 m); every cassette is a 0.06 m thick box
         whose inner face is the chord of its row, touching its neighbours along edges. The two
-        lowest rows rest on the ground. About 4.1 m wide and 2.06 m high. */
+        lowest rows rest on the ground. About 3.6 m wide and 1.81 m high.
+
+        Sized for the paper's robot (Sec. V-D builds the pavilion with the mobile manipulators):
+        a cassette is held by its inner face, picked from above (inner face up in the supply) and
+        placed from below, and the mobile manipulator's tool reaches at most 1.90 m (arm straight
+        up). With a 2.0 m radius the crown's inner face was at 1.98 m, out of reach whatever the
+        grasp; at 1.75 m it is at 1.74 m, with the arm still bent. */
     Building makePavilion();
 
     /** \brief The real-robot demo: 6 boxes of 0.05 m stacked into one tower by two fixed Pandas

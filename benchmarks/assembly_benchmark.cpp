@@ -76,6 +76,7 @@ namespace
         int shardIndex{0};
         int shardCount{1};
         bool plots{true};
+        bool placeFromAbove{false};  // PlannerOptions::placeFromAbove for every run
         // merge mode
         bool merge{false};
         bool recomputeBound{false};
@@ -102,6 +103,7 @@ namespace
                      "  --quick            tower and wall, m = 1, 2, 4, one seed\n"
                      "  --shard I/N        run configurations I, I+N, I+2N, ... (0 <= I < N)\n"
                      "  --no-plots         do not run plot_assembly.py\n"
+                     "  --place-from-above approach every place from above (PlannerOptions::placeFromAbove)\n"
                      "merge: combine the runs*.csv of the given directories into --out (default the first);\n"
                      "  --recompute-bound  recompute each run's lower bound and ratio from its scene\n");
         std::exit(code);
@@ -172,6 +174,11 @@ namespace
             if (arg == "--no-plots")
             {
                 o.plots = false;
+                continue;
+            }
+            if (arg == "--place-from-above")
+            {
+                o.placeFromAbove = true;
                 continue;
             }
             if (arg == "--recompute-bound")
@@ -511,6 +518,7 @@ namespace
         options.timeLimit = o.timeLimit;
         options.timing = c.method == "stamp" ? SwitchTiming::Free : SwitchTiming::FixedPeriod;
         options.fixedPeriod = o.period;
+        options.placeFromAbove = o.placeFromAbove;
         try
         {
             const PlanResult result = plan(problem, options);

@@ -219,6 +219,7 @@ namespace
         bool writeFailed{false};
         bool quiet{false};
         bool verbose{false};
+        bool placeFromAbove{false};
     };
 
     int runPlan(const PlanArgs &args)
@@ -248,6 +249,7 @@ namespace
         options.timeLimit = args.timeLimit;
         options.timing = args.method == "stamp" ? SwitchTiming::Free : SwitchTiming::FixedPeriod;
         options.fixedPeriod = args.period;
+        options.placeFromAbove = args.placeFromAbove;
         ProgressPrinter progress(args.quiet);
         options.progress = [&](const PlannerProgress &p) { progress(p); };
         options.cancel = &gCancel;
@@ -349,6 +351,8 @@ int main(int argc, char **argv)
     planCmd->add_option("--out", planArgs.out, "output directory (default stamp_out/<scene>)");
     planCmd->add_option("--csv-step", planArgs.csvStep, "s, time step of trajectories.csv")->capture_default_str();
     planCmd->add_flag("--write-failed", planArgs.writeFailed, "write the outputs of an unsolved run too (exit 1)");
+    planCmd->add_flag("--place-from-above", planArgs.placeFromAbove,
+                      "approach every place from above: the search ends 5 cm over it, a straight move goes down (experimental)");
     planCmd->add_flag("-q,--quiet", planArgs.quiet, "no progress on stderr");
     planCmd->add_flag("-v,--verbose", planArgs.verbose,
                       "list every subproblem that failed on the way (stage and reason), also when solved");

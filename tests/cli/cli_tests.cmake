@@ -70,6 +70,8 @@ stamp_cli_test(plan_tiny EXPECT_RC 0 ARGS plan|${cli_dir}/tiny_tower.yaml|--robo
   PRESENT ${cli_work}/out_tiny/plan.json|${cli_work}/out_tiny/trajectories.csv|${cli_work}/out_tiny/schedule.svg
   EXPECT_OUT "status: solved.*makespan: [0-9.]+ s.compute time: keyframes [0-9.]+ s, path planning [0-9.]+ s, post-processing [0-9.]+ s, validation [0-9.]+ s, total [0-9.]+ s.*validation: plan valid"
   FIXTURES_SETUP cli_tiny_plan)
+stamp_cli_test(plan_from_above EXPECT_RC 0 ARGS plan|${cli_dir}/tiny_tower.yaml|--robots|1|--place-from-above|--out|${cli_work}/out_above
+  CLEAN ${cli_work}/out_above PRESENT ${cli_work}/out_above/plan.json EXPECT_OUT "status: solved.*validation: plan valid")
 stamp_cli_test(validate_plan EXPECT_RC 0 ARGS validate|${cli_work}/out_tiny EXPECT_OUT "plan valid"
   FIXTURES_REQUIRED cli_tiny_plan)
 stamp_cli_test(validate_tampered_plan EXPECT_RC 1 ARGS validate|${cli_work}/tampered.json

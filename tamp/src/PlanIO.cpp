@@ -865,6 +865,7 @@ namespace stamp::tamp
                        {"switch_timing", std::string(toString(options.timing))},
                        {"fixed_period", options.fixedPeriod},
                        {"segment_iterations", static_cast<std::int64_t>(options.segmentIterations)},
+                       {"move_iterations", static_cast<std::int64_t>(options.moveIterations)},
                        {"goal_solves_per_segment", static_cast<std::int64_t>(options.goalSolvesPerSegment)},
                        {"segment_horizon", options.segmentHorizon},
                        {"wait_lead", options.waitLead},

@@ -748,6 +748,7 @@ namespace stamp::tamp
             goal.tLo = tStart;
             goal.tHi = kInf;
             goal.workPoints = points;
+            goal.iterationBudget = options.moveIterations;
             const double noKeyframes = 0.0;
             detail::SegmentResult segment = segments->plan(r, qStart, tStart, goal, nextSeed(), noKeyframes,
                                                            [this] { return stop(); });

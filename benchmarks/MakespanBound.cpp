@@ -122,28 +122,47 @@ namespace stamp::benchmarks
             double drift{0.0};  ///< m of point motion per unit of every joint's drift (rad or m)
         };
 
+        /** The leading run of fixed and prismatic joints of a tool chain \a path (root first):
+            the prismatic joints, their directions in the root frame, the frame after the run
+            at zero joint values (prismatic joints do not rotate) and where in \a path the run
+            ends (the first other active joint). */
+        struct LeadingPrismatic
+        {
+            std::vector<int> joints;
+            std::vector<Eigen::Vector3d> directions;
+            Eigen::Isometry3d X_root_anchor{Eigen::Isometry3d::Identity()};
+            std::size_t end{0};
+        };
+
+        LeadingPrismatic leadingPrismatic(const scene::RobotModel &model, const std::vector<int> &path)
+        {
+            LeadingPrismatic lead;
+            for (; lead.end < path.size(); ++lead.end)
+            {
+                const scene::Joint &joint = model.joint(path[lead.end]);
+                if (joint.isActive() && joint.type != scene::JointType::Prismatic)
+                    break;
+                lead.X_root_anchor = lead.X_root_anchor * joint.X_parent_joint;
+                if (joint.isActive())
+                {
+                    lead.joints.push_back(path[lead.end]);
+                    lead.directions.push_back(lead.X_root_anchor.linear() * joint.axis);
+                }
+            }
+            return lead;
+        }
+
         ChainSums chainSums(const scene::RobotModel &model, const scene::EndEffector &ee, double extra,
                             double limitTolerance)
         {
             const std::vector<int> path = toolPath(model, ee);
             const Eigen::Vector3d toolOffset = ee.X_link_tool.translation();
-            // The leading run of fixed and prismatic joints and the directions of the prismatic ones.
-            std::vector<Eigen::Vector3d> directions;
+            const LeadingPrismatic lead = leadingPrismatic(model, path);
+            const std::vector<Eigen::Vector3d> &directions = lead.directions;
             std::vector<double> speeds;
-            Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-            std::size_t k = 0;
-            for (; k < path.size(); ++k)
-            {
-                const scene::Joint &joint = model.joint(path[k]);
-                if (joint.isActive() && joint.type != scene::JointType::Prismatic)
-                    break;
-                X = X * joint.X_parent_joint;
-                if (joint.isActive())
-                {
-                    directions.push_back(X.linear() * joint.axis);
-                    speeds.push_back(joint.maxVelocity);
-                }
-            }
+            for (const int j : lead.joints)
+                speeds.push_back(model.joint(j).maxVelocity);
+            std::size_t k = lead.end;
             bool orthonormal = true;
             for (std::size_t a = 0; a < directions.size(); ++a)
                 for (std::size_t b = a + 1; b < directions.size(); ++b)
@@ -203,22 +222,11 @@ namespace stamp::benchmarks
             const scene::RobotModel &model = *robot.model;
             const std::vector<int> path = toolPath(model, ee);
             PlanarBase base;
-            std::vector<int> prismatic;
-            std::vector<Eigen::Vector3d> directions;
-            Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-            std::size_t k = 0;
-            for (; k < path.size(); ++k)
-            {
-                const scene::Joint &joint = model.joint(path[k]);
-                if (joint.isActive() && joint.type != scene::JointType::Prismatic)
-                    break;
-                X = X * joint.X_parent_joint;
-                if (joint.isActive())
-                {
-                    prismatic.push_back(path[k]);
-                    directions.push_back(X.linear() * joint.axis);
-                }
-            }
+            const LeadingPrismatic lead = leadingPrismatic(model, path);
+            const std::vector<int> &prismatic = lead.joints;
+            const std::vector<Eigen::Vector3d> &directions = lead.directions;
+            const Eigen::Isometry3d &X = lead.X_root_anchor;
+            const std::size_t k = lead.end;
             if (prismatic.size() != 2 || std::abs(directions[0].dot(directions[1])) > 1e-9)
                 return base;
             base.present = true;

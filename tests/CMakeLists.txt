@@ -10,6 +10,7 @@ function(stamp_add_test_suite name dir)
   add_executable(${name} ${sources})
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main stamp_warnings)
   target_compile_definitions(${name} PRIVATE STAMP_RESOURCE_DIR="${PROJECT_SOURCE_DIR}/resources")
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 

@@ -319,9 +319,11 @@ namespace stamp::scene
         state_.robotConfigurations.resize(robots_.size());
         state_.partPoses.resize(parts_.size());
         state_.carrier.resize(parts_.size());
+        queryPhases_.resize(parts_.size());
         for (std::size_t p = 0; p < parts_.size(); ++p)
         {
             const PartPhase &phase = timeline_.partPhaseAt(p, t);
+            queryPhases_[p] = &phase;
             if (phase.mode == PartPhase::Mode::Resting)
             {
                 state_.carrier[p] = -1;
@@ -342,10 +344,11 @@ namespace stamp::scene
         if (culling_)
         {
             RobotEntry &queried = *robots_[skip];
-            std::vector<std::pair<std::size_t, Eigen::Isometry3d>> held;
+            std::vector<std::pair<std::size_t, Eigen::Isometry3d>> &held = heldScratch_;
+            held.clear();
             for (std::size_t p = 0; p < parts_.size(); ++p)
                 if (state_.carrier[p] == static_cast<int>(skip))
-                    held.emplace_back(p, timeline_.partPhaseAt(p, t).X_ee_part);
+                    held.emplace_back(p, queryPhases_[p]->X_ee_part);
             Eigen::AlignedBox3d queryBox;
             addSpheres(queried, queried.kinematics, held, margin + 1e-6, queryBox);
             for (std::size_t r = 0; r < robots_.size(); ++r)
@@ -395,7 +398,7 @@ namespace stamp::scene
             const RobotEntry &robot = *robots_[c];
             const Eigen::Isometry3d X_world_tool =
                 fresh[c] ? robot.kinematics.toolPose(*robot.endEffector) : toolPose(c, state_.robotConfigurations[c]);
-            state_.partPoses[p] = X_world_tool * timeline_.partPhaseAt(p, t).X_ee_part;
+            state_.partPoses[p] = X_world_tool * queryPhases_[p]->X_ee_part;
             posePart(p, state_.partPoses[p]);
         }
         updateCarriedContacts();
@@ -444,8 +447,7 @@ namespace stamp::scene
             if (state_.carrier[p] != static_cast<int>(r))
                 continue;
             // The carried part keeps its grasp: X_ee_part from the timeline's phase at this time.
-            const PartPhase &phase = timeline_.partPhaseAt(p, state_.time);
-            worldPartPoses_[p] = X_world_tool * phase.X_ee_part;
+            worldPartPoses_[p] = X_world_tool * queryPhases_[p]->X_ee_part;
             worldPartPoseKnown_[p] = true;
             world_.setBodyPose(parts_[p].body, worldPartPoses_[p]);
             groups.push_back(parts_[p].group);

@@ -7,6 +7,7 @@
 
 #include <stamp/tamp/Planner.h>
 #include <stamp/tamp/SceneFile.h>
+#include "TampTestFixtures.h"
 
 #include <gtest/gtest.h>
 
@@ -14,38 +15,19 @@
 
 #include <cmath>
 #include <string>
+#include <vector>
 
 using namespace stamp;
 using namespace stamp::tamp;
+using stamp::tests::at;
+using stamp::tests::firstParts;
+using stamp::tests::mobileManipulator;
 using stamp::benchmarks::BoundOptions;
 using stamp::benchmarks::MakespanBound;
 using stamp::benchmarks::makespanLowerBound;
 
 namespace
 {
-    const bool kQuietOmpl = [] {
-        ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
-        return true;
-    }();
-
-    Eigen::Isometry3d at(double x, double y, double z, double yaw = 0.0)
-    {
-        Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-        X.translation() = Eigen::Vector3d(x, y, z);
-        X.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-        return X;
-    }
-
-    RobotSetup mobileManipulator(const std::string &name, double x, double y, double yaw = 0.0)
-    {
-        RobotSetup robot = makeRobot(name, "mobile_manipulator");
-        robot.q_initial = robot.model->home();
-        robot.q_initial[0] = x;
-        robot.q_initial[1] = y;
-        robot.q_initial[2] = yaw;
-        return robot;
-    }
-
     Part cube(const std::string &name, const Eigen::Vector2d &start, const Eigen::Vector2d &goal)
     {
         Part part;
@@ -82,18 +64,6 @@ namespace
         for (const std::vector<scene::PartPhase> &phases : plan.partPhases)
             t = std::max(t, phases.back().start);
         return t;
-    }
-
-    /** The first n parts of a generated building, their supply re-laid on a closer spiral (as in
-        tests/tamp/test_planner.cpp). */
-    Building firstParts(Building building, std::size_t n, double radius)
-    {
-        building.parts.resize(n);
-        building.edges.reset();
-        SupplySpiral spiral;
-        spiral.baseRadius = radius;
-        layOutSupplySpiral(building, spiral);
-        return building;
     }
 
     /** Plans \a problem, requires a validated plan and checks the bound against its makespan. */
@@ -224,35 +194,35 @@ TEST(MakespanBound, EmptyTripsAreAnAssignment)
 
 // ---- never above the makespan of a validated plan -----------------------------------------------
 
+namespace
+{
+    /** The first three tower slabs with the given robots, planned by stamp and by fixed-time
+        sampling (seed 7): the bound stays below both plans' makespans. */
+    void expectBelowThreePartTower(const std::vector<RobotSetup> &robots, const std::string &what)
+    {
+        Problem problem;
+        problem.name = "tower3";
+        problem.building = firstParts(makeTower(), 3, 2.0);
+        problem.robots = robots;
+        PlannerOptions options;
+        options.seed = 7;
+        options.timeLimit = 120.0;
+        expectBelowMakespan(problem, options, (what + " stamp").c_str());
+        options.timing = SwitchTiming::FixedPeriod;
+        options.fixedPeriod = 2.0;
+        expectBelowMakespan(problem, options, (what + " fixed-time").c_str());
+    }
+}  // namespace
+
 TEST(MakespanBound, BelowThreePartTowerWithOneRobot)
 {
-    Problem problem;
-    problem.name = "tower3";
-    problem.building = firstParts(makeTower(), 3, 2.0);
-    problem.robots.push_back(mobileManipulator("mm1", -1.2, 0.0));
-    PlannerOptions options;
-    options.seed = 7;
-    options.timeLimit = 120.0;
-    expectBelowMakespan(problem, options, "tower3 x1 stamp");
-    options.timing = SwitchTiming::FixedPeriod;
-    options.fixedPeriod = 2.0;
-    expectBelowMakespan(problem, options, "tower3 x1 fixed-time");
+    expectBelowThreePartTower({mobileManipulator("mm1", -1.2, 0.0)}, "tower3 x1");
 }
 
 TEST(MakespanBound, BelowThreePartTowerWithTwoRobots)
 {
-    Problem problem;
-    problem.name = "tower3";
-    problem.building = firstParts(makeTower(), 3, 2.0);
-    problem.robots.push_back(mobileManipulator("mm1", -1.2, 0.0));
-    problem.robots.push_back(mobileManipulator("mm2", 1.2, 0.0, M_PI));
-    PlannerOptions options;
-    options.seed = 7;
-    options.timeLimit = 120.0;
-    expectBelowMakespan(problem, options, "tower3 x2 stamp");
-    options.timing = SwitchTiming::FixedPeriod;
-    options.fixedPeriod = 2.0;
-    expectBelowMakespan(problem, options, "tower3 x2 fixed-time");
+    expectBelowThreePartTower({mobileManipulator("mm1", -1.2, 0.0), mobileManipulator("mm2", 1.2, 0.0, M_PI)},
+                              "tower3 x2");
 }
 
 namespace

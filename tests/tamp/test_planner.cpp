@@ -6,6 +6,7 @@
 #include <stamp/scene/RobotInstance.h>
 #include <stamp/scene/Timeline.h>
 #include <stamp/tamp/SceneFile.h>
+#include "TampTestFixtures.h"
 
 #include <gtest/gtest.h>
 
@@ -15,44 +16,12 @@
 
 using namespace stamp;
 using namespace stamp::tamp;
+using stamp::tests::at;
+using stamp::tests::firstParts;
+using stamp::tests::mobileManipulator;
 
 namespace
 {
-    // The space-time planner logs every solution at debug level; keep the test output readable.
-    const bool kQuietOmpl = [] {
-        ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
-        return true;
-    }();
-
-    Eigen::Isometry3d at(double x, double y, double z, double yaw = 0.0)
-    {
-        Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-        X.translation() = Eigen::Vector3d(x, y, z);
-        X.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-        return X;
-    }
-
-    /** The first n parts of a generated building, their supply re-laid on a closer spiral. */
-    Building firstParts(Building building, std::size_t n, double radius = 2.0)
-    {
-        building.parts.resize(n);
-        building.edges.reset();
-        SupplySpiral spiral;
-        spiral.baseRadius = radius;
-        layOutSupplySpiral(building, spiral);
-        return building;
-    }
-
-    RobotSetup mobileManipulator(const std::string &name, double x, double y, double yaw = 0.0)
-    {
-        RobotSetup robot = makeRobot(name, "mobile_manipulator");
-        robot.q_initial = robot.model->home();
-        robot.q_initial[0] = x;
-        robot.q_initial[1] = y;
-        robot.q_initial[2] = yaw;
-        return robot;
-    }
-
     std::string describe(const PlanResult &result)
     {
         std::string s = std::string(toString(result.status)) + ": " + result.message;

@@ -148,7 +148,8 @@ namespace stamp::scene
             double radius{0.0};  // about the part frame's origin, holding all its shapes (+inf: unknown)
         };
 
-        /** Place robot r at q; move the part it carries (if any) with it; queried groups out. */
+        /** Place robot r at q; move the part it carries (if any) with it (phases from
+            queryPhases_, filled by the query); queried groups out. */
         void placeRobot(std::size_t r, const Eigen::VectorXd &q, std::vector<GroupId> &groups);
         void updateCarriedContacts();
         /** setTime(t) (skip = numRobots()), or the world of a query: robot \a skip at \a q_skip
@@ -190,6 +191,8 @@ namespace stamp::scene
         std::vector<char> culledRobot_;         // per robot: culled in the current query
         std::vector<char> freshKinematics_;     // per robot: its kinematics hold this query's pose
         std::vector<GroupId> queryGroups_;      // the queried robot's group and its carried parts'
+        std::vector<const PartPhase *> queryPhases_;  // per part, its phase at the query time
+        std::vector<std::pair<std::size_t, Eigen::Isometry3d>> heldScratch_;  // the queried robot's parts
         std::uint64_t bucketsRevision_{~std::uint64_t{0}};  // timeline revision the boxes are of
         std::size_t lastCulled_{0};
     };

@@ -538,6 +538,17 @@ namespace stamp::scene
             return out;
         }
 
+        /** Whether two shapes are certainly more than \a gap apart by a separating axis
+            (detail::separatedBeyond; convex primitives only, false for meshes): most
+            candidate pairs of the broad phase are, and this spares them FCL's GJK. */
+        static bool apartBy(const ShapeEntry &a, const ShapeEntry &b, double gap)
+        {
+            if (a.shape.type == Shape::Type::Mesh || b.shape.type == Shape::Type::Mesh)
+                return false;
+            return detail::separatedBeyond(detail::ConvexPrimitive::from(a.shape, a.object->getTransform()),
+                                           detail::ConvexPrimitive::from(b.shape, b.object->getTransform()), gap);
+        }
+
         static PairDistance distanceBetween(const ShapeEntry &a, const ShapeEntry &b)
         {
             PairDistance out;
@@ -619,6 +630,8 @@ namespace stamp::scene
                 closestSegmentPoints(a.segmentA, a.segmentB, b.segmentA, b.segmentB, ca, cb);
                 return (ca - cb).norm() - a.shape.radius - b.shape.radius < margin;
             }
+            if (apartBy(a, b, std::max(margin, 0.0)))
+                return false;
             fcl::CollisionRequestd request(1, false);
             fcl::CollisionResultd result;
             fcl::collide(a.object.get(), b.object.get(), request, result);
@@ -917,6 +930,9 @@ namespace stamp::scene
                     // Sorted by lower bound: once one cannot beat the best, none of the rest can.
                     if (broadPhase && cannotBeat(c.lowerBound, best.distance))
                         break;
+                    if (!(shapes[c.shapeA].sweptSphere && shapes[c.shapeB].sweptSphere) &&
+                        apartBy(shapes[c.shapeA], shapes[c.shapeB], best.distance))
+                        continue;
                     keepMin(best, distanceBetween(shapes[c.shapeA], shapes[c.shapeB]), c.bodyA, c.bodyB);
                 }
                 if (!broadPhase || std::isinf(grow) || grow >= maxDistance || best.distance <= grow)
@@ -939,6 +955,9 @@ namespace stamp::scene
             for (const Candidate &c : candidates)
             {
                 if (broadPhase && cannotBeat(c.lowerBound, threshold))
+                    continue;
+                if (!(shapes[c.shapeA].sweptSphere && shapes[c.shapeB].sweptSphere) &&
+                    apartBy(shapes[c.shapeA], shapes[c.shapeB], threshold))
                     continue;
                 const PairDistance d = distanceBetween(shapes[c.shapeA], shapes[c.shapeB]);
                 if (!(d.distance < threshold))

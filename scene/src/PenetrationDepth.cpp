@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 
 namespace stamp::scene::detail
 {
@@ -778,5 +779,42 @@ namespace stamp::scene::detail
         // - pointB) exact anyway (the optimizer's gradients rely on it).
         out.pointA = c.onA - (best.f + best.n.dot(c.onA - c.onB)) * best.n;
         return out;
+    }
+
+    bool separatedBeyond(const ConvexPrimitive &a, const ConvexPrimitive &b, double gap)
+    {
+        Overlap f;
+        f.c = b.centre - a.centre;
+        f.add(a);
+        f.add(b);
+        // A separating direction has A on its positive side (n from B towards A), so each
+        // candidate axis is only tried with n . (a.centre - b.centre) >= 0. The likeliest
+        // separating axes come first: most pairs are clearly apart and end at the first.
+        const Eigen::Vector3d towardsA = -f.c;
+        const auto separates = [&](const Eigen::Vector3d &v) {
+            const double norm = v.norm();
+            if (!(norm > 1e-9))
+                return false;
+            const Eigen::Vector3d n = (v.dot(towardsA) >= 0.0 ? v : Eigen::Vector3d(-v)) / norm;
+            return -f(n) > gap;
+        };
+        if (separates(towardsA))
+            return true;
+        // Curved sides: the part of the centre offset across a cylinder's or capsule's axis.
+        for (const ConvexPrimitive *s : {&a, &b})
+            if (s->type == Shape::Type::Cylinder || s->type == Shape::Type::Capsule)
+            {
+                const Eigen::Vector3d axis = s->rotation.col(2);
+                if (separates(towardsA - towardsA.dot(axis) * axis))
+                    return true;
+            }
+        for (int k = 0; k < f.numU; ++k)
+            if (separates(f.u[static_cast<std::size_t>(k)]))
+                return true;
+        for (int k = 0; k < f.numU; ++k)
+            for (int l = k + 1; l < f.numU; ++l)
+                if (separates(f.u[static_cast<std::size_t>(k)].cross(f.u[static_cast<std::size_t>(l)])))
+                    return true;
+        return false;
     }
 }  // namespace stamp::scene::detail

@@ -42,4 +42,13 @@ namespace stamp::scene::detail
         Meant for overlapping pairs: it works when they are apart, but GJK is faster there. The
         direction between the centres is tried first and wins ties (e.g. concentric spheres). */
     ConvexDistance convexSignedDistance(const ConvexPrimitive &a, const ConvexPrimitive &b);
+
+    /** \brief Whether two convex primitives are certainly more than \a gap apart: some candidate
+        axis (the centre direction, a cylinder's or capsule's radial direction towards the other
+        centre, face normals and axes, their cross products) separates them by more. Along any
+        unit n they are at least -(h_B(n) + h_A(-n)) apart, so true means their distance exceeds
+        \a gap; false means no candidate showed it (they may still be apart). For two boxes the
+        candidates are those of the separating axis test. A cheap filter that spares the exact
+        distance of pairs that are clearly apart; ends at the first axis that separates. */
+    bool separatedBeyond(const ConvexPrimitive &a, const ConvexPrimitive &b, double gap);
 }  // namespace stamp::scene::detail

@@ -468,3 +468,51 @@ TEST(PenetrationDepth, CylinderOnBoxThatAbortedFclEpa)
     }
     EXPECT_GT(overlapping, 80);
 }
+
+TEST(PenetrationDepth, SeparatingAxisFilterKeepsQueryAnswers)
+{
+    // Collision and distance-threshold queries skip the exact distance of pairs that some
+    // separating axis shows to be apart by more than the margin or threshold (a filter against
+    // FCL's GJK). The answers must stay those of the exact distance: random pairs of every
+    // primitive kind, apart and overlapping, against the brute-force distance (the duality
+    // distance = -min_n overlap(n) holds on both sides of contact).
+    const std::array<Shape::Type, 4> types{Shape::Type::Box, Shape::Type::Cylinder, Shape::Type::Capsule,
+                                           Shape::Type::Sphere};
+    const std::array<double, 5> margins{0.0, 5e-4, 0.01, 0.05, 0.2};
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    std::uniform_real_distribution<double> spread(0.0, 1.2);
+    int apart = 0, overlapping = 0, compared = 0;
+    for (int i = 0; i < 1600; ++i)
+    {
+        const Placed a{randomShape(types[static_cast<std::size_t>(i % 4)], rng),
+                       pose(randomRotation(rng), Eigen::Vector3d::Zero())};
+        const Placed b{randomShape(types[static_cast<std::size_t>((i / 4) % 4)], rng),
+                       pose(randomRotation(rng), spread(rng) * Eigen::Vector3d(unit(rng), unit(rng), unit(rng)))};
+        const double reference = -bruteForceDepth(a, b);
+        (reference > 0.0 ? apart : overlapping)++;
+        PairWorld w(a, b);
+        const GroupId ga = w.world.bodyGroup(w.a);
+        const std::string what = "case " + std::to_string(i) + ", distance " + std::to_string(reference);
+        for (double margin : margins)
+        {
+            // FCL's GJK converges to its tolerance from above (millimetres on nearly parallel
+            // flat features), so answers within that of a tie are not compared.
+            if (std::abs(reference - margin) < 3e-3)
+                continue;
+            ++compared;
+            EXPECT_EQ(w.world.inCollision(w.a, margin), reference < margin) << what << ", margin " << margin;
+            EXPECT_EQ(!w.world.distancesBelow(ga, margin).empty(), reference < margin) << what << ", threshold " << margin;
+        }
+        if (std::abs(reference - 0.3) > 3e-3)
+        {
+            const DistanceResult d = w.world.minDistance(w.a, 0.3);
+            EXPECT_EQ(d.found(), reference < 0.3) << what;
+            if (d.found())
+                EXPECT_NEAR(d.distance, w.world.distance(w.a, w.b).distance, 1e-12) << what;
+        }
+    }
+    EXPECT_GT(apart, 400);
+    EXPECT_GT(overlapping, 400);
+    EXPECT_GT(compared, 5000);
+}

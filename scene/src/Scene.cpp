@@ -186,6 +186,7 @@ namespace stamp::scene
         for (Eigen::VectorXd &q : worldConfigurations_)
             q.resize(0);
         std::fill(worldPartPoseKnown_.begin(), worldPartPoseKnown_.end(), false);
+        phasesCurrent_ = false;
     }
 
     void Scene::addSpheres(const RobotEntry &robot, const Kinematics &kinematics,
@@ -304,6 +305,7 @@ namespace stamp::scene
         const bool query = q_skip != nullptr && skip < robots_.size();
         if (!query)
         {
+            phasesCurrent_ = false;  // parts may be posed anywhere now
             timeline_.stateAt(t, state_);
             for (std::size_t r = 0; r < robots_.size(); ++r)
                 poseRobot(r);
@@ -317,23 +319,7 @@ namespace stamp::scene
         // (its groups, with the part it carries, in queryGroups_).
         state_.time = t;
         state_.robotConfigurations.resize(robots_.size());
-        state_.partPoses.resize(parts_.size());
-        state_.carrier.resize(parts_.size());
-        queryPhases_.resize(parts_.size());
-        for (std::size_t p = 0; p < parts_.size(); ++p)
-        {
-            const PartPhase &phase = timeline_.partPhaseAt(p, t);
-            queryPhases_[p] = &phase;
-            if (phase.mode == PartPhase::Mode::Resting)
-            {
-                state_.carrier[p] = -1;
-                state_.partPoses[p] = phase.X_world_part;
-            }
-            else
-            {
-                state_.carrier[p] = static_cast<int>(phase.robot);
-            }
-        }
+        applyPhases(t);
         // Proximity culling: the robots whose swept boxes over this time's bucket stay apart
         // from robot skip's own box (at q_skip, with its part) by more than the query margin
         // cannot touch it; they and the parts they carry are disabled for this query rather
@@ -346,7 +332,7 @@ namespace stamp::scene
             RobotEntry &queried = *robots_[skip];
             std::vector<std::pair<std::size_t, Eigen::Isometry3d>> &held = heldScratch_;
             held.clear();
-            for (std::size_t p = 0; p < parts_.size(); ++p)
+            for (std::size_t p : carriedParts_)
                 if (state_.carrier[p] == static_cast<int>(skip))
                     held.emplace_back(p, queryPhases_[p]->X_ee_part);
             Eigen::AlignedBox3d queryBox;
@@ -372,15 +358,9 @@ namespace stamp::scene
             timeline_.robotConfigurationAt(r, t, state_.robotConfigurations[r]);
             fresh[r] = poseRobot(r) ? 1 : 0;
         }
-        for (std::size_t p = 0; p < parts_.size(); ++p)
+        for (std::size_t p : carriedParts_)
         {
-            const int carrier = state_.carrier[p];
-            if (carrier < 0)
-            {
-                posePart(p, state_.partPoses[p]);
-                continue;
-            }
-            const auto c = static_cast<std::size_t>(carrier);
+            const auto c = static_cast<std::size_t>(state_.carrier[p]);
             if (c == skip)
                 continue;  // moves with robot skip: placed above
             if (culledRobot_[c])
@@ -402,6 +382,51 @@ namespace stamp::scene
             posePart(p, state_.partPoses[p]);
         }
         updateCarriedContacts();
+    }
+
+    void Scene::applyPhases(double t)
+    {
+        const std::uint64_t revision = timeline_.revision();
+        if (phasesCurrent_ && revision == phasesRevision_ && t >= phasesFrom_ && t < phasesUntil_)
+            return;
+        if (revision != phasesRevision_)
+        {
+            // A part's first phase holds for all earlier times: only the later starts count.
+            phaseStarts_.clear();
+            for (std::size_t p = 0; p < parts_.size(); ++p)
+            {
+                const std::vector<PartPhase> &phases = timeline_.partPhases(p);
+                for (std::size_t k = 1; k < phases.size(); ++k)
+                    phaseStarts_.push_back(phases[k].start);
+            }
+            std::sort(phaseStarts_.begin(), phaseStarts_.end());
+            phasesRevision_ = revision;
+        }
+        // Timeline::partPhaseAt takes the last phase starting at or before t.
+        const auto next = std::upper_bound(phaseStarts_.begin(), phaseStarts_.end(), t);
+        phasesFrom_ = next == phaseStarts_.begin() ? -std::numeric_limits<double>::infinity() : *(next - 1);
+        phasesUntil_ = next == phaseStarts_.end() ? std::numeric_limits<double>::infinity() : *next;
+        state_.partPoses.resize(parts_.size());
+        state_.carrier.resize(parts_.size());
+        queryPhases_.resize(parts_.size());
+        carriedParts_.clear();
+        for (std::size_t p = 0; p < parts_.size(); ++p)
+        {
+            const PartPhase &phase = timeline_.partPhaseAt(p, t);
+            queryPhases_[p] = &phase;
+            if (phase.mode == PartPhase::Mode::Resting)
+            {
+                state_.carrier[p] = -1;
+                state_.partPoses[p] = phase.X_world_part;
+                posePart(p, phase.X_world_part);
+            }
+            else
+            {
+                state_.carrier[p] = static_cast<int>(phase.robot);
+                carriedParts_.push_back(p);
+            }
+        }
+        phasesCurrent_ = true;
     }
 
     bool Scene::poseRobot(std::size_t r)
@@ -442,7 +467,7 @@ namespace stamp::scene
         groups.clear();
         groups.push_back(robot.group.group());
         const Eigen::Isometry3d X_world_tool = robot.kinematics.toolPose(*robot.endEffector);
-        for (std::size_t p = 0; p < parts_.size(); ++p)
+        for (std::size_t p : carriedParts_)
         {
             if (state_.carrier[p] != static_cast<int>(r))
                 continue;

@@ -149,7 +149,7 @@ namespace stamp::scene
         };
 
         /** Place robot r at q; move the part it carries (if any) with it (phases from
-            queryPhases_, filled by the query); queried groups out. */
+            queryPhases_ and carriedParts_, filled by applyPhases); queried groups out. */
         void placeRobot(std::size_t r, const Eigen::VectorXd &q, std::vector<GroupId> &groups);
         void updateCarriedContacts();
         /** setTime(t) (skip = numRobots()), or the world of a query: robot \a skip at \a q_skip
@@ -193,6 +193,21 @@ namespace stamp::scene
         std::vector<GroupId> queryGroups_;      // the queried robot's group and its carried parts'
         std::vector<const PartPhase *> queryPhases_;  // per part, its phase at the query time
         std::vector<std::pair<std::size_t, Eigen::Isometry3d>> heldScratch_;  // the queried robot's parts
+        // Queries between two consecutive phase changes of any part see the same phases: who
+        // carries what, and where the resting parts rest. The last query's interval
+        // [phasesFrom_, phasesUntil_) of the timeline's phase start times (phaseStarts_, of
+        // revision phasesRevision_) keeps queryPhases_, state_.carrier, the resting parts where
+        // the world has them and the carried ones in carriedParts_; a query inside it skips the
+        // per-part work. Off (phasesCurrent_ false) after setTime or invalidatePoses.
+        std::vector<double> phaseStarts_;
+        std::uint64_t phasesRevision_{~std::uint64_t{0}};
+        double phasesFrom_{0.0};
+        double phasesUntil_{0.0};
+        bool phasesCurrent_{false};
+        std::vector<std::size_t> carriedParts_;
+        /** Fills queryPhases_, state_.carrier and carriedParts_ for time t, and puts the resting
+            parts where they rest, unless the last query's phases still hold at t. */
+        void applyPhases(double t);
         std::uint64_t bucketsRevision_{~std::uint64_t{0}};  // timeline revision the boxes are of
         std::size_t lastCulled_{0};
     };

@@ -3,6 +3,7 @@
 #include <stamp/scene/SegmentDistance.h>
 
 #include "FclGeometry.h"
+#include "GjkDistance.h"
 #include "PenetrationDepth.h"
 
 #include <algorithm>
@@ -580,6 +581,28 @@ namespace stamp::scene
                 out.pointA = ca - a.shape.radius * out.normal;
                 out.pointB = cb + b.shape.radius * out.normal;
                 return out;
+            }
+
+            if (a.object->getObjectType() == fcl::OT_GEOM && b.object->getObjectType() == fcl::OT_GEOM)
+            {
+                // Convex primitives: our GJK when apart (several times cheaper than FCL's libccd
+                // one), else the exact box-box separating axes or the support-function depth.
+                const detail::ConvexPrimitive pa = detail::ConvexPrimitive::from(a.shape, a.object->getTransform());
+                const detail::ConvexPrimitive pb = detail::ConvexPrimitive::from(b.shape, b.object->getTransform());
+                if (const std::optional<detail::ConvexDistance> d = detail::gjkDistance(pa, pb))
+                {
+                    out.distance = d->distance;
+                    out.pointA = d->pointA;
+                    out.pointB = d->pointB;
+                    out.normal = d->normal;
+                    return out;
+                }
+                if (a.isBox && b.isBox)
+                {
+                    boxBoxSignedDistance(a, b, out);
+                    return out;
+                }
+                return convexPenetration(a, b);
             }
 
             fcl::DistanceRequestd request(true, false);

@@ -509,10 +509,52 @@ TEST(PenetrationDepth, SeparatingAxisFilterKeepsQueryAnswers)
             const DistanceResult d = w.world.minDistance(w.a, 0.3);
             EXPECT_EQ(d.found(), reference < 0.3) << what;
             if (d.found())
+            {
                 EXPECT_NEAR(d.distance, w.world.distance(w.a, w.b).distance, 1e-12) << what;
+            }
         }
     }
     EXPECT_GT(apart, 400);
     EXPECT_GT(overlapping, 400);
     EXPECT_GT(compared, 5000);
+}
+
+TEST(PenetrationDepth, DistanceOfSeparatedPrimitivesMatchesBruteForce)
+{
+    // Pairs that are apart get their distance from GJK on the shapes' support functions (not
+    // FCL's): the distance, witness points on both surfaces, the normal and the identity
+    // distance == normal . (pointA - pointB) against the brute-force distance (the duality
+    // distance = -min_n overlap(n)), for random pairs of every primitive kind.
+    const std::array<Shape::Type, 4> types{Shape::Type::Box, Shape::Type::Cylinder, Shape::Type::Capsule,
+                                           Shape::Type::Sphere};
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    std::uniform_real_distribution<double> spread(0.0, 1.5);
+    int checked = 0;
+    for (int i = 0; i < 2000 && checked < 800; ++i)
+    {
+        const Placed a{randomShape(types[static_cast<std::size_t>(i % 4)], rng),
+                       pose(randomRotation(rng), Eigen::Vector3d::Zero())};
+        const Placed b{randomShape(types[static_cast<std::size_t>((i / 4) % 4)], rng),
+                       pose(randomRotation(rng), spread(rng) * Eigen::Vector3d(unit(rng), unit(rng), unit(rng)))};
+        const double reference = -bruteForceDepth(a, b);
+        if (!(reference > 1e-4))
+            continue;  // overlapping or touching: the penetration tests' business
+        ++checked;
+        PairWorld w(a, b);
+        const DistanceResult d = w.world.distance(w.a, w.b);
+        const std::string what = "case " + std::to_string(i) + ", distance " + std::to_string(reference);
+        EXPECT_NEAR(d.distance, reference, 1e-6) << what;
+        EXPECT_NEAR(surfaceDistance(a.shape, a.X, d.pointA), 0.0, 1e-6) << what;
+        EXPECT_NEAR(surfaceDistance(b.shape, b.X, d.pointB), 0.0, 1e-6) << what;
+        EXPECT_NEAR(d.normal.norm(), 1.0, 1e-12) << what;
+        EXPECT_NEAR(d.normal.dot(d.pointA - d.pointB), d.distance, 1e-9) << what;
+        EXPECT_NEAR((d.pointA - d.pointB).norm(), d.distance, 1e-6) << what;
+        // Symmetric: B against A gives the same distance, the witness points swapped.
+        PairWorld swapped(b, a);
+        const DistanceResult e = swapped.world.distance(swapped.a, swapped.b);
+        EXPECT_NEAR(e.distance, d.distance, 1e-6) << what;
+        EXPECT_NEAR((e.pointA - d.pointB).norm(), 0.0, 1e-4) << what;
+    }
+    EXPECT_EQ(checked, 800);
 }

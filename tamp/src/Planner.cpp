@@ -174,6 +174,12 @@ namespace stamp::tamp
         std::uint32_t segmentCounter{0};
         std::vector<InfeasibleChoice> infeasibleLog;
         std::map<std::pair<std::size_t, std::size_t>, bool> placeableAlone;  // canPlaceAlone memo
+        // The search node (placement history) whose choices are being tried, and the robots that
+        // could not be sent home from where they rest there: every choice at a node starts from
+        // the same committed motion, so the move would fail again (measured: wall m = 10 tried
+        // one such move for each of 10 choices, 75k iterations, a third of the run).
+        std::string currentNode;
+        std::set<std::pair<std::string, std::size_t>> unmovableAt;
         PlanStatus abortStatus{PlanStatus::Solved};  // TimeLimit / Cancelled once stop() fired
 
         Impl(Problem p, PlannerOptions o) : problem(std::move(p)), options(std::move(o))
@@ -365,7 +371,12 @@ namespace stamp::tamp
             if (!std::isfinite(clear.from))
             {
                 for (std::size_t blocker : clear.blockers)
-                    moveRobot(blocker, problem.robots[blocker].initialConfiguration(), workPoints(part));
+                {
+                    const auto key = std::make_pair(currentNode, blocker);
+                    if (unmovableAt.count(key) == 0 &&
+                        !moveRobot(blocker, problem.robots[blocker].initialConfiguration(), workPoints(part)))
+                        unmovableAt.insert(key);
+                }
                 clear = segments->goalClearFrom(part, X_goal, placeNotBefore(part), movers);
             }
             if (!std::isfinite(clear.from))
@@ -693,6 +704,51 @@ namespace stamp::tamp
             return attempt;
         }
 
+        /** Where the timeline stands: per robot its number of waypoints, per part its number of
+            phases (see newSampleTimesClear). */
+        struct TimelineExtent
+        {
+            std::vector<std::size_t> knots;
+            std::vector<std::size_t> phases;
+        };
+
+        TimelineExtent timelineExtent() const
+        {
+            const scene::Timeline &timeline = scene->timeline();
+            TimelineExtent extent;
+            for (std::size_t k = 0; k < timeline.numRobots(); ++k)
+                extent.knots.push_back(timeline.robotTimes(k).size());
+            for (std::size_t p = 0; p < timeline.numParts(); ++p)
+                extent.phases.push_back(timeline.partPhases(p).size());
+            return extent;
+        }
+
+        /** The validator samples every pair of bodies at every waypoint and phase start: the
+            ones committed since \a before must not catch two other robots (or a robot and a
+            part) touching between the samples their own checks took (SegmentPlanner::
+            sceneClearAt). Measured: wall m = 10 plans failed validation by a 0.8 mm graze of two
+            bases at a third robot's waypoint. */
+        bool newSampleTimesClear(const TimelineExtent &before, std::string *why)
+        {
+            const scene::Timeline &timeline = scene->timeline();
+            std::vector<double> times;
+            for (std::size_t k = 0; k < timeline.numRobots(); ++k)
+            {
+                const std::vector<double> &knots = timeline.robotTimes(k);
+                const std::size_t from = k < before.knots.size() ? std::min(before.knots[k], knots.size()) : 0;
+                times.insert(times.end(), knots.begin() + static_cast<std::ptrdiff_t>(from), knots.end());
+            }
+            for (std::size_t p = 0; p < timeline.numParts(); ++p)
+            {
+                const std::vector<scene::PartPhase> &phases = timeline.partPhases(p);
+                for (std::size_t i = p < before.phases.size() ? before.phases[p] : 0; i < phases.size(); ++i)
+                    times.push_back(phases[i].start);
+            }
+            std::sort(times.begin(), times.end());
+            times.erase(std::unique(times.begin(), times.end()), times.end());
+            return segments->sceneClearAt(times, why);
+        }
+
         /** After its tasks a robot gets out of the way (paper end of VI-A), so it does not stand
             where later picks and places happen: it backs its base off from the part by
             leaveDistance with the arm folded, unless that spot is another robot's starting place
@@ -786,8 +842,16 @@ namespace stamp::tamp
                     const auto horizontal = [&](const Eigen::Vector3d &x) { return (x - goal).head<2>().norm(); };
                     blocking = blocking || horizontal(tool) < radius || horizontal(base) < radius;
                 }
-                if (blocking && moveRobot(r, home, points))
+                if (!blocking)
+                    continue;
+                const scene::TimelineCheckpoint checkpoint = scene->timeline().checkpoint();
+                const TimelineExtent before = timelineExtent();
+                if (!moveRobot(r, home, points))
+                    continue;
+                if (newSampleTimesClear(before, nullptr))
                     moved = true;
+                else
+                    scene->timeline().rollback(checkpoint);
             }
             return moved;
         }
@@ -879,6 +943,7 @@ namespace stamp::tamp
             tasks.clear();
             infeasibleLog.clear();
             placeableAlone.clear();
+            unmovableAt.clear();
             segmentCounter = 0;
             abortStatus = PlanStatus::Solved;
             buildScene();
@@ -1034,6 +1099,7 @@ namespace stamp::tamp
         {
             ++metrics.subproblemsTried;
             report(stack.size(), choice.key);
+            currentNode = node;
             const std::string reach = reachFailure(choice.part, choice.sequence);
             if (!reach.empty())
             {
@@ -1043,6 +1109,7 @@ namespace stamp::tamp
             }
             Placement placement;
             placement.checkpoint = scene->timeline().checkpoint();
+            const TimelineExtent before = timelineExtent();
             placement.part = choice.part;
             placement.choiceKey = choice.key;
             placement.tasksBefore = tasks.size();
@@ -1082,6 +1149,17 @@ namespace stamp::tamp
                 ++metrics.subproblemsInfeasible;
                 infeasibleLog.push_back({choice.part, choice.key, "path",
                                          robotName(rt.robot) + " would end in the way of later motion (" + why + ")"});
+                return false;
+            }
+            std::string touching;
+            if (!newSampleTimesClear(before, &touching))
+            {
+                scene->timeline().rollback(placement.checkpoint);
+                tasks.resize(placement.tasksBefore);
+                placeTime = placement.placeTimeBefore;
+                ++metrics.subproblemsInfeasible;
+                infeasibleLog.push_back({choice.part, choice.key, "path",
+                                         "its waypoints catch other motion touching between checks (" + touching + ")"});
                 return false;
             }
             placed[choice.part] = true;

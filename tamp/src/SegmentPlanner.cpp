@@ -168,6 +168,29 @@ namespace stamp::tamp::detail
                     times.push_back(phase.start);
     }
 
+    bool SegmentPlanner::sceneClearAt(const std::vector<double> &times, std::string *why)
+    {
+        const scene::Timeline &timeline = scene_.timeline();
+        Eigen::VectorXd q;
+        for (const double t : times)
+            for (std::size_t k = 0; k < timeline.numRobots(); ++k)
+            {
+                timeline.robotConfigurationAt(k, t, q);
+                if (!scene_.robotInCollisionAt(k, q, t, 0.0))
+                    continue;
+                if (why != nullptr)
+                {
+                    const auto pairs = scene_.robotCollisionsAt(k, q, t, 0.0);
+                    *why = "at t = " + std::to_string(t) + " s";
+                    if (!pairs.empty())
+                        *why += " '" + scene_.world().bodyName(pairs.front().a) + "' touches '" +
+                                scene_.world().bodyName(pairs.front().b) + "'";
+                }
+                return false;
+            }
+        return true;
+    }
+
     bool SegmentPlanner::restsClear(std::size_t r, const Eigen::VectorXd &q, std::string *why)
     {
         const double step = options_.validation.timeStep > 0.0 ? options_.validation.timeStep : options_.timeResolution;
@@ -490,6 +513,7 @@ namespace stamp::tamp::detail
             return result;
         }
         og::PathGeometric path(*pdef->getSolutionPath()->as<og::PathGeometric>());
+        const og::PathGeometric found(path);  // as the search returned it, before simplification
 
         // Post-processing (Sec. IV-C): shortcut [63], move the switch to the earliest valid time,
         // drop redundant waypoints, then smooth [64]; every step keeps validity, and the smoothed
@@ -512,10 +536,23 @@ namespace stamp::tamp::detail
 
         if (!trajectoryValid(r, result.trajectory, &result.failure, goal.checkHold))
         {
-            result.stats.postSeconds = secondsSince(t1);
-            result.failure = "the path failed its dense re-check: " + result.failure;
-            result.trajectory = {};
-            return result;
+            // The planner's motion checks sample each motion (collisionResolution,
+            // timeResolution); the dense re-check samples finer. A shortcut or a retiming may
+            // have cut through a gap between samples that the search's own path keeps clear of:
+            // that path, when it passes, is a solution too, and far cheaper than a new search.
+            scene::Trajectory unsimplified = toTrajectory(found, dof);
+            unsimplified.positions.back() = qGoal;
+            unsimplified.positions.front() = q_start;
+            unsimplified.times.front() = t_start;
+            if (!trajectoryValid(r, unsimplified, nullptr, goal.checkHold))
+            {
+                result.stats.postSeconds = secondsSince(t1);
+                result.failure = "the path failed its dense re-check: " + result.failure;
+                result.trajectory = {};
+                return result;
+            }
+            result.failure.clear();
+            result.trajectory = std::move(unsimplified);
         }
         if (options_.smooth && result.trajectory.times.size() >= 3)
         {

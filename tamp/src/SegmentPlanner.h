@@ -85,6 +85,14 @@ namespace stamp::tamp::detail
         bool trajectoryValid(std::size_t r, const scene::Trajectory &trajectory, std::string *why = nullptr,
                              bool checkHold = true);
 
+        /** \brief Every robot, with what it carries, clear of everything at each of \a times
+            (margin 0: the independent validator's criterion). A segment's dense check covers the
+            pairs of its own robot at its own times and at the waypoints committed before it; the
+            validator also samples every other pair at every robot's waypoints and every phase
+            start, so the times a subproblem adds are checked here for the pairs it does not
+            involve. \a why names the first contact. */
+        bool sceneClearAt(const std::vector<double> &times, std::string *why = nullptr);
+
         /** \brief Robot r holding its timeline's last configuration from its T_r on stays clear of
             everything committed for later times. */
         bool holdClear(std::size_t r, std::string *why = nullptr);

@@ -1,0 +1,52 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// SegmentPlanner::sceneClearAt, the check of the times a subproblem adds (its waypoints and phase
+// starts) for every pair of bodies, as the independent validator samples them.
+#include "SegmentPlanner.h"
+
+#include <stamp/scene/Scene.h>
+#include <stamp/tamp/Planner.h>
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+using namespace stamp;
+
+namespace
+{
+    Eigen::Isometry3d at(double x, double y)
+    {
+        Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+        X.translation() = Eigen::Vector3d(x, y, 0.0);
+        return X;
+    }
+}  // namespace
+
+TEST(SegmentPlanner, SceneClearAtChecksEveryPairAtTheGivenTimes)
+{
+    // Robot 0 far away; robot 1 waits at the origin; robot 2 drives through it during [1, 3] s
+    // from x = 2 to x = -1 (bases 0.5 m wide, the arms reach out: in contact around t = 2.3). The contact
+    // involves neither robot 0 nor any robot being planned: only a check of all robots sees it.
+    const auto model = scene::RobotModel::loadFile(std::string(STAMP_RESOURCE_DIR) + "/robots/mobile_manipulator.urdf");
+    const Eigen::VectorXd home = model->home();
+    const int baseX = model->variableIndex("base_x");
+    ASSERT_GE(baseX, 0);
+    scene::Scene scene;
+    scene.addRobot(scene::RobotInstance("far", model, at(10.0, 0.0)), home);
+    scene.addRobot(scene::RobotInstance("waiting", model, at(0.0, 0.0)), home);
+    const std::size_t driver = scene.addRobot(scene::RobotInstance("driving", model, at(2.0, 0.0)), home);
+    Eigen::VectorXd end = home;
+    end[baseX] = -3.0;
+    scene.timeline().appendTrajectory(driver, {1.0, 3.0}, {home, end});
+
+    tamp::PlannerOptions options;
+    tamp::detail::SegmentPlanner segments(scene, options);
+    std::string why;
+    EXPECT_TRUE(segments.sceneClearAt({0.0, 0.5, 1.5, 1.9, 2.8, 4.0}, &why)) << why;
+    EXPECT_TRUE(why.empty());
+    EXPECT_FALSE(segments.sceneClearAt({0.5, 1.5, 2.3, 4.0}, &why));
+    EXPECT_NE(why.find("t = 2.3"), std::string::npos) << why;
+    EXPECT_NE(why.find("base_link"), std::string::npos) << why;
+    // Only the given times count: a contact between them is not this check's business.
+    EXPECT_TRUE(segments.sceneClearAt({1.9, 2.8}));
+}

@@ -12,9 +12,9 @@ namespace stamp::keyframes
     }
 
     std::optional<Keyframes> OptimizingKeyframeSampler::sample(const Subproblem &problem, const FixedKeyframes &fixed,
-                                                               const SwitchTimes &times)
+                                                               const SwitchTimes &times, const Keyframes *warmStart)
     {
-        return solver_.solve(problem, fixed, times, rng_);
+        return solver_.solve(problem, fixed, times, rng_, warmStart);
     }
 
     std::function<std::optional<Eigen::VectorXd>(double t)> makeGoalSampler(
@@ -41,7 +41,9 @@ namespace stamp::keyframes
                     if (r == robot || std::abs(times[r][j] - nominal) < 1e-9 || times[r][j] > nominal)
                         shifted[r][j] += dt;
             }
-            auto kf = sampler.sample(problem, fixed, shifted);
+            const std::optional<Keyframes> warm = std::move(state->warmStart);
+            state->warmStart.reset();
+            auto kf = sampler.sample(problem, fixed, shifted, warm ? &*warm : nullptr);
             if (!kf)
                 return std::nullopt;
             Eigen::VectorXd q = kf->configurations[robot][next];

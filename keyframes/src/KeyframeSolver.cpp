@@ -887,7 +887,8 @@ namespace stamp::keyframes
     }
 
     std::optional<Keyframes> KeyframeSolver::solve(const Subproblem &sub, const FixedKeyframes &fixed,
-                                                   const SwitchTimes &times, std::mt19937_64 &rng)
+                                                   const SwitchTimes &times, std::mt19937_64 &rng,
+                                                   const Keyframes *warmStart)
     {
         using Clock = std::chrono::steady_clock;
         const auto t0 = Clock::now();
@@ -1224,6 +1225,11 @@ namespace stamp::keyframes
             // target (see seedConfiguration); the others keep the plain "base around the part, arm
             // near home" start, for variety of the local optima (Sec. IV-B).
             const bool seeded = o.seededInitialization && restart % 2 == 0;
+            // The first restart from the warm start, if nothing discrete is left to choose (the
+            // warm start's grasp and handover pose are then the ones fixed here too).
+            const bool noChoice = !handoverVariable && std::all_of(families.begin(), families.end(),
+                                                                   [](const auto &f) { return f.empty(); });
+            const Keyframes *warm = restart == 0 && noChoice ? warmStart : nullptr;
             for (std::size_t r = 0; r < R; ++r)
             {
                 const RobotModel &m = sub.robots[r].robot->model();
@@ -1249,7 +1255,10 @@ namespace stamp::keyframes
                         ub[static_cast<std::size_t>(s.offset + k)] = m.upperLimits()[k];
                     }
                     Eigen::VectorXd qi(dof);
-                    if (seeded && s.kind == TaskKind::Retract && prevFree)
+                    if (warm != nullptr && r < warm->configurations.size() && j < warm->configurations[r].size() &&
+                        warm->configurations[r][j].size() == dof)
+                        qi = warm->configurations[r][j];
+                    else if (seeded && s.kind == TaskKind::Retract && prevFree)
                         qi = prev;  // 5 cm from the contact keyframe: start from it
                     else if (seeded)
                     {
@@ -1326,7 +1335,8 @@ namespace stamp::keyframes
             // ---- NLopt ----
             long before = P.evaluations;
             auto remaining = [&] { return std::max<long>(1, o.maxTotalEvaluations - P.evaluations); };
-            if (o.feasibilityPhase)
+            // A warm start is near the constraint manifold already: straight to the constrained phase.
+            if (o.feasibilityPhase && warm == nullptr)
             {
                 // Phase 1: LBFGS on the squared violation brings the start near the constraint
                 // manifold; SLSQP alone stalls from far-off random starts (line search collapse,

@@ -442,6 +442,9 @@ namespace stamp::tamp
             std::optional<keyframes::Keyframes> handoverKeyframes;  // the solution the give was reached with
             double tHandover = 0.0;
 
+            // Per robot, the keyframes its last reached switch came from: their later switches
+            // start the next segment's first keyframe solve (a warm start; see KeyframeSolver).
+            std::vector<std::optional<keyframes::Keyframes>> reachedSolution(n);
             for (const auto &[i, j] : order)
             {
                 if (stop())
@@ -485,6 +488,7 @@ namespace stamp::tamp
                     if (kind == TaskKind::Pick && j + 1 < robotTasks.size() && robotTasks[j + 1] == TaskKind::Place)
                         goal.tLo = std::max(goal.tLo, placeFrom - 2.0 * kMove);
                     recorder.state = std::make_shared<keyframes::GoalSamplerState>();
+                    recorder.state->warmStart = reachedSolution[i];
                     recorder.inner = keyframes::makeGoalSampler(*sampler, sp, fixed, times, i, recorder.state);
                     recorder.maxSolves = options.goalSolvesPerSegment;
                     recorder.maxFailures = options.goalFailuresPerSegment;
@@ -609,6 +613,7 @@ namespace stamp::tamp
                     if (reached == nullptr)
                         throw std::logic_error("the segment ended at a configuration no keyframe solve produced");
                 }
+                reachedSolution[i] = *reached;
 
                 // Commit the segment to the timeline (Eq. 2) and the part's phase change.
                 scene::Timeline &tl = scene->timeline();

@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 using namespace kftest;
 using keyframes::KeyframeSolver;
 using keyframes::SwitchTimes;
@@ -139,4 +141,50 @@ TEST(KeyframeRobots, GoalSamplerReturnsPicksWithFeasiblePlaces)
     const auto v = sampler.solver().verify(s.problem, *state->lastKeyframes);
     EXPECT_TRUE(v.ok) << v.message;
     EXPECT_TRUE(state->lastKeyframes->configurations[0][0].isApprox(*qPick));
+}
+
+TEST(KeyframeRobots, WarmStartFromTheReachedSolutionSolvesThePlaceInFewEvaluations)
+{
+    // The planner reached the pick of a joint pick + place + retract solution: the remainder
+    // (place, retract) for the grasp as reached is solved again. Started from that solution's
+    // own place and retract, the first restart is nearly feasible already: a verified result in
+    // far fewer evaluations than from random starts (counts, not times: deterministic).
+    Scene s;
+    s.addRobot("mm1", robotModel("mobile_manipulator"), "vacuum", pickPlaceRetract());
+    s.problem.part.X_world_part_start = at(0.0, 0.0, 0.075);
+    s.problem.part.X_world_part_goal = at(2.0, 1.0, 0.075);
+    const SwitchTimes times{{1, 2, 3}};
+    KeyframeSolver solver;
+    std::mt19937_64 rng(3);
+    const auto joint = solver.solve(s.problem, times, rng);
+    ASSERT_TRUE(joint.has_value()) << solver.lastStats().failure;
+
+    keyframes::FixedKeyframes fixed;
+    fixed.configurations = {{joint->configurations[0][0]}};
+    fixed.grasps = {joint->grasps[0]};
+    // The grasp as reached differs a little from the optimized one (the pick's residual).
+    fixed.grasps[0]->X_part_tool.translation() += Eigen::Vector3d(4e-4, -3e-4, 0.0);
+
+    std::mt19937_64 coldRng(17), warmRng(17);
+    const auto cold = solver.solve(s.problem, fixed, times, coldRng);
+    ASSERT_TRUE(cold.has_value()) << solver.lastStats().failure;
+    const long coldEvaluations = solver.lastStats().evaluations;
+    const auto warm = solver.solve(s.problem, fixed, times, warmRng, &*joint);
+    ASSERT_TRUE(warm.has_value()) << solver.lastStats().failure;
+    const long warmEvaluations = solver.lastStats().evaluations;
+    EXPECT_TRUE(solver.verify(s.problem, *warm).ok);
+    EXPECT_EQ(solver.lastStats().restarts, 1);
+    EXPECT_LT(warmEvaluations * 2, coldEvaluations) << warmEvaluations << " vs " << coldEvaluations;
+    std::printf("[ metrics  ] place + retract for the reached grasp: %ld evaluations cold, %ld warm\n", coldEvaluations, warmEvaluations);
+    // It stays near the solution it started from (the place and the retract).
+    for (std::size_t j = 1; j < 3; ++j)
+        EXPECT_LT((warm->configurations[0][j] - joint->configurations[0][j]).norm(), 0.05) << j;
+    // A grasp still to choose (the pick free): the warm start is not used, the solve is as cold.
+    std::mt19937_64 a(23), b(23);
+    const auto free1 = solver.solve(s.problem, times, a);
+    const long freeEvaluations = solver.lastStats().evaluations;
+    const auto free2 = solver.solve(s.problem, keyframes::FixedKeyframes{}, times, b, &*joint);
+    ASSERT_TRUE(free1.has_value() && free2.has_value());
+    EXPECT_EQ(solver.lastStats().evaluations, freeEvaluations);
+    EXPECT_TRUE(free1->configurations[0][1].isApprox(free2->configurations[0][1]));
 }

@@ -21,9 +21,10 @@ namespace stamp::keyframes
     public:
         virtual ~KeyframeSampler() = default;
         /** Keyframes for all remaining switches of \a problem after \a fixed, at switch \a times
-            (one row per robot, fixed tasks included); nullopt when none was found and verified. */
+            (one row per robot, fixed tasks included); nullopt when none was found and verified.
+            \a warmStart: an earlier solution to start from (see KeyframeSolver::solve), or null. */
         virtual std::optional<Keyframes> sample(const Subproblem &problem, const FixedKeyframes &fixed,
-                                                const SwitchTimes &times) = 0;
+                                                const SwitchTimes &times, const Keyframes *warmStart = nullptr) = 0;
     };
 
     /** \brief The NLopt keyframe optimizer behind the sampler interface; owns its seeded RNG. */
@@ -32,7 +33,7 @@ namespace stamp::keyframes
     public:
         explicit OptimizingKeyframeSampler(std::uint64_t seed, Options options = {});
         std::optional<Keyframes> sample(const Subproblem &problem, const FixedKeyframes &fixed,
-                                        const SwitchTimes &times) override;
+                                        const SwitchTimes &times, const Keyframes *warmStart = nullptr) override;
         KeyframeSolver &solver() { return solver_; }
         std::mt19937_64 &rng() { return rng_; }
 
@@ -53,6 +54,9 @@ namespace stamp::keyframes
     struct GoalSamplerState
     {
         std::optional<Keyframes> lastKeyframes;
+        /** A solution for the first solve to start from (consumed by it; see KeyframeSolver::solve):
+            later solves start at random, for keyframes of their own. */
+        std::optional<Keyframes> warmStart;
     };
     std::function<std::optional<Eigen::VectorXd>(double t)> makeGoalSampler(
         KeyframeSampler &sampler, const Subproblem &problem, const FixedKeyframes &fixed, const SwitchTimes &times,

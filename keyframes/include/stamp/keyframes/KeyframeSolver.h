@@ -130,10 +130,15 @@ namespace stamp::keyframes
             optional wall clock) is spent. Deterministic: the same problem, options and RNG state give
             bit-identical keyframes (no wall-clock budget by default; no state carried between
             solves affects the result).
+            \a warmStart (optional): a solution of the same subproblem, e.g. the one whose earlier
+            switch the path planner just reached; its configurations of the switches still free
+            start the first restart instead of a random start, when no grasp is left to choose
+            (the grasp is fixed by the pick) and no handover pose is free. It is near-feasible, so
+            that restart converges in a few evaluations; the later restarts start at random.
             \throws std::invalid_argument on an ill-formed subproblem (unknown end effector, a place
             without pick or take, times of the wrong shape, mismatching handover times). */
         std::optional<Keyframes> solve(const Subproblem &problem, const FixedKeyframes &fixed, const SwitchTimes &times,
-                                       std::mt19937_64 &rng);
+                                       std::mt19937_64 &rng, const Keyframes *warmStart = nullptr);
         std::optional<Keyframes> solve(const Subproblem &problem, const SwitchTimes &times, std::mt19937_64 &rng)
         {
             return solve(problem, FixedKeyframes{}, times, rng);

@@ -528,9 +528,16 @@ namespace stamp::scene
             FCL 0.7) and only converges to a tolerance on curved surfaces. */
         static PairDistance convexPenetration(const ShapeEntry &a, const ShapeEntry &b)
         {
-            const detail::ConvexDistance d =
-                detail::convexSignedDistance(detail::ConvexPrimitive::from(a.shape, a.object->getTransform()),
-                                             detail::ConvexPrimitive::from(b.shape, b.object->getTransform()));
+            return pairDistance(detail::convexSignedDistance(primitive(a), primitive(b)));
+        }
+
+        static detail::ConvexPrimitive primitive(const ShapeEntry &s)
+        {
+            return detail::ConvexPrimitive::from(s.shape, s.object->getTransform());
+        }
+
+        static PairDistance pairDistance(const detail::ConvexDistance &d)
+        {
             PairDistance out;
             out.distance = d.distance;
             out.pointA = d.pointA;
@@ -541,13 +548,14 @@ namespace stamp::scene
 
         /** Whether two shapes are certainly more than \a gap apart by a separating axis
             (detail::separatedBeyond; convex primitives only, false for meshes): most
-            candidate pairs of the broad phase are, and this spares them FCL's GJK. */
+            candidate pairs of the broad phase are, and this spares them FCL's GJK. Two swept
+            spheres (capsules, spheres) have an exact distance cheaper than the filter: false. */
         static bool apartBy(const ShapeEntry &a, const ShapeEntry &b, double gap)
         {
-            if (a.shape.type == Shape::Type::Mesh || b.shape.type == Shape::Type::Mesh)
+            if (a.shape.type == Shape::Type::Mesh || b.shape.type == Shape::Type::Mesh ||
+                (a.sweptSphere && b.sweptSphere))
                 return false;
-            return detail::separatedBeyond(detail::ConvexPrimitive::from(a.shape, a.object->getTransform()),
-                                           detail::ConvexPrimitive::from(b.shape, b.object->getTransform()), gap);
+            return detail::separatedBeyond(primitive(a), primitive(b), gap);
         }
 
         static PairDistance distanceBetween(const ShapeEntry &a, const ShapeEntry &b)
@@ -587,24 +595,18 @@ namespace stamp::scene
             {
                 // Convex primitives: our GJK when apart (several times cheaper than FCL's libccd
                 // one), else the exact box-box separating axes or the support-function depth.
-                const detail::ConvexPrimitive pa = detail::ConvexPrimitive::from(a.shape, a.object->getTransform());
-                const detail::ConvexPrimitive pb = detail::ConvexPrimitive::from(b.shape, b.object->getTransform());
+                const detail::ConvexPrimitive pa = primitive(a), pb = primitive(b);
                 if (const std::optional<detail::ConvexDistance> d = detail::gjkDistance(pa, pb))
-                {
-                    out.distance = d->distance;
-                    out.pointA = d->pointA;
-                    out.pointB = d->pointB;
-                    out.normal = d->normal;
-                    return out;
-                }
+                    return pairDistance(*d);
                 if (a.isBox && b.isBox)
                 {
                     boxBoxSignedDistance(a, b, out);
                     return out;
                 }
-                return convexPenetration(a, b);
+                return pairDistance(detail::convexSignedDistance(pa, pb));
             }
 
+            // A mesh: FCL's distance.
             fcl::DistanceRequestd request(true, false);
             fcl::DistanceResultd result;
             fcl::distance(a.object.get(), b.object.get(), request, result);
@@ -619,16 +621,8 @@ namespace stamp::scene
                 return out;
             }
 
-            // In collision. Boxes: exact separating axes. Other convex primitives (cylinders
-            // with anything): our support-function penetration depth. FCL's meshes only have a
-            // contact-based estimate, which we compute directly to also get its normal.
-            if (a.isBox && b.isBox)
-            {
-                boxBoxSignedDistance(a, b, out);
-                return out;
-            }
-            if (a.object->getObjectType() == fcl::OT_GEOM && b.object->getObjectType() == fcl::OT_GEOM)
-                return convexPenetration(a, b);
+            // In collision, a mesh involved (convex primitives returned above): FCL's meshes
+            // only have a contact-based estimate, which we compute directly to also get its normal.
             if (contactPenetration(a, b, out))
                 return out;
             // Reported colliding by distance but not by collide: treat as touching.
@@ -953,8 +947,7 @@ namespace stamp::scene
                     // Sorted by lower bound: once one cannot beat the best, none of the rest can.
                     if (broadPhase && cannotBeat(c.lowerBound, best.distance))
                         break;
-                    if (!(shapes[c.shapeA].sweptSphere && shapes[c.shapeB].sweptSphere) &&
-                        apartBy(shapes[c.shapeA], shapes[c.shapeB], best.distance))
+                    if (apartBy(shapes[c.shapeA], shapes[c.shapeB], best.distance))
                         continue;
                     keepMin(best, distanceBetween(shapes[c.shapeA], shapes[c.shapeB]), c.bodyA, c.bodyB);
                 }
@@ -979,8 +972,7 @@ namespace stamp::scene
             {
                 if (broadPhase && cannotBeat(c.lowerBound, threshold))
                     continue;
-                if (!(shapes[c.shapeA].sweptSphere && shapes[c.shapeB].sweptSphere) &&
-                    apartBy(shapes[c.shapeA], shapes[c.shapeB], threshold))
+                if (apartBy(shapes[c.shapeA], shapes[c.shapeB], threshold))
                     continue;
                 const PairDistance d = distanceBetween(shapes[c.shapeA], shapes[c.shapeB]);
                 if (!(d.distance < threshold))

@@ -104,46 +104,35 @@ namespace stamp::scene::detail
             const Eigen::Vector3d &b = s.v[static_cast<std::size_t>(j)].w;
             const Eigen::Vector3d &c = s.v[static_cast<std::size_t>(k)].w;
             out = s;
+            // The closest point lies in a vertex region (that vertex alone) or an edge region
+            // (the edge's two vertices, weighted), else inside the face.
+            const auto vertex = [&out](int v, const Eigen::Vector3d &p) {
+                out.keep({{v, 1.0}});
+                return p.squaredNorm();
+            };
+            const auto edge = [&out](int u, int v, const Eigen::Vector3d &p, const Eigen::Vector3d &d, double t) {
+                out.keep({{u, 1.0 - t}, {v, t}});
+                return (p + t * d).squaredNorm();
+            };
             const Eigen::Vector3d ab = b - a, ac = c - a;
             const double d1 = -ab.dot(a), d2 = -ac.dot(a);
             if (d1 <= 0.0 && d2 <= 0.0)
-            {
-                out.keep({{i, 1.0}});
-                return a.squaredNorm();
-            }
+                return vertex(i, a);
             const double d3 = -ab.dot(b), d4 = -ac.dot(b);
             if (d3 >= 0.0 && d4 <= d3)
-            {
-                out.keep({{j, 1.0}});
-                return b.squaredNorm();
-            }
+                return vertex(j, b);
             const double vc = d1 * d4 - d3 * d2;
             if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0)
-            {
-                const double t = d1 / (d1 - d3);
-                out.keep({{i, 1.0 - t}, {j, t}});
-                return (a + t * ab).squaredNorm();
-            }
+                return edge(i, j, a, ab, d1 / (d1 - d3));
             const double d5 = -ab.dot(c), d6 = -ac.dot(c);
             if (d6 >= 0.0 && d5 <= d6)
-            {
-                out.keep({{k, 1.0}});
-                return c.squaredNorm();
-            }
+                return vertex(k, c);
             const double vb = d5 * d2 - d1 * d6;
             if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0)
-            {
-                const double t = d2 / (d2 - d6);
-                out.keep({{i, 1.0 - t}, {k, t}});
-                return (a + t * ac).squaredNorm();
-            }
+                return edge(i, k, a, ac, d2 / (d2 - d6));
             const double va = d3 * d6 - d5 * d4;
             if (va <= 0.0 && d4 - d3 >= 0.0 && d5 - d6 >= 0.0)
-            {
-                const double t = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-                out.keep({{j, 1.0 - t}, {k, t}});
-                return (b + t * (c - b)).squaredNorm();
-            }
+                return edge(j, k, b, c - b, (d4 - d3) / ((d4 - d3) + (d5 - d6)));
             const double denominator = 1.0 / (va + vb + vc);
             const double tb = vb * denominator, tc = vc * denominator;
             out.keep({{i, 1.0 - tb - tc}, {j, tb}, {k, tc}});

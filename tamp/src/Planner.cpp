@@ -488,7 +488,7 @@ namespace stamp::tamp
                     if (kind == TaskKind::Pick && j + 1 < robotTasks.size() && robotTasks[j + 1] == TaskKind::Place)
                         goal.tLo = std::max(goal.tLo, placeFrom - 2.0 * kMove);
                     recorder.state = std::make_shared<keyframes::GoalSamplerState>();
-                    recorder.state->warmStart = reachedSolution[i];
+                    recorder.state->warmStart = std::move(reachedSolution[i]);
                     recorder.inner = keyframes::makeGoalSampler(*sampler, sp, fixed, times, i, recorder.state);
                     recorder.maxSolves = options.goalSolvesPerSegment;
                     recorder.maxFailures = options.goalFailuresPerSegment;

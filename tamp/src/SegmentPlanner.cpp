@@ -168,6 +168,11 @@ namespace stamp::tamp::detail
                     times.push_back(phase.start);
     }
 
+    std::string SegmentPlanner::describeContact(const scene::CollisionPair &pair) const
+    {
+        return "'" + scene_.world().bodyName(pair.a) + "' touches '" + scene_.world().bodyName(pair.b) + "'";
+    }
+
     bool SegmentPlanner::sceneClearAt(const std::vector<double> &times, std::string *why)
     {
         const scene::Timeline &timeline = scene_.timeline();
@@ -183,8 +188,7 @@ namespace stamp::tamp::detail
                     const auto pairs = scene_.robotCollisionsAt(k, q, t, 0.0);
                     *why = "at t = " + std::to_string(t) + " s";
                     if (!pairs.empty())
-                        *why += " '" + scene_.world().bodyName(pairs.front().a) + "' touches '" +
-                                scene_.world().bodyName(pairs.front().b) + "'";
+                        *why += " " + describeContact(pairs.front());
                 }
                 return false;
             }
@@ -197,8 +201,7 @@ namespace stamp::tamp::detail
         const double t = std::max(committedHorizon(), scene_.timeline().plannedUntil(r)) + step;
         const auto pairs = scene_.robotCollisionsAt(r, q, t, options_.clearance);
         if (!pairs.empty() && why != nullptr)
-            *why = "'" + scene_.world().bodyName(pairs.front().a) + "' touches '" +
-                   scene_.world().bodyName(pairs.front().b) + "'";
+            *why = describeContact(pairs.front());
         return pairs.empty();
     }
 
@@ -426,8 +429,7 @@ namespace stamp::tamp::detail
             std::string why;
             const auto pairs = scene_.robotCollisionsAt(r, q_start, t_start, options_.clearance);
             if (!pairs.empty())
-                why = " ('" + scene_.world().bodyName(pairs.front().a) + "' touches '" +
-                      scene_.world().bodyName(pairs.front().b) + "')";
+                why = " (" + describeContact(pairs.front()) + ")";
             si->freeState(start);
             result.failure = "the start state is in collision" + why;
             return result;
@@ -442,8 +444,7 @@ namespace stamp::tamp::detail
             {
                 result.failure = "the goal configuration is invalid at t = " + std::to_string(goal.tLo);
                 if (!pairs.empty())
-                    result.failure += " ('" + scene_.world().bodyName(pairs.front().a) + "' touches '" +
-                                      scene_.world().bodyName(pairs.front().b) + "')";
+                    result.failure += " (" + describeContact(pairs.front()) + ")";
                 return result;
             }
         }
@@ -528,11 +529,16 @@ namespace stamp::tamp::detail
                 return timedGoal->isTimeInWindow(ompl_st::SpaceTimeStateSpace::getStateTime(s));
             });
         simplifier.removeRedundantStates(path, 1);
-        result.trajectory = toTrajectory(path, dof);
-        // The goal configuration must be reached exactly (it is the keyframe of the next switch).
-        result.trajectory.positions.back() = qGoal;
-        result.trajectory.positions.front() = q_start;
-        result.trajectory.times.front() = t_start;
+        // The goal configuration must be reached exactly (it is the keyframe of the next switch),
+        // from exactly where and when the segment starts.
+        const auto pinned = [&](const og::PathGeometric &p) {
+            scene::Trajectory trajectory = toTrajectory(p, dof);
+            trajectory.positions.back() = qGoal;
+            trajectory.positions.front() = q_start;
+            trajectory.times.front() = t_start;
+            return trajectory;
+        };
+        result.trajectory = pinned(path);
 
         if (!trajectoryValid(r, result.trajectory, &result.failure, goal.checkHold))
         {
@@ -540,10 +546,7 @@ namespace stamp::tamp::detail
             // timeResolution); the dense re-check samples finer. A shortcut or a retiming may
             // have cut through a gap between samples that the search's own path keeps clear of:
             // that path, when it passes, is a solution too, and far cheaper than a new search.
-            scene::Trajectory unsimplified = toTrajectory(found, dof);
-            unsimplified.positions.back() = qGoal;
-            unsimplified.positions.front() = q_start;
-            unsimplified.times.front() = t_start;
+            scene::Trajectory unsimplified = pinned(found);
             if (!trajectoryValid(r, unsimplified, nullptr, goal.checkHold))
             {
                 result.stats.postSeconds = secondsSince(t1);

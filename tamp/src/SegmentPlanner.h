@@ -119,6 +119,8 @@ namespace stamp::tamp::detail
         double minTravelTime(std::size_t r, const Eigen::VectorXd &a, const Eigen::VectorXd &b) const;
 
     private:
+        /** "'link' touches 'body'": the first pair of a collision query, for messages. */
+        std::string describeContact(const scene::CollisionPair &pair) const;
         /** One space-time search from (q_start, t_start) and its post-processing. */
         SegmentResult planFrom(std::size_t r, const Eigen::VectorXd &q_start, double t_start, const SegmentGoal &goal,
                                std::uint32_t seed, const double &keyframeSeconds, const std::function<bool()> &stop);

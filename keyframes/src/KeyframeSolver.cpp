@@ -878,6 +878,34 @@ namespace stamp::keyframes
     void KeyframeSolver::setOptions(const Options &options) { impl_->options = options; }
     const SolveStats &KeyframeSolver::lastStats() const { return impl_->stats; }
 
+    namespace
+    {
+        /** The part's orientation in the air at a handover with yaw 0 (the handover pose's yaw
+            turns it about the vertical). The part as it lay at its start, unless the taker's tool
+            cannot tilt (a crane hook, ModelInfo::fixedAxis) with its approach axis vertical: then
+            the taker's chosen face is turned to face the hook, by the least rotation from the
+            start. Keeping the start orientation would leave the hook only the face that was on top
+            at the pick, which the giver, picking from above, usually holds itself (both tools on
+            one face is no handover grasp): the paper's arm-to-crane handover has the arm present
+            the part turned (Sec. V-D). */
+        Eigen::Matrix3d handoverOrientation(const Subproblem &sub, const Layout &L, const Problem &P)
+        {
+            const Eigen::Matrix3d R_start = sub.part.X_world_part_start.linear();
+            if (L.taker < 0)
+                return R_start;
+            const auto t = static_cast<std::size_t>(L.taker);
+            const ModelInfo &info = *P.info[t];
+            if (!P.family[t] || !info.fixedAxis || info.sampleDir.empty())
+                return R_start;
+            // The face normal the taker needs, in the world: against its approach direction.
+            const Eigen::Vector3d needed = -(sub.robots[t].robot->basePose().linear() * info.sampleDir.front());
+            if (std::abs(needed.z()) < 0.999)
+                return R_start;  // a fixed but tilted approach: yaw would turn the face away again
+            const Eigen::Vector3d faceNormal = R_start * -(P.family[t]->R0.col(2));  // tool z = -normal
+            return Eigen::Quaterniond::FromTwoVectors(faceNormal, needed.normalized()).toRotationMatrix() * R_start;
+        }
+    }  // namespace
+
     bool KeyframeSolver::mayReach(const RobotSpec &robot, const Eigen::Vector3d &p_world, double radius)
     {
         const scene::EndEffector *ee = robot.robot->model().findEndEffector(robot.endEffector);
@@ -1162,7 +1190,7 @@ namespace stamp::keyframes
             {
                 P.handoverOffset = n;
                 n += 4;
-                P.handoverR0 = sub.part.X_world_part_start.linear();
+                P.handoverR0 = handoverOrientation(sub, L, P);
             }
             P.n = n;
             P.nEq = 0;

@@ -5,7 +5,7 @@
      tool under the hook. Fixed base (placed with X_world_base).
 
      The hook reaches high but not the floor (the paper's handover case): tool height
-     = 4.4 m - hoist, hoist in [0.5, 3.2] m, so the tool stays within [1.2, 3.9] m above the ground,
+     = 4.4 m - hoist, hoist in [0.5, 3.6] m, so the tool stays within [0.8, 3.9] m above the ground,
      at a radius of 0.8 .. 4.0 m from the mast axis. Slewing 0.5 rad/s, trolley 1 m/s,
      hoist 0.8 m/s, hook rotation 1 rad/s. The hoist rope is not modelled as a collision body. -->
 <robot name="tower_crane">
@@ -88,7 +88,7 @@
     <child link="hook_block"/>
     <origin xyz="0 0 -0.15" rpy="0 0 0"/>
     <axis xyz="0 0 -1"/>
-    <limit lower="0.5" upper="3.2" velocity="0.8" effort="1000"/>
+    <limit lower="0.5" upper="3.6" velocity="0.8" effort="1000"/>
   </joint>
   <joint name="hook_rotation" type="revolute">
     <parent link="hook_block"/>

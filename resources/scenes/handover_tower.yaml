@@ -8,7 +8,7 @@ robots:
     count: 3
     name: kuka
     ring: {radius: 1.6, start_angle: 1.5707963267948966, facing: centre}
-  # The crane reaches 0.8 .. 4.0 m from its mast and tool heights 1.2 .. 3.9 m: it can place the
+  # The crane reaches 0.8 .. 4.0 m from its mast and tool heights 0.8 .. 3.9 m: it can place the
   # top levels but not pick from the floor, so those parts are handed over by an arm.
   - type: tower_crane
     poses:

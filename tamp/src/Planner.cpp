@@ -174,6 +174,7 @@ namespace stamp::tamp
         std::uint32_t segmentCounter{0};
         std::vector<InfeasibleChoice> infeasibleLog;
         std::map<std::pair<std::size_t, std::size_t>, bool> placeableAlone;  // canPlaceAlone memo
+        bool handoversUnlocked{false};  // a canPlaceAlone memo turned false since the last check
         // The search node (placement history) whose choices are being tried, and the robots that
         // could not be sent home from where they rest there: every choice at a node starts from
         // the same committed motion, so the move would fail again (measured: wall m = 10 tried
@@ -298,7 +299,9 @@ namespace stamp::tamp
 
         /** The lower bound of Sec. IV-D.3 for one robot: is there any placement configuration of
             the part at its goal by robot r (at the time r becomes free)? Memoized per part and
-            robot: it decides whether handovers are worth trying for the part at all. */
+            robot: it decides whether handovers are worth trying for the part at all. A single
+            choice of r whose keyframe search fails later sets the memo to false too (see
+            tryChoice): the cheap test only shows that the place alone may be possible. */
         bool canPlaceAlone(std::size_t part, std::size_t r)
         {
             const auto key = std::make_pair(part, r);
@@ -921,6 +924,23 @@ namespace stamp::tamp
                 sequences.erase(std::remove_if(sequences.begin(), sequences.end(),
                                                [](const TaskSequence &q) { return q.numHandovers() > 0; }),
                                 sequences.end());
+            else
+            {
+                // Handovers are needed: those whose placer is not known to fail at the goal first,
+                // the singles that failed already (at their keyframes, at some node) last.
+                const auto knownUnable = [this, part](std::size_t r) {
+                    const auto it = placeableAlone.find(std::make_pair(part, r));
+                    return it != placeableAlone.end() && !it->second;
+                };
+                const auto rank = [&](const TaskSequence &q) {
+                    const bool unable = knownUnable(q.robots.back().robot);
+                    if (q.numHandovers() == 0)
+                        return unable ? 3 : 0;
+                    return unable ? 2 : 1;
+                };
+                std::stable_sort(sequences.begin(), sequences.end(),
+                                 [&](const TaskSequence &a, const TaskSequence &b) { return rank(a) < rank(b); });
+            }
             for (TaskSequence &sequence : sequences)
             {
                 Choice choice;
@@ -948,6 +968,7 @@ namespace stamp::tamp
             tasks.clear();
             infeasibleLog.clear();
             placeableAlone.clear();
+            handoversUnlocked = false;
             unmovableAt.clear();
             segmentCounter = 0;
             abortStatus = PlanStatus::Solved;
@@ -1002,6 +1023,13 @@ namespace stamp::tamp
                 // at this node, a limited number of times (the paper's completeness argument).
                 for (int pass = 0; pass < 2 && !progress; ++pass)
                 {
+                    if (pass == 1 && handoversUnlocked)
+                    {
+                        // Single choices that failed at their keyframes made handover choices
+                        // appear (choicesFor): they are fresh, so another first pass.
+                        handoversUnlocked = false;
+                        pass = 0;
+                    }
                     if (pass == 1)
                     {
                         if (marked.empty() || revisitsAt[node] >= options.maxRevisits)
@@ -1137,6 +1165,17 @@ namespace stamp::tamp
                 {
                     ++metrics.subproblemsInfeasible;
                     infeasibleLog.push_back({choice.part, choice.key, attempt.stage, attempt.reason});
+                    // No joint pick / place / retract keyframes for this robot alone: from now on
+                    // the part counts as not placeable by it alone, so once every single robot has
+                    // failed so, choicesFor offers the handover sequences (the paper's crane
+                    // scene: the arms reach the start but, barely or not at all, the goal).
+                    if (attempt.stage == "keyframes" && choice.sequence.numHandovers() == 0)
+                    {
+                        const auto key = std::make_pair(choice.part, choice.sequence.robots.front().robot);
+                        const auto it = placeableAlone.find(key);
+                        handoversUnlocked = handoversUnlocked || it == placeableAlone.end() || it->second;
+                        placeableAlone[key] = false;
+                    }
                 }
                 return false;
             }

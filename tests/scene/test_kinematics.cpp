@@ -133,8 +133,8 @@ TEST(ForwardKinematics, TowerCraneToolFromSlewTrolleyHoist)
         const Eigen::Vector3d x_tool = X_world_tool.linear().col(0);
         EXPECT_NEAR(std::atan2(x_tool.y(), x_tool.x()), std::remainder(0.3 + slew + 0.7, 2 * M_PI), 1e-12);
     }
-    // Reaches high, but never the floor: tool height within [1.2, 3.9] m over the hoist range.
-    EXPECT_NEAR(toolPosition(crane, {0.0, 2.0, crane->upperLimits()[2], 0.0}).z(), 1.2, 1e-12);
+    // Reaches high, but never the floor: tool height within [0.8, 3.9] m over the hoist range.
+    EXPECT_NEAR(toolPosition(crane, {0.0, 2.0, crane->upperLimits()[2], 0.0}).z(), 0.8, 1e-12);
     EXPECT_NEAR(toolPosition(crane, {0.0, 2.0, crane->lowerLimits()[2], 0.0}).z(), 3.9, 1e-12);
     EXPECT_GT(3.9, 2.5 + 0.15);  // above the top of a 2.5 m tower with a brick on it
 }

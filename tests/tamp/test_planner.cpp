@@ -280,15 +280,20 @@ TEST(Planner, HandoverArmToCraneWhenNeitherCanAlone)
     }
     EXPECT_DOUBLE_EQ(give, take);
     EXPECT_TRUE(cranePlaced);
-    // Single-robot choices were rejected by the reach bounds (the planner's workspace check or
-    // the keyframe solver's face pre-check), not by a search that ran out of budget.
+    // Single-robot choices were rejected before any motion was planned: by the reach bounds
+    // (the planner's workspace check, the keyframe solver's face pre-check) or, for the crane
+    // whose hook (>= 0.8 m) passes the workspace bound of the post's top (0.6 m), by its keyframe
+    // search; those failures are what made the planner try handovers at all.
+    bool singleTried = false;
     for (const InfeasibleChoice &c : result.infeasible)
     {
         if (c.sequence.find('|') == std::string::npos)
         {
-            EXPECT_NE(c.reason.find("cannot"), std::string::npos) << c.sequence << ": " << c.reason;
+            singleTried = true;
+            EXPECT_TRUE(c.stage == "reach" || c.stage == "keyframes") << c.sequence << ": " << c.stage;
         }
     }
+    EXPECT_TRUE(singleTried);
 }
 
 TEST(Planner, CancelFlagAndTimeLimitEndTheSolveCleanly)

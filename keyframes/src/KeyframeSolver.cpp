@@ -1125,8 +1125,8 @@ namespace stamp::keyframes
                 break;
             }
             // ---- random discrete choices: a grasp family (face) per grasping robot ----
-            // A handover needs two faces (both tools hold the part at once): the giver chooses
-            // first, the taker among the other faces.
+            // At a handover both tools hold the part at once: the giver chooses first, the taker
+            // among the other faces (or any face, when both are vacuum tools, see below).
             n = nConfig;
             std::vector<std::size_t> order(R);
             for (std::size_t r = 0; r < R; ++r)
@@ -1151,7 +1151,13 @@ namespace stamp::keyframes
                 {
                     const int face = families[r][k].face;
                     bool ok = true;
-                    if (partner >= 0)
+                    // Two vacuum tools may share a face (side by side; the collision constraints
+                    // keep them apart): the arm that picked a block from above can hand it to a
+                    // hook that must hold the same top face to place it.
+                    const bool shareable = partner >= 0 &&
+                                           L.tools[r]->type == scene::EndEffectorType::Vacuum &&
+                                           L.tools[static_cast<std::size_t>(partner)]->type == scene::EndEffectorType::Vacuum;
+                    if (partner >= 0 && !shareable)
                     {
                         const auto g = static_cast<std::size_t>(partner);
                         if (P.family[g])  // the partner chose already (the giver)
@@ -1545,12 +1551,16 @@ namespace stamp::keyframes
                     failWith("two-finger grasp not centred across a side that fits");
             }
         }
-        // A handover: both tools hold the part at the same moment, so on different faces.
+        // A handover: both tools hold the part at the same moment, so on different faces, or
+        // side by side on one face when both are vacuum tools (the keyframe collision check
+        // below keeps the two robots' tools apart).
         if (L.giver >= 0 && L.taker >= 0)
         {
             const auto &gg = kf.grasps[static_cast<std::size_t>(L.giver)];
             const auto &gt = kf.grasps[static_cast<std::size_t>(L.taker)];
-            if (gg && gt && gg->face == gt->face)
+            const bool bothVacuum = L.tools[static_cast<std::size_t>(L.giver)]->type == scene::EndEffectorType::Vacuum &&
+                                    L.tools[static_cast<std::size_t>(L.taker)]->type == scene::EndEffectorType::Vacuum;
+            if (gg && gt && gg->face == gt->face && !bothVacuum)
                 failWith("giver and taker hold the part on the same face");
         }
         v.minDistance = std::numeric_limits<double>::infinity();

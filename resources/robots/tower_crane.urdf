@@ -65,7 +65,7 @@
     </collision>
     <collision>
       <origin xyz="0 0 -0.43" rpy="0 0 0"/>
-      <geometry><box size="0.4 0.4 0.04"/></geometry>
+      <geometry><box size="0.16 0.16 0.04"/></geometry>
     </collision>
   </link>
 

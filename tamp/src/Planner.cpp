@@ -174,7 +174,10 @@ namespace stamp::tamp
         std::uint32_t segmentCounter{0};
         std::vector<InfeasibleChoice> infeasibleLog;
         std::map<std::pair<std::size_t, std::size_t>, bool> placeableAlone;  // canPlaceAlone memo
-        bool handoversUnlocked{false};  // a canPlaceAlone memo turned false since the last check
+        // (part, robot): the robot's single choice for the part failed at its keyframes (at some
+        // search node); handoversUnlocked: one was added since the main loop last looked.
+        std::set<std::pair<std::size_t, std::size_t>> failedAlone;
+        bool handoversUnlocked{false};
         // The search node (placement history) whose choices are being tried, and the robots that
         // could not be sent home from where they rest there: every choice at a node starts from
         // the same committed motion, so the move would fail again (measured: wall m = 10 tried
@@ -299,9 +302,8 @@ namespace stamp::tamp
 
         /** The lower bound of Sec. IV-D.3 for one robot: is there any placement configuration of
             the part at its goal by robot r (at the time r becomes free)? Memoized per part and
-            robot: it decides whether handovers are worth trying for the part at all. A single
-            choice of r whose keyframe search fails later sets the memo to false too (see
-            tryChoice): the cheap test only shows that the place alone may be possible. */
+            robot: it decides whether handovers are worth trying for the part at all (with
+            failedAlone: the cheap test only shows that the place alone may be possible). */
         bool canPlaceAlone(std::size_t part, std::size_t r)
         {
             const auto key = std::make_pair(part, r);
@@ -917,8 +919,10 @@ namespace stamp::tamp
                 enumerateTaskSequences(robotsByAvailability(), abilities, options.allowHandovers ? 1 : 0);
             // Handovers are for parts no single robot reaches at both ends (the paper's crane
             // scenario): when one does, the pairs are not worth their joint keyframe searches.
+            const auto failed = [this, part](std::size_t r) { return failedAlone.count(std::make_pair(part, r)) > 0; };
             const bool singleReaches = std::any_of(sequences.begin(), sequences.end(), [&](const TaskSequence &q) {
-                return q.numHandovers() == 0 && reachFailure(part, q).empty() && canPlaceAlone(part, q.robots.front().robot);
+                const std::size_t r = q.robots.front().robot;
+                return q.numHandovers() == 0 && !failed(r) && reachFailure(part, q).empty() && canPlaceAlone(part, r);
             });
             if (singleReaches)
                 sequences.erase(std::remove_if(sequences.begin(), sequences.end(),
@@ -926,17 +930,26 @@ namespace stamp::tamp
                                 sequences.end());
             else
             {
-                // Handovers are needed: those whose placer is not known to fail at the goal first,
-                // the singles that failed already (at their keyframes, at some node) last.
-                const auto knownUnable = [this, part](std::size_t r) {
-                    const auto it = placeableAlone.find(std::make_pair(part, r));
-                    return it != placeableAlone.end() && !it->second;
+                // Handovers are needed. Two robots of one kind (model and tool) that both failed
+                // alone at their keyframes gain only grasp freedom by passing the part between
+                // them (measured: hopeless arm-to-arm handovers of the crane scene's high levels
+                // took most of its time); the singles that failed already come last.
+                const auto sameKind = [this](std::size_t a, std::size_t b) {
+                    return problem.robots[a].model == problem.robots[b].model &&
+                           problem.robots[a].endEffectorName() == problem.robots[b].endEffectorName();
                 };
+                sequences.erase(std::remove_if(sequences.begin(), sequences.end(),
+                                               [&](const TaskSequence &q) {
+                                                   const std::size_t giver = q.robots.front().robot;
+                                                   const std::size_t placer = q.robots.back().robot;
+                                                   return q.numHandovers() > 0 && sameKind(giver, placer) &&
+                                                          failed(giver) && failed(placer);
+                                               }),
+                                sequences.end());
                 const auto rank = [&](const TaskSequence &q) {
-                    const bool unable = knownUnable(q.robots.back().robot);
-                    if (q.numHandovers() == 0)
-                        return unable ? 3 : 0;
-                    return unable ? 2 : 1;
+                    if (q.numHandovers() > 0)
+                        return 1;
+                    return failed(q.robots.front().robot) ? 2 : 0;
                 };
                 std::stable_sort(sequences.begin(), sequences.end(),
                                  [&](const TaskSequence &a, const TaskSequence &b) { return rank(a) < rank(b); });
@@ -968,6 +981,7 @@ namespace stamp::tamp
             tasks.clear();
             infeasibleLog.clear();
             placeableAlone.clear();
+            failedAlone.clear();
             handoversUnlocked = false;
             unmovableAt.clear();
             segmentCounter = 0;
@@ -1165,17 +1179,13 @@ namespace stamp::tamp
                 {
                     ++metrics.subproblemsInfeasible;
                     infeasibleLog.push_back({choice.part, choice.key, attempt.stage, attempt.reason});
-                    // No joint pick / place / retract keyframes for this robot alone: from now on
-                    // the part counts as not placeable by it alone, so once every single robot has
-                    // failed so, choicesFor offers the handover sequences (the paper's crane
-                    // scene: the arms reach the start but, barely or not at all, the goal).
-                    if (attempt.stage == "keyframes" && choice.sequence.numHandovers() == 0)
-                    {
-                        const auto key = std::make_pair(choice.part, choice.sequence.robots.front().robot);
-                        const auto it = placeableAlone.find(key);
-                        handoversUnlocked = handoversUnlocked || it == placeableAlone.end() || it->second;
-                        placeableAlone[key] = false;
-                    }
+                    // No joint pick / place / retract keyframes for this robot alone: once every
+                    // single robot has failed so, choicesFor offers the handover sequences (the
+                    // paper's crane scene: the arms reach the start but, barely or not at all, the
+                    // goal).
+                    if (attempt.stage == "keyframes" && choice.sequence.numHandovers() == 0 &&
+                        failedAlone.insert(std::make_pair(choice.part, choice.sequence.robots.front().robot)).second)
+                        handoversUnlocked = true;
                 }
                 return false;
             }

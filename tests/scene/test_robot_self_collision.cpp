@@ -232,10 +232,10 @@ TEST(SelfCollisionChecker, LinksOfDifferentPosesAndMeshlessPrimitives)
     SelfCollisionChecker checker(*crane);
     const int hook = crane->linkIndex("hook"), mast = crane->linkIndex("crane_base");
     Eigen::Isometry3d X_hook = Eigen::Isometry3d::Identity();
-    // The hook's suction plate (0.4 m wide, 0.43 m below the hook frame) against the 0.4 m mast.
-    X_hook.translation() = Eigen::Vector3d(0.35, 0, 3.0);
+    // The hook's suction plate (0.16 m wide, 0.43 m below the hook frame) against the 0.4 m mast.
+    X_hook.translation() = Eigen::Vector3d(0.25, 0, 3.0);
     EXPECT_TRUE(checker.linksCollide(hook, X_hook, mast, Eigen::Isometry3d::Identity()));
-    X_hook.translation() = Eigen::Vector3d(0.45, 0, 3.0);
+    X_hook.translation() = Eigen::Vector3d(0.31, 0, 3.0);
     EXPECT_FALSE(checker.linksCollide(hook, X_hook, mast, Eigen::Isometry3d::Identity()));
     // Links without geometry never collide.
     const auto mm = RobotModel::loadFile(kRobots + "mobile_manipulator.urdf");

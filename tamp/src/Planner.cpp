@@ -930,26 +930,20 @@ namespace stamp::tamp
                                 sequences.end());
             else
             {
-                // Handovers are needed. Two robots of one kind (model and tool) that both failed
-                // alone at their keyframes gain only grasp freedom by passing the part between
-                // them (measured: hopeless arm-to-arm handovers of the crane scene's high levels
-                // took most of its time); the singles that failed already come last.
+                // Handovers are needed: to a robot of another kind (model and tool) first, then
+                // the singles that failed already (at some node) once more, then between two of
+                // one kind that both failed alone, which only adds grasp freedom (the crane scene:
+                // an arm that cannot place a level with the grasp it picks with can with the one
+                // it takes from another arm; measured, seed 1).
                 const auto sameKind = [this](std::size_t a, std::size_t b) {
                     return problem.robots[a].model == problem.robots[b].model &&
                            problem.robots[a].endEffectorName() == problem.robots[b].endEffectorName();
                 };
-                sequences.erase(std::remove_if(sequences.begin(), sequences.end(),
-                                               [&](const TaskSequence &q) {
-                                                   const std::size_t giver = q.robots.front().robot;
-                                                   const std::size_t placer = q.robots.back().robot;
-                                                   return q.numHandovers() > 0 && sameKind(giver, placer) &&
-                                                          failed(giver) && failed(placer);
-                                               }),
-                                sequences.end());
                 const auto rank = [&](const TaskSequence &q) {
-                    if (q.numHandovers() > 0)
-                        return 1;
-                    return failed(q.robots.front().robot) ? 2 : 0;
+                    const std::size_t first = q.robots.front().robot, last = q.robots.back().robot;
+                    if (q.numHandovers() == 0)
+                        return failed(first) ? 2 : 0;
+                    return sameKind(first, last) && failed(first) && failed(last) ? 3 : 1;
                 };
                 std::stable_sort(sequences.begin(), sequences.end(),
                                  [&](const TaskSequence &a, const TaskSequence &b) { return rank(a) < rank(b); });

@@ -1035,6 +1035,14 @@ namespace ompl_st
     {
         return impl_->iterations;
     }
+    std::size_t STRRT::getStartTreeSize() const
+    {
+        return impl_->startTree.size();
+    }
+    std::size_t STRRT::getGoalTreeSize() const
+    {
+        return impl_->goalTree.size();
+    }
     double STRRT::getCurrentTimeBound() const
     {
         return impl_->timeUpper;

@@ -30,6 +30,11 @@ namespace stamp::tamp::detail
         using detail::Clock;
         using detail::secondsSince;
 
+        /** A search whose start tree is still its root after this many iterations gives up (see
+            planFrom's termination condition). A free start grows in the first few iterations:
+            every iteration tries to extend one of the trees, half of them the start tree. */
+        constexpr unsigned long kHemmedInIterations = 300;
+
         void toState(const Eigen::VectorXd &q, double t, ob::State *state)
         {
             auto *values = ompl_st::SpaceTimeStateSpace::getSpaceComponent(state)->as<ob::RealVectorStateSpace::StateType>();
@@ -490,10 +495,20 @@ namespace stamp::tamp::detail
         const double improve = options_.arrivalImprovement;
         planner.setOptimize(improve > 0.0);
         unsigned long firstSolutionAt = 0;
-        const ob::PlannerTerminationCondition ptc([&planner, budget, &stop, improve, &firstSolutionAt] {
+        bool hemmedIn = false;
+        const ob::PlannerTerminationCondition ptc([&planner, budget, &stop, improve, &firstSolutionAt, &hemmedIn] {
             const unsigned long it = planner.getIterations();
             if (it >= budget || stop())
                 return true;
+            // No motion at all from the start in this many iterations: something committed runs
+            // into the robot where it stands before it can get away (measured at wall m = 10: a
+            // robot hit 0.5 s after its start by another's base; two searches spent 15k
+            // iterations with a start tree of one vertex). More iterations do not change that.
+            if (it >= kHemmedInIterations && planner.getStartTreeSize() <= 1)
+            {
+                hemmedIn = true;
+                return true;
+            }
             if (improve > 0.0 && std::isfinite(planner.getBestArrivalTime()))
             {
                 if (firstSolutionAt == 0)
@@ -510,7 +525,9 @@ namespace stamp::tamp::detail
         result.stats.iterations = static_cast<long>(planner.getIterations());
         if (status != ob::PlannerStatus::EXACT_SOLUTION || !pdef->hasExactSolution())
         {
-            result.failure = "no path within " + std::to_string(planner.getIterations()) + " iterations";
+            result.failure = hemmedIn ? "hemmed in at the start: no valid motion from it in " +
+                                            std::to_string(planner.getIterations()) + " iterations"
+                                      : "no path within " + std::to_string(planner.getIterations()) + " iterations";
             return result;
         }
         og::PathGeometric path(*pdef->getSolutionPath()->as<og::PathGeometric>());

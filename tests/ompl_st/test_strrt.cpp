@@ -535,6 +535,44 @@ TEST(STRRT, UnsolvableProblemIterationsStayBounded)
     EXPECT_EQ(planner->getIterations(), maxIterations);
 }
 
+TEST(STRRT, TreeSizesShowAStartThatCannotMove)
+{
+    // The closed wall: both trees grow, the start tree well beyond its root.
+    const auto open = closedWallProblem();
+    auto planner = std::make_shared<STRRT>(open->getSpaceInformation());
+    planner->setSeed(1);
+    planner->setProblemDefinition(open);
+    planner->setup();
+    EXPECT_EQ(planner->getStartTreeSize(), 0u);
+    const std::uint64_t iterations = 500;
+    planner->solve(ob::PlannerTerminationCondition([&] { return planner->getIterations() >= iterations; }));
+    EXPECT_GT(planner->getStartTreeSize(), 10u);
+    EXPECT_GT(planner->getGoalTreeSize(), 10u);
+
+    // A start hemmed in by a box that closes around it right after t = 0 (x, y within 0.3 of the
+    // start, for t > 0.05): no motion from it is valid, the start tree stays its root.
+    const auto hemmed = closedWallProblem();
+    const auto si = hemmed->getSpaceInformation();
+    si->setStateValidityChecker(
+        [](const ob::State *s)
+        {
+            const auto *q = ompl_st::SpaceTimeStateSpace::getSpaceComponent(s)->as<ob::RealVectorStateSpace::StateType>();
+            const double t = ompl_st::SpaceTimeStateSpace::getStateTime(s);
+            const bool inBox = std::abs(q->values[0] - 1.0) < 0.3 && std::abs(q->values[1] - 5.0) < 0.3;
+            return t <= 0.05 ? inBox : (inBox ? false : q->values[0] < 4.9 || q->values[0] > 5.1);
+        });
+    si->setup();
+    auto trapped = std::make_shared<STRRT>(si);
+    trapped->setSeed(1);
+    trapped->setProblemDefinition(hemmed);
+    trapped->setup();
+    const auto status =
+        trapped->solve(ob::PlannerTerminationCondition([&] { return trapped->getIterations() >= iterations; }));
+    EXPECT_FALSE(status == ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_EQ(trapped->getStartTreeSize(), 1u);
+    EXPECT_GT(trapped->getGoalTreeSize(), 10u);
+}
+
 TEST(STRRT, StartAtTime100)
 {
     DemoProblem p = makeProblem("start_100");

@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <string>
 
 using namespace stamp;
@@ -49,4 +50,46 @@ TEST(SegmentPlanner, SceneClearAtChecksEveryPairAtTheGivenTimes)
     EXPECT_NE(why.find("base_link"), std::string::npos) << why;
     // Only the given times count: a contact between them is not this check's business.
     EXPECT_TRUE(segments.sceneClearAt({1.9, 2.8}));
+}
+
+TEST(SegmentPlanner, AStartThatIsRunIntoGivesUpEarly)
+{
+    // The driving robot passes at 1.5 m/s through where the waiting one stands (contact from about
+    // t = 2 s); planned from t = 1.85, the waiting robot (at most 1 m/s) cannot get out of the way
+    // in time whatever it does: no motion from its start is valid. The search says so after a few
+    // hundred iterations instead of spending its budget (measured at wall m = 10: 15k iterations).
+    const auto model = scene::RobotModel::loadFile(std::string(STAMP_RESOURCE_DIR) + "/robots/mobile_manipulator.urdf");
+    const Eigen::VectorXd home = model->home();
+    const int baseX = model->variableIndex("base_x"), baseY = model->variableIndex("base_y");
+    ASSERT_GE(baseX, 0);
+    ASSERT_GE(baseY, 0);
+    scene::Scene scene;
+    const std::size_t waiting = scene.addRobot(scene::RobotInstance("waiting", model, at(0.0, 0.0)), home);
+    const std::size_t driver = scene.addRobot(scene::RobotInstance("driving", model, at(2.0, 0.0)), home);
+    Eigen::VectorXd end = home;
+    end[baseX] = -3.0;
+    scene.timeline().appendTrajectory(driver, {1.0, 3.0}, {home, end});
+
+    tamp::PlannerOptions options;
+    tamp::detail::SegmentPlanner segments(scene, options);
+    tamp::detail::SegmentGoal goal;
+    goal.tLo = 1.85;
+    goal.tHi = std::numeric_limits<double>::infinity();
+    Eigen::VectorXd away = home;
+    away[baseY] = 3.0;
+    goal.configuration = away;
+    goal.workPoints = {Eigen::Vector3d(0.0, 3.0, 0.0)};
+    goal.iterationBudget = 8000;
+    const double keyframeSeconds = 0.0;
+    const tamp::detail::SegmentResult hemmed =
+        segments.plan(waiting, home, 1.85, goal, 7, keyframeSeconds, [] { return false; });
+    EXPECT_FALSE(hemmed.ok);
+    EXPECT_NE(hemmed.failure.find("hemmed in at the start"), std::string::npos) << hemmed.failure;
+    EXPECT_LT(hemmed.stats.iterations, 1000) << hemmed.failure;
+
+    // Planned from t = 0.5 instead, it has time to drive off first.
+    goal.tLo = 0.5;
+    const tamp::detail::SegmentResult escaped =
+        segments.plan(waiting, home, 0.5, goal, 7, keyframeSeconds, [] { return false; });
+    EXPECT_TRUE(escaped.ok) << escaped.failure;
 }

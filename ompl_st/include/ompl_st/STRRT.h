@@ -5,6 +5,7 @@
 #include <ompl/geometric/PathGeometric.h>
 
 #include <chrono>
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -102,6 +103,12 @@ namespace ompl_st
         const std::vector<Improvement> &getSolutionHistory() const;
         /** \brief Iterations of the last solve() call. */
         std::uint64_t getIterations() const;
+        /** \brief Vertices of the start tree (its roots included; 0 before the first solve()).
+            A start tree that stays at its root for many iterations means that no motion from the
+            start is valid: a termination condition may give up on it. */
+        std::size_t getStartTreeSize() const;
+        /** \brief Vertices of the goal tree (its roots included). */
+        std::size_t getGoalTreeSize() const;
         /** \brief The time bound of the current batch (upper end of sampled goal times). */
         double getCurrentTimeBound() const;
 

@@ -34,6 +34,9 @@ namespace stamp::tamp::detail
             planFrom's termination condition). A free start grows in the first few iterations:
             every iteration tries to extend one of the trees, half of them the start tree. */
         constexpr unsigned long kHemmedInIterations = 300;
+        /** s: a start whose hold is run into within this is hemmed in when it does not grow (a
+            start that stays clear longer may just need more samples to find its way out). */
+        constexpr double kRunIntoWithin = 2.0;
 
         void toState(const Eigen::VectorXd &q, double t, ob::State *state)
         {
@@ -496,15 +499,19 @@ namespace stamp::tamp::detail
         planner.setOptimize(improve > 0.0);
         unsigned long firstSolutionAt = 0;
         bool hemmedIn = false;
-        const ob::PlannerTerminationCondition ptc([&planner, budget, &stop, improve, &firstSolutionAt, &hemmedIn] {
+        // Holding still at the start is run into soon: escaping needs a quick move in the right
+        // direction, which the search may never find (below).
+        const bool runIntoSoon = holdClearUntil(r, q_start, t_start, t_start + kRunIntoWithin) <= t_start + kRunIntoWithin;
+        const ob::PlannerTerminationCondition ptc([&planner, budget, &stop, improve, &firstSolutionAt, &hemmedIn,
+                                                   runIntoSoon] {
             const unsigned long it = planner.getIterations();
             if (it >= budget || stop())
                 return true;
-            // No motion at all from the start in this many iterations: something committed runs
-            // into the robot where it stands before it can get away (measured at wall m = 10: a
+            // No motion at all from the start in this many iterations while something committed
+            // runs into the robot where it stands: it cannot get away (measured at wall m = 10: a
             // robot hit 0.5 s after its start by another's base; two searches spent 15k
             // iterations with a start tree of one vertex). More iterations do not change that.
-            if (it >= kHemmedInIterations && planner.getStartTreeSize() <= 1)
+            if (runIntoSoon && it >= kHemmedInIterations && planner.getStartTreeSize() <= 1)
             {
                 hemmedIn = true;
                 return true;

@@ -885,9 +885,18 @@ namespace stamp::keyframes
             cannot tilt (a crane hook, ModelInfo::fixedAxis) with its approach axis vertical: then
             the taker's chosen face is turned to face the hook, by the least rotation from the
             start. Keeping the start orientation would leave the hook only the face that was on top
-            at the pick, which the giver, picking from above, usually holds itself (both tools on
-            one face is no handover grasp): the paper's arm-to-crane handover has the arm present
-            the part turned (Sec. V-D). */
+            at the pick, which the giver, picking from above, usually holds itself (a shared face
+            is a handover grasp only for two vacuum tools, see vacuumPair): the paper's
+            arm-to-crane handover has the arm present the part turned (Sec. V-D). */
+        /** Robots a and b (indices of the subproblem, -1: none) both hold with vacuum tools: at a
+            handover they may share a face, side by side (the collision constraints and checks
+            keep the tools apart). */
+        bool vacuumPair(const Layout &L, int a, int b)
+        {
+            return a >= 0 && b >= 0 && L.tools[static_cast<std::size_t>(a)]->type == scene::EndEffectorType::Vacuum &&
+                   L.tools[static_cast<std::size_t>(b)]->type == scene::EndEffectorType::Vacuum;
+        }
+
         Eigen::Matrix3d handoverOrientation(const Subproblem &sub, const Layout &L, const Problem &P)
         {
             const Eigen::Matrix3d R_start = sub.part.X_world_part_start.linear();
@@ -1147,16 +1156,13 @@ namespace stamp::keyframes
                 const int partner = static_cast<int>(r) == L.taker   ? L.giver
                                     : static_cast<int>(r) == L.giver ? L.taker
                                                                      : -1;
+                // Two vacuum tools may share a face: the arm that picked a block from above can
+                // hand it to a hook that must hold the same top face to place it.
+                const bool shareable = vacuumPair(L, static_cast<int>(r), partner);
                 for (std::size_t k = 0; k < families[r].size(); ++k)
                 {
                     const int face = families[r][k].face;
                     bool ok = true;
-                    // Two vacuum tools may share a face (side by side; the collision constraints
-                    // keep them apart): the arm that picked a block from above can hand it to a
-                    // hook that must hold the same top face to place it.
-                    const bool shareable = partner >= 0 &&
-                                           L.tools[r]->type == scene::EndEffectorType::Vacuum &&
-                                           L.tools[static_cast<std::size_t>(partner)]->type == scene::EndEffectorType::Vacuum;
                     if (partner >= 0 && !shareable)
                     {
                         const auto g = static_cast<std::size_t>(partner);
@@ -1558,9 +1564,7 @@ namespace stamp::keyframes
         {
             const auto &gg = kf.grasps[static_cast<std::size_t>(L.giver)];
             const auto &gt = kf.grasps[static_cast<std::size_t>(L.taker)];
-            const bool bothVacuum = L.tools[static_cast<std::size_t>(L.giver)]->type == scene::EndEffectorType::Vacuum &&
-                                    L.tools[static_cast<std::size_t>(L.taker)]->type == scene::EndEffectorType::Vacuum;
-            if (gg && gt && gg->face == gt->face && !bothVacuum)
+            if (gg && gt && gg->face == gt->face && !vacuumPair(L, L.giver, L.taker))
                 failWith("giver and taker hold the part on the same face");
         }
         v.minDistance = std::numeric_limits<double>::infinity();

@@ -1155,15 +1155,26 @@ namespace stamp::tamp
             placement.choiceKey = choice.key;
             placement.tasksBefore = tasks.size();
             placement.placeTimeBefore = placeTime;
+            // Back to the state before this choice (timeline, task records, place times).
+            const auto undo = [&] {
+                scene->timeline().rollback(placement.checkpoint);
+                tasks.resize(placement.tasksBefore);
+                placeTime = placement.placeTimeBefore;
+            };
+            // Undo and record the choice as infeasible at a later check.
+            const auto reject = [&](const std::string &stage, const std::string &reason) {
+                undo();
+                ++metrics.subproblemsInfeasible;
+                infeasibleLog.push_back({choice.part, choice.key, stage, reason});
+                return false;
+            };
             Attempt attempt;
             for (unsigned int k = 0; k < options.attemptsPerChoice; ++k)
             {
                 attempt = solveSubproblem(choice.part, choice.sequence);
                 if (attempt.ok)
                     break;
-                scene->timeline().rollback(placement.checkpoint);
-                tasks.resize(placement.tasksBefore);
-                placeTime = placement.placeTimeBefore;
+                undo();
                 if (abortStatus != PlanStatus::Solved || attempt.stage == "keyframes")
                     break;  // more restarts of the same keyframe search rarely help; move on
             }
@@ -1191,25 +1202,11 @@ namespace stamp::tamp
                 std::string why;
                 if (leave(rt.robot, choice.part) || segments->holdClear(rt.robot, &why))
                     continue;
-                scene->timeline().rollback(placement.checkpoint);
-                tasks.resize(placement.tasksBefore);
-                placeTime = placement.placeTimeBefore;
-                ++metrics.subproblemsInfeasible;
-                infeasibleLog.push_back({choice.part, choice.key, "path",
-                                         robotName(rt.robot) + " would end in the way of later motion (" + why + ")"});
-                return false;
+                return reject("path", robotName(rt.robot) + " would end in the way of later motion (" + why + ")");
             }
             std::string touching;
             if (!newSampleTimesClear(before, &touching))
-            {
-                scene->timeline().rollback(placement.checkpoint);
-                tasks.resize(placement.tasksBefore);
-                placeTime = placement.placeTimeBefore;
-                ++metrics.subproblemsInfeasible;
-                infeasibleLog.push_back({choice.part, choice.key, "path",
-                                         "its waypoints catch other motion touching between checks (" + touching + ")"});
-                return false;
-            }
+                return reject("path", "its waypoints catch other motion touching between checks (" + touching + ")");
             placed[choice.part] = true;
             stack.push_back(std::move(placement));
             node += "|" + choice.key;

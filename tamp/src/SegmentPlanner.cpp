@@ -499,11 +499,11 @@ namespace stamp::tamp::detail
         planner.setOptimize(improve > 0.0);
         unsigned long firstSolutionAt = 0;
         bool hemmedIn = false;
-        // Holding still at the start is run into soon: escaping needs a quick move in the right
-        // direction, which the search may never find (below).
-        const bool runIntoSoon = holdClearUntil(r, q_start, t_start, t_start + kRunIntoWithin) <= t_start + kRunIntoWithin;
-        const ob::PlannerTerminationCondition ptc([&planner, budget, &stop, improve, &firstSolutionAt, &hemmedIn,
-                                                   runIntoSoon] {
+        // Whether holding still at the start is run into soon (escaping then needs a quick move
+        // in the right direction, which the search may never find); asked only of a start tree
+        // that has not grown, once.
+        std::optional<bool> runIntoSoon;
+        const ob::PlannerTerminationCondition ptc([&, budget, improve] {
             const unsigned long it = planner.getIterations();
             if (it >= budget || stop())
                 return true;
@@ -511,10 +511,15 @@ namespace stamp::tamp::detail
             // runs into the robot where it stands: it cannot get away (measured at wall m = 10: a
             // robot hit 0.5 s after its start by another's base; two searches spent 15k
             // iterations with a start tree of one vertex). More iterations do not change that.
-            if (runIntoSoon && it >= kHemmedInIterations && planner.getStartTreeSize() <= 1)
+            if (it >= kHemmedInIterations && planner.getStartTreeSize() <= 1)
             {
-                hemmedIn = true;
-                return true;
+                if (!runIntoSoon)
+                    runIntoSoon = holdClearUntil(r, q_start, t_start, t_start + kRunIntoWithin) <= t_start + kRunIntoWithin;
+                if (*runIntoSoon)
+                {
+                    hemmedIn = true;
+                    return true;
+                }
             }
             if (improve > 0.0 && std::isfinite(planner.getBestArrivalTime()))
             {

@@ -9,6 +9,8 @@
 #include <gtest/gtest.h>
 
 #include <limits>
+#include <memory>
+#include <stdexcept>
 #include <string>
 
 using namespace stamp;
@@ -21,24 +23,41 @@ namespace
         X.translation() = Eigen::Vector3d(x, y, 0.0);
         return X;
     }
+
+    /** Mobile manipulators at home: "waiting" at the origin, "driving" from x = 2 through it to
+        x = -1 during [1, 3] s (1.5 m/s; bases 0.5 m wide, the arms reach out: in contact from
+        between t = 1.9 and 2.3 s on), optionally "far" at x = 10 first. */
+    struct DriveThrough
+    {
+        std::shared_ptr<const scene::RobotModel> model =
+            scene::RobotModel::loadFile(std::string(STAMP_RESOURCE_DIR) + "/robots/mobile_manipulator.urdf");
+        Eigen::VectorXd home = model->home();
+        scene::Scene scene;
+        std::size_t waiting{0}, driver{0};
+
+        explicit DriveThrough(bool farRobot)
+        {
+            if (farRobot)
+                scene.addRobot(scene::RobotInstance("far", model, at(10.0, 0.0)), home);
+            waiting = scene.addRobot(scene::RobotInstance("waiting", model, at(0.0, 0.0)), home);
+            driver = scene.addRobot(scene::RobotInstance("driving", model, at(2.0, 0.0)), home);
+            const int baseX = model->variableIndex("base_x");
+            if (baseX < 0)
+                throw std::runtime_error("mobile_manipulator has no base_x");
+            Eigen::VectorXd end = home;
+            end[baseX] = -3.0;
+            scene.timeline().appendTrajectory(driver, {1.0, 3.0}, {home, end});
+        }
+    };
 }  // namespace
 
 TEST(SegmentPlanner, SceneClearAtChecksEveryPairAtTheGivenTimes)
 {
-    // Robot 0 far away; robot 1 waits at the origin; robot 2 drives through it during [1, 3] s
-    // from x = 2 to x = -1 (bases 0.5 m wide, the arms reach out: in contact around t = 2.3). The contact
-    // involves neither robot 0 nor any robot being planned: only a check of all robots sees it.
-    const auto model = scene::RobotModel::loadFile(std::string(STAMP_RESOURCE_DIR) + "/robots/mobile_manipulator.urdf");
-    const Eigen::VectorXd home = model->home();
-    const int baseX = model->variableIndex("base_x");
-    ASSERT_GE(baseX, 0);
-    scene::Scene scene;
-    scene.addRobot(scene::RobotInstance("far", model, at(10.0, 0.0)), home);
-    scene.addRobot(scene::RobotInstance("waiting", model, at(0.0, 0.0)), home);
-    const std::size_t driver = scene.addRobot(scene::RobotInstance("driving", model, at(2.0, 0.0)), home);
-    Eigen::VectorXd end = home;
-    end[baseX] = -3.0;
-    scene.timeline().appendTrajectory(driver, {1.0, 3.0}, {home, end});
+    // Robot 0 far away; robot 1 waits at the origin; robot 2 drives through it (in contact
+    // around t = 2.3). The contact involves neither robot 0 nor any robot being planned: only a
+    // check of all robots sees it.
+    DriveThrough world(true);
+    scene::Scene &scene = world.scene;
 
     tamp::PlannerOptions options;
     tamp::detail::SegmentPlanner segments(scene, options);
@@ -58,17 +77,12 @@ TEST(SegmentPlanner, AStartThatIsRunIntoGivesUpEarly)
     // t = 2 s); planned from t = 1.85, the waiting robot (at most 1 m/s) cannot get out of the way
     // in time whatever it does: no motion from its start is valid. The search says so after a few
     // hundred iterations instead of spending its budget (measured at wall m = 10: 15k iterations).
-    const auto model = scene::RobotModel::loadFile(std::string(STAMP_RESOURCE_DIR) + "/robots/mobile_manipulator.urdf");
-    const Eigen::VectorXd home = model->home();
-    const int baseX = model->variableIndex("base_x"), baseY = model->variableIndex("base_y");
-    ASSERT_GE(baseX, 0);
+    DriveThrough world(false);
+    scene::Scene &scene = world.scene;
+    const Eigen::VectorXd &home = world.home;
+    const std::size_t waiting = world.waiting;
+    const int baseY = world.model->variableIndex("base_y");
     ASSERT_GE(baseY, 0);
-    scene::Scene scene;
-    const std::size_t waiting = scene.addRobot(scene::RobotInstance("waiting", model, at(0.0, 0.0)), home);
-    const std::size_t driver = scene.addRobot(scene::RobotInstance("driving", model, at(2.0, 0.0)), home);
-    Eigen::VectorXd end = home;
-    end[baseX] = -3.0;
-    scene.timeline().appendTrajectory(driver, {1.0, 3.0}, {home, end});
 
     tamp::PlannerOptions options;
     tamp::detail::SegmentPlanner segments(scene, options);

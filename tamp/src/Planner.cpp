@@ -9,6 +9,7 @@
 
 #include <stamp/keyframes/KeyframeSampler.h>
 #include <stamp/scene/Scene.h>
+#include <stamp/scene/ToolLine.h>
 
 #include <algorithm>
 #include <chrono>
@@ -167,6 +168,7 @@ namespace stamp::tamp
         scene::BodyId ground;
         std::unique_ptr<keyframes::OptimizingKeyframeSampler> sampler;
         std::unique_ptr<detail::SegmentPlanner> segments;
+        std::vector<std::unique_ptr<scene::Kinematics>> lineKinematics;  // per robot, for toolLine
         Clock::time_point started;
         PlanMetrics metrics;
         std::vector<TaskRecord> tasks;
@@ -357,6 +359,40 @@ namespace stamp::tamp
             return {scene->timeline().partPoseAt(part, 0.0).translation(), p.X_world_goal.translation()};
         }
 
+        /** How high a place from above starts: the part's bottom just over the top of its goal
+            slot (its height at the goal + 2 cm), so that the search's approach, which ends there,
+            cannot sweep the part through the empty goal slots beside its own (neighbours of one
+            course wait for a part that passes through theirs: goalClearFrom). */
+        double liftHeight(std::size_t part) const
+        {
+            const Part &p = problem.building.parts[part];
+            const Eigen::Vector3d half = 0.5 * partBoxSize(p.shape);
+            const Eigen::Matrix3d &R = p.X_world_goal.linear();
+            double height = 0.0;
+            for (int k = 0; k < 3; ++k)
+                height += 2.0 * std::abs(R(2, k)) * half[k];
+            return height + 0.02;
+        }
+
+        /** The way down of a place from above, from its first configuration to \a place: the tool
+            lifted straight up by \a lift (toolLine, orientation kept, 2 cm steps) when the robot
+            can; else from the solution's retract configuration (5 cm back along the tool), one
+            straight joint move. */
+        std::vector<Eigen::VectorXd> descentTo(std::size_t r, const Eigen::VectorXd &place,
+                                               const Eigen::VectorXd &retract, double lift)
+        {
+            if (lineKinematics.size() != scene->numRobots())
+                lineKinematics.resize(scene->numRobots());
+            if (!lineKinematics[r])
+                lineKinematics[r] = std::make_unique<scene::Kinematics>(scene->robot(r).modelPtr(),
+                                                                        scene->robot(r).basePose());
+            const auto up = scene::toolLine(*lineKinematics[r], scene->endEffector(r), place,
+                                            Eigen::Vector3d(0.0, 0.0, lift));
+            if (!up)
+                return {retract, place};
+            return {up->rbegin(), up->rend()};
+        }
+
         Attempt solveSubproblem(std::size_t part, const TaskSequence &sequence)
         {
             Attempt attempt;
@@ -525,19 +561,22 @@ namespace stamp::tamp
                 const auto &tasksOfRobot = sequence.robots[i].tasks;
                 const bool fromAbove = options.placeFromAbove && kind == TaskKind::Place &&
                                        j + 1 < tasksOfRobot.size() && tasksOfRobot[j + 1] == TaskKind::Retract;
-                std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> aboveToPlace;
+                // Per approach configuration the search may end at: the way down to the place
+                // (from it to the place keyframe).
+                std::vector<std::vector<Eigen::VectorXd>> descents;
                 if (fromAbove)
                 {
                     goal.tLo = std::max(tStart, goal.tLo - kDownMove);
-                    goal.sampler = [&recorder, &aboveToPlace, i, j](double t) -> std::optional<Eigen::VectorXd> {
+                    const double lift = liftHeight(part);
+                    goal.sampler = [this, &recorder, &descents, i, j, r, lift](double t) -> std::optional<Eigen::VectorXd> {
                         const std::optional<Eigen::VectorXd> place = recorder(t + kDownMove);
                         if (!place)
                             return std::nullopt;
                         const keyframes::Keyframes *kf = recorder.keyframesFor(*place);
                         if (kf == nullptr || kf->configurations[i].size() <= j + 1)
                             return std::nullopt;
-                        aboveToPlace.emplace_back(kf->configurations[i][j + 1], *place);
-                        return kf->configurations[i][j + 1];
+                        descents.push_back(descentTo(r, *place, kf->configurations[i][j + 1], lift));
+                        return descents.back().front();
                     };
                 }
 
@@ -584,27 +623,39 @@ namespace stamp::tamp
                     // The straight move down, kDownMove long (or longer if the joints need it;
                     // exactly that long for the fixed-time baseline, whose place is on its grid).
                     const Eigen::VectorXd above = segment.trajectory.positions.back();
-                    const Eigen::VectorXd *place = nullptr;
-                    for (const auto &entry : aboveToPlace)
-                        if ((entry.first - above).cwiseAbs().maxCoeff() < 1e-9)
-                            place = &entry.second;
-                    if (place == nullptr)
+                    const std::vector<Eigen::VectorXd> *descent = nullptr;
+                    for (const auto &candidate : descents)
+                        if ((candidate.front() - above).cwiseAbs().maxCoeff() < 1e-9)
+                            descent = &candidate;
+                    if (descent == nullptr)
                         throw std::logic_error("the approach ended at a configuration no keyframe solve produced");
-                    const double needed = 1.5 * segments->minTravelTime(r, above, *place);
+                    // kDownMove split evenly over the waypoints (they are evenly spaced along the
+                    // line); a piece the joints cannot do in its share gets 1.5x its minimum.
                     const double tAbove = segment.trajectory.times.back();
+                    const double share = kDownMove / static_cast<double>(descent->size() - 1);
                     scene::Trajectory down;
-                    down.times = {tAbove, tAbove + (fixedTime ? kDownMove : std::max(kDownMove, needed))};
-                    down.positions = {above, *place};
+                    down.times = {tAbove};
+                    down.positions = {above};
+                    bool tooFast = false;
+                    for (std::size_t k = 1; k < descent->size(); ++k)
+                    {
+                        const double needed = 1.5 * segments->minTravelTime(r, (*descent)[k - 1], (*descent)[k]);
+                        tooFast = tooFast || needed > share;
+                        down.times.push_back(down.times.back() + (fixedTime ? share : std::max(share, needed)));
+                        down.positions.push_back((*descent)[k]);
+                    }
                     std::string why;
-                    if (needed > down.times.back() - tAbove || !segments->trajectoryValid(r, down, &why, false))
+                    if ((fixedTime && tooFast) || !segments->trajectoryValid(r, down, &why, false))
                     {
                         attempt.stage = "path";
                         attempt.reason = robotName(r) + " to place: the straight move down from above is blocked" +
                                          (why.empty() ? std::string() : " (" + why + ")");
                         return attempt;
                     }
-                    segment.trajectory.times.push_back(down.times.back());
-                    segment.trajectory.positions.push_back(*place);
+                    segment.trajectory.times.insert(segment.trajectory.times.end(), down.times.begin() + 1,
+                                                    down.times.end());
+                    segment.trajectory.positions.insert(segment.trajectory.positions.end(), down.positions.begin() + 1,
+                                                        down.positions.end());
                 }
 
                 const double tEnd = segment.trajectory.times.back();

@@ -499,6 +499,7 @@ namespace stamp::tamp::detail
         planner.setOptimize(improve > 0.0);
         unsigned long firstSolutionAt = 0;
         bool hemmedIn = false;
+        bool noGoal = false;  // hemmed in with no valid goal sample either
         // Whether holding still at the start is run into soon (escaping then needs a quick move
         // in the right direction, which the search may never find); asked only of a start tree
         // that has not grown, once.
@@ -513,6 +514,15 @@ namespace stamp::tamp::detail
             // iterations with a start tree of one vertex). More iterations do not change that.
             if (it >= kHemmedInIterations && planner.getStartTreeSize() <= 1)
             {
+                // Nor can it get anywhere: no goal sample was valid either (measured with places
+                // from above at wall m = 10: 51 such searches ran their whole budget, 204k of 621k
+                // iterations; robots around the start and at the goal, holding still).
+                if (planner.getGoalTreeSize() == 0)
+                {
+                    hemmedIn = true;
+                    noGoal = true;
+                    return true;
+                }
                 if (!runIntoSoon)
                     runIntoSoon = holdClearUntil(r, q_start, t_start, t_start + kRunIntoWithin) <= t_start + kRunIntoWithin;
                 if (*runIntoSoon)
@@ -537,7 +547,8 @@ namespace stamp::tamp::detail
         result.stats.iterations = static_cast<long>(planner.getIterations());
         if (status != ob::PlannerStatus::EXACT_SOLUTION || !pdef->hasExactSolution())
         {
-            result.failure = hemmedIn ? "hemmed in at the start: no valid motion from it in " +
+            result.failure = hemmedIn ? "hemmed in at the start: no valid motion from it" +
+                                            std::string(noGoal ? " and no valid goal" : "") + " in " +
                                             std::to_string(planner.getIterations()) + " iterations"
                                       : "no path within " + std::to_string(planner.getIterations()) + " iterations";
             return result;

@@ -47,7 +47,8 @@ TEST(Planner, ThreePartTowerWithOneRobot)
     EXPECT_EQ(result.plan.placementOrder.size(), 3u);
     EXPECT_EQ(result.plan.tasks.size(), 9u);  // pick, place, retract per part
     // Every place is approached from above: half a second before it the tool is straight above
-    // where it places (the retract keyframe, 5 cm back along the tool axis, pointing down).
+    // where it places, the block's height + 2 cm up (0.18 m: its bottom clears the top of its
+    // slot), and it comes down along a vertical line (toolLine waypoints, 2 cm apart).
     const scene::RobotModel &model = *problem.robots[0].model;
     scene::Kinematics kinematics = scene::RobotInstance("mm1", problem.robots[0].model).makeKinematics();
     const scene::EndEffector &tool = model.endEffectors().front();
@@ -64,8 +65,15 @@ TEST(Planner, ThreePartTowerWithOneRobot)
         scene::interpolate(result.plan.robotTrajectories[0], task.end - 0.5, q);
         kinematics.update(q);
         const Eigen::Vector3d before = kinematics.toolPose(tool).translation();
-        EXPECT_NEAR(before.z() - atPlace.z(), 0.05, 0.01) << "place " << places;
-        EXPECT_LT((before - atPlace).head<2>().norm(), 0.01) << "place " << places;
+        EXPECT_NEAR(before.z() - atPlace.z(), 0.16 + 0.02, 0.005) << "place " << places;
+        for (int k = 0; k <= 20; ++k)
+        {
+            scene::interpolate(result.plan.robotTrajectories[0], task.end - 0.5 + 0.025 * k, q);
+            kinematics.update(q);
+            const Eigen::Vector3d p = kinematics.toolPose(tool).translation();
+            EXPECT_LT((p - atPlace).head<2>().norm(), 0.002) << "place " << places << " at " << k;
+            EXPECT_GE(p.z() - atPlace.z(), -1e-6) << "place " << places << " at " << k;
+        }
     }
     EXPECT_EQ(places, 3);
     const PlanMetrics &m = result.plan.metrics;

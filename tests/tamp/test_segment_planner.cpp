@@ -107,3 +107,30 @@ TEST(SegmentPlanner, AStartThatIsRunIntoGivesUpEarly)
         segments.plan(waiting, home, 0.5, goal, 7, keyframeSeconds, [] { return false; });
     EXPECT_TRUE(escaped.ok) << escaped.failure;
 }
+
+TEST(SegmentPlanner, AStartThatCannotMoveWithNoValidGoalGivesUpEarly)
+{
+    // Nothing runs into the waiting robot (planned from t = 0, the driver comes at t = 2 s), but
+    // the goal, 3 m away, must be reached by t = 0.05: no motion from the start fits into the time
+    // left, and no goal sample is reachable in time. Without a goal to connect to either, the
+    // search ends after a few hundred iterations instead of spending its budget.
+    DriveThrough world(false);
+    const int baseY = world.model->variableIndex("base_y");
+    ASSERT_GE(baseY, 0);
+    tamp::PlannerOptions options;
+    tamp::detail::SegmentPlanner segments(world.scene, options);
+    tamp::detail::SegmentGoal goal;
+    goal.tLo = 0.0;
+    goal.tHi = 0.05;
+    Eigen::VectorXd away = world.home;
+    away[baseY] = 3.0;
+    goal.configuration = away;
+    goal.workPoints = {Eigen::Vector3d(0.0, 3.0, 0.0)};
+    goal.iterationBudget = 8000;
+    const double keyframeSeconds = 0.0;
+    const tamp::detail::SegmentResult stuck =
+        segments.plan(world.waiting, world.home, 0.0, goal, 7, keyframeSeconds, [] { return false; });
+    EXPECT_FALSE(stuck.ok);
+    EXPECT_NE(stuck.failure.find("and no valid goal"), std::string::npos) << stuck.failure;
+    EXPECT_LT(stuck.stats.iterations, 2000) << stuck.failure;
+}

@@ -66,11 +66,10 @@ namespace stamp::keyframes
         /** Before the constrained solve, minimize the squared constraint violation with LBFGS from
             the random start (SLSQP alone stalls far from feasibility, measured). */
         bool feasibilityPhase{true};
-        /** Evaluations of that phase per restart [0, 1000]. 30 (was 60): the keyframes benchmark
-            (4 seeds, all four robots) keeps every success rate and cuts the median CPU time per
-            solve by 8-33 % (keyframes/README.md); the evaluations are the costly ones (every
-            collision row's signed distance), and SLSQP + the polish finish from there. */
-        int feasibilityEvaluations{30};
+        /** Evaluations of that phase per restart [0, 1000]. 30 would make each solve 8-33 % cheaper
+            at the same success rate (keyframes benchmark), but the first verified solutions are
+            worse ones: plan makespans 6-19 % longer (tower / wall, 3 seeds; keyframes/README.md). */
+        int feasibilityEvaluations{60};
         /** After the constrained phase, at most this many damped Gauss-Newton steps on the
             violated constraints (SLSQP often stops a few mm short; see keyframes/README.md) [0, 100]. */
         int polishIterations{10};

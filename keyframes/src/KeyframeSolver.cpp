@@ -1568,6 +1568,8 @@ namespace stamp::keyframes
                 failWith("giver and taker hold the part on the same face");
         }
         v.minDistance = std::numeric_limits<double>::infinity();
+        bool poseMessage = false;  // v.message is a tool-pose failure, worstPose its score
+        double worstPose = 0.0;
         for (const Slot &s : L.slots)
         {
             const std::size_t r = s.robot;
@@ -1585,8 +1587,20 @@ namespace stamp::keyframes
             v.maxPositionError = std::max(v.maxPositionError, pe);
             v.maxAngleError = std::max(v.maxAngleError, ae);
             if (pe > o.positionTolerance || ae > o.angleTolerance)
-                failWith(std::string("tool pose off at ") + toString(s.kind) + " (" + std::to_string(pe * 1000) +
-                         " mm, " + std::to_string(ae * 180 / kPi) + " deg)");
+            {
+                // Of several switches off, the message names the worst (in tolerances): a pick a
+                // few mm off after a place out of reach would blame the wrong switch.
+                const double score = std::max(pe / o.positionTolerance, ae / o.angleTolerance);
+                const std::string what = std::string("tool pose off at ") + toString(s.kind) + " (" +
+                                         std::to_string(pe * 1000) + " mm, " + std::to_string(ae * 180 / kPi) +
+                                         " deg)";
+                if (v.message.empty() || (poseMessage && score > worstPose))
+                {
+                    v.message = what;
+                    poseMessage = true;
+                    worstPose = score;
+                }
+            }
             // Plain collision checks in the world as it is at the switch time.
             P.stage(nullptr, s, true);
             const auto group = sub.world.robotGroups[r]->group();

@@ -35,6 +35,31 @@ TEST(KeyframeRobots, IiwaOnMobileBase)
     EXPECT_TRUE(v.ok) << v.message;
 }
 
+TEST(KeyframeRobots, VerifyNamesTheWorstToolPose)
+{
+    Scene s;
+    s.addRobot("mm", robotModel("mobile_manipulator"), "vacuum", pickPlaceRetract());
+    s.problem.part.X_world_part_start = at(1.0, -1.0, 0.075);
+    s.problem.part.X_world_part_goal = at(-1.0, 1.0, 0.075, 1.0);
+    KeyframeSolver solver;
+    std::mt19937_64 rng(4);
+    const auto kf = solver.solve(s.problem, SwitchTimes{{1, 2, 3}}, rng);
+    ASSERT_TRUE(kf.has_value()) << solver.lastStats().failure;
+    ASSERT_TRUE(solver.verify(s.problem, *kf).ok);
+    // The pick 2 cm off, the place 10 cm off (base moved along x): the place is the one named.
+    keyframes::Keyframes off = *kf;
+    off.configurations[0][0][0] += 0.02;
+    off.configurations[0][1][0] += 0.10;
+    const auto v = solver.verify(s.problem, off);
+    EXPECT_FALSE(v.ok);
+    EXPECT_NE(v.message.find("tool pose off at place (100.0"), std::string::npos) << v.message;
+    EXPECT_NEAR(v.maxPositionError, 0.10, 1e-9);
+    // Only the pick off: the pick.
+    off.configurations[0][1][0] -= 0.10;
+    const auto w = solver.verify(s.problem, off);
+    EXPECT_NE(w.message.find("tool pose off at pick (20.0"), std::string::npos) << w.message;
+}
+
 TEST(KeyframeRobots, CranePicksRaisedPartOnly)
 {
     Scene s;

@@ -352,7 +352,7 @@ int main(int argc, char **argv)
     planCmd->add_option("--csv-step", planArgs.csvStep, "s, time step of trajectories.csv")->capture_default_str();
     planCmd->add_flag("--write-failed", planArgs.writeFailed, "write the outputs of an unsolved run too (exit 1)");
     planCmd->add_flag("--place-from-above", planArgs.placeFromAbove,
-                      "approach every place from above: the search ends 5 cm over it, a straight move goes down (experimental)");
+                      "approach every place from above: the search ends with the part its height + 2 cm over its goal, the tool comes straight down (experimental)");
     planCmd->add_flag("-q,--quiet", planArgs.quiet, "no progress on stderr");
     planCmd->add_flag("-v,--verbose", planArgs.verbose,
                       "list every subproblem that failed on the way (stage and reason), also when solved");

@@ -85,11 +85,11 @@ namespace stamp::tamp
             the iterations that solution took (at least 50; STRRT's anytime mode) to find an
             earlier arrival; 0 returns the first solution [0, 10]. */
         double arrivalImprovement{0.5};
-        /** Approach every place from above: the space-time search ends at the keyframe solution's
-            retract configuration, then a straight move down reaches the place. Off by default
-            until measured on more seeds: on the wall with 10 robots (seed 1) it shortened the
-            first 18 bricks (makespan 47 -> 41 s, compute 81 -> 57 s) but the whole wall then hit
-            600 s at 33 of 36 bricks, where the default solves it in 258 s. */
+        /** Approach every place from above: the space-time search ends with the part its height
+            + 2 cm over its goal, then the tool comes straight down (scene::toolLine; the
+            solution's retract configuration when the arm cannot reach that high). Off by default:
+            on the wall with 10 robots (seeds 1-3) it lays the courses faster but crowds the wall,
+            makespan 85 / 80 / 99 s vs 91 / 92 / 90 s at 2-4x the compute (README). */
         bool placeFromAbove{false};
         double collisionResolution{0.01};    ///< rad or m, motion check step in joint space [1e-3, 0.1]
         /** m, clearance every planned motion keeps from everything it may not touch (round-off

@@ -6,6 +6,7 @@
 #include "SegmentPlanner.h"
 
 #include <stamp/tamp/AssemblyGraph.h>
+#include <stamp/tamp/BoxGeometry.h>
 
 #include <stamp/keyframes/KeyframeSampler.h>
 #include <stamp/scene/Scene.h>
@@ -168,7 +169,7 @@ namespace stamp::tamp
         scene::BodyId ground;
         std::unique_ptr<keyframes::OptimizingKeyframeSampler> sampler;
         std::unique_ptr<detail::SegmentPlanner> segments;
-        std::vector<std::unique_ptr<scene::Kinematics>> lineKinematics;  // per robot, for toolLine
+        std::vector<scene::Kinematics> lineKinematics;  // per robot, toolLine's workspace
         Clock::time_point started;
         PlanMetrics metrics;
         std::vector<TaskRecord> tasks;
@@ -242,6 +243,9 @@ namespace stamp::tamp
                             scene->world().setAllowedContact(b, ground);
             sampler = std::make_unique<keyframes::OptimizingKeyframeSampler>(options.seed, options.keyframes);
             segments = std::make_unique<detail::SegmentPlanner>(*scene, options);
+            lineKinematics.clear();
+            for (std::size_t r = 0; r < scene->numRobots(); ++r)
+                lineKinematics.push_back(scene->robot(r).makeKinematics());
             placeTime.assign(problem.building.parts.size(), kInf);
         }
 
@@ -366,12 +370,7 @@ namespace stamp::tamp
         double liftHeight(std::size_t part) const
         {
             const Part &p = problem.building.parts[part];
-            const Eigen::Vector3d half = 0.5 * partBoxSize(p.shape);
-            const Eigen::Matrix3d &R = p.X_world_goal.linear();
-            double height = 0.0;
-            for (int k = 0; k < 3; ++k)
-                height += 2.0 * std::abs(R(2, k)) * half[k];
-            return height + 0.02;
+            return 2.0 * boundingBox(p.shape, p.X_world_goal).worldHalfExtents().z() + 0.02;
         }
 
         /** The way down of a place from above, from its first configuration to \a place: the tool
@@ -381,12 +380,7 @@ namespace stamp::tamp
         std::vector<Eigen::VectorXd> descentTo(std::size_t r, const Eigen::VectorXd &place,
                                                const Eigen::VectorXd &retract, double lift)
         {
-            if (lineKinematics.size() != scene->numRobots())
-                lineKinematics.resize(scene->numRobots());
-            if (!lineKinematics[r])
-                lineKinematics[r] = std::make_unique<scene::Kinematics>(scene->robot(r).modelPtr(),
-                                                                        scene->robot(r).basePose());
-            const auto up = scene::toolLine(*lineKinematics[r], scene->endEffector(r), place,
+            const auto up = scene::toolLine(lineKinematics[r], scene->endEffector(r), place,
                                             Eigen::Vector3d(0.0, 0.0, lift));
             if (!up)
                 return {retract, place};

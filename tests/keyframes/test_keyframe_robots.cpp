@@ -8,6 +8,8 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <optional>
+#include <string>
 
 using namespace kftest;
 using keyframes::KeyframeSolver;
@@ -17,19 +19,27 @@ using keyframes::TaskKind;
 namespace
 {
     const Eigen::Vector3d kBrick(0.5, 0.25, 0.15);
-}
+
+    /** One vacuum robot of \a model picks the part at (1, -1) on the floor and places it at
+        \a goal; pick / place / retract at t = 1 / 2 / 3. */
+    std::optional<keyframes::Keyframes> solveFloorToFloor(Scene &s, KeyframeSolver &solver, const std::string &model,
+                                                          const Eigen::Isometry3d &goal, unsigned seed)
+    {
+        s.addRobot(model + "1", robotModel(model), "vacuum", pickPlaceRetract());
+        s.problem.part.X_world_part_start = at(1.0, -1.0, 0.075);
+        s.problem.part.X_world_part_goal = goal;
+        std::mt19937_64 rng(seed);
+        return solver.solve(s.problem, SwitchTimes{{1, 2, 3}}, rng);
+    }
+}  // namespace
 
 TEST(KeyframeRobots, IiwaOnMobileBase)
 {
-    Scene s;
-    s.addRobot("iiwa1", robotModel("iiwa_mobile"), "vacuum", pickPlaceRetract());
-    s.problem.part.X_world_part_start = at(1.0, -1.0, 0.075);
-    s.problem.part.X_world_part_goal = at(-1.0, 1.5, 0.075, 1.0);
     // 10 DoF, default options: the Gauss-Newton polish after SLSQP (Options::polishIterations)
     // replaced the 250-evaluation feasibility phase this case needed before.
+    Scene s;
     KeyframeSolver solver;
-    std::mt19937_64 rng(2);
-    const auto kf = solver.solve(s.problem, SwitchTimes{{1, 2, 3}}, rng);
+    const auto kf = solveFloorToFloor(s, solver, "iiwa_mobile", at(-1.0, 1.5, 0.075, 1.0), 2);
     ASSERT_TRUE(kf.has_value()) << solver.lastStats().failure;
     const auto v = solver.verify(s.problem, *kf);
     EXPECT_TRUE(v.ok) << v.message;
@@ -38,12 +48,8 @@ TEST(KeyframeRobots, IiwaOnMobileBase)
 TEST(KeyframeRobots, VerifyNamesTheWorstToolPose)
 {
     Scene s;
-    s.addRobot("mm", robotModel("mobile_manipulator"), "vacuum", pickPlaceRetract());
-    s.problem.part.X_world_part_start = at(1.0, -1.0, 0.075);
-    s.problem.part.X_world_part_goal = at(-1.0, 1.0, 0.075, 1.0);
     KeyframeSolver solver;
-    std::mt19937_64 rng(4);
-    const auto kf = solver.solve(s.problem, SwitchTimes{{1, 2, 3}}, rng);
+    const auto kf = solveFloorToFloor(s, solver, "mobile_manipulator", at(-1.0, 1.0, 0.075, 1.0), 4);
     ASSERT_TRUE(kf.has_value()) << solver.lastStats().failure;
     ASSERT_TRUE(solver.verify(s.problem, *kf).ok);
     // The pick 2 cm off, the place 10 cm off (base moved along x): the place is the one named.

@@ -48,6 +48,23 @@ namespace
             end[baseX] = -3.0;
             scene.timeline().appendTrajectory(driver, {1.0, 3.0}, {home, end});
         }
+
+        /** The waiting robot's goal: 3 m away along y, reached within [tLo, tHi], 8000 iterations. */
+        tamp::detail::SegmentGoal goalAway(double tLo, double tHi) const
+        {
+            const int baseY = model->variableIndex("base_y");
+            if (baseY < 0)
+                throw std::runtime_error("mobile_manipulator has no base_y");
+            tamp::detail::SegmentGoal goal;
+            goal.tLo = tLo;
+            goal.tHi = tHi;
+            Eigen::VectorXd away = home;
+            away[baseY] = 3.0;
+            goal.configuration = away;
+            goal.workPoints = {Eigen::Vector3d(0.0, 3.0, 0.0)};
+            goal.iterationBudget = 8000;
+            return goal;
+        }
     };
 }  // namespace
 
@@ -81,19 +98,10 @@ TEST(SegmentPlanner, AStartThatIsRunIntoGivesUpEarly)
     scene::Scene &scene = world.scene;
     const Eigen::VectorXd &home = world.home;
     const std::size_t waiting = world.waiting;
-    const int baseY = world.model->variableIndex("base_y");
-    ASSERT_GE(baseY, 0);
 
     tamp::PlannerOptions options;
     tamp::detail::SegmentPlanner segments(scene, options);
-    tamp::detail::SegmentGoal goal;
-    goal.tLo = 1.85;
-    goal.tHi = std::numeric_limits<double>::infinity();
-    Eigen::VectorXd away = home;
-    away[baseY] = 3.0;
-    goal.configuration = away;
-    goal.workPoints = {Eigen::Vector3d(0.0, 3.0, 0.0)};
-    goal.iterationBudget = 8000;
+    tamp::detail::SegmentGoal goal = world.goalAway(1.85, std::numeric_limits<double>::infinity());
     const double keyframeSeconds = 0.0;
     const tamp::detail::SegmentResult hemmed =
         segments.plan(waiting, home, 1.85, goal, 7, keyframeSeconds, [] { return false; });
@@ -115,18 +123,9 @@ TEST(SegmentPlanner, AStartThatCannotMoveWithNoValidGoalGivesUpEarly)
     // left, and no goal sample is reachable in time. Without a goal to connect to either, the
     // search ends after a few hundred iterations instead of spending its budget.
     DriveThrough world(false);
-    const int baseY = world.model->variableIndex("base_y");
-    ASSERT_GE(baseY, 0);
     tamp::PlannerOptions options;
     tamp::detail::SegmentPlanner segments(world.scene, options);
-    tamp::detail::SegmentGoal goal;
-    goal.tLo = 0.0;
-    goal.tHi = 0.05;
-    Eigen::VectorXd away = world.home;
-    away[baseY] = 3.0;
-    goal.configuration = away;
-    goal.workPoints = {Eigen::Vector3d(0.0, 3.0, 0.0)};
-    goal.iterationBudget = 8000;
+    const tamp::detail::SegmentGoal goal = world.goalAway(0.0, 0.05);
     const double keyframeSeconds = 0.0;
     const tamp::detail::SegmentResult stuck =
         segments.plan(world.waiting, world.home, 0.0, goal, 7, keyframeSeconds, [] { return false; });

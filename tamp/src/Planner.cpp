@@ -2,6 +2,7 @@
 // Alg. 1 (the decomposition with backtracking) and Alg. 2 (one subproblem) of the paper.
 #include <stamp/tamp/Planner.h>
 
+#include "FloorMap.h"
 #include "PlannerSupport.h"
 #include "SegmentPlanner.h"
 
@@ -15,6 +16,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <iomanip>
 #include <limits>
 #include <map>
 #include <numeric>
@@ -188,11 +190,51 @@ namespace stamp::tamp
         std::string currentNode;
         std::set<std::pair<std::string, std::size_t>> unmovableAt;
         PlanStatus abortStatus{PlanStatus::Solved};  // TimeLimit / Cancelled once stop() fired
+        // Per robot, where its base can drive once the whole building stands (nullopt: not a
+        // mobile base); depends on the problem only.
+        std::vector<std::optional<detail::FloorMap>> floorMaps;
 
         Impl(Problem p, PlannerOptions o) : problem(std::move(p)), options(std::move(o))
         {
             problem.validate();
             graph = std::make_unique<AssemblyGraph>(assemblyGraph(problem));
+            buildFloorMaps();
+        }
+
+        /** The floor maps of the finished building: every part at its goal, the static bodies
+            (boxes and cylinders; other shapes are left out, which only makes the map optimistic). */
+        void buildFloorMaps()
+        {
+            std::vector<OrientedBox> obstacles;
+            for (const Part &part : problem.building.parts)
+                obstacles.push_back(part.goalBox());
+            for (const StaticBody &body : problem.statics)
+                for (const scene::PlacedShape &shape : body.shapes)
+                    if (shape.shape.type == scene::Shape::Type::Box || shape.shape.type == scene::Shape::Type::Cylinder)
+                        obstacles.push_back(boundingBox(shape.shape, body.X_world_body * shape.X_parent_shape));
+            std::vector<Eigen::Vector2d> homes;
+            for (std::size_t r = 0; r < problem.robots.size(); ++r)
+                homes.push_back(basePosition(r, problem.robots[r].initialConfiguration()).head<2>());
+            floorMaps.clear();
+            for (const RobotSetup &robot : problem.robots)
+            {
+                const std::optional<detail::BaseColumn> column = detail::chassisColumn(*robot.model, robot.X_world_base);
+                if (column)
+                    floorMaps.emplace_back(detail::FloorMap(obstacles, *column, homes));
+                else
+                    floorMaps.emplace_back(std::nullopt);
+            }
+        }
+
+        /** Whether robot r's base at q can still drive back to where it started once the whole
+            building stands. A robot left resting where it cannot (inside the well's ring) is
+            shut in for good when the last gap closes: nothing can send it home then. */
+        bool canDriveHomeFrom(std::size_t r, const Eigen::VectorXd &q) const
+        {
+            if (!floorMaps[r])
+                return true;
+            return floorMaps[r]->connected(basePosition(r, q).head<2>(),
+                                           basePosition(r, problem.robots[r].initialConfiguration()).head<2>());
         }
 
         std::string robotName(std::size_t r) const { return problem.robots[r].name; }
@@ -833,7 +875,9 @@ namespace stamp::tamp
                 if (base.yaw >= 0)
                     qBack[base.yaw] = qStart[base.yaw];
                 qBack = model.clampToLimits(qBack);
-                if (!scene->robotInCollisionAt(r, qBack, 0.0, options.clearance))
+                // Backing off away from a part placed from inside an enclosure (the well's ring)
+                // leads further in; that spot is no place to stay.
+                if (canDriveHomeFrom(r, qBack) && !scene->robotInCollisionAt(r, qBack, 0.0, options.clearance))
                     candidates.push_back(qBack);
             }
             else
@@ -915,11 +959,11 @@ namespace stamp::tamp
             has them, else the fixed base pose. */
         Eigen::Vector3d basePosition(std::size_t r, const Eigen::VectorXd &q) const
         {
-            const detail::BaseJoints base = detail::baseJoints(scene->robot(r).model());
+            const detail::BaseJoints base = detail::baseJoints(*problem.robots[r].model);
             Eigen::Vector3d local = Eigen::Vector3d::Zero();
             if (base.mobile())
                 local << q[base.x], q[base.y], 0.0;
-            return scene->robot(r).basePose() * local;
+            return problem.robots[r].X_world_base * local;
         }
 
         std::uint32_t nextSeed()
@@ -1245,9 +1289,18 @@ namespace stamp::tamp
             for (const RobotTasks &rt : choice.sequence.robots)
             {
                 std::string why;
-                if (leave(rt.robot, choice.part) || segments->holdClear(rt.robot, &why))
-                    continue;
-                return reject("path", robotName(rt.robot) + " would end in the way of later motion (" + why + ")");
+                if (!leave(rt.robot, choice.part) && !segments->holdClear(rt.robot, &why))
+                    return reject("path", robotName(rt.robot) + " would end in the way of later motion (" + why + ")");
+                const scene::Timeline &timeline = scene->timeline();
+                const Eigen::VectorXd rest = timeline.robotConfigurationAt(rt.robot, timeline.plannedUntil(rt.robot));
+                if (!canDriveHomeFrom(rt.robot, rest))
+                {
+                    const Eigen::Vector3d at = basePosition(rt.robot, rest);
+                    std::ostringstream where;
+                    where << robotName(rt.robot) << " would rest at (" << std::fixed << std::setprecision(2) << at.x()
+                          << ", " << at.y() << "), where the finished building shuts it in (no way out found)";
+                    return reject("path", where.str());
+                }
             }
             std::string touching;
             if (!newSampleTimesClear(before, &touching))

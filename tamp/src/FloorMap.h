@@ -1,0 +1,72 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Where a mobile base can still drive once the building stands: a grid over the floor, cells a
+// base column cannot stand on blocked by the parts' goal boxes and the static bodies, free cells
+// grouped into connected components. The planner (tamp/src/Planner.cpp) uses it so that no robot
+// is left resting where the finished building will shut it in (inside the well's ring: nothing
+// can send it home then, and the planner would cycle through the remaining parts until its time
+// limit).
+#pragma once
+
+#include <stamp/scene/RobotModel.h>
+#include <stamp/tamp/BoxGeometry.h>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <optional>
+#include <vector>
+
+namespace stamp::tamp::detail
+{
+    /** \brief A vertical disc column (world frame) inside a mobile base's chassis, centred on the
+        base's (x, y) joints: wherever the base stands and however it is turned, this column is
+        part of it. A lower bound of the base's footprint, so a map built from it never calls a
+        passage closed that the base could drive through. */
+    struct BaseColumn
+    {
+        double radius{0.0};
+        double bottom{0.0};  ///< world z
+        double top{0.0};     ///< world z
+    };
+
+    /** \brief The largest such column of one chassis shape (a box or a vertical cylinder of a link
+        that only the base joints move) of a robot with "*base_x" / "*base_y" joints whose base
+        frame is X_world_base; nullopt for robots without a mobile base or with no such shape. */
+    std::optional<BaseColumn> chassisColumn(const scene::RobotModel &model, const Eigen::Isometry3d &X_world_base);
+
+    /** \brief Floor connectivity for one base column among fixed obstacles (oriented boxes).
+        Cells are free when the column stood at the cell centre with its radius shrunk by half a
+        cell diagonal clears every obstacle reaching into its height; 8-connected free cells form a
+        component. The shrink makes the map optimistic: any continuous motion of the true column
+        among the obstacles passes through free, neighbouring cells, so "not connected" here means
+        no motion exists. */
+    class FloorMap
+    {
+    public:
+        /** The grid covers the obstacles' footprints and \a mustCover, grown by a margin so that
+            its border ring is free and connected (points outside it belong to that ring).
+            \throws std::invalid_argument for a cell size <= 0 or a column radius <= 0. */
+        FloorMap(const std::vector<OrientedBox> &obstacles, const BaseColumn &column,
+                 const std::vector<Eigen::Vector2d> &mustCover, double cellSize = 0.05);
+
+        /** Whether the column can stand at p (grid resolution). */
+        bool free(const Eigen::Vector2d &p) const;
+        /** Whether a motion of the column from a to b may exist: a and b in one component. A point
+            on a blocked cell (the base overlaps where a part will stand) takes the components of
+            the free cells within the column radius + one cell of it; with none (deep inside a
+            part's footprint) the map cannot tell and says true. */
+        bool connected(const Eigen::Vector2d &a, const Eigen::Vector2d &b) const;
+        std::size_t numComponents() const { return numComponents_; }
+
+    private:
+        long cellIndex(const Eigen::Vector2d &p) const;
+        std::vector<int> componentsNear(const Eigen::Vector2d &p) const;
+
+        Eigen::Vector2d origin_;  // centre of cell (0, 0)
+        double cell_{0.05};
+        double radius_{0.0};
+        long nx_{0}, ny_{0};
+        std::vector<int> label_;  // -1 blocked, else the component
+        std::size_t numComponents_{0};
+    };
+}  // namespace stamp::tamp::detail

@@ -1,0 +1,132 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Floor connectivity of a mobile base among the finished building (tamp/src/FloorMap.h).
+#include "FloorMap.h"
+
+#include <stamp/scene/RobotModel.h>
+#include <stamp/tamp/Building.h>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace stamp::tamp::detail
+{
+    namespace
+    {
+        constexpr double kPi = 3.14159265358979323846;
+
+        std::shared_ptr<const scene::RobotModel> model(const std::string &name)
+        {
+            return scene::RobotModel::loadFile(std::string(STAMP_RESOURCE_DIR) + "/robots/" + name + ".urdf");
+        }
+
+        /** A ring of `segments` upright boxes (inner radius 1 m, 0.15 m thick, 0.25 m high) like
+            the well's first course, without the segments in `missing`. */
+        std::vector<OrientedBox> ring(int segments, const std::vector<int> &missing, double bottom = 0.0)
+        {
+            std::vector<OrientedBox> boxes;
+            const double step = 2.0 * kPi / segments;
+            for (int j = 0; j < segments; ++j)
+            {
+                if (std::find(missing.begin(), missing.end(), j) != missing.end())
+                    continue;
+                OrientedBox box;
+                const double mid = (j + 0.5) * step;
+                box.half = Eigen::Vector3d(std::sin(0.5 * step), 0.075, 0.125);
+                box.X_world_box.linear() = Eigen::AngleAxisd(mid - 0.5 * kPi, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+                box.X_world_box.translation() =
+                    Eigen::Vector3d((std::cos(0.5 * step) + 0.075) * std::cos(mid),
+                                    (std::cos(0.5 * step) + 0.075) * std::sin(mid), bottom + 0.125);
+                boxes.push_back(box);
+            }
+            return boxes;
+        }
+
+        const BaseColumn kColumn{0.25, 0.0, 0.3};  // the mobile manipulator's chassis
+        const Eigen::Vector2d kInside(0.2, -0.3), kOutside(2.0, 1.0);
+    }  // namespace
+
+    TEST(ChassisColumn, IsTheInscribedDiscOfTheMobileBase)
+    {
+        const auto column = chassisColumn(*model("mobile_manipulator"), Eigen::Isometry3d::Identity());
+        ASSERT_TRUE(column.has_value());
+        EXPECT_NEAR(column->radius, 0.25, 1e-9);  // 0.5 x 0.5 m chassis box
+        EXPECT_NEAR(column->bottom, 0.0, 1e-9);
+        EXPECT_NEAR(column->top, 0.3, 1e-9);
+
+        const auto iiwa = chassisColumn(*model("iiwa_mobile"), Eigen::Isometry3d::Identity());
+        ASSERT_TRUE(iiwa.has_value());
+        EXPECT_NEAR(iiwa->radius, 0.275, 1e-9);  // 0.7 x 0.55 m
+        EXPECT_NEAR(iiwa->top, 0.45, 1e-9);
+
+        Eigen::Isometry3d raised = Eigen::Isometry3d::Identity();
+        raised.translation() = Eigen::Vector3d(1.0, 2.0, 0.5);
+        EXPECT_NEAR(chassisColumn(*model("mobile_manipulator"), raised)->top, 0.8, 1e-9);
+    }
+
+    TEST(ChassisColumn, NoneForAFixedArm)
+    {
+        EXPECT_FALSE(chassisColumn(*model("panda"), Eigen::Isometry3d::Identity()).has_value());
+    }
+
+    TEST(FloorMap, AClosedRingShutsTheInsideOff)
+    {
+        const FloorMap closed(ring(13, {}), kColumn, {kOutside});
+        EXPECT_TRUE(closed.free(kInside));
+        EXPECT_TRUE(closed.free(kOutside));
+        EXPECT_FALSE(closed.connected(kInside, kOutside));
+        EXPECT_TRUE(closed.connected(kOutside, Eigen::Vector2d(-2.5, 0.3)));
+        EXPECT_TRUE(closed.connected(kInside, Eigen::Vector2d(-0.4, 0.4)));
+        EXPECT_FALSE(closed.free(Eigen::Vector2d(1.05, 0.3)));  // on the ring
+        // Points beyond the grid are outside.
+        EXPECT_TRUE(closed.connected(kOutside, Eigen::Vector2d(50.0, -40.0)));
+        EXPECT_EQ(closed.numComponents(), 2u);
+    }
+
+    TEST(FloorMap, AGapWideEnoughForTheBaseConnects)
+    {
+        // Two adjacent segments missing: 0.96 m of chord, room for the 0.5 m column.
+        EXPECT_TRUE(FloorMap(ring(13, {4, 5}), kColumn, {kOutside}).connected(kInside, kOutside));
+        // A narrow column (0.1 m) passes where one segment (0.48 m) is missing.
+        const BaseColumn thin{0.1, 0.0, 0.3};
+        EXPECT_TRUE(FloorMap(ring(13, {7}), thin, {kOutside}).connected(kInside, kOutside));
+        EXPECT_FALSE(FloorMap(ring(13, {}), thin, {kOutside}).connected(kInside, kOutside));
+    }
+
+    TEST(FloorMap, ObstaclesAboveOrBelowTheColumnDoNotBlock)
+    {
+        // A ring resting at 0.3 m or higher: the 0.3 m chassis drives under it.
+        EXPECT_TRUE(FloorMap(ring(13, {}, 0.3), kColumn, {kOutside}).connected(kInside, kOutside));
+        // A slab under the floor (the ground) blocks nothing.
+        OrientedBox ground;
+        ground.half = Eigen::Vector3d(100.0, 100.0, 0.05);
+        ground.X_world_box.translation() = Eigen::Vector3d(0.0, 0.0, -0.05);
+        std::vector<OrientedBox> withGround = ring(13, {4, 5});
+        withGround.push_back(ground);
+        const FloorMap map(withGround, kColumn, {kOutside});
+        EXPECT_TRUE(map.free(kInside));
+        EXPECT_TRUE(map.connected(kInside, kOutside));
+    }
+
+    TEST(FloorMap, APointOnABlockedCellTakesTheComponentsAroundIt)
+    {
+        const FloorMap closed(ring(13, {}), kColumn, {kOutside});
+        // A base standing just inside the ring overlaps it on the map; it is still inside.
+        const Eigen::Vector2d nearInner(0.85, 0.0), nearOuter(1.3, 0.0);
+        EXPECT_FALSE(closed.free(nearInner));
+        EXPECT_FALSE(closed.free(nearOuter));
+        EXPECT_TRUE(closed.connected(nearInner, kInside));
+        EXPECT_FALSE(closed.connected(nearInner, kOutside));
+        EXPECT_TRUE(closed.connected(nearOuter, kOutside));
+    }
+
+    TEST(FloorMap, RejectsBadSizes)
+    {
+        EXPECT_THROW(FloorMap(ring(13, {}), kColumn, {}, 0.0), std::invalid_argument);
+        EXPECT_THROW(FloorMap(ring(13, {}), BaseColumn{0.0, 0.0, 0.3}, {}), std::invalid_argument);
+    }
+}  // namespace stamp::tamp::detail

@@ -100,6 +100,8 @@ namespace stamp::tamp
             std::function<std::optional<Eigen::VectorXd>(double)> inner;
             std::shared_ptr<keyframes::GoalSamplerState> state;
             std::function<bool(const keyframes::Keyframes &, double)> accept;  // e.g. the partner can make it
+            // Non-empty: why a solution is no good (unlike accept, leaves the spacing of solves).
+            std::function<std::string(const keyframes::Keyframes &)> veto;
             std::function<std::string()> solverFailure;  // why the last keyframe solve failed
             std::function<void()> afterSolve;            // the solver moved bodies: see Scene::invalidatePoses
             unsigned int maxSolves{6};
@@ -136,15 +138,17 @@ namespace stamp::tamp
                 afterSolve();
                 *keyframeSeconds += secondsSince(t0);
                 ++*keyframeSolves;
-                if (q && state->lastKeyframes && (!accept || accept(*state->lastKeyframes, t)))
+                const std::string vetoed = q && state->lastKeyframes && veto ? veto(*state->lastKeyframes) : std::string();
+                if (q && state->lastKeyframes && vetoed.empty() && (!accept || accept(*state->lastKeyframes, t)))
                 {
                     consecutiveFailures = 0;
                     found.emplace_back(*q, *state->lastKeyframes);
                     return q;
                 }
                 ++consecutiveFailures;
-                lastFailure = q ? "the handover partner cannot arrive in time"
-                                : "no keyframes" + (solverFailure ? " (" + solverFailure() + ")" : std::string());
+                lastFailure = !q ? "no keyframes" + (solverFailure ? " (" + solverFailure() + ")" : std::string())
+                              : !vetoed.empty() ? vetoed
+                                                : "the handover partner cannot arrive in time";
                 if (found.empty())
                     return std::nullopt;
                 return found[(reuse++) % found.size()].first;
@@ -193,6 +197,8 @@ namespace stamp::tamp
         // Per robot, where its base can drive once the whole building stands (nullopt: not a
         // mobile base); depends on the problem only.
         std::vector<std::optional<detail::FloorMap>> floorMaps;
+        std::vector<std::optional<detail::BaseColumn>> columns;  // per robot, see chassisColumn
+        std::vector<OrientedBox> staticObstacles;                // boxes and cylinders of the statics
 
         Impl(Problem p, PlannerOptions o) : problem(std::move(p)), options(std::move(o))
         {
@@ -205,25 +211,47 @@ namespace stamp::tamp
             (boxes and cylinders; other shapes are left out, which only makes the map optimistic). */
         void buildFloorMaps()
         {
-            std::vector<OrientedBox> obstacles;
-            for (const Part &part : problem.building.parts)
-                obstacles.push_back(part.goalBox());
+            staticObstacles.clear();
             for (const StaticBody &body : problem.statics)
                 for (const scene::PlacedShape &shape : body.shapes)
                     if (shape.shape.type == scene::Shape::Type::Box || shape.shape.type == scene::Shape::Type::Cylinder)
-                        obstacles.push_back(boundingBox(shape.shape, body.X_world_body * shape.X_parent_shape));
-            std::vector<Eigen::Vector2d> homes;
-            for (std::size_t r = 0; r < problem.robots.size(); ++r)
-                homes.push_back(basePosition(r, problem.robots[r].initialConfiguration()).head<2>());
+                        staticObstacles.push_back(boundingBox(shape.shape, body.X_world_body * shape.X_parent_shape));
+            std::vector<OrientedBox> obstacles = staticObstacles;
+            for (const Part &part : problem.building.parts)
+                obstacles.push_back(part.goalBox());
+            columns.clear();
             floorMaps.clear();
             for (const RobotSetup &robot : problem.robots)
             {
-                const std::optional<detail::BaseColumn> column = detail::chassisColumn(*robot.model, robot.X_world_base);
-                if (column)
-                    floorMaps.emplace_back(detail::FloorMap(obstacles, *column, homes));
+                columns.push_back(detail::chassisColumn(*robot.model, robot.X_world_base));
+                if (columns.back())
+                    floorMaps.emplace_back(detail::FloorMap(obstacles, *columns.back(), homeBases()));
                 else
                     floorMaps.emplace_back(std::nullopt);
             }
+        }
+
+        std::vector<Eigen::Vector2d> homeBases() const
+        {
+            std::vector<Eigen::Vector2d> homes;
+            for (std::size_t r = 0; r < problem.robots.size(); ++r)
+                homes.push_back(basePosition(r, problem.robots[r].initialConfiguration()).head<2>());
+            return homes;
+        }
+
+        /** Per robot of \a robots with a mobile base, the floor map of the building as it will
+            stand once \a part is placed (the parts placed so far, the part, the statics). */
+        std::map<std::size_t, detail::FloorMap> floorMapsWith(std::size_t part, const std::vector<std::size_t> &robots) const
+        {
+            std::vector<OrientedBox> obstacles = staticObstacles;
+            for (std::size_t p = 0; p < problem.building.parts.size(); ++p)
+                if (p == part || std::isfinite(placeTime[p]))
+                    obstacles.push_back(problem.building.parts[p].goalBox());
+            std::map<std::size_t, detail::FloorMap> maps;
+            for (std::size_t r : robots)
+                if (columns[r])
+                    maps.emplace(r, detail::FloorMap(obstacles, *columns[r], homeBases()));
+            return maps;
         }
 
         /** Whether robot r's base at q can still drive back to where it started once the whole
@@ -467,6 +495,24 @@ namespace stamp::tamp
                 return attempt;
             }
             const double placeFrom = clear.from;
+            // A robot whose subproblem ends where it could not drive home from once the part
+            // stands (it placed the part that closes a ring from inside) is shut in for good:
+            // such keyframes are no solution.
+            const std::map<std::size_t, detail::FloorMap> mapsWithPart = floorMapsWith(part, movers);
+            const auto shutIn = [this, &mapsWithPart, &sequence](const keyframes::Keyframes &kf) -> std::string {
+                for (std::size_t k = 0; k < sequence.robots.size(); ++k)
+                {
+                    const std::size_t robot = sequence.robots[k].robot;
+                    const auto map = mapsWithPart.find(robot);
+                    if (map == mapsWithPart.end() || kf.configurations[k].empty())
+                        continue;
+                    const Eigen::VectorXd &last = kf.configurations[k].back();
+                    const Eigen::VectorXd home = problem.robots[robot].initialConfiguration();
+                    if (!map->second.connected(basePosition(robot, last).head<2>(), basePosition(robot, home).head<2>()))
+                        return robotName(robot) + " would end its tasks shut in by the building";
+                }
+                return std::string();
+            };
 
             // Nominal switch times (Sec. IV-B: sampled, then moved by the goal sampler to the
             // times the space-time planner asks for). A handover's give and take share a time.
@@ -573,6 +619,7 @@ namespace stamp::tamp
                     recorder.keyframeSolves = &metrics.keyframeSolves;
                     recorder.solverFailure = [this] { return sampler->solver().lastStats().failure; };
                     recorder.afterSolve = [this] { scene->invalidatePoses(); };
+                    recorder.veto = shutIn;
                     if (kind == TaskKind::HandoverGive)
                     {
                         // The taker must be able to reach its take configuration by then.

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cmath>
 
 #include <ompl/util/Console.h>
 
@@ -242,6 +243,73 @@ TEST(Planner, BacktracksWhenTheGreedyOrderBlocksItself)
     ASSERT_TRUE(result.solved()) << describe(result);
     EXPECT_GE(result.plan.metrics.backtracks, 1);
     EXPECT_EQ(result.plan.placementOrder, (std::vector<std::size_t>{1, 0}));
+}
+
+TEST(Planner, NoRobotStaysWhereTheFinishedBuildingShutsItIn)
+{
+    // A ring of static segments (inner radius 2.2 m, knee high) with one slot open; the part
+    // "gap" closes it, the brick "core" goes to the centre (lower id: the tied heuristic tries it
+    // first). A robot drives in to place the core; every robot must end outside: one that backs
+    // off further in after the core while the other closes the gap, or that places the gap from
+    // inside, is shut in for good. Alone and with two robots.
+    constexpr int kSlots = 13;
+    constexpr double kInner = 2.2, kThick = 0.15, kHigh = 0.25;
+    const double step = 2.0 * M_PI / kSlots, chord = 2.0 * kInner * std::sin(0.5 * step);
+    const auto slotPose = [&](int j) {
+        const double mid = (j + 0.5) * step, r = kInner * std::cos(0.5 * step) + 0.5 * kThick;
+        return at(r * std::cos(mid), r * std::sin(mid), 0.5 * kHigh, mid - 0.5 * M_PI);
+    };
+    Problem problem;
+    problem.name = "enclosure";
+    Part core;
+    core.name = "core";
+    core.id = 0;
+    core.shape = scene::Shape::box(Eigen::Vector3d(0.4, 0.25, 0.15));
+    core.X_world_goal = at(0.0, 0.0, 0.075);
+    core.X_world_start = at(3.4, -1.0, 0.075);
+    Part gap;
+    gap.name = "gap";
+    gap.id = 1;
+    gap.shape = scene::Shape::box(Eigen::Vector3d(chord, kThick, kHigh));
+    gap.X_world_goal = slotPose(0);
+    gap.X_world_start = at(3.4, 1.6, 0.5 * kHigh);
+    problem.building.name = "enclosure";
+    problem.building.parts = {core, gap};
+    for (int j = 1; j < kSlots; ++j)
+    {
+        StaticBody segment;
+        segment.name = "ring_" + std::to_string(j);
+        scene::PlacedShape shape;
+        shape.shape = scene::Shape::box(Eigen::Vector3d(chord, kThick, kHigh));
+        segment.shapes = {shape};
+        segment.X_world_body = slotPose(j);
+        problem.statics.push_back(segment);
+    }
+    problem.robots.push_back(mobileManipulator("mm1", 3.6, 0.3, M_PI));
+
+    const double outer = kInner + kThick;
+    int runs = 0;
+    for (unsigned int seed : {1u, 2u, 3u, 4u, 5u, 6u, 7u, 8u})
+    {
+        if (seed == 5u)
+            problem.robots.push_back(mobileManipulator("mm2", 3.2, -2.2, 0.5 * M_PI));
+        PlannerOptions options;
+        options.seed = seed;
+        options.timeLimit = 120.0;
+        const PlanResult result = plan(problem, options);
+        printMetrics("enclosure", result);
+        ASSERT_TRUE(result.solved()) << "seed " << seed << ": " << describe(result);
+        EXPECT_EQ(result.plan.placementOrder, (std::vector<std::size_t>{0, 1})) << "seed " << seed;
+        for (std::size_t r = 0; r < problem.robots.size(); ++r)
+        {
+            const Eigen::VectorXd &last = result.plan.robotTrajectories[r].positions.back();
+            EXPECT_GT(std::hypot(last[0], last[1]), outer) << "seed " << seed << ": " << problem.robots[r].name
+                                                           << " ends inside the ring at (" << last[0] << ", "
+                                                           << last[1] << ")";
+        }
+        ++runs;
+    }
+    EXPECT_EQ(runs, 8);
 }
 
 TEST(Planner, HandoverArmToCraneWhenNeitherCanAlone)

@@ -5,7 +5,9 @@ description: "pavilion of 113 distinct cassettes on a barrel vault (3.6 x 4.0 m,
 building: pavilion
 supply:
   # outside the vault's corners (2.7 m from the centre)
-  spiral: {base_radius: 4.2, radial_step: 0.02, gap: 0.1}
+  # in the order the parts are wanted: the feet rows first, each turn mostly picked empty before the
+  # parts behind it are needed
+  spiral: {base_radius: 4.2, radial_step: 0.02, gap: 0.1, order: assembly}
 robots:
   - type: mobile_manipulator
     count: 4

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include <stamp/tamp/Building.h>
+#include <stamp/tamp/AssemblyGraph.h>
 
 #include <algorithm>
 #include <cmath>
@@ -142,12 +143,21 @@ namespace stamp::tamp
                 return 2;
             return (!starts.empty() && near(starts.back())) ? 1 : 0;
         };
+        std::vector<std::size_t> order;
+        if (spiral.assemblyOrder)
+            order = AssemblyGraph(building).greedyOrder();
+        std::vector<char> listed(building.parts.size(), 0);
+        for (std::size_t i : order)
+            listed[i] = 1;
         for (std::size_t i = 0; i < building.parts.size(); ++i)
+            if (!listed[i])
+                order.push_back(i);
+        for (std::size_t k = 0; k < order.size(); ++k)
         {
-            Part &part = building.parts[i];
+            Part &part = building.parts[order[k]];
             const double length = supplyFootprint(part, spiral.upright).first;
-            radius = std::max(radius, spiral.baseRadius + spiral.radialStepPerPart * static_cast<double>(i));
-            if (i > 0)
+            radius = std::max(radius, spiral.baseRadius + spiral.radialStepPerPart * static_cast<double>(k));
+            if (k > 0)
             {
                 // Chord between consecutive centres = half lengths + gap (parts lie along the tangent).
                 const double chord = 0.5 * (prevLength + length) + spiral.gap;

@@ -287,7 +287,7 @@ namespace stamp::tamp
                 in.fail(node, "supply", "expected 'keep' or a mapping with 'spiral'");
             const YAML::Node s = node["spiral"];
             const std::string f = "supply.spiral";
-            in.checkMap(s, f, {"centre", "base_radius", "radial_step", "gap", "start_angle", "orientation"});
+            in.checkMap(s, f, {"centre", "base_radius", "radial_step", "gap", "start_angle", "orientation", "order"});
             SupplySpiral spiral;
             if (s["centre"])
                 spiral.centre = in.vector(s["centre"], Reader::sub(f, "centre"), 2);
@@ -306,6 +306,13 @@ namespace stamp::tamp
                 if (o != "flat" && o != "upright")
                     in.fail(s["orientation"], Reader::sub(f, "orientation"), "'" + o + "': expected flat or upright");
                 spiral.upright = o == "upright";
+            }
+            if (s["order"])
+            {
+                const std::string o = in.string(s["order"], Reader::sub(f, "order"));
+                if (o != "parts" && o != "assembly")
+                    in.fail(s["order"], Reader::sub(f, "order"), "'" + o + "': expected parts or assembly");
+                spiral.assemblyOrder = o == "assembly";
             }
             rule.spiral = spiral;
             return rule;

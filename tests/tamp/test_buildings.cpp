@@ -207,6 +207,45 @@ TEST(Buildings, SupplySpiralFollowsItsParameters)
     EXPECT_THROW(layOutSupplySpiral(b, SupplySpiral{Eigen::Vector2d::Zero(), -1.0}), std::invalid_argument);
 }
 
+TEST(Buildings, SupplySpiralInAssemblyOrder)
+{
+    // The pavilion's parts by id go row by row, but the heuristic wants both foot rows first:
+    // in assembly order the spiral holds the parts in the order they are wanted.
+    Building byId = makePavilion();
+    Building byUse = makePavilion();
+    SupplySpiral spiral;
+    spiral.baseRadius = 4.2;
+    spiral.radialStepPerPart = 0.02;
+    layOutSupplySpiral(byId, spiral);
+    spiral.assemblyOrder = true;
+    layOutSupplySpiral(byUse, spiral);
+    const std::vector<std::size_t> order = AssemblyGraph(byUse).greedyOrder();
+    ASSERT_EQ(order.size(), byUse.parts.size());
+    // The k-th part wanted lies where the k-th part by id lies in the id layout (the same
+    // spiral rule, parts of other sizes aside): first exactly at the start of the spiral.
+    EXPECT_LT((byUse.parts[order[0]].X_world_start.translation() - byId.parts[0].X_world_start.translation()).norm(), 1e-9);
+    double previous = 0.0;
+    for (std::size_t i : order)
+    {
+        const double r = byUse.parts[i].X_world_start.translation().head<2>().norm();
+        EXPECT_GE(r, previous - 1e-9) << byUse.parts[i].name;  // outwards in the order of use
+        previous = r;
+    }
+    // The second foot row (ids 103-112) is wanted early: on the first turn now, not the last.
+    const double rFirstTurn = byUse.parts[order[0]].X_world_start.translation().head<2>().norm() + 0.5;
+    EXPECT_LT(byUse.parts[103].X_world_start.translation().head<2>().norm(), rFirstTurn);
+    EXPECT_GT(byId.parts[103].X_world_start.translation().head<2>().norm(), rFirstTurn + 1.0);
+    // Still clear of each other and of the building.
+    for (std::size_t a = 0; a < byUse.parts.size(); ++a)
+    {
+        for (std::size_t c = a + 1; c < byUse.parts.size(); ++c)
+            EXPECT_GT(signedDistance(byUse.parts[a].startBox(), byUse.parts[c].startBox()), 0.09)
+                << byUse.parts[a].name << " " << byUse.parts[c].name;
+        for (const Part &g : byUse.parts)
+            EXPECT_GT(signedDistance(byUse.parts[a].startBox(), g.goalBox()), 0.09) << byUse.parts[a].name;
+    }
+}
+
 TEST(Buildings, WellSegmentsStandInTheSupplyAsInTheWell)
 {
     // A robot that grasps from the top keeps its grasp to the place: the face on top at the goal

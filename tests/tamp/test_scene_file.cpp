@@ -167,6 +167,9 @@ TEST(SceneFile, ErrorsNameFileLineColumnAndField)
     // Out of range, wrong type, missing pieces.
     e = errorOf(replaced(kSmall, "base_radius: 2.4", "base_radius: -1"));
     EXPECT_EQ(e.field(), "supply.spiral.base_radius");
+    e = errorOf(replaced(kSmall, "base_radius: 2.4", "base_radius: 2.4, order: height"));
+    EXPECT_EQ(e.field(), "supply.spiral.order");
+    EXPECT_NE(e.reason().find("expected parts or assembly"), std::string::npos) << e.what();
     e = errorOf(replaced(kSmall, "box: [0.4, 0.2, 0.07], goal: {xyz: [0, 0, 0.035]}", "box: [0.4, 0.2], goal: {xyz: [0, 0, 0.035]}"));
     EXPECT_EQ(e.field(), "building.parts[0].box");
     e = errorOf(replaced(kSmall, "building:\n  parts:", "building:\n  generator: castle\n  parts:"));

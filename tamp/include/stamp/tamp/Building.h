@@ -64,9 +64,17 @@ namespace stamp::tamp
             robots that grasp from the top and keep the grasp to the place (the mobile
             manipulator), a part laid on another face could not be placed at all. */
         bool upright{false};
+        /** Lay the parts out in the order the assembly heuristic asks for them
+            (AssemblyGraph::greedyOrder of the building alone, then any part it never reaches, by
+            id) instead of by id. The first turn then holds the parts needed first: a part a
+            mobile base fetches late lies behind turns that are mostly picked empty by then. (In
+            id order the pavilion's second foot row, wanted early, lay on the outermost turn
+            behind two full ones; every search to it failed until those were picked.) */
+        bool assemblyOrder{false};
     };
 
-    /** \brief Sets X_world_start of every part of `building` by the spiral rule (in part order). */
+    /** \brief Sets X_world_start of every part of `building` by the spiral rule (in part order,
+        or the assembly order: SupplySpiral::assemblyOrder). */
     void layOutSupplySpiral(Building &building, const SupplySpiral &spiral = {});
 
     /** \brief The start pose a part gets when laid flat at (x, y) with its longest extent along

@@ -259,10 +259,14 @@ namespace stamp::tamp
             shut in for good when the last gap closes: nothing can send it home then. */
         bool canDriveHomeFrom(std::size_t r, const Eigen::VectorXd &q) const
         {
-            if (!floorMaps[r])
-                return true;
-            return floorMaps[r]->connected(basePosition(r, q).head<2>(),
-                                           basePosition(r, problem.robots[r].initialConfiguration()).head<2>());
+            return !floorMaps[r] || drivesHome(*floorMaps[r], r, q);
+        }
+
+        /** Whether, on \a map, robot r's base at q is connected to where it started. */
+        bool drivesHome(const detail::FloorMap &map, std::size_t r, const Eigen::VectorXd &q) const
+        {
+            return map.connected(basePosition(r, q).head<2>(),
+                                 basePosition(r, problem.robots[r].initialConfiguration()).head<2>());
         }
 
         std::string robotName(std::size_t r) const { return problem.robots[r].name; }
@@ -506,9 +510,7 @@ namespace stamp::tamp
                     const auto map = mapsWithPart.find(robot);
                     if (map == mapsWithPart.end() || kf.configurations[k].empty())
                         continue;
-                    const Eigen::VectorXd &last = kf.configurations[k].back();
-                    const Eigen::VectorXd home = problem.robots[robot].initialConfiguration();
-                    if (!map->second.connected(basePosition(robot, last).head<2>(), basePosition(robot, home).head<2>()))
+                    if (!drivesHome(map->second, robot, kf.configurations[k].back()))
                         return robotName(robot) + " would end its tasks shut in by the building";
                 }
                 return std::string();

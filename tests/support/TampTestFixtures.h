@@ -42,6 +42,19 @@ namespace stamp::tests
         return building;
     }
 
+    /** \brief A box part of the given size (full edge lengths) with its goal and start poses. */
+    inline tamp::Part boxPart(const std::string &name, std::size_t id, const Eigen::Vector3d &size,
+                              const Eigen::Isometry3d &X_world_goal, const Eigen::Isometry3d &X_world_start)
+    {
+        tamp::Part part;
+        part.name = name;
+        part.id = id;
+        part.shape = scene::Shape::box(size);
+        part.X_world_goal = X_world_goal;
+        part.X_world_start = X_world_start;
+        return part;
+    }
+
     /** A mobile manipulator (resources/robots) at home with its base at (x, y, yaw). */
     inline tamp::RobotSetup mobileManipulator(const std::string &name, double x, double y, double yaw = 0.0)
     {

@@ -5,6 +5,7 @@
 #include <stamp/tamp/PlanValidator.h>
 
 #include <stamp/scene/Kinematics.h>
+#include "TampTestFixtures.h"
 
 #include <gtest/gtest.h>
 
@@ -53,13 +54,7 @@ namespace
 
     Part brick(const std::string &name, std::size_t id, const Eigen::Isometry3d &start, const Eigen::Isometry3d &goal)
     {
-        Part part;
-        part.name = name;
-        part.id = id;
-        part.shape = scene::Shape::box(kBrick);
-        part.X_world_start = start;
-        part.X_world_goal = goal;
-        return part;
+        return stamp::tests::boxPart(name, id, kBrick, goal, start);
     }
 
     PartPhase resting(double t, const Eigen::Isometry3d &X_world_part)

@@ -18,6 +18,7 @@
 using namespace stamp;
 using namespace stamp::tamp;
 using stamp::tests::at;
+using stamp::tests::boxPart;
 using stamp::tests::firstParts;
 using stamp::tests::mobileManipulator;
 
@@ -193,16 +194,22 @@ TEST(Planner, FixedTimeBaselineOnTheSmallWall)
 
 namespace
 {
-    StaticBody wall(const std::string &name, const Eigen::Vector3d &size, const Eigen::Vector3d &centre)
+    StaticBody staticBox(const std::string &name, const Eigen::Vector3d &size, const Eigen::Isometry3d &X_world_body)
     {
         StaticBody body;
         body.name = name;
         scene::PlacedShape shape;
         shape.shape = scene::Shape::box(size);
         body.shapes = {shape};
-        body.X_world_body = at(centre.x(), centre.y(), centre.z());
+        body.X_world_body = X_world_body;
         return body;
     }
+
+    StaticBody wall(const std::string &name, const Eigen::Vector3d &size, const Eigen::Vector3d &centre)
+    {
+        return staticBox(name, size, at(centre.x(), centre.y(), centre.z()));
+    }
+
 }  // namespace
 
 TEST(Planner, BacktracksWhenTheGreedyOrderBlocksItself)
@@ -214,18 +221,8 @@ TEST(Planner, BacktracksWhenTheGreedyOrderBlocksItself)
     // planner must rewind A, place B, then A.
     Problem problem;
     problem.name = "pocket";
-    Part door;
-    door.name = "door";
-    door.id = 0;
-    door.shape = scene::Shape::box(Eigen::Vector3d(0.56, 0.2, 1.0));
-    door.X_world_goal = at(0.0, -0.12, 0.5);
-    door.X_world_start = at(-1.5, -2.0, 0.5);
-    Part brick;
-    brick.name = "brick";
-    brick.id = 1;
-    brick.shape = scene::Shape::box(Eigen::Vector3d(0.5, 0.25, 0.15));
-    brick.X_world_goal = at(0.0, 0.35, 0.075);
-    brick.X_world_start = at(1.5, -2.0, 0.075);
+    const Part door = boxPart("door", 0, Eigen::Vector3d(0.56, 0.2, 1.0), at(0.0, -0.12, 0.5), at(-1.5, -2.0, 0.5));
+    const Part brick = boxPart("brick", 1, Eigen::Vector3d(0.5, 0.25, 0.15), at(0.0, 0.35, 0.075), at(1.5, -2.0, 0.075));
     problem.building.name = "pocket";
     problem.building.parts = {door, brick};
     problem.statics.push_back(wall("left", Eigen::Vector3d(0.1, 0.7, 1.4), Eigen::Vector3d(-0.35, 0.35, 0.7)));
@@ -261,30 +258,13 @@ TEST(Planner, NoRobotStaysWhereTheFinishedBuildingShutsItIn)
     };
     Problem problem;
     problem.name = "enclosure";
-    Part core;
-    core.name = "core";
-    core.id = 0;
-    core.shape = scene::Shape::box(Eigen::Vector3d(0.4, 0.25, 0.15));
-    core.X_world_goal = at(0.0, 0.0, 0.075);
-    core.X_world_start = at(3.4, -1.0, 0.075);
-    Part gap;
-    gap.name = "gap";
-    gap.id = 1;
-    gap.shape = scene::Shape::box(Eigen::Vector3d(chord, kThick, kHigh));
-    gap.X_world_goal = slotPose(0);
-    gap.X_world_start = at(3.4, 1.6, 0.5 * kHigh);
+    const Eigen::Vector3d segment(chord, kThick, kHigh);
+    const Part core = boxPart("core", 0, Eigen::Vector3d(0.4, 0.25, 0.15), at(0.0, 0.0, 0.075), at(3.4, -1.0, 0.075));
+    const Part gap = boxPart("gap", 1, segment, slotPose(0), at(3.4, 1.6, 0.5 * kHigh));
     problem.building.name = "enclosure";
     problem.building.parts = {core, gap};
     for (int j = 1; j < kSlots; ++j)
-    {
-        StaticBody segment;
-        segment.name = "ring_" + std::to_string(j);
-        scene::PlacedShape shape;
-        shape.shape = scene::Shape::box(Eigen::Vector3d(chord, kThick, kHigh));
-        segment.shapes = {shape};
-        segment.X_world_body = slotPose(j);
-        problem.statics.push_back(segment);
-    }
+        problem.statics.push_back(staticBox("ring_" + std::to_string(j), segment, slotPose(j)));
     problem.robots.push_back(mobileManipulator("mm1", 3.6, 0.3, M_PI));
 
     const double outer = kInner + kThick;
@@ -320,11 +300,7 @@ TEST(Planner, HandoverArmToCraneWhenNeitherCanAlone)
     // crane only takes top faces and the arm only reaches a brick on the floor from the top).
     Problem problem;
     problem.name = "handover";
-    Part post;
-    post.name = "post";
-    post.shape = scene::Shape::box(Eigen::Vector3d(0.2, 0.2, 0.6));
-    post.X_world_start = at(1.5, 0.0, 0.3);
-    post.X_world_goal = at(0.0, 2.5, 2.3, 0.4);
+    const Part post = boxPart("post", 0, Eigen::Vector3d(0.2, 0.2, 0.6), at(0.0, 2.5, 2.3, 0.4), at(1.5, 0.0, 0.3));
     problem.building.name = "handover";
     problem.building.parts = {post};
     problem.statics.push_back(wall("stand", Eigen::Vector3d(0.6, 0.6, 2.0), Eigen::Vector3d(0.0, 2.5, 1.0)));

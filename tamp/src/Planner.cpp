@@ -601,6 +601,23 @@ namespace stamp::tamp
                     // last configuration), so the take may come at the give or any time later.
                     goal.configuration = handoverKeyframes->configurations[i][j];
                     goal.tLo = std::max(tHandover, tStart);
+                    // Until then the giver holds still with the part, where motion committed
+                    // earlier for later times may pass (its give was planned with checkHold off):
+                    // the first time that hold is run into bounds the take.
+                    const std::size_t giver = sequence.robots[i - 1].robot;
+                    const double tGiven = timeline.plannedUntil(giver);
+                    const double tRunInto = segments->holdClearUntil(
+                        giver, timeline.robotConfigurationAt(giver, tGiven), tGiven, kInf);
+                    const double step = options.validation.timeStep > 0.0 ? options.validation.timeStep
+                                                                          : options.timeResolution;
+                    goal.tHi = tRunInto - step;
+                    if (goal.tHi < goal.tLo)
+                    {
+                        attempt.stage = "path";
+                        attempt.reason = robotName(giver) + " holding " + partName(part) +
+                                         " for the take would be run into at t = " + std::to_string(tRunInto);
+                        return attempt;
+                    }
                 }
                 else
                 {
@@ -684,7 +701,12 @@ namespace stamp::tamp
                     constexpr unsigned int kGridTries = 6;
                     const double down = fromAbove ? kDownMove : 0.0;
                     double tGrid = nextPeriod(std::max(goal.tLo, tStart) + down);
-                    for (unsigned int k = 0; k < kGridTries && !segment.ok && !recorder.exhausted();
+                    // A take may come at its give's time (a grid time): the shared switch of Eq. 4.
+                    if (kind == TaskKind::HandoverTake && tHandover > tStart)
+                        tGrid = std::min(tGrid, tHandover);
+                    segment.failure = "no time on the period's grid within the goal's window";
+                    for (unsigned int k = 0; k < kGridTries && tGrid <= goal.tHi + 1e-9 && !segment.ok &&
+                                             !recorder.exhausted();
                          ++k, tGrid += options.fixedPeriod)
                     {
                         detail::SegmentGoal gridGoal = goal;
@@ -772,8 +794,25 @@ namespace stamp::tamp
                         {
                             // The giver held still until now: it lets go at the take.
                             const std::size_t giver = sequence.robots[i - 1].robot;
-                            if (tl.plannedUntil(giver) < tEnd)
+                            const double tGiven = tl.plannedUntil(giver);
+                            if (tGiven < tEnd)
+                            {
+                                // The take's window kept the hold clear on the validator's grid;
+                                // the dense check makes sure between its points too.
+                                scene::Trajectory hold;
+                                hold.times = {tGiven, tEnd};
+                                hold.positions = {tl.robotConfigurationAt(giver, tGiven),
+                                                  tl.robotConfigurationAt(giver, tGiven)};
+                                std::string why;
+                                if (!segments->trajectoryValid(giver, hold, &why, false))
+                                {
+                                    attempt.stage = "path";
+                                    attempt.reason = robotName(giver) + " holding " + partName(part) +
+                                                     " until the take: " + why;
+                                    return attempt;
+                                }
                                 tl.appendWait(giver, tEnd);
+                            }
                             for (TaskRecord &t : tasks)
                                 if (t.part == part && t.robot == giver && t.kind == TaskKind::HandoverGive)
                                     t.end = tEnd;

@@ -118,16 +118,17 @@ namespace stamp::tamp::detail
         /** \brief max_j |q_b - q_a|_j / vmax_j: the shortest time robot r needs from a to b. */
         double minTravelTime(std::size_t r, const Eigen::VectorXd &a, const Eigen::VectorXd &b) const;
 
+        /** \brief The first time (on the validator's grid) in [\a tFrom, \a tUntil] at which robot
+            r holding still at \a q (with what it carries) would touch committed motion; +inf
+            when none (only the wait that is planned matters, not all of the committed horizon). */
+        double holdClearUntil(std::size_t r, const Eigen::VectorXd &q, double tFrom, double tUntil);
+
     private:
         /** "'link' touches 'body'": the first pair of a collision query, for messages. */
         std::string describeContact(const scene::CollisionPair &pair) const;
         /** One space-time search from (q_start, t_start) and its post-processing. */
         SegmentResult planFrom(std::size_t r, const Eigen::VectorXd &q_start, double t_start, const SegmentGoal &goal,
                                std::uint32_t seed, const double &keyframeSeconds, const std::function<bool()> &stop);
-        /** The first time (on the validator's grid) in [\a tFrom, \a tUntil] at which robot r
-            holding still at \a q would touch committed motion; +inf when none (only the wait
-            that is planned matters, not all of the committed horizon). */
-        double holdClearUntil(std::size_t r, const Eigen::VectorXd &q, double tFrom, double tUntil);
         /** Appends the committed knots in [from, to]: other robots' waypoint times (all but
             robot \a except) and parts' phase starts, where the validator samples too. */
         void addCommittedKnots(double from, double to, std::size_t except, std::vector<double> &times) const;

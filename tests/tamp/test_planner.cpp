@@ -292,25 +292,33 @@ TEST(Planner, NoRobotStaysWhereTheFinishedBuildingShutsItIn)
     EXPECT_EQ(runs, 8);
 }
 
+namespace
+{
+    /** A post stands on the floor, which the crane's hook never reaches; its goal is on a 2 m
+        stand, above anything the mobile manipulator reaches. Only arm -> crane in the air works:
+        the arm holds a side, the crane takes the top (a flat brick could not be handed over: the
+        crane only takes top faces and the arm only reaches a brick on the floor from the top). */
+    Problem craneHandover()
+    {
+        Problem problem;
+        problem.name = "handover";
+        const Part post =
+            boxPart("post", 0, Eigen::Vector3d(0.2, 0.2, 0.6), at(0.0, 2.5, 2.3, 0.4), at(1.5, 0.0, 0.3));
+        problem.building.name = "handover";
+        problem.building.parts = {post};
+        problem.statics.push_back(wall("stand", Eigen::Vector3d(0.6, 0.6, 2.0), Eigen::Vector3d(0.0, 2.5, 1.0)));
+        problem.robots.push_back(mobileManipulator("mm1", 2.5, -1.0, 3.1416));
+        problem.robots.push_back(makeRobot("crane", "tower_crane", at(-1.5, 0.5, 0.0)));
+        return problem;
+    }
+}  // namespace
+
 TEST(Planner, HandoverArmToCraneWhenNeitherCanAlone)
 {
-    // A post stands on the floor, which the crane's hook never reaches; its goal is on a 2 m
-    // stand, above anything the mobile manipulator reaches. Only arm -> crane in the air works:
-    // the arm holds a side, the crane takes the top (a flat brick could not be handed over: the
-    // crane only takes top faces and the arm only reaches a brick on the floor from the top).
-    Problem problem;
-    problem.name = "handover";
-    const Part post = boxPart("post", 0, Eigen::Vector3d(0.2, 0.2, 0.6), at(0.0, 2.5, 2.3, 0.4), at(1.5, 0.0, 0.3));
-    problem.building.name = "handover";
-    problem.building.parts = {post};
-    problem.statics.push_back(wall("stand", Eigen::Vector3d(0.6, 0.6, 2.0), Eigen::Vector3d(0.0, 2.5, 1.0)));
-    problem.robots.push_back(mobileManipulator("mm1", 2.5, -1.0, 3.1416));
-    problem.robots.push_back(makeRobot("crane", "tower_crane", at(-1.5, 0.5, 0.0)));
-
     PlannerOptions options;
     options.seed = 4;
     options.timeLimit = 300.0;
-    const PlanResult result = plan(problem, options);
+    const PlanResult result = plan(craneHandover(), options);
     printMetrics("handover", result);
     ASSERT_TRUE(result.solved()) << describe(result);
     // The schedule: the arm picks and gives, the crane takes at the same time and places.
@@ -346,6 +354,34 @@ TEST(Planner, HandoverArmToCraneWhenNeitherCanAlone)
         }
     }
     EXPECT_TRUE(singleTried);
+}
+
+TEST(Planner, FixedTimeBaselineHandsOverOnItsGrid)
+{
+    // The baseline's handover: give and take at one time of the period's grid, and the giver's
+    // hold until then checked like any motion (the validator passes the plan).
+    PlannerOptions options;
+    options.timing = SwitchTiming::FixedPeriod;
+    options.fixedPeriod = 2.0;
+    options.timeLimit = 300.0;
+    for (const std::uint64_t seed : {4u, 5u})
+    {
+        options.seed = seed;
+        const PlanResult result = plan(craneHandover(), options);
+        printMetrics("handover fixed-time", result);
+        ASSERT_TRUE(result.solved()) << describe(result);
+        double give = -1.0, take = -2.0;
+        for (const TaskRecord &t : result.plan.tasks)
+        {
+            const double k = t.end / options.fixedPeriod;
+            EXPECT_NEAR(k, std::round(k), 1e-6) << keyframes::toString(t.kind) << " at " << t.end;
+            if (t.kind == keyframes::TaskKind::HandoverGive)
+                give = t.end;
+            if (t.kind == keyframes::TaskKind::HandoverTake)
+                take = t.end;
+        }
+        EXPECT_DOUBLE_EQ(give, take);
+    }
 }
 
 TEST(Planner, CancelFlagAndTimeLimitEndTheSolveCleanly)

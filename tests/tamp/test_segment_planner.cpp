@@ -133,3 +133,30 @@ TEST(SegmentPlanner, AStartThatCannotMoveWithNoValidGoalGivesUpEarly)
     EXPECT_NE(stuck.failure.find("and no valid goal"), std::string::npos) << stuck.failure;
     EXPECT_LT(stuck.stats.iterations, 2000) << stuck.failure;
 }
+
+TEST(SegmentPlanner, HoldClearUntilFindsWhenCommittedMotionRunsIntoAHold)
+{
+    // The waiting robot holding still at home is run into by the driver (contact from between
+    // t = 1.9 and 2.3 s on): a handover's giver holding so until the take must hand over before.
+    DriveThrough world(false);
+    tamp::PlannerOptions options;
+    tamp::detail::SegmentPlanner segments(world.scene, options);
+    const double inf = std::numeric_limits<double>::infinity();
+    const double runInto = segments.holdClearUntil(world.waiting, world.home, 0.0, inf);
+    EXPECT_GT(runInto, 1.85);
+    EXPECT_LT(runInto, 2.35);
+    // On the validator's grid from tFrom on.
+    const double step = options.validation.timeStep;
+    EXPECT_NEAR(std::remainder(runInto, step), 0.0, 1e-9);
+    // Only [tFrom, tUntil] counts: a wait ending before the contact, or starting after the driver
+    // has passed, is clear.
+    EXPECT_EQ(segments.holdClearUntil(world.waiting, world.home, 0.0, 1.8), inf);
+    EXPECT_EQ(segments.holdClearUntil(world.waiting, world.home, 3.1, inf), inf);
+    // The same hold, checked densely as the planner commits a giver's wait, fails there too.
+    scene::Trajectory hold;
+    hold.times = {0.0, 2.5};
+    hold.positions = {world.home, world.home};
+    std::string why;
+    EXPECT_FALSE(segments.trajectoryValid(world.waiting, hold, &why, false));
+    EXPECT_NE(why.find("collision at t = "), std::string::npos) << why;
+}

@@ -77,6 +77,7 @@ namespace
         int shardCount{1};
         bool plots{true};
         bool placeFromAbove{false};  // PlannerOptions::placeFromAbove for every run
+        RobotOrder robotOrder{PlannerOptions{}.robotOrder};  // PlannerOptions::robotOrder for every run
         // merge mode
         bool merge{false};
         bool recomputeBound{false};
@@ -104,6 +105,7 @@ namespace
                      "  --shard I/N        run configurations I, I+N, I+2N, ... (0 <= I < N)\n"
                      "  --no-plots         do not run plot_assembly.py\n"
                      "  --place-from-above approach every place from above (PlannerOptions::placeFromAbove)\n"
+                     "  --robot-order O    arrival or availability (PlannerOptions::robotOrder; default arrival)\n"
                      "merge: combine the runs*.csv of the given directories into --out (default the first);\n"
                      "  --recompute-bound  recompute each run's lower bound and ratio from its scene\n");
         std::exit(code);
@@ -233,6 +235,17 @@ namespace
             {
                 o.timeLimit = parseDouble(value, arg, 1e-3, 1e7);
                 timeGiven = true;
+            }
+            else if (arg == "--robot-order")
+            {
+                try
+                {
+                    o.robotOrder = parseRobotOrder(value);
+                }
+                catch (const std::invalid_argument &e)
+                {
+                    usage(std::string("--robot-order: ") + e.what());
+                }
             }
             else if (arg == "--period")
                 o.period = parseDouble(value, arg, 0.1, 60.0);
@@ -519,6 +532,7 @@ namespace
         options.timing = c.method == "stamp" ? SwitchTiming::Free : SwitchTiming::FixedPeriod;
         options.fixedPeriod = o.period;
         options.placeFromAbove = o.placeFromAbove;
+        options.robotOrder = o.robotOrder;
         try
         {
             const PlanResult result = plan(problem, options);

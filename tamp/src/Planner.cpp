@@ -39,6 +39,26 @@ namespace stamp::tamp
         return "?";
     }
 
+    const char *toString(RobotOrder order)
+    {
+        switch (order)
+        {
+            case RobotOrder::Availability:
+                return "availability";
+            case RobotOrder::Arrival:
+                return "arrival";
+        }
+        return "?";
+    }
+
+    RobotOrder parseRobotOrder(const std::string &name)
+    {
+        for (const RobotOrder order : {RobotOrder::Availability, RobotOrder::Arrival})
+            if (name == toString(order))
+                return order;
+        throw std::invalid_argument("unknown robot order '" + name + "' (known: availability, arrival)");
+    }
+
     const char *toString(PlanStatus status)
     {
         switch (status)
@@ -1072,13 +1092,33 @@ namespace stamp::tamp
         };
 
         /** Robots by Eq. 7: the one free earliest first (ties by index). */
-        std::vector<std::size_t> robotsByAvailability() const
+        /** When robot r could be at the part's start (RobotOrder::Arrival): free at T_r, then its
+            base driving straight there at its top speed; a fixed base adds nothing. Ranking by T_r
+            alone (Eq. 7) sends the robot that is free first across the site even when one beside
+            the part is free a moment later. */
+        double estimatedArrival(std::size_t r, std::size_t part) const
         {
+            const double tFree = scene->timeline().plannedUntil(r);
+            const detail::BaseJoints base = detail::baseJoints(*problem.robots[r].model);
+            if (!base.mobile())
+                return tFree;
+            const Eigen::VectorXd &vmax = problem.robots[r].model->velocityLimits();
+            const double speed = std::min(vmax[base.x], vmax[base.y]);
+            const Eigen::Vector3d from = basePosition(r, scene->timeline().robotConfigurationAt(r, tFree));
+            const Eigen::Vector3d to = problem.building.parts[part].X_world_start.translation();
+            return tFree + (to - from).head<2>().norm() / speed;
+        }
+
+        /** The robots in the order they are offered \a part (PlannerOptions::robotOrder; ties by index). */
+        std::vector<std::size_t> robotsInOrderFor(std::size_t part) const
+        {
+            std::vector<double> key(problem.robots.size());
+            for (std::size_t r = 0; r < key.size(); ++r)
+                key[r] = options.robotOrder == RobotOrder::Arrival ? estimatedArrival(r, part)
+                                                                   : scene->timeline().plannedUntil(r);
             std::vector<std::size_t> robots(problem.robots.size());
             std::iota(robots.begin(), robots.end(), 0);
-            std::stable_sort(robots.begin(), robots.end(), [&](std::size_t a, std::size_t b) {
-                return scene->timeline().plannedUntil(a) < scene->timeline().plannedUntil(b);
-            });
+            std::stable_sort(robots.begin(), robots.end(), [&](std::size_t a, std::size_t b) { return key[a] < key[b]; });
             return robots;
         }
 
@@ -1093,7 +1133,7 @@ namespace stamp::tamp
             };
             std::vector<Choice> choices;
             std::vector<TaskSequence> sequences =
-                enumerateTaskSequences(robotsByAvailability(), abilities, options.allowHandovers ? 1 : 0);
+                enumerateTaskSequences(robotsInOrderFor(part), abilities, options.allowHandovers ? 1 : 0);
             // Handovers are for parts no single robot reaches at both ends (the paper's crane
             // scenario): when one does, the pairs are not worth their joint keyframe searches.
             const auto failed = [this, part](std::size_t r) { return failedAlone.count(std::make_pair(part, r)) > 0; };

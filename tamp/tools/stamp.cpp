@@ -220,6 +220,7 @@ namespace
         bool quiet{false};
         bool verbose{false};
         bool placeFromAbove{false};
+        std::string robotOrder{"arrival"};
     };
 
     int runPlan(const PlanArgs &args)
@@ -232,6 +233,15 @@ namespace
             throw UsageError("--csv-step: must be > 0 s");
         if (!(args.period >= 0.1 && args.period <= 60.0))
             throw UsageError("--period: must be in [0.1, 60] s");
+        RobotOrder robotOrder = RobotOrder::Arrival;
+        try
+        {
+            robotOrder = parseRobotOrder(args.robotOrder);
+        }
+        catch (const std::invalid_argument &e)
+        {
+            throw UsageError(std::string("--robot-order: ") + e.what());
+        }
 
         SceneOverrides overrides;
         if (args.robotsGiven)
@@ -250,6 +260,7 @@ namespace
         options.timing = args.method == "stamp" ? SwitchTiming::Free : SwitchTiming::FixedPeriod;
         options.fixedPeriod = args.period;
         options.placeFromAbove = args.placeFromAbove;
+        options.robotOrder = robotOrder;
         ProgressPrinter progress(args.quiet);
         options.progress = [&](const PlannerProgress &p) { progress(p); };
         options.cancel = &gCancel;
@@ -346,6 +357,10 @@ int main(int argc, char **argv)
     planCmd->add_option("--method", planArgs.method, "stamp (free switch times) or fixed-time (the baseline)")
         ->capture_default_str();
     planCmd->add_option("--period", planArgs.period, "s, switch period of --method fixed-time")->capture_default_str();
+    planCmd->add_option("--robot-order", planArgs.robotOrder,
+                        "which robots are offered a part first: arrival (free time + straight drive to the part) or "
+                        "availability (free time alone, the paper's Eq. 7)")
+        ->capture_default_str();
     planCmd->add_option("--seed", planArgs.seed, "random seed (same seed, same plan)")->capture_default_str();
     planCmd->add_option("--time-limit", planArgs.timeLimit, "s, wall-clock limit of the solve")->capture_default_str();
     planCmd->add_option("--out", planArgs.out, "output directory (default stamp_out/<scene>)");

@@ -53,6 +53,9 @@ stamp_cli_test(unreachable_supply EXPECT_RC 2 ARGS plan|${cli_dir}/unreachable_s
 stamp_cli_test(bad_method EXPECT_RC 2 ARGS plan|${cli_dir}/tiny_tower.yaml|--method|fast|--out|${cli_work}/out_method
   CLEAN ${cli_work}/out_method ABSENT ${cli_work}/out_method ONE_LINE_ERR
   EXPECT_ERR "--method fast: expected stamp or fixed-time")
+stamp_cli_test(bad_robot_order EXPECT_RC 2 ARGS plan|${cli_dir}/tiny_tower.yaml|--robot-order|nearest|--out|${cli_work}/out_order
+  CLEAN ${cli_work}/out_order ABSENT ${cli_work}/out_order ONE_LINE_ERR
+  EXPECT_ERR "--robot-order: unknown robot order 'nearest' \\(known: availability, arrival\\)")
 stamp_cli_test(foreign_output_directory EXPECT_RC 2 ARGS plan|${cli_dir}/tiny_tower.yaml|--out|${cli_work}/out_foreign
   CLEAN ${cli_work}/out_foreign FOREIGN ${cli_work}/out_foreign/notes.txt ONE_LINE_ERR
   EXPECT_ERR "holds 'notes.txt', which stamp did not write")

@@ -34,6 +34,21 @@ namespace stamp::tamp
     };
     const char *toString(SwitchTiming timing);
 
+    /** \brief In which order the robots are offered a part (Alg. 1 step 2, Sec. IV-D.2). */
+    enum class RobotOrder
+    {
+        /** Eq. 7: by the time the robot becomes free, T_r. */
+        Availability,
+        /** By T_r plus the straight drive of the robot's base from where it is then to the part's
+            start at the base's top speed: the paper's suggested alternative of ranking by the
+            estimated finishing time of the subproblem, of which the drive to the part is the
+            share that depends on the robot. */
+        Arrival
+    };
+    const char *toString(RobotOrder order);
+    /** \brief "availability" / "arrival"; std::invalid_argument for anything else. */
+    RobotOrder parseRobotOrder(const std::string &name);
+
     /** \brief What the planner reports while it runs. */
     struct PlannerProgress
     {
@@ -53,6 +68,7 @@ namespace stamp::tamp
         double timeLimit{600.0};
         SwitchTiming timing{SwitchTiming::Free};
         double fixedPeriod{2.0};  ///< s, the baseline's period T [0.1, 60]
+        RobotOrder robotOrder{RobotOrder::Arrival};
         /** The keyframe optimizer (Eq. 4). Its acceptance tolerances are tighter than its own
             defaults: they bound the tool pose, and the part's origin lies up to a part's size away
             from the tool, so 0.1 deg at the tool is about 0.4 mm at the far side of a brick. The

@@ -732,7 +732,10 @@ namespace stamp::tamp
                         detail::SegmentGoal gridGoal = goal;
                         gridGoal.tLo = gridGoal.tHi = fromAbove ? tGrid - kDownMove : tGrid;
                         gridGoal.retimable = false;
-                        gridGoal.iterationBudget = std::max(100u, options.segmentIterations / kGridTries);
+                        // A third of the segment budget per grid time, as the free method's
+                        // searches get a quarter, a quarter and a half: the baseline's budget per
+                        // grid time is what it was when segments had 20000 split six ways.
+                        gridGoal.iterationBudget = std::max(100u, options.segmentIterations / 3);
                         segment = segments->plan(r, qStart, tStart, gridGoal, nextSeed(), metrics.keyframeSeconds,
                                                  [this, &recorder] { return stop() || recorder.exhausted(); });
                         account(segment);
@@ -1091,7 +1094,6 @@ namespace stamp::tamp
             std::string key;
         };
 
-        /** Robots by Eq. 7: the one free earliest first (ties by index). */
         /** When robot r could be at the part's start (RobotOrder::Arrival): free at T_r, then its
             base driving straight there at its top speed; a fixed base adds nothing. Ranking by T_r
             alone (Eq. 7) sends the robot that is free first across the site even when one beside

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The time-embedded decomposition planner (paper Alg. 1) and its subproblem solver (Alg. 2):
 // parts are placed one at a time by a subset of the robots, in the order of the heuristic h
-// (Eq. 6) with robots chosen by Eq. 7; for each subproblem the keyframes (Eq. 4) feed the timed
+// (Eq. 6) with robots offered each part by estimated arrival (Eq. 7's free time plus the drive to
+// the part; see RobotOrder); for each subproblem the keyframes (Eq. 4) feed the timed
 // goals of a space-time RRT (Alg. 3) per segment, among everything already planned (Eq. 2);
 // failed choices are marked infeasible, revisited later, and placements are rewound
 // (backtracking) when no choice can place any part. The fixed-time-sampling baseline of Sec. V-C
@@ -79,8 +80,14 @@ namespace stamp::tamp
             o.angleTolerance = 0.2 * 3.14159265358979323846 / 180.0;
             return o;
         }();
-        /** ST-RRT iterations per segment before the segment counts as failed [100, 1e7]. */
-        unsigned int segmentIterations{20000};
+        /** ST-RRT iterations per segment before the segment counts as failed [100, 1e7]. A
+            segment that succeeds has its first solution within ~4k iterations (wall m = 10: 3-5
+            of ~115 successful searches need more than 2.5k); the failed ones spent the rest, and
+            they dominated bad runs (wall m = 10 seed 3: 105k of 194k iterations; pavilion m = 8
+            seed 1: 285k of 466k). 10000 instead of 20000 (10 wall m = 10 seeds: median 134k
+            iterations instead of 233k; pavilion m = 8 seeds 1-2: 293k / 253k instead of
+            277k / 440k, makespans 382 / 419 s instead of 449 / 448 s). */
+        unsigned int segmentIterations{10000};
         /** ST-RRT iterations of a move to a fixed configuration between tasks (a leave, a robot
             sent home from a goal) [100, 1e7]. Such moves succeed within ~3.6k iterations or not
             at all (wall, 10 robots: 21 failed moves took 155k of 361k iterations at 20000 each);

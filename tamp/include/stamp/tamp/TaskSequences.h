@@ -44,7 +44,7 @@ namespace stamp::tamp
         over the task logic: pick -> place -> retract; pick -> give -> retract with the taker's
         take -> place -> retract; ...), each robot holding the part at most once, at most
         \a maxHandovers handovers. Among sequences of equal length the order of \a robots is kept
-        (the caller sorts them by Eq. 7). */
+        (the caller sorts them: PlannerOptions::robotOrder). */
     std::vector<TaskSequence> enumerateTaskSequences(const std::vector<std::size_t> &robots,
                                                      const std::function<RobotAbilities(std::size_t)> &abilities,
                                                      std::size_t maxHandovers = 1);

@@ -370,17 +370,30 @@ TEST(Planner, FixedTimeBaselineHandsOverOnItsGrid)
         const PlanResult result = plan(craneHandover(), options);
         printMetrics("handover fixed-time", result);
         ASSERT_TRUE(result.solved()) << describe(result);
-        double give = -1.0, take = -2.0;
+        double give = -1.0, take = -2.0, giveStart = 0.0;
+        std::size_t giver = 0;
         for (const TaskRecord &t : result.plan.tasks)
         {
             const double k = t.end / options.fixedPeriod;
             EXPECT_NEAR(k, std::round(k), 1e-6) << keyframes::toString(t.kind) << " at " << t.end;
             if (t.kind == keyframes::TaskKind::HandoverGive)
+            {
                 give = t.end;
+                giveStart = t.start;
+                giver = t.robot;
+            }
             if (t.kind == keyframes::TaskKind::HandoverTake)
                 take = t.end;
         }
         EXPECT_DOUBLE_EQ(give, take);
+        // The take is at the give's own grid time when the taker makes it: the giver is still
+        // moving half a period before (it does not wait a whole period at every handover).
+        ASSERT_LT(giver, result.plan.robotTrajectories.size());
+        ASSERT_GT(take - giveStart, 0.5 * options.fixedPeriod);
+        Eigen::VectorXd before, at;
+        scene::interpolate(result.plan.robotTrajectories[giver], take - 0.5 * options.fixedPeriod, before);
+        scene::interpolate(result.plan.robotTrajectories[giver], take, at);
+        EXPECT_GT((at - before).cwiseAbs().maxCoeff(), 1e-3) << "seed " << seed;
     }
 }
 

@@ -864,6 +864,7 @@ namespace stamp::tamp
         run.options = {{"time_limit", options.timeLimit},
                        {"switch_timing", std::string(toString(options.timing))},
                        {"fixed_period", options.fixedPeriod},
+                       {"robot_order", std::string(toString(options.robotOrder))},
                        {"segment_iterations", static_cast<std::int64_t>(options.segmentIterations)},
                        {"move_iterations", static_cast<std::int64_t>(options.moveIterations)},
                        {"goal_solves_per_segment", static_cast<std::int64_t>(options.goalSolvesPerSegment)},

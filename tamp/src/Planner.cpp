@@ -628,9 +628,7 @@ namespace stamp::tamp
                     const double tGiven = timeline.plannedUntil(giver);
                     const double tRunInto = segments->holdClearUntil(
                         giver, timeline.robotConfigurationAt(giver, tGiven), tGiven, kInf);
-                    const double step = options.validation.timeStep > 0.0 ? options.validation.timeStep
-                                                                          : options.timeResolution;
-                    goal.tHi = tRunInto - step;
+                    goal.tHi = tRunInto - segments->gridStep();
                     if (goal.tHi < goal.tLo)
                     {
                         attempt.stage = "path";
@@ -822,10 +820,10 @@ namespace stamp::tamp
                             {
                                 // The take's window kept the hold clear on the validator's grid;
                                 // the dense check makes sure between its points too.
+                                const Eigen::VectorXd qGiven = tl.robotConfigurationAt(giver, tGiven);
                                 scene::Trajectory hold;
                                 hold.times = {tGiven, tEnd};
-                                hold.positions = {tl.robotConfigurationAt(giver, tGiven),
-                                                  tl.robotConfigurationAt(giver, tGiven)};
+                                hold.positions = {qGiven, qGiven};
                                 std::string why;
                                 if (!segments->trajectoryValid(giver, hold, &why, false))
                                 {

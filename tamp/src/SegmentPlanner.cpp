@@ -81,6 +81,11 @@ namespace stamp::tamp::detail
         return ((b - a).cwiseAbs().array() / vmax.array()).maxCoeff();
     }
 
+    double SegmentPlanner::gridStep() const
+    {
+        return options_.validation.timeStep > 0.0 ? options_.validation.timeStep : options_.timeResolution;
+    }
+
     bool SegmentPlanner::holdClear(std::size_t r, std::string *why)
     {
         const scene::Timeline &timeline = scene_.timeline();
@@ -151,7 +156,7 @@ namespace stamp::tamp::detail
 
     double SegmentPlanner::holdClearUntil(std::size_t r, const Eigen::VectorXd &q, double tFrom, double tUntil)
     {
-        const double step = options_.validation.timeStep > 0.0 ? options_.validation.timeStep : options_.timeResolution;
+        const double step = gridStep();
         const double end = std::min(tUntil, committedHorizon() + step);
         for (double t = tFrom; t <= end; t += step)
             if (scene_.robotInCollisionAt(r, q, t, options_.clearance))
@@ -205,7 +210,7 @@ namespace stamp::tamp::detail
 
     bool SegmentPlanner::restsClear(std::size_t r, const Eigen::VectorXd &q, std::string *why)
     {
-        const double step = options_.validation.timeStep > 0.0 ? options_.validation.timeStep : options_.timeResolution;
+        const double step = gridStep();
         const double t = std::max(committedHorizon(), scene_.timeline().plannedUntil(r)) + step;
         const auto pairs = scene_.robotCollisionsAt(r, q, t, options_.clearance);
         if (!pairs.empty() && why != nullptr)
@@ -227,7 +232,7 @@ namespace stamp::tamp::detail
     bool SegmentPlanner::partRestsClear(std::size_t part, double tFrom)
     {
         const double horizon = committedHorizon();
-        const double step = options_.validation.timeStep > 0.0 ? options_.validation.timeStep : options_.timeResolution;
+        const double step = gridStep();
         std::vector<double> times;
         for (double t = std::ceil(tFrom / step) * step; t <= horizon + step; t += step)
             times.push_back(t);

@@ -118,6 +118,10 @@ namespace stamp::tamp::detail
         /** \brief max_j |q_b - q_a|_j / vmax_j: the shortest time robot r needs from a to b. */
         double minTravelTime(std::size_t r, const Eigen::VectorXd &a, const Eigen::VectorXd &b) const;
 
+        /** \brief The validator's time step (the planner's time resolution when it has none):
+            the grid of the hold and rest checks. */
+        double gridStep() const;
+
         /** \brief The first time (on the validator's grid) in [\a tFrom, \a tUntil] at which robot
             r holding still at \a q (with what it carries) would touch committed motion; +inf
             when none (only the wait that is planned matters, not all of the committed horizon). */

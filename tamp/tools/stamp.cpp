@@ -220,7 +220,7 @@ namespace
         bool quiet{false};
         bool verbose{false};
         bool placeFromAbove{false};
-        std::string robotOrder{"arrival"};
+        std::string robotOrder{toString(PlannerOptions{}.robotOrder)};
     };
 
     int runPlan(const PlanArgs &args)
@@ -233,7 +233,7 @@ namespace
             throw UsageError("--csv-step: must be > 0 s");
         if (!(args.period >= 0.1 && args.period <= 60.0))
             throw UsageError("--period: must be in [0.1, 60] s");
-        RobotOrder robotOrder = RobotOrder::Arrival;
+        RobotOrder robotOrder{};
         try
         {
             robotOrder = parseRobotOrder(args.robotOrder);

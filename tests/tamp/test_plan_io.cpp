@@ -73,6 +73,12 @@ TEST_F(PlanIO, RoundTripGivesTheSameTextAndVerdict)
     EXPECT_EQ(file.run.method, "stamp");
     EXPECT_EQ(file.run.seed, 4u);
     EXPECT_EQ(file.run.scene, "two_slabs");
+    // The options that decide the plan come back with it (the robot order among them).
+    const auto order = std::find_if(file.run.options.begin(), file.run.options.end(),
+                                    [](const auto &option) { return option.first == "robot_order"; });
+    ASSERT_NE(order, file.run.options.end());
+    ASSERT_TRUE(std::holds_alternative<std::string>(order->second));
+    EXPECT_EQ(std::get<std::string>(order->second), "arrival");
 
     // Every number comes back bit-identical.
     ASSERT_EQ(file.plan.robotTrajectories.size(), 1u);

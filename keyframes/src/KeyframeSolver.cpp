@@ -50,6 +50,17 @@ namespace stamp::keyframes
     namespace
     {
         constexpr double kPi = 3.14159265358979323846;
+        /** m: a grasp face counts as closely approached when a workspace sample has the tool
+            within this height of it with about its approach tilt (mobile robots). Faces that pass
+            only the loose 0.15 m test are mostly out of reach: a wall brick's or tower part's
+            side faces on the supply, whose nearest horizontal-tool sample is 0.10 / 0.14 m higher,
+            ended every restart 7-16 cm off (wall / tower, one robot: 0 of ~480 restarts verified,
+            ~80 % of all pick restarts); faces that verify had a sample within 0.011 m. */
+        constexpr double kCloseApproachHeight = 0.05;
+        /** Every this-many-th restart still draws its face among all plausible ones: the sampled
+            workspace does not see collisions, and a loosely approached face may be the only one
+            free. */
+        constexpr int kLooseFaceRestartPeriod = 4;
 
         // Where the part is at a keyframe, and so which pose the tool is constrained against.
         enum class PartAt
@@ -395,11 +406,12 @@ namespace stamp::keyframes
         }
 
         /** Could the tool touch \a p_world with approach direction \a d_world? Mobile robots: some
-            sample at about the same height with about the same elevation of the approach axis (the
-            base supplies x, y and yaw). Fixed robots: a sample near the point and direction. The
-            tolerances are loose: this only skips hopeless restarts (a face the tool cannot face). */
+            sample at about the same height (within \a heightTolerance) with about the same elevation
+            of the approach axis (the base supplies x, y and yaw). Fixed robots: a sample near the
+            point and direction. The default tolerances are loose: this only skips hopeless restarts
+            (a face the tool cannot face). */
         bool mayApproach(const RobotSpec &rs, const scene::EndEffector &ee, const Eigen::Vector3d &p_world,
-                         const Eigen::Vector3d &d_world, double looseness = 1.0)
+                         const Eigen::Vector3d &d_world, double looseness = 1.0, double heightTolerance = 0.15)
         {
             const ModelInfo &mi = info(*rs.robot, ee);
             const Eigen::Vector3d p = rs.robot->basePose().inverse() * p_world;
@@ -408,7 +420,8 @@ namespace stamp::keyframes
             {
                 if (mi.mobile)
                 {
-                    if (std::abs(mi.samplePos[i].z() - p.z()) < 0.15 && std::abs(mi.sampleDir[i].z() - d.z()) < 0.3)
+                    if (std::abs(mi.samplePos[i].z() - p.z()) < heightTolerance &&
+                        std::abs(mi.sampleDir[i].z() - d.z()) < 0.3)
                         return true;
                 }
                 else if ((mi.samplePos[i] - p).norm() < 0.25 * looseness && mi.sampleDir[i].dot(d) > 0.6 / looseness)
@@ -956,6 +969,9 @@ namespace stamp::keyframes
         P.graspVar.assign(R, {-1, -1, -1});
         P.fixedGrasp.assign(R, Eigen::Isometry3d::Identity());
         std::vector<std::vector<GraspFamily>> families(R);
+        // Per family: a workspace sample approaches it closely at every place the tool touches
+        // the part (mobile robots; always for fixed ones, whose samples are too sparse to tell).
+        std::vector<std::vector<char>> closeFamily(R);
         for (std::size_t r = 0; r < R; ++r)
         {
             const RobotSpec &rs = sub.robots[r];
@@ -998,10 +1014,12 @@ namespace stamp::keyframes
                     if (ok)
                         candidates.push_back(gf);
                 }
-                // Skip faces the tool cannot approach where the part is (sampled workspace).
+                // Skip faces the tool cannot approach where the part is (sampled workspace), and
+                // mark the ones a sample approaches closely everywhere (see closeFamily).
                 for (const GraspFamily &gf : candidates)
                 {
                     bool plausible = true;
+                    bool close = true;
                     for (int si : L.slotOf[r])
                     {
                         const Slot &s = L.slots[static_cast<std::size_t>(si)];
@@ -1010,9 +1028,14 @@ namespace stamp::keyframes
                         const Eigen::Isometry3d X = (s.partAt == PartAt::Start ? sub.part.X_world_part_start
                                                                                 : sub.part.X_world_part_goal) * gf.pose(0, 0, gf.theta0);
                         plausible = plausible && I.mayApproach(rs, *L.tools[r], X.translation(), X.linear().col(2));
+                        close = close && plausible &&
+                                I.mayApproach(rs, *L.tools[r], X.translation(), X.linear().col(2), 1.0, kCloseApproachHeight);
                     }
                     if (plausible)
+                    {
                         families[r].push_back(gf);
+                        closeFamily[r].push_back(close ? 1 : 0);
+                    }
                     else
                         ++I.stats.skippedUnreachable;
                 }
@@ -1051,6 +1074,7 @@ namespace stamp::keyframes
                                     "' cannot approach any face of the part where it must touch it (workspace samples)");
                     }
                     families[r] = candidates;
+                    closeFamily[r].assign(candidates.size(), 1);
                 }
             }
         }
@@ -1181,6 +1205,17 @@ namespace stamp::keyframes
                 {
                     choiceOk = false;
                     break;
+                }
+                // Restarts draw from the closely approached faces; every kLooseFaceRestartPeriod-th
+                // restart (or when there are none) from all plausible ones.
+                if (restart % kLooseFaceRestartPeriod != kLooseFaceRestartPeriod - 1)
+                {
+                    std::vector<std::size_t> close;
+                    for (std::size_t k : allowed)
+                        if (closeFamily[r][k])
+                            close.push_back(k);
+                    if (!close.empty())
+                        allowed = std::move(close);
                 }
                 famChoice[r] = allowed[std::uniform_int_distribution<std::size_t>(0, allowed.size() - 1)(rng)];
                 const GraspFamily &gf = families[r][famChoice[r]];

@@ -120,6 +120,30 @@ TEST(KeyframeSolver, SameSeedSameResult)
     expectIdentical(*k1, *k4);
 }
 
+TEST(KeyframeSolver, RestartsGoToTheFacesTheToolReaches)
+{
+    // A brick on the floor: the mobile manipulator's tool reaches its top face, but no horizontal
+    // tool comes down to its side faces (they pass only the loose workspace test). Restarts that
+    // drew those faces all ended centimetres off; now they draw the closely approached faces
+    // except every fourth. Counted over seeds: about 1.5 restarts per solve instead of ~6.
+    Scene s;
+    brickScene(s);
+    const SwitchTimes times{{1, 2, 3}};
+    KeyframeSolver solver;
+    int restarts = 0;
+    const int seeds = 8;
+    for (int seed = 1; seed <= seeds; ++seed)
+    {
+        std::mt19937_64 rng(static_cast<std::uint64_t>(seed));
+        const auto kf = solver.solve(s.problem, times, rng);
+        ASSERT_TRUE(kf.has_value()) << "seed " << seed << ": " << solver.lastStats().failure;
+        ASSERT_TRUE(kf->grasps[0].has_value());
+        EXPECT_EQ(kf->grasps[0]->face, 4) << "seed " << seed;
+        restarts += solver.lastStats().restarts;
+    }
+    EXPECT_LE(restarts, 2 * seeds);
+}
+
 TEST(KeyframeSolver, EvaluationBudgetIsACount)
 {
     // A total budget smaller than one restart's phases: the solve stops by count (no clock), the

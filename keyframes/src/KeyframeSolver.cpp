@@ -62,6 +62,14 @@ namespace stamp::keyframes
             free. */
         constexpr int kLooseFaceRestartPeriod = 4;
 
+        /** Whether a workspace sample approaches a tool pose: not at all, loosely, closely. */
+        enum class Approach
+        {
+            None,
+            Loose,
+            Close
+        };
+
         // Where the part is at a keyframe, and so which pose the tool is constrained against.
         enum class PartAt
         {
@@ -405,29 +413,35 @@ namespace stamp::keyframes
             return it->second;
         }
 
-        /** Could the tool touch \a p_world with approach direction \a d_world? Mobile robots: some
-            sample at about the same height (within \a heightTolerance) with about the same elevation
-            of the approach axis (the base supplies x, y and yaw). Fixed robots: a sample near the
-            point and direction. The default tolerances are loose: this only skips hopeless restarts
-            (a face the tool cannot face). */
-        bool mayApproach(const RobotSpec &rs, const scene::EndEffector &ee, const Eigen::Vector3d &p_world,
-                         const Eigen::Vector3d &d_world, double looseness = 1.0, double heightTolerance = 0.15)
+        /** How well the tool can touch \a p_world with approach direction \a d_world, in one scan
+            of the workspace samples. Mobile robots: some sample at about the same elevation of the
+            approach axis (within 0.3; the base supplies x, y and yaw) and within 0.15 m of the
+            height (Loose) or kCloseApproachHeight (Close). Fixed robots: a sample near the point and
+            direction counts as Close (their samples are too sparse in 3-D to tell closer ones
+            apart). The loose tolerances only skip hopeless restarts (a face the tool cannot face). */
+        Approach approach(const RobotSpec &rs, const scene::EndEffector &ee, const Eigen::Vector3d &p_world,
+                          const Eigen::Vector3d &d_world, double looseness = 1.0)
         {
             const ModelInfo &mi = info(*rs.robot, ee);
             const Eigen::Vector3d p = rs.robot->basePose().inverse() * p_world;
             const Eigen::Vector3d d = rs.robot->basePose().linear().transpose() * d_world;
+            Approach best = Approach::None;
             for (std::size_t i = 0; i < mi.samplePos.size(); ++i)
             {
                 if (mi.mobile)
                 {
-                    if (std::abs(mi.samplePos[i].z() - p.z()) < heightTolerance &&
-                        std::abs(mi.sampleDir[i].z() - d.z()) < 0.3)
-                        return true;
+                    if (!(std::abs(mi.sampleDir[i].z() - d.z()) < 0.3))
+                        continue;
+                    const double gap = std::abs(mi.samplePos[i].z() - p.z());
+                    if (gap < kCloseApproachHeight)
+                        return Approach::Close;
+                    if (gap < 0.15)
+                        best = Approach::Loose;
                 }
                 else if ((mi.samplePos[i] - p).norm() < 0.25 * looseness && mi.sampleDir[i].dot(d) > 0.6 / looseness)
-                    return true;
+                    return Approach::Close;
             }
-            return false;
+            return best;
         }
 
         bool mayReach(const RobotSpec &rs, const scene::EndEffector &ee, const Eigen::Vector3d &p_world, double radius)
@@ -1027,9 +1041,10 @@ namespace stamp::keyframes
                             continue;
                         const Eigen::Isometry3d X = (s.partAt == PartAt::Start ? sub.part.X_world_part_start
                                                                                 : sub.part.X_world_part_goal) * gf.pose(0, 0, gf.theta0);
-                        plausible = plausible && I.mayApproach(rs, *L.tools[r], X.translation(), X.linear().col(2));
-                        close = close && plausible &&
-                                I.mayApproach(rs, *L.tools[r], X.translation(), X.linear().col(2), 1.0, kCloseApproachHeight);
+                        const Approach a = plausible ? I.approach(rs, *L.tools[r], X.translation(), X.linear().col(2))
+                                                     : Approach::None;
+                        plausible = a != Approach::None;
+                        close = close && a == Approach::Close;
                     }
                     if (plausible)
                     {
@@ -1063,7 +1078,7 @@ namespace stamp::keyframes
                             const Eigen::Isometry3d X = (s.partAt == PartAt::Start ? sub.part.X_world_part_start
                                                                                     : sub.part.X_world_part_goal) *
                                                         gf.pose(0, 0, gf.theta0);
-                            plausible = I.mayApproach(rs, *L.tools[r], X.translation(), X.linear().col(2), 4.0);
+                            plausible = I.approach(rs, *L.tools[r], X.translation(), X.linear().col(2), 4.0) != Approach::None;
                         }
                         loosely = loosely || plausible;
                     }

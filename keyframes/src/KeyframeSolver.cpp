@@ -61,6 +61,12 @@ namespace stamp::keyframes
             workspace does not see collisions, and a loosely approached face may be the only one
             free. */
         constexpr int kLooseFaceRestartPeriod = 4;
+        /** Restarts of a solve in which some mobile robot approaches none of its faces closely
+            (at its pick and place): such solves are nearly hopeless, and the planner asks for
+            them again at every search node (handover_tower, seed 1: 0 of 117 verified within 30
+            restarts, 54 s of the run; tower, wall: none occur). A few restarts still give the
+            collision-blind workspace test a chance to be wrong. */
+        constexpr int kLooseOnlyRestarts = 3;
 
         /** Whether a workspace sample approaches a tool pose: not at all, loosely, closely. */
         enum class Approach
@@ -1159,7 +1165,15 @@ namespace stamp::keyframes
         std::vector<double> x, lb, ub;
         std::vector<std::size_t> famChoice(R, 0);
         std::string budgetNote;
-        for (int restart = 0; restart < o.maxRestarts; ++restart)
+        int restartLimit = o.maxRestarts;
+        for (std::size_t r = 0; r < R; ++r)
+            if (!families[r].empty() && std::none_of(closeFamily[r].begin(), closeFamily[r].end(), [](char c) { return c != 0; }))
+            {
+                restartLimit = std::min(restartLimit, kLooseOnlyRestarts);
+                budgetNote = "restarts cut to " + std::to_string(kLooseOnlyRestarts) + ": robot '" +
+                             sub.robots[r].robot->name() + "' approaches no face closely";
+            }
+        for (int restart = 0; restart < restartLimit; ++restart)
         {
             // Count-based budgets only (deterministic); the wall clock only as an explicit opt-in.
             if (P.evaluations >= o.maxTotalEvaluations)

@@ -3,6 +3,7 @@
 #include <stamp/tamp/Planner.h>
 
 #include "FloorMap.h"
+#include "GoalRecorder.h"
 #include "PlannerSupport.h"
 #include "SegmentPlanner.h"
 
@@ -111,77 +112,6 @@ namespace stamp::tamp
             return Eigen::Vector3d(2.0 * shape.radius, 2.0 * shape.radius, shape.length);
         }
 
-        /** A goal sampler that remembers which keyframes produced each configuration it returned,
-            caps the number of new keyframe solves per segment (then re-offers the configurations
-            found so far at the times the planner asks; the planner's validity check decides), and
-            gives up after consecutive failures. */
-        struct RecordingGoalSampler
-        {
-            std::function<std::optional<Eigen::VectorXd>(double)> inner;
-            std::shared_ptr<keyframes::GoalSamplerState> state;
-            std::function<bool(const keyframes::Keyframes &, double)> accept;  // e.g. the partner can make it
-            // Non-empty: why a solution is no good (unlike accept, leaves the spacing of solves).
-            std::function<std::string(const keyframes::Keyframes &)> veto;
-            std::function<std::string()> solverFailure;  // why the last keyframe solve failed
-            std::function<void()> afterSolve;            // the solver moved bodies: see Scene::invalidatePoses
-            unsigned int maxSolves{6};
-            unsigned int maxFailures{3};
-            double *keyframeSeconds{nullptr};
-            long *keyframeSolves{nullptr};
-            unsigned int solves{0};
-            unsigned int consecutiveFailures{0};
-            unsigned int reuse{0};
-            unsigned int calls{0};
-            std::vector<std::pair<Eigen::VectorXd, keyframes::Keyframes>> found;
-            std::string lastFailure;
-
-            bool exhausted() const { return found.empty() && consecutiveFailures >= maxFailures; }
-
-            std::optional<Eigen::VectorXd> operator()(double t)
-            {
-                ++calls;
-                // Once a goal is known, new solves are spaced out (calls 1, 2, 4, 8, ...): a
-                // solve costs as much as ~60 ST-RRT iterations, and a known goal configuration
-                // at another time is a goal as good (the planner checks it at that time); a
-                // segment that keeps asking still gets its maxSolves fresh keyframes.
-                // (A handover give checks each solution against its partner: solved every time.)
-                const bool spaced = !found.empty() && !accept && (calls & (calls - 1)) != 0;
-                if (solves >= maxSolves || consecutiveFailures >= maxFailures || spaced)
-                {
-                    if (found.empty())
-                        return std::nullopt;
-                    return found[(reuse++) % found.size()].first;
-                }
-                ++solves;
-                const auto t0 = Clock::now();
-                std::optional<Eigen::VectorXd> q = inner(t);
-                afterSolve();
-                *keyframeSeconds += secondsSince(t0);
-                ++*keyframeSolves;
-                const std::string vetoed = q && state->lastKeyframes && veto ? veto(*state->lastKeyframes) : std::string();
-                if (q && state->lastKeyframes && vetoed.empty() && (!accept || accept(*state->lastKeyframes, t)))
-                {
-                    consecutiveFailures = 0;
-                    found.emplace_back(*q, *state->lastKeyframes);
-                    return q;
-                }
-                ++consecutiveFailures;
-                lastFailure = !q ? "no keyframes" + (solverFailure ? " (" + solverFailure() + ")" : std::string())
-                              : !vetoed.empty() ? vetoed
-                                                : "the handover partner cannot arrive in time";
-                if (found.empty())
-                    return std::nullopt;
-                return found[(reuse++) % found.size()].first;
-            }
-
-            const keyframes::Keyframes *keyframesFor(const Eigen::VectorXd &q) const
-            {
-                for (const auto &entry : found)
-                    if (entry.first.size() == q.size() && (entry.first - q).cwiseAbs().maxCoeff() < 1e-9)
-                        return &entry.second;
-                return nullptr;
-            }
-        };
     }  // namespace
 
     struct Planner::Impl
@@ -609,7 +539,7 @@ namespace stamp::tamp
                 // The robot moves on from every switch but its last one right away; where it ends
                 // up after the subproblem is checked by tryChoice (after the leave move).
                 goal.checkHold = false;
-                RecordingGoalSampler recorder;
+                detail::GoalRecorder recorder;
                 const bool fixedTime = options.timing == SwitchTiming::FixedPeriod;
                 if (kind == TaskKind::HandoverTake)
                 {
@@ -663,11 +593,10 @@ namespace stamp::tamp
                         const std::size_t taker = sequence.robots[i + 1].robot;
                         const double tTaker = timeline.plannedUntil(taker);
                         const Eigen::VectorXd qTaker = timeline.robotConfigurationAt(taker, tTaker);
-                        recorder.accept = [this, taker, tTaker, qTaker, i](const keyframes::Keyframes &kf, double t) {
-                            return tTaker + 1.2 * segments->minTravelTime(taker, qTaker, kf.configurations[i + 1][0]) +
-                                       0.5 <=
-                                   t;
+                        recorder.readyFrom = [this, taker, tTaker, qTaker, i](const keyframes::Keyframes &kf) {
+                            return tTaker + 1.2 * segments->minTravelTime(taker, qTaker, kf.configurations[i + 1][0]) + 0.5;
                         };
+                        recorder.latest = tStart + options.segmentHorizon;
                         goal.retimable = false;
                     }
                     goal.sampler = [&recorder](double t) { return recorder(t); };

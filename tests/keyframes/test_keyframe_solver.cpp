@@ -144,6 +144,34 @@ TEST(KeyframeSolver, RestartsGoToTheFacesTheToolReaches)
     EXPECT_LE(restarts, 2 * seeds);
 }
 
+TEST(KeyframeSolver, FewRestartsWhenNoFaceIsApproachedClosely)
+{
+    // A brick from the floor to 1.45 m: above the mobile manipulator's tool (its top face is
+    // approached only loosely there, its side faces not at the pick). Such solves never verified
+    // in 30 restarts (handover_tower's arms at the top levels); now they stop after a few. A place
+    // the tool reaches (1.0 m) still solves.
+    KeyframeSolver solver;
+    for (const double z : {1.0, 1.45})
+    {
+        Scene s;
+        s.addRobot("mm1", robotModel("mobile_manipulator"), "vacuum", pickPlaceRetract());
+        s.problem.part.X_world_part_start = at(2.0, -1.5, 0.075);
+        s.problem.part.X_world_part_goal = at(2.0, 1.0, z);
+        std::mt19937_64 rng(1);
+        const auto kf = solver.solve(s.problem, SwitchTimes{{1.0, 2.0, 2.5}}, rng);
+        if (z < 1.2)
+        {
+            ASSERT_TRUE(kf.has_value()) << solver.lastStats().failure;
+            expectVerified(solver, s.problem, *kf);
+            continue;
+        }
+        EXPECT_FALSE(kf.has_value());
+        EXPECT_LE(solver.lastStats().restarts, 3);
+        EXPECT_NE(solver.lastStats().failure.find("approaches no face closely"), std::string::npos)
+            << solver.lastStats().failure;
+    }
+}
+
 TEST(KeyframeSolver, EvaluationBudgetIsACount)
 {
     // A total budget smaller than one restart's phases: the solve stops by count (no clock), the

@@ -356,6 +356,46 @@ TEST(Planner, HandoverArmToCraneWhenNeitherCanAlone)
     EXPECT_TRUE(singleTried);
 }
 
+TEST(Planner, HandoverTowerSceneIsBuiltWithCraneHandovers)
+{
+    // The paper's crane experiment (Sec. V-D), the built-in scene as `stamp plan handover_tower`
+    // runs it: three arms on bases reach the blocks on the floor but not the top levels, the crane
+    // reaches the top but not the floor. Before session 11 seed 1 took 332 s and seed 2 hit the
+    // 600 s limit: every give solved for a time too early for the slow crane was thrown away
+    // (now kept until the search asks later), and the arms' solves at the top levels ran 30
+    // restarts each (now 3). The limit only bounds a regression; here it takes ~15 s.
+    const Problem problem = loadSceneFile(resolveScenePath("handover_tower"));
+    PlannerOptions options;
+    options.seed = 4;
+    options.timeLimit = 400.0;
+    const PlanResult result = plan(problem, options);
+    printMetrics("handover_tower", result);
+    ASSERT_TRUE(result.solved()) << describe(result);
+    ASSERT_TRUE(result.validation.ok);
+    std::size_t crane = problem.robots.size();
+    for (std::size_t r = 0; r < problem.robots.size(); ++r)
+        if (problem.robots[r].name == "crane")
+            crane = r;
+    ASSERT_LT(crane, problem.robots.size());
+    std::size_t takes = 0;
+    for (const TaskRecord &t : result.plan.tasks)
+    {
+        if (t.kind == keyframes::TaskKind::HandoverTake)
+        {
+            EXPECT_EQ(t.robot, crane);
+            ++takes;
+        }
+        // No arm places above its reach (its tool, pointing down, ends below 1.35 m).
+        if (t.kind == keyframes::TaskKind::Place &&
+            problem.building.parts[t.part].X_world_goal.translation().z() > 1.35)
+            EXPECT_EQ(t.robot, crane) << problem.building.parts[t.part].name;
+        // The crane's hook never reaches the floor: it picks nothing there.
+        if (t.kind == keyframes::TaskKind::Pick)
+            EXPECT_NE(t.robot, crane);
+    }
+    EXPECT_GE(takes, 3u);
+}
+
 TEST(Planner, FixedTimeBaselineHandsOverOnItsGrid)
 {
     // The baseline's handover: give and take at one time of the period's grid, and the giver's

@@ -14,8 +14,14 @@ target_include_directories(tamp PUBLIC
 # scene, keyframes and ompl_st types appear in the public headers (Shape, TaskKind, planner options).
 target_link_libraries(tamp PUBLIC stamp::scene stamp::keyframes stamp::ompl_st Eigen3::Eigen
   PRIVATE $<BUILD_INTERFACE:stamp_warnings>)
-# The robot models of resources/robots, found by resourceDirectory() (STAMP_RESOURCE_DIR overrides).
-target_compile_definitions(tamp PRIVATE STAMP_RESOURCE_DIR="${PROJECT_SOURCE_DIR}/resources")
+# The robot models and scenes of resources/, found by resourceDirectory(): $STAMP_RESOURCE_DIR,
+# else the installed copy next to the running program (<prefix>/<bindir>/../<datadir>/stamp/
+# resources), else this source tree, else the configured install location.
+target_compile_definitions(tamp PRIVATE
+  STAMP_RESOURCE_DIR="${PROJECT_SOURCE_DIR}/resources"
+  STAMP_INSTALL_RESOURCE_SUBDIR="${CMAKE_INSTALL_DATADIR}/stamp/resources"
+  STAMP_INSTALL_RESOURCE_DIR="${CMAKE_INSTALL_FULL_DATADIR}/stamp/resources")
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/resources/ DESTINATION ${CMAKE_INSTALL_DATADIR}/stamp/resources)
 find_package(NLopt REQUIRED)  # TrajectorySmoother (Sec. IV-C smoothing); private, not in headers
 target_link_libraries(tamp PRIVATE NLopt::nlopt)
 include(report/Report.cmake)  # report.html: vendored three.js and the page, compiled in

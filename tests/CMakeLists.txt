@@ -44,6 +44,7 @@ if(NOT STAMP_SANITIZE)
   add_test(NAME installed_package_consumer
     COMMAND ${CMAKE_COMMAND}
       -DBUILD_DIR=${PROJECT_BINARY_DIR}
+      -DDATADIR=${CMAKE_INSTALL_DATADIR}
       -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
       -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_check
       -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/check_consumer.cmake)

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <map>
 #include <mutex>
 #include <set>
@@ -155,7 +156,26 @@ namespace stamp::tamp
     {
         if (const char *env = std::getenv("STAMP_RESOURCE_DIR"); env != nullptr && *env != '\0')
             return env;
-        return STAMP_RESOURCE_DIR;
+        namespace fs = std::filesystem;
+        const auto holdsRobots = [](const fs::path &dir) {
+            std::error_code ec;
+            return fs::is_directory(dir / "robots", ec);
+        };
+        // An installed program (<prefix>/bin/stamp) uses the copy installed beside it, wherever
+        // the prefix was moved to (`cmake --install --prefix` may differ from the configured one).
+        std::error_code ec;
+        const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+        if (!ec && exe.has_parent_path())
+        {
+            const fs::path installed = exe.parent_path().parent_path() / STAMP_INSTALL_RESOURCE_SUBDIR;
+            if (holdsRobots(installed))
+                return installed.string();
+        }
+        if (holdsRobots(STAMP_RESOURCE_DIR))
+            return STAMP_RESOURCE_DIR;
+        if (holdsRobots(STAMP_INSTALL_RESOURCE_DIR))
+            return STAMP_INSTALL_RESOURCE_DIR;
+        return STAMP_RESOURCE_DIR;  // the error then names the source tree's path
     }
 
     RobotSetup makeRobot(const std::string &name, const std::string &model, const Eigen::Isometry3d &X_world_base)

@@ -337,6 +337,7 @@ namespace
             width = std::max(width, s.name.size());
         for (const BuiltinScene &s : scenes)
             std::cout << s.name << std::string(width + 2 - s.name.size(), ' ') << s.description << "\n";
+        std::cout << "(scene files and robot models in " << resourceDirectory() << ")\n";
         return kExitOk;
     }
 }  // namespace

@@ -388,10 +388,14 @@ TEST(Planner, HandoverTowerSceneIsBuiltWithCraneHandovers)
         // No arm places above its reach (its tool, pointing down, ends below 1.35 m).
         if (t.kind == keyframes::TaskKind::Place &&
             problem.building.parts[t.part].X_world_goal.translation().z() > 1.35)
+        {
             EXPECT_EQ(t.robot, crane) << problem.building.parts[t.part].name;
+        }
         // The crane's hook never reaches the floor: it picks nothing there.
         if (t.kind == keyframes::TaskKind::Pick)
+        {
             EXPECT_NE(t.robot, crane);
+        }
     }
     EXPECT_GE(takes, 3u);
 }

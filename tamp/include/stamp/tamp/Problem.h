@@ -85,8 +85,10 @@ namespace stamp::tamp
         use this one. */
     AssemblyGraph assemblyGraph(const Problem &problem, const AssemblyGraphOptions &options = {});
 
-    /** \brief The directory holding resources/robots (compiled in; overridden by the environment
-        variable STAMP_RESOURCE_DIR). */
+    /** \brief The directory holding the robot models (robots/) and built-in scenes (scenes/):
+        the environment variable STAMP_RESOURCE_DIR if set, else the copy `cmake --install`
+        put beside the running program (<prefix>/share/stamp/resources for <prefix>/bin/...),
+        else the source tree's resources/, else the configured install location. */
     std::string resourceDirectory();
 
     /** \brief A robot of resources/robots/<model>.urdf (mobile_manipulator, iiwa_mobile,

@@ -126,7 +126,9 @@ def plot_compute(scenario, rows, out):
         ax.set_xlabel("number of robots m")
         ax.set_ylabel("share of computation time [%]")
         ax.set_title(f"{scenario}: {method}")
-    axes[0].legend(loc="lower left", fontsize=8)
+    # One legend for both stacked-bar panels, below them: inside a panel it covers bars.
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=8, frameon=False)
     ax = axes[2]
     for method in METHODS:
         xs, med = [], []
@@ -143,7 +145,7 @@ def plot_compute(scenario, rows, out):
     ax.set_title(f"{scenario}: computation time")
     ax.grid(True, alpha=0.3)
     ax.legend()
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.07, 1, 1))
     fig.savefig(os.path.join(out, f"assembly_{scenario}_compute.png"), dpi=110)
     plt.close(fig)
 

@@ -63,8 +63,8 @@ namespace stamp::keyframes
         constexpr int kLooseFaceRestartPeriod = 4;
         /** Restarts of a solve in which some mobile robot approaches none of its faces closely
             (at its pick and place): such solves are nearly hopeless, and the planner asks for
-            them again at every search node (handover_tower, seed 1: 0 of 117 verified within 30
-            restarts, 54 s of the run; tower, wall: none occur). A few restarts still give the
+            them again at every search node (handover_tower, seed 1: 0 of 120 verified within 30
+            restarts, 67 s of the run; tower m = 1, wall m = 1 / 5 / 10: none occur). A few restarts still give the
             collision-blind workspace test a chance to be wrong. */
         constexpr int kLooseOnlyRestarts = 3;
 

@@ -58,6 +58,13 @@ namespace stamp::tamp::detail
         std::vector<Found> found;
         std::string lastFailure;
 
+        /** A fresh solve budget (maxSolves, maxFailures) for a new goal time; what was found stays. */
+        void newBudget()
+        {
+            solves = 0;
+            consecutiveFailures = 0;
+        }
+
         /** Nothing found and the last maxFailures solves failed: the segment search may stop. */
         bool exhausted() const { return found.empty() && consecutiveFailures >= maxFailures; }
 

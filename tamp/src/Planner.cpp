@@ -578,7 +578,7 @@ namespace stamp::tamp
                     if (kind == TaskKind::Pick && j + 1 < robotTasks.size() && robotTasks[j + 1] == TaskKind::Place)
                         goal.tLo = std::max(goal.tLo, placeFrom - 2.0 * kMove);
                     recorder.state = std::make_shared<keyframes::GoalSamplerState>();
-                    recorder.state->warmStart = std::move(reachedSolution[i]);
+                    recorder.state->warmStart = reachedSolution[i];
                     recorder.inner = keyframes::makeGoalSampler(*sampler, sp, fixed, times, i, recorder.state);
                     recorder.maxSolves = options.goalSolvesPerSegment;
                     recorder.maxFailures = options.goalFailuresPerSegment;
@@ -652,10 +652,19 @@ namespace stamp::tamp
                     if (kind == TaskKind::HandoverTake && tHandover > tStart)
                         tGrid = std::min(tGrid, tHandover);
                     segment.failure = "no time on the period's grid within the goal's window";
-                    for (unsigned int k = 0; k < kGridTries && tGrid <= goal.tHi + 1e-9 && !segment.ok &&
-                                             !recorder.exhausted();
+                    for (unsigned int k = 0; k < kGridTries && tGrid <= goal.tHi + 1e-9 && !segment.ok;
                          ++k, tGrid += options.fixedPeriod)
                     {
+                        // Each grid time gets keyframe solves of its own, warm-started again: the
+                        // world differs from one to the next (two_arm_stack: a place solved while
+                        // the other arm was still beside the stack failed three times at the first
+                        // grid time, which ended the search for all later ones; the baseline
+                        // could not stack the boxes at any period).
+                        if (k > 0 && recorder.state)
+                        {
+                            recorder.newBudget();
+                            recorder.state->warmStart = reachedSolution[i];
+                        }
                         detail::SegmentGoal gridGoal = goal;
                         gridGoal.tLo = gridGoal.tHi = fromAbove ? tGrid - kDownMove : tGrid;
                         gridGoal.retimable = false;

@@ -12,6 +12,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <set>
 
 #include <ompl/util/Console.h>
 
@@ -439,6 +440,33 @@ TEST(Planner, FixedTimeBaselineHandsOverOnItsGrid)
         scene::interpolate(result.plan.robotTrajectories[giver], take, at);
         EXPECT_GT((at - before).cwiseAbs().maxCoeff(), 1e-3) << "seed " << seed;
     }
+}
+
+TEST(Planner, FixedTimeBaselineStacksTheTwoArmBoxes)
+{
+    // The built-in two_arm_stack scene with the baseline: every switch on the period's grid. Each
+    // grid time gets its own keyframe solves (before, three failed place solves at the first grid
+    // time, the other arm still beside the stack, ended the search and the scene was infeasible
+    // at every period).
+    const Problem problem = loadSceneFile(resolveScenePath("two_arm_stack"));
+    PlannerOptions options;
+    options.timing = SwitchTiming::FixedPeriod;
+    options.fixedPeriod = 2.0;
+    options.seed = 1;
+    options.timeLimit = 300.0;
+    const PlanResult result = plan(problem, options);
+    printMetrics("two_arm_stack fixed-time", result);
+    ASSERT_TRUE(result.solved()) << describe(result);
+    ASSERT_TRUE(result.validation.ok);
+    std::set<std::size_t> placers;
+    for (const TaskRecord &t : result.plan.tasks)
+    {
+        const double k = t.end / options.fixedPeriod;
+        EXPECT_NEAR(k, std::round(k), 1e-6) << keyframes::toString(t.kind) << " at " << t.end;
+        if (t.kind == keyframes::TaskKind::Place)
+            placers.insert(t.robot);
+    }
+    EXPECT_EQ(placers.size(), 2u);  // both arms stack
 }
 
 TEST(Planner, TheRobotNearerThePartIsOfferedItFirst)

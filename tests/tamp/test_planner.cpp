@@ -112,6 +112,21 @@ namespace
         for (const InfeasibleChoice &c : result.infeasible)
             std::printf("  marked: %s [%s] %s\n", c.sequence.c_str(), c.stage.c_str(), c.reason.c_str());
     }
+
+    struct ScenePlan
+    {
+        Problem problem;
+        PlanResult result;
+    };
+
+    /** A built-in scene loaded as `stamp plan <scene>` loads it, planned, its metrics printed. */
+    ScenePlan planBuiltinScene(const std::string &scene, const PlannerOptions &options, const std::string &label)
+    {
+        ScenePlan run{loadSceneFile(resolveScenePath(scene)), {}};
+        run.result = plan(run.problem, options);
+        printMetrics(label.c_str(), run.result);
+        return run;
+    }
 }  // namespace
 
 TEST(Planner, SixBrickWallWithTwoAndThreeRobots)
@@ -365,12 +380,10 @@ TEST(Planner, HandoverTowerSceneIsBuiltWithCraneHandovers)
     // 600 s limit: every give solved for a time too early for the slow crane was thrown away
     // (now kept until the search asks later), and the arms' solves at the top levels ran 30
     // restarts each (now 3). The limit only bounds a regression; here it takes ~15 s.
-    const Problem problem = loadSceneFile(resolveScenePath("handover_tower"));
     PlannerOptions options;
     options.seed = 4;
     options.timeLimit = 400.0;
-    const PlanResult result = plan(problem, options);
-    printMetrics("handover_tower", result);
+    const auto [problem, result] = planBuiltinScene("handover_tower", options, "handover_tower");
     ASSERT_TRUE(result.solved()) << describe(result);
     ASSERT_TRUE(result.validation.ok);
     std::size_t crane = problem.robots.size();
@@ -448,14 +461,12 @@ TEST(Planner, FixedTimeBaselineStacksTheTwoArmBoxes)
     // grid time gets its own keyframe solves (before, three failed place solves at the first grid
     // time, the other arm still beside the stack, ended the search and the scene was infeasible
     // at every period).
-    const Problem problem = loadSceneFile(resolveScenePath("two_arm_stack"));
     PlannerOptions options;
     options.timing = SwitchTiming::FixedPeriod;
     options.fixedPeriod = 2.0;
     options.seed = 1;
     options.timeLimit = 300.0;
-    const PlanResult result = plan(problem, options);
-    printMetrics("two_arm_stack fixed-time", result);
+    const PlanResult result = planBuiltinScene("two_arm_stack", options, "two_arm_stack fixed-time").result;
     ASSERT_TRUE(result.solved()) << describe(result);
     ASSERT_TRUE(result.validation.ok);
     std::set<std::size_t> placers;

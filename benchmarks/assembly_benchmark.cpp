@@ -77,6 +77,7 @@ namespace
         int shardCount{1};
         bool plots{true};
         bool placeFromAbove{false};  // PlannerOptions::placeFromAbove for every run
+        bool routeMoves{false};      // PlannerOptions::routeMoves for every run
         RobotOrder robotOrder{PlannerOptions{}.robotOrder};  // PlannerOptions::robotOrder for every run
         // merge mode
         bool merge{false};
@@ -105,6 +106,7 @@ namespace
                      "  --shard I/N        run configurations I, I+N, I+2N, ... (0 <= I < N)\n"
                      "  --no-plots         do not run plot_assembly.py\n"
                      "  --place-from-above approach every place from above (PlannerOptions::placeFromAbove)\n"
+                     "  --route-moves      park beside the back-off spot, time long drives along routes (PlannerOptions::routeMoves)\n"
                      "  --robot-order O    arrival or availability (PlannerOptions::robotOrder; default arrival)\n"
                      "merge: combine the runs*.csv of the given directories into --out (default the first);\n"
                      "  --recompute-bound  recompute each run's lower bound and ratio from its scene\n");
@@ -181,6 +183,11 @@ namespace
             if (arg == "--place-from-above")
             {
                 o.placeFromAbove = true;
+                continue;
+            }
+            if (arg == "--route-moves")
+            {
+                o.routeMoves = true;
                 continue;
             }
             if (arg == "--recompute-bound")
@@ -532,6 +539,7 @@ namespace
         options.timing = c.method == "stamp" ? SwitchTiming::Free : SwitchTiming::FixedPeriod;
         options.fixedPeriod = o.period;
         options.placeFromAbove = o.placeFromAbove;
+        options.routeMoves = o.routeMoves;
         options.robotOrder = o.robotOrder;
         try
         {

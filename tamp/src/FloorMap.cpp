@@ -7,6 +7,7 @@
 #include <cmath>
 #include <deque>
 #include <limits>
+#include <queue>
 #include <stdexcept>
 
 namespace stamp::tamp::detail
@@ -170,24 +171,129 @@ namespace stamp::tamp::detail
             {
                 const long k = queue.front();
                 queue.pop_front();
-                const long i = k / ny_, j = k % ny_;
-                for (long di = -1; di <= 1; ++di)
-                    for (long dj = -1; dj <= 1; ++dj)
-                    {
-                        const long ii = i + di, jj = j + dj;
-                        if (ii < 0 || jj < 0 || ii >= nx_ || jj >= ny_)
-                            continue;
-                        const auto n = static_cast<std::size_t>(ii * ny_ + jj);
-                        if (label_[n] < 0 || seen[n])
-                            continue;
-                        seen[n] = 1;
-                        label_[n] = next;
-                        queue.push_back(static_cast<long>(n));
-                    }
+                forEachNeighbour(k, [&](long cell, double) {
+                    const auto n = static_cast<std::size_t>(cell);
+                    if (label_[n] < 0 || seen[n])
+                        return;
+                    seen[n] = 1;
+                    label_[n] = next;
+                    queue.push_back(cell);
+                });
             }
             ++next;
         }
         numComponents_ = static_cast<std::size_t>(next);
+
+        // Clearance: a Dijkstra sweep (brushfire) out of the blocked cells over 8-neighbour steps,
+        // an over-estimate of the Euclidean distance by at most 8 %, fine for a cost term.
+        clearance_.assign(label_.size(), std::numeric_limits<float>::infinity());
+        using Item = std::pair<float, long>;
+        std::priority_queue<Item, std::vector<Item>, std::greater<Item>> sweep;
+        for (long k = 0; k < nx_ * ny_; ++k)
+            if (label_[static_cast<std::size_t>(k)] < 0)
+            {
+                clearance_[static_cast<std::size_t>(k)] = 0.0F;
+                sweep.emplace(0.0F, k);
+            }
+        while (!sweep.empty())
+        {
+            const auto [d, k] = sweep.top();
+            sweep.pop();
+            if (d > clearance_[static_cast<std::size_t>(k)])
+                continue;
+            forEachNeighbour(k, [&](long n, double length) {
+                const float nd = d + static_cast<float>(length);
+                if (nd < clearance_[static_cast<std::size_t>(n)])
+                {
+                    clearance_[static_cast<std::size_t>(n)] = nd;
+                    sweep.emplace(nd, n);
+                }
+            });
+        }
+    }
+
+    std::optional<std::vector<Eigen::Vector2d>> FloorMap::route(const Eigen::Vector2d &a, const Eigen::Vector2d &b,
+                                                                double preferredClearance) const
+    {
+        const long start = cellIndex(a), goal = cellIndex(b);
+        const int component = label_[static_cast<std::size_t>(start)];
+        if (component < 0 || label_[static_cast<std::size_t>(goal)] != component)
+            return std::nullopt;
+        const auto centre = [&](long k) -> Eigen::Vector2d {
+            return origin_ + cell_ * Eigen::Vector2d(double(k / ny_), double(k % ny_));
+        };
+        // Cost of a step of length l onto cell n: l, times up to 5 when n is right at a blocked cell.
+        const auto stepCost = [&](long n, double l) {
+            const double c = clearance_[static_cast<std::size_t>(n)];
+            const double shortfall = preferredClearance > 0.0 ? std::max(0.0, preferredClearance - c) / preferredClearance : 0.0;
+            return l * (1.0 + 4.0 * shortfall);
+        };
+        std::vector<double> cost(label_.size(), std::numeric_limits<double>::infinity());
+        std::vector<long> parent(label_.size(), -1);
+        using Item = std::pair<double, long>;  // f, cell
+        std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
+        cost[static_cast<std::size_t>(start)] = 0.0;
+        open.emplace((centre(goal) - centre(start)).norm(), start);
+        while (!open.empty())
+        {
+            const auto [f, k] = open.top();
+            open.pop();
+            if (k == goal)
+                break;
+            const double g = cost[static_cast<std::size_t>(k)];
+            if (f > g + (centre(goal) - centre(k)).norm() + 1e-9)
+                continue;  // a stale entry
+            forEachNeighbour(k, [&](long n, double length) {
+                if (label_[static_cast<std::size_t>(n)] < 0)
+                    return;
+                const double ng = g + stepCost(n, length);
+                if (ng < cost[static_cast<std::size_t>(n)])
+                {
+                    cost[static_cast<std::size_t>(n)] = ng;
+                    parent[static_cast<std::size_t>(n)] = k;
+                    open.emplace(ng + (centre(goal) - centre(n)).norm(), n);
+                }
+            });
+        }
+        if (start != goal && parent[static_cast<std::size_t>(goal)] < 0)
+            return std::nullopt;
+        std::vector<long> cells{goal};
+        while (cells.back() != start)
+            cells.push_back(parent[static_cast<std::size_t>(cells.back())]);
+        std::reverse(cells.begin(), cells.end());
+
+        // Straight cuts: from each kept cell, the furthest later cell reachable in a straight line
+        // over free cells whose clearance is at least preferredClearance or, where an end of the
+        // cut is closer to a blocked cell (a base next to a part it placed), what the ends have,
+        // interpolated along the cut: a cut may leave or approach an obstacle but not run along it
+        // closer than preferred.
+        const auto straight = [&](std::size_t from, std::size_t to) {
+            const double c0 = clearance_[static_cast<std::size_t>(cells[from])];
+            const double c1 = clearance_[static_cast<std::size_t>(cells[to])];
+            const Eigen::Vector2d p = centre(cells[from]), q = centre(cells[to]);
+            const int samples = static_cast<int>(std::ceil((q - p).norm() / (0.5 * cell_))) + 1;
+            for (int s = 0; s <= samples; ++s)
+            {
+                const double f = double(s) / samples;
+                const auto k = static_cast<std::size_t>(cellIndex(p + (q - p) * f));
+                const double needed = std::min(preferredClearance, (1.0 - f) * c0 + f * c1) - cell_;
+                if (label_[k] < 0 || clearance_[k] < needed)
+                    return false;
+            }
+            return true;
+        };
+        std::vector<Eigen::Vector2d> waypoints{a};
+        for (std::size_t from = 0; from + 1 < cells.size();)
+        {
+            std::size_t to = cells.size() - 1;
+            while (to > from + 1 && !straight(from, to))
+                --to;
+            if (to + 1 < cells.size())
+                waypoints.push_back(centre(cells[to]));
+            from = to;
+        }
+        waypoints.push_back(b);
+        return waypoints;
     }
 
     long FloorMap::cellIndex(const Eigen::Vector2d &p) const

@@ -4,7 +4,7 @@
 // grouped into connected components. The planner (tamp/src/Planner.cpp) uses it so that no robot
 // is left resting where the finished building will shut it in (inside the well's ring: nothing
 // can send it home then, and the planner would cycle through the remaining parts until its time
-// limit).
+// limit), and, with PlannerOptions::routeMoves, for the routes of long drives (route()).
 #pragma once
 
 #include <stamp/scene/RobotModel.h>
@@ -58,8 +58,31 @@ namespace stamp::tamp::detail
         bool connected(const Eigen::Vector2d &a, const Eigen::Vector2d &b) const;
         std::size_t numComponents() const { return numComponents_; }
 
+        /** A drive of the column from a to b: the cheapest 8-connected cell path (A*), where a
+            step onto a cell closer than \a preferredClearance to a blocked cell costs more, then
+            shortened by straight cuts that come no closer to blocked cells than the steps they
+            replace (or than preferredClearance). World waypoints from exactly a to exactly b;
+            nullopt when a or b stands on a blocked cell or they are not connected. */
+        std::optional<std::vector<Eigen::Vector2d>> route(const Eigen::Vector2d &a, const Eigen::Vector2d &b,
+                                                          double preferredClearance) const;
+
     private:
         long cellIndex(const Eigen::Vector2d &p) const;
+        /** visit(n, length) for each of the up to 8 grid neighbours n of cell k; length is the
+            distance between the cell centres. */
+        template <class Visit>
+        void forEachNeighbour(long k, Visit &&visit) const
+        {
+            const long i = k / ny_, j = k % ny_;
+            for (long di = -1; di <= 1; ++di)
+                for (long dj = -1; dj <= 1; ++dj)
+                {
+                    const long ii = i + di, jj = j + dj;
+                    if ((di == 0 && dj == 0) || ii < 0 || jj < 0 || ii >= nx_ || jj >= ny_)
+                        continue;
+                    visit(ii * ny_ + jj, (di != 0 && dj != 0) ? cell_ * 1.4142135623730951 : cell_);
+                }
+        }
         std::vector<int> componentsNear(const Eigen::Vector2d &p) const;
 
         Eigen::Vector2d origin_;  // centre of cell (0, 0)
@@ -67,6 +90,7 @@ namespace stamp::tamp::detail
         double radius_{0.0};
         long nx_{0}, ny_{0};
         std::vector<int> label_;  // -1 blocked, else the component
+        std::vector<float> clearance_;  // m from the cell centre to the nearest blocked cell centre
         std::size_t numComponents_{0};
     };
 }  // namespace stamp::tamp::detail

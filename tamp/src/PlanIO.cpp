@@ -306,6 +306,7 @@ namespace stamp::tamp
                                  {"backtracks", m.backtracks},
                                  {"keyframe_solves", m.keyframeSolves},
                                  {"planner_iterations", m.plannerIterations},
+                                 {"route_timed_moves", m.routeTimedMoves},
                                  {"tasks", plan.tasks.size()},
                                  {"parts_placed", plan.placementOrder.size()}};
             j["metrics"] = metrics;
@@ -816,6 +817,8 @@ namespace stamp::tamp
                 pm.backtracks = static_cast<int>(in.integer(counts, np, "backtracks"));
                 pm.keyframeSolves = in.integer(counts, np, "keyframe_solves");
                 pm.plannerIterations = in.integer(counts, np, "planner_iterations");
+                if (counts.contains("route_timed_moves"))  // since session 12
+                    pm.routeTimedMoves = in.integer(counts, np, "route_timed_moves");
             }
             return plan;
         }
@@ -867,6 +870,7 @@ namespace stamp::tamp
                        {"robot_order", std::string(toString(options.robotOrder))},
                        {"segment_iterations", static_cast<std::int64_t>(options.segmentIterations)},
                        {"move_iterations", static_cast<std::int64_t>(options.moveIterations)},
+                       {"route_moves", options.routeMoves},
                        {"goal_solves_per_segment", static_cast<std::int64_t>(options.goalSolvesPerSegment)},
                        {"segment_horizon", options.segmentHorizon},
                        {"wait_lead", options.waitLead},

@@ -5,6 +5,7 @@
 
 #include <stamp/tamp/TrajectorySmoother.h>
 
+#include <ompl_st/PathTimingSearch.h>
 #include <ompl_st/STRRT.h>
 #include <ompl_st/SpaceTimeMotionValidator.h>
 #include <ompl_st/SpaceTimePathSimplifier.h>
@@ -329,6 +330,16 @@ namespace stamp::tamp::detail
         const unsigned int budget = goal.iterationBudget > 0 ? goal.iterationBudget : options_.segmentIterations;
         SegmentStats spent;
         SegmentResult result;
+        // A move (fixed goal, any arrival) is first timed along a fixed route: far cheaper than a
+        // search when it passes (measured at wall m = 10: moves took 35-50 % of the ST-RRT's
+        // iterations, failed ones most of that), and the ST-RRT stays the complete fallback.
+        if (goal.routeFirst && goal.configuration && !std::isfinite(goal.tHi))
+        {
+            result = planAlongRoute(r, q_start, t_start, goal, seed, stop);
+            if (result.ok || stop())
+                return result;
+            spent = result.stats;
+        }
         for (std::size_t k = 0; k < searches.size(); ++k)
         {
             if (k > 0 && stop())
@@ -345,6 +356,7 @@ namespace stamp::tamp::detail
             result.stats.pathSeconds += spent.pathSeconds;
             result.stats.postSeconds += spent.postSeconds;
             result.stats.iterations += spent.iterations;
+            result.stats.routeExpansions += spent.routeExpansions;
             if (result.ok)
                 break;
             spent = result.stats;
@@ -352,18 +364,12 @@ namespace stamp::tamp::detail
         return result;
     }
 
-    SegmentResult SegmentPlanner::planFrom(std::size_t r, const Eigen::VectorXd &q_start, double t_start,
-                                           const SegmentGoal &goal, std::uint32_t seed, const double &keyframeSeconds,
-                                           const std::function<bool()> &stop)
+    SearchSpace SegmentPlanner::makeSearchSpace(std::size_t r, const Eigen::VectorXd &q_start, double t_start,
+                                                const SegmentGoal &goal)
     {
-        SegmentResult result;
         const scene::RobotModel &model = scene_.robot(r).model();
         const int dof = model.dof();
-        if (goal.tHi < t_start)
-        {
-            result.failure = "the goal window ends before the robot is free";
-            return result;
-        }
+        SearchSpace made;
 
         // Joint bounds: the model's limits; base translations only over the region where the
         // robot works in this segment (its start and the goal's work points, plus a margin), so
@@ -405,6 +411,11 @@ namespace stamp::tamp::detail
                 l = std::min(l, (*goal.configuration)[i]);
                 u = std::max(u, (*goal.configuration)[i]);
             }
+            for (const Eigen::VectorXd &via : goal.via)  // a route's corners (planAlongRoute)
+            {
+                l = std::min(l, via[i]);
+                u = std::max(u, via[i]);
+            }
             if (u - l < 1e-9)
                 u = l + 1e-9;
             bounds.setLow(static_cast<unsigned int>(i), l);
@@ -414,25 +425,43 @@ namespace stamp::tamp::detail
         joints->setLongestValidSegmentFraction(
             std::min(1.0, options_.collisionResolution / std::max(1e-9, joints->getMaximumExtent())));
         std::vector<double> vmax(model.velocityLimits().data(), model.velocityLimits().data() + dof);
-        auto space = std::make_shared<ompl_st::SpaceTimeStateSpace>(joints, vmax);
-        const double tMax = std::isfinite(goal.tHi) ? goal.tHi : t_start + options_.segmentHorizon;
-        space->setTimeBounds(t_start, std::max(tMax, t_start + 1e-6));
-        auto si = std::make_shared<ob::SpaceInformation>(space);
-        Eigen::VectorXd q(dof);
-        si->setStateValidityChecker([this, r, dof, &q, joints](const ob::State *state) {
+        made.space = std::make_shared<ompl_st::SpaceTimeStateSpace>(joints, vmax);
+        made.tMax = std::isfinite(goal.tHi) ? goal.tHi : t_start + options_.segmentHorizon;
+        made.space->setTimeBounds(t_start, std::max(made.tMax, t_start + 1e-6));
+        made.si = std::make_shared<ob::SpaceInformation>(made.space);
+        auto q = std::make_shared<Eigen::VectorXd>(dof);
+        made.si->setStateValidityChecker([this, r, dof, q, joints](const ob::State *state) {
             const auto *values =
                 ompl_st::SpaceTimeStateSpace::getSpaceComponent(state)->as<ob::RealVectorStateSpace::StateType>();
             for (int i = 0; i < dof; ++i)
-                q[i] = values->values[i];
+                (*q)[i] = values->values[i];
             if (!joints->satisfiesBounds(ompl_st::SpaceTimeStateSpace::getSpaceComponent(state)))
                 return false;
-            return !scene_.robotInCollisionAt(r, q, ompl_st::SpaceTimeStateSpace::getStateTime(state), options_.clearance);
+            return !scene_.robotInCollisionAt(r, *q, ompl_st::SpaceTimeStateSpace::getStateTime(state), options_.clearance);
         });
-        si->setup();
-        auto validator = std::make_shared<ompl_st::SpaceTimeMotionValidator>(si);
+        made.si->setup();
+        auto validator = std::make_shared<ompl_st::SpaceTimeMotionValidator>(made.si);
         validator->setTimeResolution(options_.timeResolution);
-        si->setMotionValidator(validator);
-        si->setup();
+        made.si->setMotionValidator(validator);
+        made.si->setup();
+        return made;
+    }
+
+    SegmentResult SegmentPlanner::planFrom(std::size_t r, const Eigen::VectorXd &q_start, double t_start,
+                                           const SegmentGoal &goal, std::uint32_t seed, const double &keyframeSeconds,
+                                           const std::function<bool()> &stop)
+    {
+        SegmentResult result;
+        const scene::RobotModel &model = scene_.robot(r).model();
+        const int dof = model.dof();
+        if (goal.tHi < t_start)
+        {
+            result.failure = "the goal window ends before the robot is free";
+            return result;
+        }
+        const SearchSpace made = makeSearchSpace(r, q_start, t_start, goal);
+        const ob::SpaceInformationPtr &si = made.si;
+        const double tMax = made.tMax;
 
         auto pdef = std::make_shared<ob::ProblemDefinition>(si);
         ob::State *start = si->allocState();
@@ -558,8 +587,109 @@ namespace stamp::tamp::detail
                                       : "no path within " + std::to_string(planner.getIterations()) + " iterations";
             return result;
         }
-        og::PathGeometric path(*pdef->getSolutionPath()->as<og::PathGeometric>());
-        const og::PathGeometric found(path);  // as the search returned it, before simplification
+        const og::PathGeometric found(*pdef->getSolutionPath()->as<og::PathGeometric>());
+        const auto inWindow = [&](const ob::State *state) {
+            return timedGoal->isTimeInWindow(ompl_st::SpaceTimeStateSpace::getStateTime(state));
+        };
+        postProcess(r, si, found, q_start, t_start, goal, inWindow, seed, result);
+        return result;
+    }
+
+
+    SegmentResult SegmentPlanner::planAlongRoute(std::size_t r, const Eigen::VectorXd &q_start, double t_start,
+                                                 const SegmentGoal &goal, std::uint32_t seed,
+                                                 const std::function<bool()> &stop)
+    {
+        const auto t0 = Clock::now();
+        SegmentResult result;
+        const scene::RobotModel &model = scene_.robot(r).model();
+        const Eigen::VectorXd &q_goal = *goal.configuration;
+        std::vector<Eigen::VectorXd> route{q_start};
+        const BaseJoints base = baseJoints(model);
+        if (!goal.via.empty())
+            route.insert(route.end(), goal.via.begin(), goal.via.end());
+        else if (base.mobile())
+        {
+            Eigen::VectorXd folded = q_goal;
+            for (const int i : {base.x, base.y, base.yaw})
+                if (i >= 0)
+                    folded[i] = q_start[i];
+            route.push_back(folded);
+        }
+        route.push_back(q_goal);
+
+        // A route blocked once everything committed has come to rest (the building, a robot
+        // resting on it) is most likely blocked when the robot passes too: no timing search.
+        const double step = options_.routeTimeStep;
+        const double tRest = std::max(committedHorizon(), t_start) + gridStep();
+        const double spacing = 5.0 * options_.collisionResolution;
+        Eigen::VectorXd q;
+        for (std::size_t j = 0; j + 1 < route.size(); ++j)
+        {
+            const double n = std::max(1.0, std::ceil((route[j + 1] - route[j]).cwiseAbs().maxCoeff() / spacing));
+            for (double k = 1.0; k <= n; k += 1.0)
+            {
+                q = route[j] + (k / n) * (route[j + 1] - route[j]);
+                if (scene_.robotInCollisionAt(r, q, tRest, options_.clearance))
+                {
+                    result.failure = "the route is blocked at rest";
+                    result.stats.pathSeconds = secondsSince(t0);
+                    return result;
+                }
+            }
+        }
+        // Arrive no earlier than the last time something passes where the robot will stay
+        // (on the route's own lattice step; the dense re-check decides).
+        double notBefore = t_start;
+        for (double t = tRest; t >= t_start; t -= step)
+            if (scene_.robotInCollisionAt(r, q_goal, t, options_.clearance))
+            {
+                notBefore = t + step;
+                break;
+            }
+
+        const SearchSpace made = makeSearchSpace(r, q_start, t_start, goal);
+        const ob::StateSpacePtr &joints = made.space->getSpaceComponentSpace();
+        std::vector<ob::State *> states;
+        for (const Eigen::VectorXd &waypoint : route)
+        {
+            ob::State *state = joints->allocState();
+            std::copy(waypoint.data(), waypoint.data() + waypoint.size(),
+                      state->as<ob::RealVectorStateSpace::StateType>()->values);
+            states.push_back(state);
+        }
+        ompl_st::PathTimingSearch search(made.si);
+        search.setTimeStep(step);
+        search.setMaxExpansions(options_.routeExpansions);
+        og::PathGeometric path(made.si);
+        const bool found = search.solve(std::vector<const ob::State *>(states.begin(), states.end()), t_start,
+                                        notBefore, ob::PlannerTerminationCondition([&stop] { return stop(); }), path);
+        for (ob::State *state : states)
+            joints->freeState(state);
+        result.stats.pathSeconds = secondsSince(t0);
+        result.stats.routeExpansions = static_cast<long>(search.getExpansions());
+        if (!found)
+        {
+            result.failure = "no timing along the route within " + std::to_string(search.getExpansions()) + " states";
+            return result;
+        }
+        postProcess(r, made.si, path, q_start, t_start, goal,
+                    [notBefore](const ob::State *state) {
+                        return ompl_st::SpaceTimeStateSpace::getStateTime(state) >= notBefore;
+                    },
+                    seed, result);
+        result.stats.timedAlongRoute = result.ok;
+        return result;
+    }
+
+    void SegmentPlanner::postProcess(std::size_t r, const ob::SpaceInformationPtr &si, const og::PathGeometric &found,
+                                     const Eigen::VectorXd &q_start, double t_start, const SegmentGoal &goal,
+                                     const std::function<bool(const ob::State *)> &inWindow, std::uint32_t seed,
+                                     SegmentResult &result)
+    {
+        const int dof = scene_.robot(r).model().dof();
+        const scene::RobotModel &model = scene_.robot(r).model();
+        og::PathGeometric path(found);
 
         // Post-processing (Sec. IV-C): shortcut [63], move the switch to the earliest valid time,
         // drop redundant waypoints, then smooth [64]; every step keeps validity, and the smoothed
@@ -570,9 +700,7 @@ namespace stamp::tamp::detail
         if (options_.shortcut)
             simplifier.shortcut(path, 1);
         if (options_.retime && goal.retimable && goal.tHi > goal.tLo)
-            simplifier.retimeToEarliestArrival(path, 1, [&](const ob::State *s) {
-                return timedGoal->isTimeInWindow(ompl_st::SpaceTimeStateSpace::getStateTime(s));
-            });
+            simplifier.retimeToEarliestArrival(path, 1, inWindow);
         simplifier.removeRedundantStates(path, 1);
         // The goal configuration must be reached exactly (it is the keyframe of the next switch),
         // from exactly where and when the segment starts.
@@ -597,7 +725,7 @@ namespace stamp::tamp::detail
                 result.stats.postSeconds = secondsSince(t1);
                 result.failure = "the path failed its dense re-check: " + result.failure;
                 result.trajectory = {};
-                return result;
+                return;
             }
             result.failure.clear();
             result.trajectory = std::move(unsimplified);
@@ -623,6 +751,5 @@ namespace stamp::tamp::detail
         }
         result.stats.postSeconds = secondsSince(t1);
         result.ok = true;
-        return result;
     }
 }  // namespace stamp::tamp::detail

@@ -9,6 +9,10 @@
 
 #include <stamp/scene/Scene.h>
 
+#include <ompl/base/SpaceInformation.h>
+#include <ompl/geometric/PathGeometric.h>
+#include <ompl_st/SpaceTimeStateSpace.h>
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
@@ -39,13 +43,20 @@ namespace stamp::tamp::detail
             times (the robot's last motion in a while). Off for switches the robot moves on from
             right away: its next segment is checked then. */
         bool checkHold{true};
+        /** A move: first timed along a fixed route (planAlongRoute), the ST-RRT only if that fails. */
+        bool routeFirst{false};
+        /** The route's configurations between the start and the goal; empty: the arm folded
+            where the robot stands, then the base straight to the goal. */
+        std::vector<Eigen::VectorXd> via;
     };
 
     struct SegmentStats
     {
         double pathSeconds{0.0};      ///< in the ST-RRT, goal sampling excluded
         double postSeconds{0.0};
-        long iterations{0};
+        long iterations{0};            ///< ST-RRT iterations
+        long routeExpansions{0};       ///< states the route timing expanded (a move's first try)
+        bool timedAlongRoute{false};   ///< the result came from the route timing, not the ST-RRT
         bool smoothed{false};
     };
 
@@ -55,6 +66,15 @@ namespace stamp::tamp::detail
         scene::Trajectory trajectory;  ///< from (q_start, t_start) to the goal, when ok
         std::string failure;
         SegmentStats stats;
+    };
+
+    /** \brief The space-time search space of one segment: joint bounds around where the robot
+        works, velocity limits, time bounds, collision checks against the scene's timeline. */
+    struct SearchSpace
+    {
+        std::shared_ptr<ompl_st::SpaceTimeStateSpace> space;
+        ompl::base::SpaceInformationPtr si;
+        double tMax{0.0};  ///< latest arrival searched
     };
 
     /** \brief When a part's goal pose is free for good (see SegmentPlanner::goalClearFrom). */
@@ -130,6 +150,19 @@ namespace stamp::tamp::detail
     private:
         /** "'link' touches 'body'": the first pair of a collision query, for messages. */
         std::string describeContact(const scene::CollisionPair &pair) const;
+        SearchSpace makeSearchSpace(std::size_t r, const Eigen::VectorXd &q_start, double t_start,
+                                    const SegmentGoal &goal);
+        /** A move's first try (fixed goal, any arrival): the route "fold the arm where the robot
+            stands, then drive the base straight" (joint space straight for robots without a
+            mobile base), timed among the committed motion by ompl_st::PathTimingSearch, then
+            post-processed like a search's path. Fails fast when the route is blocked for good. */
+        SegmentResult planAlongRoute(std::size_t r, const Eigen::VectorXd &q_start, double t_start,
+                                     const SegmentGoal &goal, std::uint32_t seed, const std::function<bool()> &stop);
+        /** Post-processing (Sec. IV-C) of a found path into result (ok, trajectory, failure). */
+        void postProcess(std::size_t r, const ompl::base::SpaceInformationPtr &si,
+                         const ompl::geometric::PathGeometric &found, const Eigen::VectorXd &q_start, double t_start,
+                         const SegmentGoal &goal, const std::function<bool(const ompl::base::State *)> &inWindow,
+                         std::uint32_t seed, SegmentResult &result);
         /** One space-time search from (q_start, t_start) and its post-processing. */
         SegmentResult planFrom(std::size_t r, const Eigen::VectorXd &q_start, double t_start, const SegmentGoal &goal,
                                std::uint32_t seed, const double &keyframeSeconds, const std::function<bool()> &stop);

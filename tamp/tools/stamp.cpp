@@ -189,7 +189,10 @@ namespace
                   << " s\n";
         std::cout << "search: " << m.subproblemsTried << " subproblems tried, " << m.subproblemsInfeasible
                   << " infeasible, " << m.backtracks << " backtracks, " << m.keyframeSolves << " keyframe solves, "
-                  << m.plannerIterations << " planner iterations\n";
+                  << m.plannerIterations << " planner iterations";
+        if (m.routeTimedMoves > 0)
+            std::cout << ", " << m.routeTimedMoves << " moves timed along routes";
+        std::cout << "\n";
         std::cout << "robots:";
         for (std::size_t r = 0; r < problem.robots.size(); ++r)
         {
@@ -220,6 +223,7 @@ namespace
         bool quiet{false};
         bool verbose{false};
         bool placeFromAbove{false};
+        bool routeMoves{false};
         std::string robotOrder{toString(PlannerOptions{}.robotOrder)};
     };
 
@@ -260,6 +264,7 @@ namespace
         options.timing = args.method == "stamp" ? SwitchTiming::Free : SwitchTiming::FixedPeriod;
         options.fixedPeriod = args.period;
         options.placeFromAbove = args.placeFromAbove;
+        options.routeMoves = args.routeMoves;
         options.robotOrder = robotOrder;
         ProgressPrinter progress(args.quiet);
         options.progress = [&](const PlannerProgress &p) { progress(p); };
@@ -369,6 +374,8 @@ int main(int argc, char **argv)
     planCmd->add_flag("--write-failed", planArgs.writeFailed, "write the outputs of an unsolved run too (exit 1)");
     planCmd->add_flag("--place-from-above", planArgs.placeFromAbove,
                       "approach every place from above: the search ends with the part its height + 2 cm over its goal, the tool comes straight down (experimental)");
+    planCmd->add_flag("--route-moves", planArgs.routeMoves,
+                      "park beside the back-off spot before driving home, and time long drives along floor-map routes first (experimental)");
     planCmd->add_flag("-q,--quiet", planArgs.quiet, "no progress on stderr");
     planCmd->add_flag("-v,--verbose", planArgs.verbose,
                       "list every subproblem that failed on the way (stage and reason), also when solved");

@@ -46,6 +46,54 @@ namespace stamp::tamp::detail
             return boxes;
         }
 
+        /** The wall's first course: six 0.5 x 0.25 x 0.14 m bricks along x at y = 0, x in [-1.63, 1.37]. */
+        std::vector<OrientedBox> wallCourse()
+        {
+            std::vector<OrientedBox> boxes;
+            for (int j = 0; j < 6; ++j)
+            {
+                OrientedBox box;
+                box.half = Eigen::Vector3d(0.25, 0.125, 0.07);
+                box.X_world_box.translation() = Eigen::Vector3d(-1.38 + 0.5 * j, 0.0, 0.07);
+                boxes.push_back(box);
+            }
+            return boxes;
+        }
+
+        /** Horizontal distance from p to the nearest of the (axis-aligned) boxes. */
+        double distanceToBoxes(const Eigen::Vector2d &p, const std::vector<OrientedBox> &boxes)
+        {
+            double best = 1e9;
+            for (const OrientedBox &box : boxes)
+            {
+                const Eigen::Vector2d d =
+                    ((p - box.X_world_box.translation().head<2>()).cwiseAbs() - box.half.head<2>()).cwiseMax(0.0);
+                best = std::min(best, d.norm());
+            }
+            return best;
+        }
+
+        /** The smallest distance to the boxes along the route, sampled every 5 mm. */
+        double routeClearance(const std::vector<Eigen::Vector2d> &route, const std::vector<OrientedBox> &boxes)
+        {
+            double least = 1e9;
+            for (std::size_t k = 1; k < route.size(); ++k)
+            {
+                const int n = static_cast<int>(std::ceil((route[k] - route[k - 1]).norm() / 0.005)) + 1;
+                for (int i = 0; i <= n; ++i)
+                    least = std::min(least, distanceToBoxes(route[k - 1] + (route[k] - route[k - 1]) * (double(i) / n), boxes));
+            }
+            return least;
+        }
+
+        double routeLength(const std::vector<Eigen::Vector2d> &route)
+        {
+            double length = 0.0;
+            for (std::size_t k = 1; k < route.size(); ++k)
+                length += (route[k] - route[k - 1]).norm();
+            return length;
+        }
+
         const BaseColumn kColumn{0.25, 0.0, 0.3};  // the mobile manipulator's chassis
         const Eigen::Vector2d kInside(0.2, -0.3), kOutside(2.0, 1.0);
     }  // namespace
@@ -122,6 +170,48 @@ namespace stamp::tamp::detail
         EXPECT_TRUE(closed.connected(nearInner, kInside));
         EXPECT_FALSE(closed.connected(nearInner, kOutside));
         EXPECT_TRUE(closed.connected(nearOuter, kOutside));
+    }
+
+    TEST(FloorMap, RoutesAroundTheEndOfAWallWithTheClearanceAsked)
+    {
+        const std::vector<OrientedBox> wall = wallCourse();
+        const FloorMap map(wall, kColumn, {Eigen::Vector2d(0.0, 2.0), Eigen::Vector2d(0.0, -2.0)});
+        const Eigen::Vector2d a(0.0, 0.9), b(0.3, -0.9);
+        const auto route = map.route(a, b, 0.2);
+        ASSERT_TRUE(route);
+        EXPECT_EQ(route->front(), a);
+        EXPECT_EQ(route->back(), b);
+        // Around an end: longer than over the wall, with few corners; the column (0.25 m) plus
+        // the clearance asked from every brick, up to the grid (2.5 cells: the map's cells, the
+        // cuts' tolerance of a cell, the sweep's over-estimate).
+        EXPECT_GT(routeLength(*route), 3.0);
+        EXPECT_LE(route->size(), 8u);
+        EXPECT_GE(routeClearance(*route, wall), 0.25 + 0.2 - 2.5 * 0.05);
+    }
+
+    TEST(FloorMap, ARouteAwayFromAWallMayStartCloseToIt)
+    {
+        // From a base right next to the bricks (as after a place) around the wall's end: the
+        // route leaves the wall, never runs along it closer than asked.
+        const std::vector<OrientedBox> wall = wallCourse();
+        const FloorMap map(wall, kColumn, {Eigen::Vector2d(0.0, 2.0)});
+        const Eigen::Vector2d a(-1.02, 0.45), b(-2.17, -0.34);
+        ASSERT_TRUE(map.free(a));
+        const auto route = map.route(a, b, 0.2);
+        ASSERT_TRUE(route);
+        // Beyond the first 10 cm off the start, at least the column and most of the clearance.
+        std::vector<Eigen::Vector2d> rest = *route;
+        rest.front() = a + (rest[1] - a).normalized() * 0.1;
+        EXPECT_GE(routeClearance(rest, wall), 0.25 + 0.2 - 2.5 * 0.05);
+    }
+
+    TEST(FloorMap, NoRouteIntoAClosedRing)
+    {
+        const FloorMap closed(ring(13, {}), kColumn, {kOutside});
+        EXPECT_FALSE(closed.route(kOutside, kInside, 0.2));
+        EXPECT_TRUE(closed.route(kOutside, Eigen::Vector2d(-2.0, -1.0), 0.2));
+        // A start on a blocked cell (the base over a brick) has no route.
+        EXPECT_FALSE(closed.route(Eigen::Vector2d(1.07, 0.0), kOutside, 0.2));
     }
 
     TEST(FloorMap, RejectsBadSizes)

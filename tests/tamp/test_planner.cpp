@@ -129,6 +129,31 @@ namespace
     }
 }  // namespace
 
+TEST(Planner, RouteMovesTimeLongDrivesAlongFloorMapRoutes)
+{
+    // The wall's first twelve bricks with six robots on the ring: robots sent home drive around the
+    // wall's ends. With routeMoves such drives are timed along floor-map routes (the same seed
+    // without it times none), and the plan passes the independent validator.
+    SceneOverrides overrides;
+    overrides.robots = 6;
+    overrides.parts = 12;
+    const Problem problem = loadSceneFile(resolveScenePath("wall"), overrides);
+    PlannerOptions options;
+    options.seed = 1;
+    options.timeLimit = 120.0;
+    options.routeMoves = true;
+    const PlanResult routed = plan(problem, options);
+    printMetrics("wall12 x6 routeMoves", routed);
+    ASSERT_TRUE(routed.solved()) << describe(routed);
+    EXPECT_TRUE(routed.validation.ok);
+    EXPECT_GE(routed.plan.metrics.routeTimedMoves, 1);
+
+    options.routeMoves = false;
+    const PlanResult plain = plan(problem, options);
+    ASSERT_TRUE(plain.solved()) << describe(plain);
+    EXPECT_EQ(plain.plan.metrics.routeTimedMoves, 0);
+}
+
 TEST(Planner, SixBrickWallWithTwoAndThreeRobots)
 {
     for (std::size_t robots : {2u, 3u})

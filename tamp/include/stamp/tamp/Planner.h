@@ -93,6 +93,15 @@ namespace stamp::tamp
             at all (wall, 10 robots: 21 failed moves took 155k of 361k iterations at 20000 each);
             a failed leave is not fatal, the robot then holds where it is if that stays clear. */
         unsigned int moveIterations{10000};
+        /** Experimental, off by default (measured neutral, README "Route-timed moves"): a robot
+            leaving after its tasks may also park at four spots beside the back-off spot (the
+            back-off direction turned by +-30 and +-60 degrees) before it is sent home, and a
+            move whose base travels more than 1.5 m is first timed along a floor-map route
+            around the parts placed so far and the robots at rest (ompl_st::PathTimingSearch);
+            the ST-RRT plans it only when that fails. */
+        bool routeMoves{false};
+        unsigned int routeExpansions{4000};  ///< states a route timing may expand [1, 1e7]
+        double routeTimeStep{0.1};           ///< s, the route timing's lattice step [0.01, 1]
         /** New keyframe solves a segment's goal sampler may run; afterwards it reuses the goal
             configurations found so far at the times the planner asks [1, 100]. */
         unsigned int goalSolvesPerSegment{6};

@@ -92,6 +92,23 @@ namespace stamp::tamp::detail
         return best;
     }
 
+    std::vector<OrientedBox> floorObstacles(const scene::Shape &shape, const Eigen::Isometry3d &X_world_shape)
+    {
+        if (shape.type == scene::Shape::Type::Box)
+            return {boundingBox(shape, X_world_shape)};
+        if (shape.type != scene::Shape::Type::Cylinder)
+            return {};
+        std::vector<OrientedBox> boxes;
+        for (const double turn : {0.0, 0.25 * M_PI})
+        {
+            OrientedBox box;
+            box.X_world_box = X_world_shape * Eigen::AngleAxisd(turn, Eigen::Vector3d::UnitZ());
+            box.half = Eigen::Vector3d(shape.radius / std::sqrt(2.0), shape.radius / std::sqrt(2.0), 0.5 * shape.length);
+            boxes.push_back(box);
+        }
+        return boxes;
+    }
+
     FloorMap::FloorMap(const std::vector<OrientedBox> &obstacles, const BaseColumn &column,
                        const std::vector<Eigen::Vector2d> &mustCover, double cellSize)
         : cell_(cellSize)

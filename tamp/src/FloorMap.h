@@ -34,6 +34,12 @@ namespace stamp::tamp::detail
         frame is X_world_base; nullopt for robots without a mobile base or with no such shape. */
     std::optional<BaseColumn> chassisColumn(const scene::RobotModel &model, const Eigen::Isometry3d &X_world_base);
 
+    /** \brief Boxes inside a static shape (world frame) for a floor map: a box itself; a
+        cylinder's two inscribed square prisms, turned 45 degrees to each other about its axis (an
+        obstacle the map sees no larger than it is keeps the map optimistic, see FloorMap); none
+        for other shapes (left out, which is optimistic too). */
+    std::vector<OrientedBox> floorObstacles(const scene::Shape &shape, const Eigen::Isometry3d &X_world_shape);
+
     /** \brief Floor connectivity for one base column among fixed obstacles (oriented boxes).
         Cells are free when the column stood at the cell centre with its radius shrunk by half a
         cell diagonal clears every obstacle reaching into its height; 8-connected free cells form a

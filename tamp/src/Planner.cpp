@@ -155,7 +155,7 @@ namespace stamp::tamp
         // mobile base); depends on the problem only.
         std::vector<std::optional<detail::FloorMap>> floorMaps;
         std::vector<std::optional<detail::BaseColumn>> columns;  // per robot, see chassisColumn
-        std::vector<OrientedBox> staticObstacles;                // boxes and cylinders of the statics
+        std::vector<OrientedBox> staticObstacles;                // boxes inside the statics (floorObstacles)
 
         Impl(Problem p, PlannerOptions o) : problem(std::move(p)), options(std::move(o))
         {
@@ -164,18 +164,30 @@ namespace stamp::tamp
             buildFloorMaps();
         }
 
+        /** Floor-map obstacles of part p at its goal (detail::floorObstacles). */
+        void addPartAtGoal(std::size_t p, std::vector<OrientedBox> &obstacles) const
+        {
+            const Part &part = problem.building.parts[p];
+            const std::vector<OrientedBox> inside = detail::floorObstacles(part.shape, part.X_world_goal);
+            obstacles.insert(obstacles.end(), inside.begin(), inside.end());
+        }
+
         /** The floor maps of the finished building: every part at its goal, the static bodies
-            (boxes and cylinders; other shapes are left out, which only makes the map optimistic). */
+            (boxes and cylinders, seen no larger than they are; other shapes are left out, which
+            only makes the map optimistic). */
         void buildFloorMaps()
         {
             staticObstacles.clear();
             for (const StaticBody &body : problem.statics)
                 for (const scene::PlacedShape &shape : body.shapes)
-                    if (shape.shape.type == scene::Shape::Type::Box || shape.shape.type == scene::Shape::Type::Cylinder)
-                        staticObstacles.push_back(boundingBox(shape.shape, body.X_world_body * shape.X_parent_shape));
+                {
+                    const std::vector<OrientedBox> inside =
+                        detail::floorObstacles(shape.shape, body.X_world_body * shape.X_parent_shape);
+                    staticObstacles.insert(staticObstacles.end(), inside.begin(), inside.end());
+                }
             std::vector<OrientedBox> obstacles = staticObstacles;
-            for (const Part &part : problem.building.parts)
-                obstacles.push_back(part.goalBox());
+            for (std::size_t p = 0; p < problem.building.parts.size(); ++p)
+                addPartAtGoal(p, obstacles);
             columns.clear();
             floorMaps.clear();
             for (const RobotSetup &robot : problem.robots)
@@ -203,7 +215,7 @@ namespace stamp::tamp
             std::vector<OrientedBox> obstacles = staticObstacles;
             for (std::size_t p = 0; p < problem.building.parts.size(); ++p)
                 if (p == part || std::isfinite(placeTime[p]))
-                    obstacles.push_back(problem.building.parts[p].goalBox());
+                    addPartAtGoal(p, obstacles);
             std::map<std::size_t, detail::FloorMap> maps;
             for (std::size_t r : robots)
                 if (columns[r])
@@ -1003,7 +1015,7 @@ namespace stamp::tamp
             std::vector<OrientedBox> obstacles = staticObstacles;
             for (std::size_t p = 0; p < problem.building.parts.size(); ++p)
                 if (std::isfinite(placeTime[p]))
-                    obstacles.push_back(problem.building.parts[p].goalBox());
+                    addPartAtGoal(p, obstacles);
             // The other robots where they come to rest (they may still be moving when this one
             // drives; the timing sees that): boxes around their links' shapes.
             const scene::Timeline &timeline = scene->timeline();

@@ -214,6 +214,37 @@ namespace stamp::tamp::detail
         EXPECT_FALSE(closed.route(Eigen::Vector2d(1.07, 0.0), kOutside, 0.2));
     }
 
+    TEST(FloorMap, ACylinderBlocksNoMoreThanItself)
+    {
+        // Two upright cylinders (radius 0.3 m) on a diagonal, centres 1.13 m apart: the column
+        // (0.2 m here) fits between them, though not between their bounding boxes, whose corners
+        // are 0.28 m apart.
+        const scene::Shape post = scene::Shape::cylinder(0.3, 1.0);
+        std::vector<OrientedBox> obstacles;
+        for (const Eigen::Vector2d &c : {Eigen::Vector2d(0.0, 0.0), Eigen::Vector2d(0.8, 0.8)})
+        {
+            Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+            X.translation() = Eigen::Vector3d(c.x(), c.y(), 0.5);
+            const std::vector<OrientedBox> inside = floorObstacles(post, X);
+            ASSERT_EQ(inside.size(), 2u);
+            obstacles.insert(obstacles.end(), inside.begin(), inside.end());
+        }
+        const BaseColumn column{0.2, 0.0, 0.3};
+        const FloorMap map(obstacles, column, {});
+        EXPECT_TRUE(map.free(Eigen::Vector2d(0.4, 0.4)));
+        // Near the surface it is blocked all round (the prisms reach the circle at eight points).
+        for (int k = 0; k < 16; ++k)
+        {
+            const double a = k * kPi / 8.0;
+            EXPECT_FALSE(map.free(Eigen::Vector2d(0.35 * std::cos(a), 0.35 * std::sin(a)))) << "angle " << a;
+        }
+        // A box stays itself; other shapes are left out.
+        Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+        EXPECT_EQ(floorObstacles(scene::Shape::box(Eigen::Vector3d(1.0, 2.0, 3.0)), X).front().half,
+                  Eigen::Vector3d(0.5, 1.0, 1.5));
+        EXPECT_TRUE(floorObstacles(scene::Shape::sphere(0.5), X).empty());
+    }
+
     TEST(FloorMap, RejectsBadSizes)
     {
         EXPECT_THROW(FloorMap(ring(13, {}), kColumn, {}, 0.0), std::invalid_argument);

@@ -92,10 +92,12 @@ namespace
     {
         auto space = std::make_shared<SpaceTimeStateSpace>(st_test::realSpace(2, 0.0, 10.0), 1.0);
         auto si = std::make_shared<ob::SpaceInformation>(space);
-        // 2 cm margin: half a 0.02 m segment plus the disc's travel in half a 0.02 s step.
-        si->setStateValidityChecker([si](const ob::State *s) {
-            const auto q = st_test::reals(*si->getStateSpace(), s);
-            return si->satisfiesBounds(s) && oncomingFree({q[0], q[1]}, q[2], 0.02);
+        // 2 cm margin: half a 0.02 m segment plus the disc's travel in half a 0.02 s step. The
+        // checker holds the space information by a plain pointer (a shared one would be a cycle).
+        ob::SpaceInformation *info = si.get();
+        si->setStateValidityChecker([info](const ob::State *s) {
+            const auto q = st_test::reals(*info->getStateSpace(), s);
+            return info->satisfiesBounds(s) && oncomingFree({q[0], q[1]}, q[2], 0.02);
         });
         si->setStateValidityCheckingResolution(0.002);
         si->setup();

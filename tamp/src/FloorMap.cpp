@@ -200,8 +200,14 @@ namespace stamp::tamp::detail
             ++next;
         }
         numComponents_ = static_cast<std::size_t>(next);
+    }
 
-        // Clearance: a Dijkstra sweep (brushfire) out of the blocked cells over 8-neighbour steps,
+    const std::vector<float> &FloorMap::clearance() const
+    {
+        if (!clearance_.empty())
+            return clearance_;
+        // Only routes need it (the connectivity checks do not): computed at the first route().
+        // A Dijkstra sweep (brushfire) out of the blocked cells over 8-neighbour steps,
         // an over-estimate of the Euclidean distance by at most 8 %, fine for a cost term.
         clearance_.assign(label_.size(), std::numeric_limits<float>::infinity());
         using Item = std::pair<float, long>;
@@ -227,6 +233,12 @@ namespace stamp::tamp::detail
                 }
             });
         }
+        return clearance_;
+    }
+
+    Eigen::Vector2d FloorMap::cellCentre(long k) const
+    {
+        return origin_ + cell_ * Eigen::Vector2d(double(k / ny_), double(k % ny_));
     }
 
     std::optional<std::vector<Eigen::Vector2d>> FloorMap::route(const Eigen::Vector2d &a, const Eigen::Vector2d &b,
@@ -236,12 +248,11 @@ namespace stamp::tamp::detail
         const int component = label_[static_cast<std::size_t>(start)];
         if (component < 0 || label_[static_cast<std::size_t>(goal)] != component)
             return std::nullopt;
-        const auto centre = [&](long k) -> Eigen::Vector2d {
-            return origin_ + cell_ * Eigen::Vector2d(double(k / ny_), double(k % ny_));
-        };
+        const std::vector<float> &clearance = this->clearance();
+        const auto centre = [this](long k) { return cellCentre(k); };
         // Cost of a step of length l onto cell n: l, times up to 5 when n is right at a blocked cell.
         const auto stepCost = [&](long n, double l) {
-            const double c = clearance_[static_cast<std::size_t>(n)];
+            const double c = clearance[static_cast<std::size_t>(n)];
             const double shortfall = preferredClearance > 0.0 ? std::max(0.0, preferredClearance - c) / preferredClearance : 0.0;
             return l * (1.0 + 4.0 * shortfall);
         };
@@ -285,8 +296,8 @@ namespace stamp::tamp::detail
         // interpolated along the cut: a cut may leave or approach an obstacle but not run along it
         // closer than preferred.
         const auto straight = [&](std::size_t from, std::size_t to) {
-            const double c0 = clearance_[static_cast<std::size_t>(cells[from])];
-            const double c1 = clearance_[static_cast<std::size_t>(cells[to])];
+            const double c0 = clearance[static_cast<std::size_t>(cells[from])];
+            const double c1 = clearance[static_cast<std::size_t>(cells[to])];
             const Eigen::Vector2d p = centre(cells[from]), q = centre(cells[to]);
             const int samples = static_cast<int>(std::ceil((q - p).norm() / (0.5 * cell_))) + 1;
             for (int s = 0; s <= samples; ++s)
@@ -294,7 +305,7 @@ namespace stamp::tamp::detail
                 const double f = double(s) / samples;
                 const auto k = static_cast<std::size_t>(cellIndex(p + (q - p) * f));
                 const double needed = std::min(preferredClearance, (1.0 - f) * c0 + f * c1) - cell_;
-                if (label_[k] < 0 || clearance_[k] < needed)
+                if (label_[k] < 0 || clearance[k] < needed)
                     return false;
             }
             return true;
@@ -340,7 +351,7 @@ namespace stamp::tamp::detail
             for (long jj = std::max(0L, j - steps); jj <= std::min(ny_ - 1, j + steps); ++jj)
             {
                 const int label = label_[static_cast<std::size_t>(ii * ny_ + jj)];
-                const Eigen::Vector2d c = origin_ + cell_ * Eigen::Vector2d(double(ii), double(jj));
+                const Eigen::Vector2d c = cellCentre(ii * ny_ + jj);
                 if (label >= 0 && (c - p).norm() <= reach &&
                     std::find(labels.begin(), labels.end(), label) == labels.end())
                     labels.push_back(label);

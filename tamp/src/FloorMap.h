@@ -74,6 +74,9 @@ namespace stamp::tamp::detail
 
     private:
         long cellIndex(const Eigen::Vector2d &p) const;
+        Eigen::Vector2d cellCentre(long k) const;
+        /** Per cell, m from its centre to the nearest blocked cell centre (computed once). */
+        const std::vector<float> &clearance() const;
         /** visit(n, length) for each of the up to 8 grid neighbours n of cell k; length is the
             distance between the cell centres. */
         template <class Visit>
@@ -96,7 +99,7 @@ namespace stamp::tamp::detail
         double radius_{0.0};
         long nx_{0}, ny_{0};
         std::vector<int> label_;  // -1 blocked, else the component
-        std::vector<float> clearance_;  // m from the cell centre to the nearest blocked cell centre
+        mutable std::vector<float> clearance_;  // clearance(), empty until a route is asked for
         std::size_t numComponents_{0};
     };
 }  // namespace stamp::tamp::detail

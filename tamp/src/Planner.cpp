@@ -946,10 +946,9 @@ namespace stamp::tamp
                 if (canDriveHomeFrom(r, qBack) && !scene->robotInCollisionAt(r, qBack, 0.0, options.clearance))
                     candidates.push_back(qBack);
                 // routeMoves: beside the back-off spot, before the (often long) trip home.
-                for (const double degrees : {30.0, -30.0, 60.0, -60.0})
+                for (const double degrees : options.routeMoves ? std::vector<double>{30.0, -30.0, 60.0, -60.0}
+                                                               : std::vector<double>{})
                 {
-                    if (!options.routeMoves)
-                        break;
                     const Eigen::Vector2d side = Eigen::Rotation2Dd(degrees * M_PI / 180.0) * away;
                     Eigen::VectorXd qAlt = qBack;
                     qAlt[base.x] = qStart[base.x] + options.leaveDistance * side.x();
@@ -985,8 +984,8 @@ namespace stamp::tamp
             goal.iterationBudget = options.moveIterations;
             // routeMoves: long drives are where the ST-RRT fails most (measured at wall m = 10:
             // trips of more than 2 m failed about half the time, each a full budget).
-            const double drive = (basePosition(r, q) - basePosition(r, qStart)).head<2>().norm();
-            if (options.routeMoves && columns[r] && drive > kRouteMinDrive)
+            if (options.routeMoves && columns[r] &&
+                (basePosition(r, q) - basePosition(r, qStart)).head<2>().norm() > kRouteMinDrive)
             {
                 goal.routeFirst = true;
                 goal.via = driveVia(r, qStart, q);
@@ -1005,11 +1004,11 @@ namespace stamp::tamp
             return true;
         }
 
-        /** The configurations a move of robot r (with a mobile base) from qStart to q passes
-            through: the arm folded to q's where the base stands, then the base along a floor-map
+        /** The corners of a drive of robot r (with a mobile base) from qStart to q, after the
+            segment planner's fold of the arm where the base stands: the base along a floor-map
             route around the statics, the parts placed so far and the other robots where they
-            rest (yaw turned evenly along it). Empty when the map has no route (the segment
-            planner's straight route then). */
+            rest (yaw turned evenly along it, the arm as at q). Empty when the map has no route
+            or it is straight (the segment planner drives straight then). */
         std::vector<Eigen::VectorXd> driveVia(std::size_t r, const Eigen::VectorXd &qStart, const Eigen::VectorXd &q) const
         {
             std::vector<OrientedBox> obstacles = staticObstacles;
@@ -1051,11 +1050,7 @@ namespace stamp::tamp
             if (!waypoints)
                 return {};
             const detail::BaseJoints base = detail::baseJoints(*problem.robots[r].model);
-            Eigen::VectorXd folded = q;
-            for (const int i : {base.x, base.y, base.yaw})
-                if (i >= 0)
-                    folded[i] = qStart[i];
-            std::vector<Eigen::VectorXd> via{folded};
+            std::vector<Eigen::VectorXd> via;
             double length = 0.0;
             for (std::size_t k = 1; k < waypoints->size(); ++k)
                 length += ((*waypoints)[k] - (*waypoints)[k - 1]).norm();

@@ -606,9 +606,7 @@ namespace stamp::tamp::detail
         const Eigen::VectorXd &q_goal = *goal.configuration;
         std::vector<Eigen::VectorXd> route{q_start};
         const BaseJoints base = baseJoints(model);
-        if (!goal.via.empty())
-            route.insert(route.end(), goal.via.begin(), goal.via.end());
-        else if (base.mobile())
+        if (base.mobile())
         {
             Eigen::VectorXd folded = q_goal;
             for (const int i : {base.x, base.y, base.yaw})
@@ -616,6 +614,7 @@ namespace stamp::tamp::detail
                     folded[i] = q_start[i];
             route.push_back(folded);
         }
+        route.insert(route.end(), goal.via.begin(), goal.via.end());
         route.push_back(q_goal);
 
         // A route blocked once everything committed has come to rest (the building, a robot

@@ -45,8 +45,8 @@ namespace stamp::tamp::detail
         bool checkHold{true};
         /** A move: first timed along a fixed route (planAlongRoute), the ST-RRT only if that fails. */
         bool routeFirst{false};
-        /** The route's configurations between the start and the goal; empty: the arm folded
-            where the robot stands, then the base straight to the goal. */
+        /** The route's corners after the arm is folded where the robot stands (a mobile
+            robot's first leg) and before the goal; empty: straight on to the goal. */
         std::vector<Eigen::VectorXd> via;
     };
 
@@ -153,8 +153,8 @@ namespace stamp::tamp::detail
         SearchSpace makeSearchSpace(std::size_t r, const Eigen::VectorXd &q_start, double t_start,
                                     const SegmentGoal &goal);
         /** A move's first try (fixed goal, any arrival): the route "fold the arm where the robot
-            stands, then drive the base straight" (joint space straight for robots without a
-            mobile base), timed among the committed motion by ompl_st::PathTimingSearch, then
+            stands, then drive the base through goal.via to the goal" (joint space straight for
+            robots without a mobile base), timed among the committed motion by ompl_st::PathTimingSearch, then
             post-processed like a search's path. Fails fast when the route is blocked for good. */
         SegmentResult planAlongRoute(std::size_t r, const Eigen::VectorXd &q_start, double t_start,
                                      const SegmentGoal &goal, std::uint32_t seed, const std::function<bool()> &stop);

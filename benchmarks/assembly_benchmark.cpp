@@ -78,6 +78,7 @@ namespace
         bool plots{true};
         bool placeFromAbove{false};  // PlannerOptions::placeFromAbove for every run
         bool routeMoves{false};      // PlannerOptions::routeMoves for every run
+        double rangeScale{PlannerOptions{}.rangeScale};  // PlannerOptions::rangeScale for every run
         RobotOrder robotOrder{PlannerOptions{}.robotOrder};  // PlannerOptions::robotOrder for every run
         // merge mode
         bool merge{false};
@@ -108,6 +109,7 @@ namespace
                      "  --place-from-above approach every place from above (PlannerOptions::placeFromAbove)\n"
                      "  --route-moves      park beside the back-off spot, time long drives along routes (PlannerOptions::routeMoves)\n"
                      "  --robot-order O    arrival or availability (PlannerOptions::robotOrder; default arrival)\n"
+                     "  --range-scale F    ST-RRT range / STRRT's default, in (0, 1] (PlannerOptions::rangeScale; default 0.5)\n"
                      "merge: combine the runs*.csv of the given directories into --out (default the first);\n"
                      "  --recompute-bound  recompute each run's lower bound and ratio from its scene\n");
         std::exit(code);
@@ -256,6 +258,8 @@ namespace
             }
             else if (arg == "--period")
                 o.period = parseDouble(value, arg, 0.1, 60.0);
+            else if (arg == "--range-scale")
+                o.rangeScale = parseDouble(value, arg, 1e-3, 1.0);
             else if (arg == "--parts")
                 o.parts = static_cast<int>(parseInt(value, arg, 1, 100000));
             else if (arg == "--shard")
@@ -540,6 +544,7 @@ namespace
         options.fixedPeriod = o.period;
         options.placeFromAbove = o.placeFromAbove;
         options.routeMoves = o.routeMoves;
+        options.rangeScale = o.rangeScale;
         options.robotOrder = o.robotOrder;
         try
         {

@@ -35,7 +35,18 @@ namespace stamp::scene
             {
             }
             void setAabb(const fcl::AABBd &box) { aabb = box; }
+            /** The stored box. The same member getAABB() returns, but FCL's CollisionObject is
+                an extern template, so getAABB() is an out-of-line library call: in the query
+                loops (every query shape against every nearby one) the call cost more than the
+                box test itself. */
+            const fcl::AABBd &box() const { return aabb; }
         };
+
+        /** fcl::AABB::overlap, inline (the library's is an out-of-line call, see ShapeObject). */
+        bool boxesOverlap(const fcl::AABBd &a, const fcl::AABBd &b)
+        {
+            return !(a.min_.array() > b.max_.array()).any() && !(a.max_.array() < b.min_.array()).any();
+        }
 
         std::uint64_t pairKey(std::uint32_t a, std::uint32_t b)
         {
@@ -360,7 +371,7 @@ namespace stamp::scene
         {
             // Witness points coincide (touching): the direction between the shapes' centres is
             // the best continuous guess for "from B towards A".
-            const Eigen::Vector3d d = a.object->getAABB().center() - b.object->getAABB().center();
+            const Eigen::Vector3d d = a.object->box().center() - b.object->box().center();
             const double n = d.norm();
             return n > kDegenerate ? Eigen::Vector3d(d / n) : Eigen::Vector3d::UnitZ();
         }
@@ -627,7 +638,7 @@ namespace stamp::scene
                 return out;
             // Reported colliding by distance but not by collide: treat as touching.
             out.distance = 0.0;
-            out.pointA = out.pointB = 0.5 * (a.object->getAABB().center() + b.object->getAABB().center());
+            out.pointA = out.pointB = 0.5 * (a.object->box().center() + b.object->box().center());
             out.normal = fallbackNormal(a, b);
             return out;
         }
@@ -723,11 +734,14 @@ namespace stamp::scene
                     continue;
                 for (std::uint32_t si : qb.shapeIndices)
                 {
-                    const fcl::AABBd &box = shapes[si].object->getAABB();
+                    const fcl::AABBd &box = shapes[si].object->box();
                     if (empty)
                         all = box;
                     else
-                        all += box;
+                    {
+                        all.min_ = all.min_.cwiseMin(box.min_);
+                        all.max_ = all.max_.cwiseMax(box.max_);
+                    }
                     empty = false;
                 }
             }
@@ -746,7 +760,7 @@ namespace stamp::scene
                 (*d.keepShape)(static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(other->getUserData())));
                 return false;
             };
-            const fcl::AABBd &region = proxy->getAABB();
+            const fcl::AABBd &region = proxy->box();
             fixedTree.manager.collide(proxy.get(), &data, callback);
             for (GroupId gid : robotGroups)
             {
@@ -757,15 +771,19 @@ namespace stamp::scene
                     continue;
                 if (g.aabbDirty)
                 {
-                    g.aabb = shapes[g.shapeIndices.front()].object->getAABB();
+                    g.aabb = shapes[g.shapeIndices.front()].object->box();
                     for (std::uint32_t si : g.shapeIndices)
-                        g.aabb += shapes[si].object->getAABB();
+                    {
+                        const fcl::AABBd &box = shapes[si].object->box();
+                        g.aabb.min_ = g.aabb.min_.cwiseMin(box.min_);
+                        g.aabb.max_ = g.aabb.max_.cwiseMax(box.max_);
+                    }
                     g.aabbDirty = false;
                 }
-                if (!region.overlap(g.aabb))
+                if (!boxesOverlap(region, g.aabb))
                     continue;
                 for (std::uint32_t si : g.shapeIndices)
-                    if (region.overlap(shapes[si].object->getAABB()))
+                    if (boxesOverlap(region, shapes[si].object->box()))
                         keep(si);
             }
         }
@@ -773,7 +791,7 @@ namespace stamp::scene
         /** Whether the pair (query shape, nearby shape) is worth a narrow-phase test. */
         bool pairNeeded(const ShapeEntry &q, const ShapeEntry &other, double grow) const
         {
-            return (!broadPhase || overlaps(q.object->getAABB(), other.object->getAABB(), grow)) &&
+            return (!broadPhase || overlaps(q.object->box(), other.object->box(), grow)) &&
                    !allowed(q.body, other.body);
         }
 
@@ -851,7 +869,7 @@ namespace stamp::scene
                             {
                                 const ShapeEntry &a = shapes[si];
                                 const ShapeEntry &b = shapes[sj];
-                                if (broadPhase && !overlaps(a.object->getAABB(), b.object->getAABB(), margin))
+                                if (broadPhase && !overlaps(a.object->box(), b.object->box(), margin))
                                     continue;
                                 if (collideBetween(a, b, margin))
                                 {
@@ -893,7 +911,7 @@ namespace stamp::scene
                                 [&](BodyId bid, std::uint32_t si, const ShapeEntry &q, std::uint32_t oi,
                                     const ShapeEntry &other) {
                                     const double lb =
-                                        broadPhase ? aabbDistance(q.object->getAABB(), other.object->getAABB()) : 0.0;
+                                        broadPhase ? aabbDistance(q.object->box(), other.object->box()) : 0.0;
                                     out.push_back({lb, si, oi, bid, other.body});
                                     return false;
                                 });
@@ -911,8 +929,8 @@ namespace stamp::scene
                     for (std::uint32_t si : bi.shapeIndices)
                         for (std::uint32_t sj : bj.shapeIndices)
                         {
-                            const fcl::AABBd &a = shapes[si].object->getAABB();
-                            const fcl::AABBd &b = shapes[sj].object->getAABB();
+                            const fcl::AABBd &a = shapes[si].object->box();
+                            const fcl::AABBd &b = shapes[sj].object->box();
                             if (broadPhase && !overlaps(a, b, grow))
                                 continue;
                             out.push_back({broadPhase ? aabbDistance(a, b) : 0.0, si, sj, queryBodies[i], queryBodies[j]});

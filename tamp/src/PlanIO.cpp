@@ -870,6 +870,7 @@ namespace stamp::tamp
                        {"robot_order", std::string(toString(options.robotOrder))},
                        {"segment_iterations", static_cast<std::int64_t>(options.segmentIterations)},
                        {"move_iterations", static_cast<std::int64_t>(options.moveIterations)},
+                       {"range_scale", options.rangeScale},
                        {"route_moves", options.routeMoves},
                        {"goal_solves_per_segment", static_cast<std::int64_t>(options.goalSolvesPerSegment)},
                        {"segment_horizon", options.segmentHorizon},

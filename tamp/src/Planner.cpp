@@ -1540,8 +1540,11 @@ namespace stamp::tamp
     };
 
     Planner::Planner(Problem problem, PlannerOptions options)
-      : impl_(std::make_unique<Impl>(std::move(problem), std::move(options)))
     {
+        if (!(options.rangeScale > 0.0 && options.rangeScale <= 1.0))
+            throw std::invalid_argument("PlannerOptions::rangeScale must lie in (0, 1], got " +
+                                        std::to_string(options.rangeScale));
+        impl_ = std::make_unique<Impl>(std::move(problem), std::move(options));
     }
 
     Planner::~Planner() = default;

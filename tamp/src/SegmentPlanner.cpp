@@ -525,6 +525,7 @@ namespace stamp::tamp::detail
         planner.setSeed(seed);
         planner.setProblemDefinition(pdef);
         planner.setup();
+        planner.setRange(options_.rangeScale * planner.getRange());  // getRange(): STRRT's default after setup()
         const unsigned long budget = goal.iterationBudget > 0 ? goal.iterationBudget : options_.segmentIterations;
         // Anytime (STRRT's optimize mode): after the first solution, keep searching for an
         // earlier arrival for a share of the iterations the first one took (at least 50), since

@@ -224,6 +224,7 @@ namespace
         bool verbose{false};
         bool placeFromAbove{false};
         bool routeMoves{false};
+        double rangeScale{PlannerOptions{}.rangeScale};
         std::string robotOrder{toString(PlannerOptions{}.robotOrder)};
     };
 
@@ -237,6 +238,8 @@ namespace
             throw UsageError("--csv-step: must be > 0 s");
         if (!(args.period >= 0.1 && args.period <= 60.0))
             throw UsageError("--period: must be in [0.1, 60] s");
+        if (!(args.rangeScale > 0.0 && args.rangeScale <= 1.0))
+            throw UsageError("--range-scale: must be in (0, 1]");
         RobotOrder robotOrder{};
         try
         {
@@ -265,6 +268,7 @@ namespace
         options.fixedPeriod = args.period;
         options.placeFromAbove = args.placeFromAbove;
         options.routeMoves = args.routeMoves;
+        options.rangeScale = args.rangeScale;
         options.robotOrder = robotOrder;
         ProgressPrinter progress(args.quiet);
         options.progress = [&](const PlannerProgress &p) { progress(p); };
@@ -376,6 +380,9 @@ int main(int argc, char **argv)
                       "approach every place from above: the search ends with the part its height + 2 cm over its goal, the tool comes straight down (experimental)");
     planCmd->add_flag("--route-moves", planArgs.routeMoves,
                       "park beside the back-off spot before driving home, and time long drives along floor-map routes first (experimental)");
+    planCmd->add_option("--range-scale", planArgs.rangeScale,
+                        "the ST-RRT's range as a multiple of STRRT's default (0.2 x the extent at full speed), in (0, 1]")
+        ->capture_default_str();
     planCmd->add_flag("-q,--quiet", planArgs.quiet, "no progress on stderr");
     planCmd->add_flag("-v,--verbose", planArgs.verbose,
                       "list every subproblem that failed on the way (stage and reason), also when solved");

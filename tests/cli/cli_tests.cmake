@@ -56,6 +56,9 @@ stamp_cli_test(bad_method EXPECT_RC 2 ARGS plan|${cli_dir}/tiny_tower.yaml|--met
 stamp_cli_test(bad_robot_order EXPECT_RC 2 ARGS plan|${cli_dir}/tiny_tower.yaml|--robot-order|nearest|--out|${cli_work}/out_order
   CLEAN ${cli_work}/out_order ABSENT ${cli_work}/out_order ONE_LINE_ERR
   EXPECT_ERR "--robot-order: unknown robot order 'nearest' \\(known: availability, arrival\\)")
+stamp_cli_test(bad_range_scale EXPECT_RC 2 ARGS plan|${cli_dir}/tiny_tower.yaml|--range-scale|1.5|--out|${cli_work}/out_range
+  CLEAN ${cli_work}/out_range ABSENT ${cli_work}/out_range ONE_LINE_ERR
+  EXPECT_ERR "--range-scale: must be in .0, 1.")
 stamp_cli_test(foreign_output_directory EXPECT_RC 2 ARGS plan|${cli_dir}/tiny_tower.yaml|--out|${cli_work}/out_foreign
   CLEAN ${cli_work}/out_foreign FOREIGN ${cli_work}/out_foreign/notes.txt ONE_LINE_ERR
   EXPECT_ERR "holds 'notes.txt', which stamp did not write")
@@ -75,6 +78,8 @@ stamp_cli_test(plan_tiny EXPECT_RC 0 ARGS plan|${cli_dir}/tiny_tower.yaml|--robo
   FIXTURES_SETUP cli_tiny_plan)
 stamp_cli_test(plan_from_above EXPECT_RC 0 ARGS plan|${cli_dir}/tiny_tower.yaml|--robots|1|--place-from-above|--out|${cli_work}/out_above
   CLEAN ${cli_work}/out_above PRESENT ${cli_work}/out_above/plan.json EXPECT_OUT "status: solved.*validation: plan valid")
+stamp_cli_test(plan_full_range EXPECT_RC 0 ARGS plan|${cli_dir}/tiny_tower.yaml|--robots|1|--range-scale|1|--out|${cli_work}/out_full_range
+  CLEAN ${cli_work}/out_full_range PRESENT ${cli_work}/out_full_range/plan.json EXPECT_OUT "status: solved.*validation: plan valid")
 stamp_cli_test(validate_plan EXPECT_RC 0 ARGS validate|${cli_work}/out_tiny EXPECT_OUT "plan valid"
   FIXTURES_REQUIRED cli_tiny_plan)
 stamp_cli_test(validate_tampered_plan EXPECT_RC 1 ARGS validate|${cli_work}/tampered.json

@@ -194,6 +194,33 @@ TEST(Planner, SameSeedSamePlan)
     EXPECT_EQ(a.plan.placementOrder, b.plan.placementOrder);
 }
 
+TEST(Planner, RangeScaleReachesTheSearchAndIsChecked)
+{
+    // The same seed with STRRT's full default range and with the default half of it: both plans
+    // solved and valid, and different (the option reaches every search); out-of-range values
+    // are refused before any planning.
+    const Problem problem = smallWall(2);
+    PlannerOptions options;
+    options.seed = 11;
+    options.rangeScale = 1.0;
+    const PlanResult full = plan(problem, options);
+    options.rangeScale = 0.5;
+    const PlanResult half = plan(problem, options);
+    ASSERT_TRUE(full.solved()) << describe(full);
+    ASSERT_TRUE(half.solved()) << describe(half);
+    EXPECT_TRUE(full.validation.ok);
+    EXPECT_TRUE(half.validation.ok);
+    bool differ = full.plan.robotTrajectories.size() != half.plan.robotTrajectories.size();
+    for (std::size_t r = 0; !differ && r < full.plan.robotTrajectories.size(); ++r)
+        differ = full.plan.robotTrajectories[r].times != half.plan.robotTrajectories[r].times;
+    EXPECT_TRUE(differ);
+    for (const double bad : {0.0, -0.5, 1.5, std::nan("")})
+    {
+        options.rangeScale = bad;
+        EXPECT_THROW(Planner(problem, options), std::invalid_argument) << bad;
+    }
+}
+
 TEST(Planner, UnreachableGoalIsReportedInfeasibleAtOnce)
 {
     Problem problem = smallWall(1);

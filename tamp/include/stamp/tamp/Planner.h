@@ -93,6 +93,13 @@ namespace stamp::tamp
             at all (wall, 10 robots: 21 failed moves took 155k of 361k iterations at 20000 each);
             a failed leave is not fatal, the robot then holds where it is if that stays clear. */
         unsigned int moveIterations{10000};
+        /** The ST-RRT's range (its longest extension) as a multiple of STRRT's default, 0.2 x the
+            search space's extent crossed at full speed (0, 1]. For a mobile manipulator that
+            default is about 3.4 in joint units (the extent counts the base region, two turns of
+            yaw and the arm), a motion check of some 340 states per full extension; half of it
+            was measured faster and with shorter plans on the wall and the tower with 10 robots
+            (README "ST-RRT range"); a quarter took 3x the iterations. */
+        double rangeScale{0.5};
         /** Experimental, off by default (measured neutral, README "Route-timed moves"): a robot
             leaving after its tasks may also park at four spots beside the back-off spot (the
             back-off direction turned by +-30 and +-60 degrees) before it is sent home, and a
@@ -195,7 +202,8 @@ namespace stamp::tamp
     class Planner
     {
     public:
-        /** \throws ProblemError when the problem does not validate. */
+        /** \throws ProblemError when the problem does not validate, std::invalid_argument for
+            an option outside its range (rangeScale). */
         explicit Planner(Problem problem, PlannerOptions options = {});
         ~Planner();
         Planner(const Planner &) = delete;

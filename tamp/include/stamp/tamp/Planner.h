@@ -98,7 +98,7 @@ namespace stamp::tamp
             default is about 3.4 in joint units (the extent counts the base region, two turns of
             yaw and the arm), a motion check of some 340 states per full extension; half of it
             was measured faster and with shorter plans on the wall and the tower with 10 robots
-            (README "ST-RRT range"); a quarter took 3x the iterations. */
+            (README "assembly benchmark: session 13"); a quarter took 3x the iterations. */
         double rangeScale{0.5};
         /** Experimental, off by default (measured neutral, README "Route-timed moves"): a robot
             leaving after its tasks may also park at four spots beside the back-off spot (the

@@ -79,6 +79,7 @@ namespace
         bool placeFromAbove{false};  // PlannerOptions::placeFromAbove for every run
         bool routeMoves{false};      // PlannerOptions::routeMoves for every run
         double rangeScale{PlannerOptions{}.rangeScale};  // PlannerOptions::rangeScale for every run
+        bool fullYawSamples{false};  // !PlannerOptions::windowYawSamples for every run
         RobotOrder robotOrder{PlannerOptions{}.robotOrder};  // PlannerOptions::robotOrder for every run
         // merge mode
         bool merge{false};
@@ -110,6 +111,7 @@ namespace
                      "  --route-moves      park beside the back-off spot, time long drives along routes (PlannerOptions::routeMoves)\n"
                      "  --robot-order O    arrival or availability (PlannerOptions::robotOrder; default arrival)\n"
                      "  --range-scale F    ST-RRT range / STRRT's default, in (0, 1] (PlannerOptions::rangeScale; default 0.5)\n"
+                     "  --full-yaw-samples sample base yaw over its whole range (PlannerOptions::windowYawSamples = false)\n"
                      "merge: combine the runs*.csv of the given directories into --out (default the first);\n"
                      "  --recompute-bound  recompute each run's lower bound and ratio from its scene\n");
         std::exit(code);
@@ -190,6 +192,11 @@ namespace
             if (arg == "--route-moves")
             {
                 o.routeMoves = true;
+                continue;
+            }
+            if (arg == "--full-yaw-samples")
+            {
+                o.fullYawSamples = true;
                 continue;
             }
             if (arg == "--recompute-bound")
@@ -545,6 +552,7 @@ namespace
         options.placeFromAbove = o.placeFromAbove;
         options.routeMoves = o.routeMoves;
         options.rangeScale = o.rangeScale;
+        options.windowYawSamples = !o.fullYawSamples;
         options.robotOrder = o.robotOrder;
         try
         {

@@ -871,6 +871,8 @@ namespace stamp::tamp
                        {"segment_iterations", static_cast<std::int64_t>(options.segmentIterations)},
                        {"move_iterations", static_cast<std::int64_t>(options.moveIterations)},
                        {"range_scale", options.rangeScale},
+                       {"window_yaw_samples", options.windowYawSamples},
+                       {"yaw_sample_margin", options.yawSampleMargin},
                        {"route_moves", options.routeMoves},
                        {"goal_solves_per_segment", static_cast<std::int64_t>(options.goalSolvesPerSegment)},
                        {"segment_horizon", options.segmentHorizon},

@@ -18,6 +18,7 @@
 #include <ompl/geometric/PathGeometric.h>
 
 #include <algorithm>
+#include <stdexcept>
 #include <cmath>
 #include <limits>
 
@@ -364,6 +365,40 @@ namespace stamp::tamp::detail
         return result;
     }
 
+    WindowedJointSampler::WindowedJointSampler(const ob::StateSpace *space, unsigned int joint, double lo, double hi)
+      : ob::StateSampler(space), joint_(joint), lo_(lo), hi_(hi)
+    {
+        const auto *real = dynamic_cast<const ob::RealVectorStateSpace *>(space);
+        if (real == nullptr || joint >= real->getDimension() || !(lo <= hi))
+            throw std::invalid_argument("WindowedJointSampler: needs a RealVectorStateSpace, a joint of it and lo <= hi");
+    }
+
+    void WindowedJointSampler::sampleUniform(ob::State *state)
+    {
+        const ob::RealVectorBounds &b = space_->as<ob::RealVectorStateSpace>()->getBounds();
+        double *x = state->as<ob::RealVectorStateSpace::StateType>()->values;
+        for (std::size_t i = 0; i < b.low.size(); ++i)
+            x[i] = i == joint_ ? rng_.uniformReal(lo_, hi_) : rng_.uniformReal(b.low[i], b.high[i]);
+    }
+
+    void WindowedJointSampler::sampleUniformNear(ob::State *state, const ob::State *near, double distance)
+    {
+        const ob::RealVectorBounds &b = space_->as<ob::RealVectorStateSpace>()->getBounds();
+        double *x = state->as<ob::RealVectorStateSpace::StateType>()->values;
+        const double *c = near->as<ob::RealVectorStateSpace::StateType>()->values;
+        for (std::size_t i = 0; i < b.low.size(); ++i)
+            x[i] = rng_.uniformReal(std::max(b.low[i], c[i] - distance), std::min(b.high[i], c[i] + distance));
+    }
+
+    void WindowedJointSampler::sampleGaussian(ob::State *state, const ob::State *mean, double stdDev)
+    {
+        const ob::RealVectorBounds &b = space_->as<ob::RealVectorStateSpace>()->getBounds();
+        double *x = state->as<ob::RealVectorStateSpace::StateType>()->values;
+        const double *c = mean->as<ob::RealVectorStateSpace::StateType>()->values;
+        for (std::size_t i = 0; i < b.low.size(); ++i)
+            x[i] = std::clamp(rng_.gaussian(c[i], stdDev), b.low[i], b.high[i]);
+    }
+
     SearchSpace SegmentPlanner::makeSearchSpace(std::size_t r, const Eigen::VectorXd &q_start, double t_start,
                                                 const SegmentGoal &goal)
     {
@@ -422,6 +457,25 @@ namespace stamp::tamp::detail
             bounds.setHigh(static_cast<unsigned int>(i), u);
         }
         joints->setBounds(bounds);
+        if (options_.windowYawSamples && base.yaw >= 0)
+        {
+            // Any heading is within half a turn of the start: sample the yaw there (and around a
+            // fixed goal's yaw); the bounds stay the joint's, so goals and paths beyond the window
+            // remain valid (WindowedJointSampler says why).
+            const int yaw = base.yaw;
+            const double half = M_PI + options_.yawSampleMargin;
+            double lo = q_start[yaw] - half, hi = q_start[yaw] + half;
+            if (goal.configuration)
+            {
+                lo = std::min(lo, (*goal.configuration)[yaw] - 0.5);
+                hi = std::max(hi, (*goal.configuration)[yaw] + 0.5);
+            }
+            lo = std::max(lo, bounds.low[static_cast<std::size_t>(yaw)]);
+            hi = std::min(hi, bounds.high[static_cast<std::size_t>(yaw)]);
+            joints->setStateSamplerAllocator([yaw, lo, hi](const ob::StateSpace *space) {
+                return std::make_shared<WindowedJointSampler>(space, static_cast<unsigned int>(yaw), lo, hi);
+            });
+        }
         joints->setLongestValidSegmentFraction(
             std::min(1.0, options_.collisionResolution / std::max(1e-9, joints->getMaximumExtent())));
         std::vector<double> vmax(model.velocityLimits().data(), model.velocityLimits().data() + dof);

@@ -10,6 +10,7 @@
 #include <stamp/scene/Scene.h>
 
 #include <ompl/base/SpaceInformation.h>
+#include <ompl/base/StateSampler.h>
 #include <ompl/geometric/PathGeometric.h>
 #include <ompl_st/SpaceTimeStateSpace.h>
 
@@ -75,6 +76,26 @@ namespace stamp::tamp::detail
         std::shared_ptr<ompl_st::SpaceTimeStateSpace> space;
         ompl::base::SpaceInformationPtr si;
         double tMax{0.0};  ///< latest arrival searched
+    };
+
+    /** \brief Samples of a RealVectorStateSpace: every joint uniform within the space's bounds,
+        one joint (a mobile base's yaw) uniform within [lo, hi] instead. Every draw comes from the
+        sampler's own rng_, the one STRRT seeds (a window as wide as the bounds gives exactly
+        the draws of OMPL's RealVectorStateSampler). Why: the base yaw of the mobile manipulator
+        spans two turns (+-2 pi), half of the squared extent of its search space; uniform samples
+        then lie some 4 rad of yaw away from the start on average, which dominates the nearest-
+        neighbour choices of the ST-RRT, while any heading is within half a turn. */
+    class WindowedJointSampler : public ompl::base::StateSampler
+    {
+    public:
+        WindowedJointSampler(const ompl::base::StateSpace *space, unsigned int joint, double lo, double hi);
+        void sampleUniform(ompl::base::State *state) override;
+        void sampleUniformNear(ompl::base::State *state, const ompl::base::State *near, double distance) override;
+        void sampleGaussian(ompl::base::State *state, const ompl::base::State *mean, double stdDev) override;
+
+    private:
+        unsigned int joint_;
+        double lo_, hi_;
     };
 
     /** \brief When a part's goal pose is free for good (see SegmentPlanner::goalClearFrom). */

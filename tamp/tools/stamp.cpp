@@ -225,6 +225,7 @@ namespace
         bool placeFromAbove{false};
         bool routeMoves{false};
         double rangeScale{PlannerOptions{}.rangeScale};
+        bool fullYawSamples{false};
         std::string robotOrder{toString(PlannerOptions{}.robotOrder)};
     };
 
@@ -269,6 +270,7 @@ namespace
         options.placeFromAbove = args.placeFromAbove;
         options.routeMoves = args.routeMoves;
         options.rangeScale = args.rangeScale;
+        options.windowYawSamples = !args.fullYawSamples;
         options.robotOrder = robotOrder;
         ProgressPrinter progress(args.quiet);
         options.progress = [&](const PlannerProgress &p) { progress(p); };
@@ -383,6 +385,8 @@ int main(int argc, char **argv)
     planCmd->add_option("--range-scale", planArgs.rangeScale,
                         "the ST-RRT's range as a multiple of STRRT's default (0.2 x the extent at full speed), in (0, 1]")
         ->capture_default_str();
+    planCmd->add_flag("--full-yaw-samples", planArgs.fullYawSamples,
+                      "sample a mobile base's yaw over the joint's whole range (two turns), not within half a turn of the start");
     planCmd->add_flag("-q,--quiet", planArgs.quiet, "no progress on stderr");
     planCmd->add_flag("-v,--verbose", planArgs.verbose,
                       "list every subproblem that failed on the way (stage and reason), also when solved");

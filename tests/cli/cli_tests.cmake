@@ -80,6 +80,8 @@ stamp_cli_test(plan_from_above EXPECT_RC 0 ARGS plan|${cli_dir}/tiny_tower.yaml|
   CLEAN ${cli_work}/out_above PRESENT ${cli_work}/out_above/plan.json EXPECT_OUT "status: solved.*validation: plan valid")
 stamp_cli_test(plan_full_range EXPECT_RC 0 ARGS plan|${cli_dir}/tiny_tower.yaml|--robots|1|--range-scale|1|--out|${cli_work}/out_full_range
   CLEAN ${cli_work}/out_full_range PRESENT ${cli_work}/out_full_range/plan.json EXPECT_OUT "status: solved.*validation: plan valid")
+stamp_cli_test(plan_full_yaw_samples EXPECT_RC 0 ARGS plan|${cli_dir}/tiny_tower.yaml|--robots|1|--full-yaw-samples|--out|${cli_work}/out_full_yaw
+  CLEAN ${cli_work}/out_full_yaw PRESENT ${cli_work}/out_full_yaw/plan.json EXPECT_OUT "status: solved.*validation: plan valid")
 stamp_cli_test(validate_plan EXPECT_RC 0 ARGS validate|${cli_work}/out_tiny EXPECT_OUT "plan valid"
   FIXTURES_REQUIRED cli_tiny_plan)
 stamp_cli_test(validate_tampered_plan EXPECT_RC 1 ARGS validate|${cli_work}/tampered.json

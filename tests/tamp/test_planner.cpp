@@ -221,6 +221,32 @@ TEST(Planner, RangeScaleReachesTheSearchAndIsChecked)
     }
 }
 
+TEST(Planner, YawSampleWindowReachesTheSearchAndIsChecked)
+{
+    // Base yaw sampled within half a turn of each segment's start (the default) and over its two
+    // turns: both plans solved and valid, and different; margins outside [0, pi] are refused.
+    const Problem problem = smallWall(2);
+    PlannerOptions options;
+    options.seed = 11;
+    const PlanResult windowed = plan(problem, options);
+    options.windowYawSamples = false;
+    const PlanResult full = plan(problem, options);
+    ASSERT_TRUE(windowed.solved()) << describe(windowed);
+    ASSERT_TRUE(full.solved()) << describe(full);
+    EXPECT_TRUE(windowed.validation.ok);
+    EXPECT_TRUE(full.validation.ok);
+    bool differ = full.plan.robotTrajectories.size() != windowed.plan.robotTrajectories.size();
+    for (std::size_t r = 0; !differ && r < full.plan.robotTrajectories.size(); ++r)
+        differ = full.plan.robotTrajectories[r].times != windowed.plan.robotTrajectories[r].times;
+    EXPECT_TRUE(differ);
+    options.windowYawSamples = true;
+    for (const double bad : {-0.1, 3.5, std::nan("")})
+    {
+        options.yawSampleMargin = bad;
+        EXPECT_THROW(Planner(problem, options), std::invalid_argument) << bad;
+    }
+}
+
 TEST(Planner, UnreachableGoalIsReportedInfeasibleAtOnce)
 {
     Problem problem = smallWall(1);

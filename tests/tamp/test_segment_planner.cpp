@@ -7,6 +7,11 @@
 #include <stamp/tamp/Planner.h>
 
 #include <gtest/gtest.h>
+#include <ompl/base/ScopedState.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
 
 #include <limits>
 #include <memory>
@@ -103,9 +108,11 @@ TEST(SegmentPlanner, SceneClearAtChecksEveryPairAtTheGivenTimes)
 TEST(SegmentPlanner, AStartThatIsRunIntoGivesUpEarly)
 {
     // The driving robot passes at 1.5 m/s through where the waiting one stands (contact from about
-    // t = 2 s); planned from t = 1.85, the waiting robot (at most 1 m/s) cannot get out of the way
-    // in time whatever it does: no motion from its start is valid. The search says so after a few
-    // hundred iterations instead of spending its budget (measured at wall m = 10: 15k iterations).
+    // t = 2 s); planned from t = 1.95, the waiting robot (at most 1 m/s per base axis) cannot get
+    // out of the way in time whatever it does: no motion from its start is valid. (From t = 1.85
+    // it can: fleeing ahead of the driver and sideways, turning, which the search found once it
+    // sampled yaw near the start.) The search says so after a few hundred iterations instead of
+    // spending its budget (measured at wall m = 10: 15k iterations).
     DriveThrough world(false);
     scene::Scene &scene = world.scene;
     const Eigen::VectorXd &home = world.home;
@@ -113,10 +120,10 @@ TEST(SegmentPlanner, AStartThatIsRunIntoGivesUpEarly)
 
     tamp::PlannerOptions options;
     tamp::detail::SegmentPlanner segments(scene, options);
-    tamp::detail::SegmentGoal goal = world.goalAway(1.85, std::numeric_limits<double>::infinity());
+    tamp::detail::SegmentGoal goal = world.goalAway(1.95, std::numeric_limits<double>::infinity());
     const double keyframeSeconds = 0.0;
     const tamp::detail::SegmentResult hemmed =
-        segments.plan(waiting, home, 1.85, goal, 7, keyframeSeconds, [] { return false; });
+        segments.plan(waiting, home, 1.95, goal, 7, keyframeSeconds, [] { return false; });
     EXPECT_FALSE(hemmed.ok);
     EXPECT_NE(hemmed.failure.find("hemmed in at the start"), std::string::npos) << hemmed.failure;
     EXPECT_LT(hemmed.stats.iterations, 1000) << hemmed.failure;
@@ -207,4 +214,88 @@ TEST(SegmentPlanner, ARouteBlockedAtRestFallsBackToTheSearch)
     EXPECT_FALSE(moved.stats.timedAlongRoute);
     EXPECT_EQ(moved.stats.routeExpansions, 0);
     EXPECT_GT(moved.stats.iterations, 0);
+}
+
+namespace
+{
+    /** The samplers with their RNG seeded the way STRRT seeds them (rng_ is protected). */
+    struct SeededRealSampler : ompl::base::RealVectorStateSampler
+    {
+        SeededRealSampler(const ompl::base::StateSpace *space, std::uint32_t seed)
+          : ompl::base::RealVectorStateSampler(space)
+        {
+            rng_.setLocalSeed(seed);
+        }
+    };
+    struct SeededWindowedSampler : tamp::detail::WindowedJointSampler
+    {
+        SeededWindowedSampler(const ompl::base::StateSpace *space, unsigned int joint, double lo, double hi,
+                              std::uint32_t seed)
+          : tamp::detail::WindowedJointSampler(space, joint, lo, hi)
+        {
+            rng_.setLocalSeed(seed);
+        }
+    };
+
+    std::shared_ptr<ompl::base::RealVectorStateSpace> boxSpace()
+    {
+        auto space = std::make_shared<ompl::base::RealVectorStateSpace>(4);
+        ompl::base::RealVectorBounds bounds(4);
+        const double lo[4] = {-3.0, -1.0, -2.0 * M_PI, 0.0}, hi[4] = {2.0, 4.0, 2.0 * M_PI, 0.5};
+        for (unsigned int i = 0; i < 4; ++i)
+        {
+            bounds.setLow(i, lo[i]);
+            bounds.setHigh(i, hi[i]);
+        }
+        space->setBounds(bounds);
+        return space;
+    }
+}  // namespace
+
+TEST(WindowedJointSampler, AWindowAsWideAsTheBoundsDrawsWhatOmplDraws)
+{
+    // The claim the planner's default rests on: with the whole joint range as the window, the
+    // same seed gives OMPL's RealVectorStateSampler's samples exactly.
+    const auto space = boxSpace();
+    SeededRealSampler omplSampler(space.get(), 7);
+    SeededWindowedSampler windowed(space.get(), 2, -2.0 * M_PI, 2.0 * M_PI, 7);
+    ompl::base::ScopedState<ompl::base::RealVectorStateSpace> a(space), b(space);
+    for (int k = 0; k < 200; ++k)
+    {
+        omplSampler.sampleUniform(a.get());
+        windowed.sampleUniform(b.get());
+        for (unsigned int i = 0; i < 4; ++i)
+            ASSERT_EQ(a[i], b[i]) << "sample " << k << " joint " << i;
+    }
+}
+
+TEST(WindowedJointSampler, TheWindowedJointStaysInItsWindowTheOthersInTheirBounds)
+{
+    const auto space = boxSpace();
+    SeededWindowedSampler windowed(space.get(), 2, 0.4, 1.1, 3);
+    ompl::base::ScopedState<ompl::base::RealVectorStateSpace> s(space), near(space);
+    double yawMin = 10.0, yawMax = -10.0;
+    for (int k = 0; k < 500; ++k)
+    {
+        windowed.sampleUniform(s.get());
+        EXPECT_TRUE(space->satisfiesBounds(s.get()));
+        yawMin = std::min(yawMin, s[2]);
+        yawMax = std::max(yawMax, s[2]);
+    }
+    EXPECT_GE(yawMin, 0.4);
+    EXPECT_LE(yawMax, 1.1);
+    EXPECT_LT(yawMin, 0.5);  // the window is covered, not a point of it
+    EXPECT_GT(yawMax, 1.0);
+    // Near and Gaussian samples stay within the bounds (they ignore the window).
+    for (unsigned int i = 0; i < 4; ++i)
+        near[i] = space->getBounds().high[i];
+    for (int k = 0; k < 100; ++k)
+    {
+        windowed.sampleUniformNear(s.get(), near.get(), 0.3);
+        EXPECT_TRUE(space->satisfiesBounds(s.get()));
+        windowed.sampleGaussian(s.get(), near.get(), 0.3);
+        EXPECT_TRUE(space->satisfiesBounds(s.get()));
+    }
+    EXPECT_THROW(tamp::detail::WindowedJointSampler(space.get(), 4, 0.0, 1.0), std::invalid_argument);
+    EXPECT_THROW(tamp::detail::WindowedJointSampler(space.get(), 1, 1.0, 0.0), std::invalid_argument);
 }

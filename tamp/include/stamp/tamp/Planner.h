@@ -100,6 +100,14 @@ namespace stamp::tamp
             was measured faster and with shorter plans on the wall and the tower with 10 robots
             (README "assembly benchmark: session 13"); a quarter took 3x the iterations. */
         double rangeScale{0.5};
+        /** The ST-RRT samples a mobile base's yaw only within half a turn + yawSampleMargin (rad)
+            of the segment's start (and 0.5 rad around a fixed goal's yaw); the joint's bounds
+            stay its limits. The mobile manipulator's yaw spans two turns, half of its search
+            space's squared extent, so uniform samples over it were mostly turns the base never
+            needs (measured at wall m = 10: README "assembly benchmark: session 13"). Off: the
+            whole joint range, as before session 13. yawSampleMargin in [0, pi]. */
+        bool windowYawSamples{true};
+        double yawSampleMargin{0.3};
         /** Experimental, off by default (measured neutral, README "Route-timed moves"): a robot
             leaving after its tasks may also park at four spots beside the back-off spot (the
             back-off direction turned by +-30 and +-60 degrees) before it is sent home, and a
@@ -203,7 +211,7 @@ namespace stamp::tamp
     {
     public:
         /** \throws ProblemError when the problem does not validate, std::invalid_argument for
-            an option outside its range (rangeScale). */
+            an option outside its range (rangeScale, yawSampleMargin). */
         explicit Planner(Problem problem, PlannerOptions options = {});
         ~Planner();
         Planner(const Planner &) = delete;

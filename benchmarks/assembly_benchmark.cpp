@@ -174,29 +174,23 @@ namespace
             const std::string arg = argv[i];
             if (arg == "--help" || arg == "-h")
                 usage("", 0);
-            if (arg == "--quick")
+            // Flags without a value: each sets one option.
+            struct Flag
             {
-                o.quick = true;
-                continue;
-            }
-            if (arg == "--no-plots")
+                const char *name;
+                bool *option;
+                bool value;
+            };
+            const Flag flags[] = {{"--quick", &o.quick, true},
+                                  {"--no-plots", &o.plots, false},
+                                  {"--place-from-above", &o.placeFromAbove, true},
+                                  {"--route-moves", &o.routeMoves, true},
+                                  {"--full-yaw-samples", &o.fullYawSamples, true}};
+            const auto flag = std::find_if(std::begin(flags), std::end(flags),
+                                           [&](const Flag &f) { return arg == f.name; });
+            if (flag != std::end(flags))
             {
-                o.plots = false;
-                continue;
-            }
-            if (arg == "--place-from-above")
-            {
-                o.placeFromAbove = true;
-                continue;
-            }
-            if (arg == "--route-moves")
-            {
-                o.routeMoves = true;
-                continue;
-            }
-            if (arg == "--full-yaw-samples")
-            {
-                o.fullYawSamples = true;
+                *flag->option = flag->value;
                 continue;
             }
             if (arg == "--recompute-bound")

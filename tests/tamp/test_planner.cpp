@@ -194,6 +194,23 @@ TEST(Planner, SameSeedSamePlan)
     EXPECT_EQ(a.plan.placementOrder, b.plan.placementOrder);
 }
 
+namespace
+{
+    /** Two plans of one problem with one option changed: both solved and validated, and their
+        trajectories differ somewhere (the option reaches the searches). */
+    void expectBothValidAndDifferent(const PlanResult &a, const PlanResult &b)
+    {
+        ASSERT_TRUE(a.solved()) << describe(a);
+        ASSERT_TRUE(b.solved()) << describe(b);
+        EXPECT_TRUE(a.validation.ok);
+        EXPECT_TRUE(b.validation.ok);
+        bool differ = a.plan.robotTrajectories.size() != b.plan.robotTrajectories.size();
+        for (std::size_t r = 0; !differ && r < a.plan.robotTrajectories.size(); ++r)
+            differ = a.plan.robotTrajectories[r].times != b.plan.robotTrajectories[r].times;
+        EXPECT_TRUE(differ);
+    }
+}  // namespace
+
 TEST(Planner, RangeScaleReachesTheSearchAndIsChecked)
 {
     // The same seed with STRRT's full default range and with the default half of it: both plans
@@ -206,14 +223,7 @@ TEST(Planner, RangeScaleReachesTheSearchAndIsChecked)
     const PlanResult full = plan(problem, options);
     options.rangeScale = 0.5;
     const PlanResult half = plan(problem, options);
-    ASSERT_TRUE(full.solved()) << describe(full);
-    ASSERT_TRUE(half.solved()) << describe(half);
-    EXPECT_TRUE(full.validation.ok);
-    EXPECT_TRUE(half.validation.ok);
-    bool differ = full.plan.robotTrajectories.size() != half.plan.robotTrajectories.size();
-    for (std::size_t r = 0; !differ && r < full.plan.robotTrajectories.size(); ++r)
-        differ = full.plan.robotTrajectories[r].times != half.plan.robotTrajectories[r].times;
-    EXPECT_TRUE(differ);
+    expectBothValidAndDifferent(full, half);
     for (const double bad : {0.0, -0.5, 1.5, std::nan("")})
     {
         options.rangeScale = bad;
@@ -231,14 +241,7 @@ TEST(Planner, YawSampleWindowReachesTheSearchAndIsChecked)
     const PlanResult windowed = plan(problem, options);
     options.windowYawSamples = false;
     const PlanResult full = plan(problem, options);
-    ASSERT_TRUE(windowed.solved()) << describe(windowed);
-    ASSERT_TRUE(full.solved()) << describe(full);
-    EXPECT_TRUE(windowed.validation.ok);
-    EXPECT_TRUE(full.validation.ok);
-    bool differ = full.plan.robotTrajectories.size() != windowed.plan.robotTrajectories.size();
-    for (std::size_t r = 0; !differ && r < full.plan.robotTrajectories.size(); ++r)
-        differ = full.plan.robotTrajectories[r].times != windowed.plan.robotTrajectories[r].times;
-    EXPECT_TRUE(differ);
+    expectBothValidAndDifferent(windowed, full);
     options.windowYawSamples = true;
     for (const double bad : {-0.1, 3.5, std::nan("")})
     {

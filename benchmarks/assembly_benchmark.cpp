@@ -80,6 +80,7 @@ namespace
         bool routeMoves{false};      // PlannerOptions::routeMoves for every run
         double rangeScale{PlannerOptions{}.rangeScale};  // PlannerOptions::rangeScale for every run
         bool fullYawSamples{false};  // !PlannerOptions::windowYawSamples for every run
+        double arrivalImprovement{PlannerOptions{}.arrivalImprovement};  // for every run
         RobotOrder robotOrder{PlannerOptions{}.robotOrder};  // PlannerOptions::robotOrder for every run
         // merge mode
         bool merge{false};
@@ -112,6 +113,8 @@ namespace
                      "  --robot-order O    arrival or availability (PlannerOptions::robotOrder; default arrival)\n"
                      "  --range-scale F    ST-RRT range / STRRT's default, in (0, 1] (PlannerOptions::rangeScale; default 0.5)\n"
                      "  --full-yaw-samples sample base yaw over its whole range (PlannerOptions::windowYawSamples = false)\n"
+                     "  --arrival-improvement F  a task's search goes on after its first solution for F x its\n"
+                     "                     iterations, in [0, 10] (PlannerOptions::arrivalImprovement; default 2)\n"
                      "merge: combine the runs*.csv of the given directories into --out (default the first);\n"
                      "  --recompute-bound  recompute each run's lower bound and ratio from its scene\n");
         std::exit(code);
@@ -261,6 +264,8 @@ namespace
                 o.period = parseDouble(value, arg, 0.1, 60.0);
             else if (arg == "--range-scale")
                 o.rangeScale = parseDouble(value, arg, 1e-3, 1.0);
+            else if (arg == "--arrival-improvement")
+                o.arrivalImprovement = parseDouble(value, arg, 0.0, 10.0);
             else if (arg == "--parts")
                 o.parts = static_cast<int>(parseInt(value, arg, 1, 100000));
             else if (arg == "--shard")
@@ -547,6 +552,7 @@ namespace
         options.routeMoves = o.routeMoves;
         options.rangeScale = o.rangeScale;
         options.windowYawSamples = !o.fullYawSamples;
+        options.arrivalImprovement = o.arrivalImprovement;
         options.robotOrder = o.robotOrder;
         try
         {

@@ -878,6 +878,7 @@ namespace stamp::tamp
                        {"segment_horizon", options.segmentHorizon},
                        {"wait_lead", options.waitLead},
                        {"arrival_improvement", options.arrivalImprovement},
+                       {"move_arrival_improvement", options.moveArrivalImprovement},
                        {"place_from_above", options.placeFromAbove},
                        {"attempts_per_choice", static_cast<std::int64_t>(options.attemptsPerChoice)},
                        {"max_backtracks", static_cast<std::int64_t>(options.maxBacktracks)},

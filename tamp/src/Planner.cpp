@@ -982,6 +982,7 @@ namespace stamp::tamp
             goal.tHi = kInf;
             goal.workPoints = points;
             goal.iterationBudget = options.moveIterations;
+            goal.arrivalImprovement = options.moveArrivalImprovement;
             // routeMoves: long drives are where the ST-RRT fails most (measured at wall m = 10:
             // trips of more than 2 m failed about half the time, each a full budget).
             if (options.routeMoves && columns[r] &&
@@ -1547,6 +1548,11 @@ namespace stamp::tamp
         if (!(options.yawSampleMargin >= 0.0 && options.yawSampleMargin <= M_PI))
             throw std::invalid_argument("PlannerOptions::yawSampleMargin must lie in [0, pi], got " +
                                         std::to_string(options.yawSampleMargin));
+        for (const auto &[name, value] : {std::make_pair("arrivalImprovement", options.arrivalImprovement),
+                                          std::make_pair("moveArrivalImprovement", options.moveArrivalImprovement)})
+            if (!(value >= 0.0 && value <= 10.0))
+                throw std::invalid_argument(std::string("PlannerOptions::") + name + " must lie in [0, 10], got " +
+                                            std::to_string(value));
         impl_ = std::make_unique<Impl>(std::move(problem), std::move(options));
     }
 

@@ -584,7 +584,7 @@ namespace stamp::tamp::detail
         // Anytime (STRRT's optimize mode): after the first solution, keep searching for an
         // earlier arrival for a share of the iterations the first one took (at least 50), since
         // a late arrival delays everything that waits for this switch.
-        const double improve = options_.arrivalImprovement;
+        const double improve = goal.arrivalImprovement.value_or(options_.arrivalImprovement);
         planner.setOptimize(improve > 0.0);
         unsigned long firstSolutionAt = 0;
         bool hemmedIn = false;

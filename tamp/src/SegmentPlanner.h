@@ -44,6 +44,9 @@ namespace stamp::tamp::detail
             times (the robot's last motion in a while). Off for switches the robot moves on from
             right away: its next segment is checked then. */
         bool checkHold{true};
+        /** The anytime search's share after a first solution; unset:
+            PlannerOptions::arrivalImprovement. */
+        std::optional<double> arrivalImprovement;
         /** A move: first timed along a fixed route (planAlongRoute), the ST-RRT only if that fails. */
         bool routeFirst{false};
         /** The route's corners after the arm is folded where the robot stands (a mobile

@@ -226,6 +226,7 @@ namespace
         bool routeMoves{false};
         double rangeScale{PlannerOptions{}.rangeScale};
         bool fullYawSamples{false};
+        double arrivalImprovement{PlannerOptions{}.arrivalImprovement};
         std::string robotOrder{toString(PlannerOptions{}.robotOrder)};
     };
 
@@ -241,6 +242,8 @@ namespace
             throw UsageError("--period: must be in [0.1, 60] s");
         if (!(args.rangeScale > 0.0 && args.rangeScale <= 1.0))
             throw UsageError("--range-scale: must be in (0, 1]");
+        if (!(args.arrivalImprovement >= 0.0 && args.arrivalImprovement <= 10.0))
+            throw UsageError("--arrival-improvement: must be in [0, 10]");
         RobotOrder robotOrder{};
         try
         {
@@ -271,6 +274,7 @@ namespace
         options.routeMoves = args.routeMoves;
         options.rangeScale = args.rangeScale;
         options.windowYawSamples = !args.fullYawSamples;
+        options.arrivalImprovement = args.arrivalImprovement;
         options.robotOrder = robotOrder;
         ProgressPrinter progress(args.quiet);
         options.progress = [&](const PlannerProgress &p) { progress(p); };
@@ -387,6 +391,9 @@ int main(int argc, char **argv)
         ->capture_default_str();
     planCmd->add_flag("--full-yaw-samples", planArgs.fullYawSamples,
                       "sample a mobile base's yaw over the joint's whole range (two turns), not within half a turn of the start");
+    planCmd->add_option("--arrival-improvement", planArgs.arrivalImprovement,
+                        "after the first solution of a task's search, search on for this share of the iterations it took, for an earlier arrival, in [0, 10] (more: shorter plans, more compute)")
+        ->capture_default_str();
     planCmd->add_flag("-q,--quiet", planArgs.quiet, "no progress on stderr");
     planCmd->add_flag("-v,--verbose", planArgs.verbose,
                       "list every subproblem that failed on the way (stage and reason), also when solved");

@@ -6,10 +6,10 @@ set(cli_work ${CMAKE_CURRENT_BINARY_DIR}/cli)
 
 # stamp_cli_test(name EXPECT_RC rc ARGS a|b|c [KEY value]...): KEY = the options of run_cli.cmake.
 function(stamp_cli_test name)
-  cmake_parse_arguments(T "ONE_LINE_ERR" "EXPECT_RC;ARGS;EXPECT_ERR;EXPECT_OUT;CLEAN;ABSENT;PRESENT;FOREIGN;TAMPER_IN;TAMPER_OUT"
+  cmake_parse_arguments(T "ONE_LINE_ERR" "EXPECT_RC;ARGS;EXPECT_ERR;EXPECT_OUT;CLEAN;ABSENT;PRESENT;FOREIGN;TAMPER_IN;TAMPER_OUT;EXPECT_OPTION"
                         "FIXTURES_SETUP;FIXTURES_REQUIRED" ${ARGN})
   set(defs -DSTAMP=$<TARGET_FILE:stamp> "-DARGS=${T_ARGS}" -DEXPECT_RC=${T_EXPECT_RC})
-  foreach(key EXPECT_ERR EXPECT_OUT CLEAN ABSENT PRESENT FOREIGN TAMPER_IN TAMPER_OUT)
+  foreach(key EXPECT_ERR EXPECT_OUT CLEAN ABSENT PRESENT FOREIGN TAMPER_IN TAMPER_OUT EXPECT_OPTION)
     if(DEFINED T_${key})
       list(APPEND defs "-D${key}=${T_${key}}")
     endif()
@@ -59,6 +59,9 @@ stamp_cli_test(bad_robot_order EXPECT_RC 2 ARGS plan|${cli_dir}/tiny_tower.yaml|
 stamp_cli_test(bad_range_scale EXPECT_RC 2 ARGS plan|${cli_dir}/tiny_tower.yaml|--range-scale|1.5|--out|${cli_work}/out_range
   CLEAN ${cli_work}/out_range ABSENT ${cli_work}/out_range ONE_LINE_ERR
   EXPECT_ERR "--range-scale: must be in .0, 1.")
+stamp_cli_test(bad_arrival_improvement EXPECT_RC 2 ARGS plan|${cli_dir}/tiny_tower.yaml|--arrival-improvement|-1|--out|${cli_work}/out_improve
+  CLEAN ${cli_work}/out_improve ABSENT ${cli_work}/out_improve ONE_LINE_ERR
+  EXPECT_ERR "--arrival-improvement: must be in .0, 10.")
 stamp_cli_test(foreign_output_directory EXPECT_RC 2 ARGS plan|${cli_dir}/tiny_tower.yaml|--out|${cli_work}/out_foreign
   CLEAN ${cli_work}/out_foreign FOREIGN ${cli_work}/out_foreign/notes.txt ONE_LINE_ERR
   EXPECT_ERR "holds 'notes.txt', which stamp did not write")
@@ -79,9 +82,14 @@ stamp_cli_test(plan_tiny EXPECT_RC 0 ARGS plan|${cli_dir}/tiny_tower.yaml|--robo
 stamp_cli_test(plan_from_above EXPECT_RC 0 ARGS plan|${cli_dir}/tiny_tower.yaml|--robots|1|--place-from-above|--out|${cli_work}/out_above
   CLEAN ${cli_work}/out_above PRESENT ${cli_work}/out_above/plan.json EXPECT_OUT "status: solved.*validation: plan valid")
 stamp_cli_test(plan_full_range EXPECT_RC 0 ARGS plan|${cli_dir}/tiny_tower.yaml|--robots|1|--range-scale|1|--out|${cli_work}/out_full_range
-  CLEAN ${cli_work}/out_full_range PRESENT ${cli_work}/out_full_range/plan.json EXPECT_OUT "status: solved.*validation: plan valid")
+  CLEAN ${cli_work}/out_full_range PRESENT ${cli_work}/out_full_range/plan.json EXPECT_OUT "status: solved.*validation: plan valid"
+  EXPECT_OPTION "${cli_work}/out_full_range/plan.json|range_scale|^1(\\.0*)?$")
+stamp_cli_test(plan_arrival_improvement EXPECT_RC 0 ARGS plan|${cli_dir}/tiny_tower.yaml|--robots|1|--arrival-improvement|2|--out|${cli_work}/out_arrival
+  CLEAN ${cli_work}/out_arrival PRESENT ${cli_work}/out_arrival/plan.json EXPECT_OUT "status: solved.*validation: plan valid"
+  EXPECT_OPTION "${cli_work}/out_arrival/plan.json|arrival_improvement|^2(\\.0*)?$")
 stamp_cli_test(plan_full_yaw_samples EXPECT_RC 0 ARGS plan|${cli_dir}/tiny_tower.yaml|--robots|1|--full-yaw-samples|--out|${cli_work}/out_full_yaw
-  CLEAN ${cli_work}/out_full_yaw PRESENT ${cli_work}/out_full_yaw/plan.json EXPECT_OUT "status: solved.*validation: plan valid")
+  CLEAN ${cli_work}/out_full_yaw PRESENT ${cli_work}/out_full_yaw/plan.json EXPECT_OUT "status: solved.*validation: plan valid"
+  EXPECT_OPTION "${cli_work}/out_full_yaw/plan.json|window_yaw_samples|^OFF$")
 stamp_cli_test(validate_plan EXPECT_RC 0 ARGS validate|${cli_work}/out_tiny EXPECT_OUT "plan valid"
   FIXTURES_REQUIRED cli_tiny_plan)
 stamp_cli_test(validate_tampered_plan EXPECT_RC 1 ARGS validate|${cli_work}/tampered.json

@@ -250,6 +250,35 @@ TEST(Planner, YawSampleWindowReachesTheSearchAndIsChecked)
     }
 }
 
+TEST(Planner, ArrivalImprovementReachesTheSearchAndIsChecked)
+{
+    // Tasks' searches returning their first solutions and going on for twice their iterations
+    // (the default): both plans solved and valid, and different; shares outside [0, 10] are
+    // refused, for tasks and for moves.
+    const Problem problem = smallWall(2);
+    PlannerOptions options;
+    options.seed = 11;
+    options.arrivalImprovement = 0.0;
+    const PlanResult first = plan(problem, options);
+    options.arrivalImprovement = 2.0;
+    const PlanResult improved = plan(problem, options);
+    expectBothValidAndDifferent(first, improved);
+    // The moves' own share reaches their searches (seed 1 has moves whose search improves).
+    options.seed = 1;
+    options.moveArrivalImprovement = 0.0;
+    const PlanResult movesFirst = plan(problem, options);
+    options.moveArrivalImprovement = 4.0;
+    const PlanResult movesImproved = plan(problem, options);
+    expectBothValidAndDifferent(movesFirst, movesImproved);
+    for (double PlannerOptions::*share : {&PlannerOptions::arrivalImprovement, &PlannerOptions::moveArrivalImprovement})
+        for (const double bad : {-0.1, 10.5, std::nan("")})
+        {
+            PlannerOptions wrong = options;
+            wrong.*share = bad;
+            EXPECT_THROW(Planner(problem, wrong), std::invalid_argument) << bad;
+        }
+}
+
 TEST(Planner, UnreachableGoalIsReportedInfeasibleAtOnce)
 {
     Problem problem = smallWall(1);

@@ -134,11 +134,11 @@ namespace stamp::tamp
             solution [0, 10]. A switch's arrival gates the next task of the robot and, for a
             place, every part resting on the part: 2 instead of 0.5 gave 26 % shorter plans on
             the tower with 10 robots (10 seeds, median 22.7 vs 30.7 s) and 5 % on the wall (20
-            seeds, 63.5 vs 66.5 s) for 20 % / 11 % more compute (README "Arrival improvement"). */
+            seeds, 63.5 vs 66.5 s) for 21 % / 11 % more compute (README "Arrival improvement"). */
         double arrivalImprovement{2.0};
         /** The same for moves to a fixed configuration between tasks (a leave, a robot sent
             home) [0, 10]. Their searches are long and often fail; 2 here as well cost the wall
-            with 10 robots 40 % more compute for 3 s of makespan (README). */
+            with 10 robots 39 % more compute for 3 s of makespan (README). */
         double moveArrivalImprovement{0.5};
         /** Approach every place from above: the space-time search ends with the part its height
             + 2 cm over its goal, then the tool comes straight down (scene::toolLine; the

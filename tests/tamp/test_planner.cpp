@@ -12,6 +12,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <initializer_list>
 #include <set>
 
 #include <ompl/util/Console.h>
@@ -209,6 +210,29 @@ namespace
             differ = a.plan.robotTrajectories[r].times != b.plan.robotTrajectories[r].times;
         EXPECT_TRUE(differ);
     }
+
+    /** The plans of \a problem with \a options but \a field = \a a and = \a b: see
+        expectBothValidAndDifferent. */
+    void expectOptionChangesThePlan(const Problem &problem, PlannerOptions options, double PlannerOptions::*field,
+                                    double a, double b)
+    {
+        options.*field = a;
+        const PlanResult first = plan(problem, options);
+        options.*field = b;
+        const PlanResult second = plan(problem, options);
+        expectBothValidAndDifferent(first, second);
+    }
+
+    /** Planner's constructor refuses \a options with \a field set to each of \a bad. */
+    void expectRefused(const Problem &problem, PlannerOptions options, double PlannerOptions::*field,
+                       std::initializer_list<double> bad)
+    {
+        for (const double value : bad)
+        {
+            options.*field = value;
+            EXPECT_THROW(Planner(problem, options), std::invalid_argument) << value;
+        }
+    }
 }  // namespace
 
 TEST(Planner, RangeScaleReachesTheSearchAndIsChecked)
@@ -219,16 +243,8 @@ TEST(Planner, RangeScaleReachesTheSearchAndIsChecked)
     const Problem problem = smallWall(2);
     PlannerOptions options;
     options.seed = 11;
-    options.rangeScale = 1.0;
-    const PlanResult full = plan(problem, options);
-    options.rangeScale = 0.5;
-    const PlanResult half = plan(problem, options);
-    expectBothValidAndDifferent(full, half);
-    for (const double bad : {0.0, -0.5, 1.5, std::nan("")})
-    {
-        options.rangeScale = bad;
-        EXPECT_THROW(Planner(problem, options), std::invalid_argument) << bad;
-    }
+    expectOptionChangesThePlan(problem, options, &PlannerOptions::rangeScale, 1.0, 0.5);
+    expectRefused(problem, options, &PlannerOptions::rangeScale, {0.0, -0.5, 1.5, std::nan("")});
 }
 
 TEST(Planner, YawSampleWindowReachesTheSearchAndIsChecked)
@@ -243,11 +259,7 @@ TEST(Planner, YawSampleWindowReachesTheSearchAndIsChecked)
     const PlanResult full = plan(problem, options);
     expectBothValidAndDifferent(windowed, full);
     options.windowYawSamples = true;
-    for (const double bad : {-0.1, 3.5, std::nan("")})
-    {
-        options.yawSampleMargin = bad;
-        EXPECT_THROW(Planner(problem, options), std::invalid_argument) << bad;
-    }
+    expectRefused(problem, options, &PlannerOptions::yawSampleMargin, {-0.1, 3.5, std::nan("")});
 }
 
 TEST(Planner, ArrivalImprovementReachesTheSearchAndIsChecked)
@@ -258,25 +270,12 @@ TEST(Planner, ArrivalImprovementReachesTheSearchAndIsChecked)
     const Problem problem = smallWall(2);
     PlannerOptions options;
     options.seed = 11;
-    options.arrivalImprovement = 0.0;
-    const PlanResult first = plan(problem, options);
-    options.arrivalImprovement = 2.0;
-    const PlanResult improved = plan(problem, options);
-    expectBothValidAndDifferent(first, improved);
+    expectOptionChangesThePlan(problem, options, &PlannerOptions::arrivalImprovement, 0.0, 2.0);
     // The moves' own share reaches their searches (seed 1 has moves whose search improves).
     options.seed = 1;
-    options.moveArrivalImprovement = 0.0;
-    const PlanResult movesFirst = plan(problem, options);
-    options.moveArrivalImprovement = 4.0;
-    const PlanResult movesImproved = plan(problem, options);
-    expectBothValidAndDifferent(movesFirst, movesImproved);
+    expectOptionChangesThePlan(problem, options, &PlannerOptions::moveArrivalImprovement, 0.0, 4.0);
     for (double PlannerOptions::*share : {&PlannerOptions::arrivalImprovement, &PlannerOptions::moveArrivalImprovement})
-        for (const double bad : {-0.1, 10.5, std::nan("")})
-        {
-            PlannerOptions wrong = options;
-            wrong.*share = bad;
-            EXPECT_THROW(Planner(problem, wrong), std::invalid_argument) << bad;
-        }
+        expectRefused(problem, options, share, {-0.1, 10.5, std::nan("")});
 }
 
 TEST(Planner, UnreachableGoalIsReportedInfeasibleAtOnce)

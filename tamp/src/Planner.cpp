@@ -90,6 +90,9 @@ namespace stamp::tamp
         /** m a floor-map route keeps, where it can, beyond the chassis column's cells (the
             mobile manipulator's box reaches 0.10 m past its inscribed column at its corners). */
         constexpr double kRouteClearance = 0.3;
+        /** s a move may wait, beyond its shortest travel time, for committed motion to pass its
+            goal (SegmentGoal::maxHoldWait): a robot waiting to arrive takes no new task. */
+        constexpr double kMoveHoldWait = 0.5;
 
         /** Order of planning within one switch time: the give before the take, the take before
             anything that needs the part in the taker's hand. */
@@ -983,6 +986,7 @@ namespace stamp::tamp
             goal.workPoints = points;
             goal.iterationBudget = options.moveIterations;
             goal.arrivalImprovement = options.moveArrivalImprovement;
+            goal.maxHoldWait = kMoveHoldWait;
             // routeMoves: long drives are where the ST-RRT fails most (measured at wall m = 10:
             // trips of more than 2 m failed about half the time, each a full budget).
             if (options.routeMoves && columns[r] &&

@@ -166,6 +166,38 @@ namespace stamp::tamp::detail
         return std::numeric_limits<double>::infinity();
     }
 
+    double SegmentPlanner::holdClearFrom(std::size_t r, const Eigen::VectorXd &q, double tFrom, std::string *why)
+    {
+        // The times trajectoryValid() samples a hold at (grid points and knots after the
+        // arrival), scanned from the latest back: the first contact found is the last one.
+        const double step = gridStep();
+        const double end = std::max(committedHorizon(), tFrom) + step;
+        std::vector<double> times;
+        for (double t = std::ceil(tFrom / step) * step; t <= end; t += step)
+            times.push_back(t);
+        addCommittedKnots(tFrom, end, r, times);
+        std::sort(times.begin(), times.end());
+        if (times.empty() || times.back() < end)
+            times.push_back(end);
+        for (auto it = times.rbegin(); it != times.rend(); ++it)
+        {
+            if (!scene_.robotInCollisionAt(r, q, *it, options_.clearance))
+                continue;
+            if (it == times.rbegin())
+            {
+                if (why != nullptr)
+                {
+                    const auto pairs = scene_.robotCollisionsAt(r, q, *it, options_.clearance);
+                    *why = pairs.empty() ? std::string("in contact") : describeContact(pairs.front());
+                }
+                return std::numeric_limits<double>::infinity();
+            }
+            // Any arrival after the contact: the check's next time is the next one scanned.
+            return *it + 1e-6;
+        }
+        return tFrom;
+    }
+
     void SegmentPlanner::addCommittedKnots(double from, double to, std::size_t except, std::vector<double> &times) const
     {
         const scene::Timeline &timeline = scene_.timeline();
@@ -299,9 +331,34 @@ namespace stamp::tamp::detail
     }
 
     SegmentResult SegmentPlanner::plan(std::size_t r, const Eigen::VectorXd &q_start, double t_start,
-                                       const SegmentGoal &goal, std::uint32_t seed, const double &keyframeSeconds,
+                                       const SegmentGoal &goalAsked, std::uint32_t seed, const double &keyframeSeconds,
                                        const std::function<bool()> &stop)
     {
+        SegmentGoal goal = goalAsked;
+        if (goal.configuration && goal.checkHold)
+        {
+            // A place to stay (a move's end): arriving while committed motion still passes
+            // through it fails the dense re-check of the hold after the search has succeeded
+            // (measured at wall m = 10 seed 1: 30 of 37 failed moves, each a whole search).
+            // Arrivals before the last such contact are no solution: the window starts after
+            // it, and a goal blocked for good fails at once.
+            std::string why;
+            const double from = holdClearFrom(r, *goal.configuration, std::max(goal.tLo, t_start), &why);
+            SegmentResult result;
+            if (!std::isfinite(from))
+            {
+                result.failure = "the goal configuration is blocked for good (" + why + ")";
+                return result;
+            }
+            const double earliest = t_start + minTravelTime(r, q_start, *goal.configuration);
+            if (from > goal.tHi || from > earliest + goal.maxHoldWait)
+            {
+                result.failure = "the goal configuration is run into until t = " + std::to_string(from) +
+                                 (from > goal.tHi ? ", after the goal window" : ", too long a wait there");
+                return result;
+            }
+            goal.tLo = std::max(goal.tLo, from);
+        }
         // The searches tried in turn, each with a share of the iteration budget and a seed of
         // its own: RRT run times are heavy-tailed, so restarts beat one long run.
         struct Search
@@ -541,18 +598,6 @@ namespace stamp::tamp::detail
                 result.failure = "the goal configuration is invalid at t = " + std::to_string(goal.tLo);
                 if (!pairs.empty())
                     result.failure += " (" + describeContact(pairs.front()) + ")";
-                return result;
-            }
-        }
-
-        if (goal.configuration && !std::isfinite(goal.tHi) && goal.checkHold)
-        {
-            // A place to stay, reached at any time: hopeless when it is blocked even after all
-            // committed motion (a robot resting there), which no number of iterations changes.
-            std::string why;
-            if (!restsClear(r, *goal.configuration, &why))
-            {
-                result.failure = "the goal configuration is blocked for good (" + why + ")";
                 return result;
             }
         }

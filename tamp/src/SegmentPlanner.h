@@ -20,6 +20,7 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -47,6 +48,10 @@ namespace stamp::tamp::detail
         /** The anytime search's share after a first solution; unset:
             PlannerOptions::arrivalImprovement. */
         std::optional<double> arrivalImprovement;
+        /** The longest a goal held after it (checkHold) may keep the robot waiting, beyond its
+            shortest travel time, until committed motion no longer runs into it there; past that
+            the segment fails at once (a robot waiting to arrive is taken for busy). */
+        double maxHoldWait{std::numeric_limits<double>::infinity()};
         /** A move: first timed along a fixed route (planAlongRoute), the ST-RRT only if that fails. */
         bool routeFirst{false};
         /** The route's corners after the arm is folded where the robot stands (a mobile
@@ -119,7 +124,8 @@ namespace stamp::tamp::detail
 
         /** \brief Plans robot r from (q_start, t_start) to the goal. \a seed fixes the planner's
             randomness; \a keyframeSeconds (time spent in goal sampling) is subtracted from the
-            path planning time; \a stop ends the search early (time limit, cancel). */
+            path planning time; \a stop ends the search early (time limit, cancel). A fixed goal
+            held after it (checkHold) is arrived at no earlier than holdClearFrom(). */
         SegmentResult plan(std::size_t r, const Eigen::VectorXd &q_start, double t_start, const SegmentGoal &goal,
                            std::uint32_t seed, const double &keyframeSeconds, const std::function<bool()> &stop);
 
@@ -170,6 +176,13 @@ namespace stamp::tamp::detail
             r holding still at \a q (with what it carries) would touch committed motion; +inf
             when none (only the wait that is planned matters, not all of the committed horizon). */
         double holdClearUntil(std::size_t r, const Eigen::VectorXd &q, double tFrom, double tUntil);
+
+        /** \brief The earliest arrival at \a q, at or after \a tFrom, from which robot r holding
+            still there stays clear of all committed motion: just after the last time, on the
+            hold check's own times (the validator's grid and the committed knots, up to just
+            past committedHorizon()), at which it would touch something; \a tFrom when it never
+            would; +inf when it is blocked for good (\a why names the contact then). */
+        double holdClearFrom(std::size_t r, const Eigen::VectorXd &q, double tFrom, std::string *why = nullptr);
 
     private:
         /** "'link' touches 'body'": the first pair of a collision query, for messages. */

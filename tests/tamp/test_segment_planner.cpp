@@ -180,6 +180,76 @@ TEST(SegmentPlanner, HoldClearUntilFindsWhenCommittedMotionRunsIntoAHold)
     EXPECT_NE(why.find("collision at t = "), std::string::npos) << why;
 }
 
+TEST(SegmentPlanner, HoldClearFromFindsTheEarliestArrivalToStayAt)
+{
+    // The waiting robot's home is passed by the driver (contact from between t = 1.9 and 2.3 s
+    // on, clear again by t = 3.1): a robot arriving there to stay must come after the last contact.
+    DriveThrough world(false);
+    tamp::PlannerOptions options;
+    tamp::detail::SegmentPlanner segments(world.scene, options);
+    const double from = segments.holdClearFrom(world.waiting, world.home, 0.0);
+    EXPECT_GT(from, 2.3);
+    EXPECT_LE(from, 3.1);
+    // Just after the last contact: touching a moment before it, clear from it on, as densely as
+    // trajectoryValid() checks a hold.
+    const double step = segments.gridStep();
+    EXPECT_TRUE(world.scene.robotInCollisionAt(world.waiting, world.home, from - 1e-6, options.clearance));
+    scene::Trajectory arrive;
+    arrive.times = {from};
+    arrive.positions = {world.home};
+    EXPECT_TRUE(segments.trajectoryValid(world.waiting, arrive));
+    arrive.times = {from - step};
+    EXPECT_FALSE(segments.trajectoryValid(world.waiting, arrive));
+    // From a time after the pass, nothing comes: that time itself.
+    EXPECT_EQ(segments.holdClearFrom(world.waiting, world.home, 3.2), 3.2);
+    // Where the driver comes to rest (world x = -1) is blocked for good, and the contact named.
+    Eigen::VectorXd atRest = world.home;
+    atRest[world.model->variableIndex("base_x")] = -1.0;
+    std::string why;
+    EXPECT_EQ(segments.holdClearFrom(world.waiting, atRest, 0.0, &why), std::numeric_limits<double>::infinity());
+    EXPECT_NE(why.find("touches"), std::string::npos) << why;
+}
+
+TEST(SegmentPlanner, AMoveToAPlaceRunIntoArrivesAfterItOrFailsAtOnce)
+{
+    // The waiting robot, free from t = 0, goes to world x = 1, on the driver's way (it passes
+    // there at about t = 1.7 s): arriving at the shortest travel time (1 s) it would be run
+    // into, a failure only the dense re-check of the hold would find after a whole search.
+    DriveThrough world(false);
+    tamp::PlannerOptions options;
+    tamp::detail::SegmentPlanner segments(world.scene, options);
+    Eigen::VectorXd onTheWay = world.home;
+    onTheWay[world.model->variableIndex("base_x")] = 1.0;
+    tamp::detail::SegmentGoal goal;
+    goal.tLo = 0.0;
+    goal.tHi = std::numeric_limits<double>::infinity();
+    goal.configuration = onTheWay;
+    goal.workPoints = {Eigen::Vector3d(1.0, 0.0, 0.0)};
+    goal.iterationBudget = 8000;
+    const double clearFrom = segments.holdClearFrom(world.waiting, onTheWay, 0.0);
+    ASSERT_GT(clearFrom, 1.5);
+    ASSERT_TRUE(std::isfinite(clearFrom));
+    const double keyframeSeconds = 0.0;
+    const auto never = [] { return false; };
+    const tamp::detail::SegmentResult moved = segments.plan(world.waiting, world.home, 0.0, goal, 7, keyframeSeconds, never);
+    ASSERT_TRUE(moved.ok) << moved.failure;
+    EXPECT_GE(moved.trajectory.times.back(), clearFrom);
+    EXPECT_TRUE(segments.trajectoryValid(world.waiting, moved.trajectory));
+    // A move that may not wait that long beyond its travel time fails at once.
+    goal.maxHoldWait = 0.25;
+    const tamp::detail::SegmentResult refused = segments.plan(world.waiting, world.home, 0.0, goal, 7, keyframeSeconds, never);
+    EXPECT_FALSE(refused.ok);
+    EXPECT_NE(refused.failure.find("too long a wait"), std::string::npos) << refused.failure;
+    EXPECT_EQ(refused.stats.iterations, 0);
+    // Nor is a goal window that closes before the pass searched.
+    goal.maxHoldWait = std::numeric_limits<double>::infinity();
+    goal.tHi = 1.5;
+    const tamp::detail::SegmentResult late = segments.plan(world.waiting, world.home, 0.0, goal, 7, keyframeSeconds, never);
+    EXPECT_FALSE(late.ok);
+    EXPECT_NE(late.failure.find("after the goal window"), std::string::npos) << late.failure;
+    EXPECT_EQ(late.stats.iterations, 0);
+}
+
 TEST(SegmentPlanner, AMoveIsTimedAlongItsRouteFirst)
 {
     // The waiting robot drives 3 m along y from t = 0; the driver crosses the origin around

@@ -81,6 +81,7 @@ namespace
         double rangeScale{PlannerOptions{}.rangeScale};  // PlannerOptions::rangeScale for every run
         bool fullYawSamples{false};  // !PlannerOptions::windowYawSamples for every run
         double arrivalImprovement{PlannerOptions{}.arrivalImprovement};  // for every run
+        double collisionResolution{PlannerOptions{}.collisionResolution};  // for every run
         RobotOrder robotOrder{PlannerOptions{}.robotOrder};  // PlannerOptions::robotOrder for every run
         // merge mode
         bool merge{false};
@@ -115,6 +116,8 @@ namespace
                      "  --full-yaw-samples sample base yaw over its whole range (PlannerOptions::windowYawSamples = false)\n"
                      "  --arrival-improvement F  a task's search goes on after its first solution for F x its\n"
                      "                     iterations, in [0, 10] (PlannerOptions::arrivalImprovement; default 2)\n"
+                     "  --collision-resolution F  the searches' motion check step, rad or m, in [0.001, 0.1]\n"
+                     "                     (PlannerOptions::collisionResolution; default 0.02)\n"
                      "merge: combine the runs*.csv of the given directories into --out (default the first);\n"
                      "  --recompute-bound  recompute each run's lower bound and ratio from its scene\n");
         std::exit(code);
@@ -266,6 +269,8 @@ namespace
                 o.rangeScale = parseDouble(value, arg, 1e-3, 1.0);
             else if (arg == "--arrival-improvement")
                 o.arrivalImprovement = parseDouble(value, arg, 0.0, 10.0);
+            else if (arg == "--collision-resolution")
+                o.collisionResolution = parseDouble(value, arg, 1e-3, 0.1);
             else if (arg == "--parts")
                 o.parts = static_cast<int>(parseInt(value, arg, 1, 100000));
             else if (arg == "--shard")
@@ -553,6 +558,7 @@ namespace
         options.rangeScale = o.rangeScale;
         options.windowYawSamples = !o.fullYawSamples;
         options.arrivalImprovement = o.arrivalImprovement;
+        options.collisionResolution = o.collisionResolution;
         options.robotOrder = o.robotOrder;
         try
         {

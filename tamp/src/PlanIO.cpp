@@ -871,6 +871,7 @@ namespace stamp::tamp
                        {"segment_iterations", static_cast<std::int64_t>(options.segmentIterations)},
                        {"move_iterations", static_cast<std::int64_t>(options.moveIterations)},
                        {"range_scale", options.rangeScale},
+                       {"collision_resolution", options.collisionResolution},
                        {"window_yaw_samples", options.windowYawSamples},
                        {"yaw_sample_margin", options.yawSampleMargin},
                        {"route_moves", options.routeMoves},

@@ -1549,6 +1549,9 @@ namespace stamp::tamp
         if (!(options.rangeScale > 0.0 && options.rangeScale <= 1.0))
             throw std::invalid_argument("PlannerOptions::rangeScale must lie in (0, 1], got " +
                                         std::to_string(options.rangeScale));
+        if (!(options.collisionResolution >= 1e-3 && options.collisionResolution <= 0.1))
+            throw std::invalid_argument("PlannerOptions::collisionResolution must lie in [0.001, 0.1], got " +
+                                        std::to_string(options.collisionResolution));
         if (!(options.yawSampleMargin >= 0.0 && options.yawSampleMargin <= M_PI))
             throw std::invalid_argument("PlannerOptions::yawSampleMargin must lie in [0, pi], got " +
                                         std::to_string(options.yawSampleMargin));

@@ -225,6 +225,7 @@ namespace
         bool placeFromAbove{false};
         bool routeMoves{false};
         double rangeScale{PlannerOptions{}.rangeScale};
+        double collisionResolution{PlannerOptions{}.collisionResolution};
         bool fullYawSamples{false};
         double arrivalImprovement{PlannerOptions{}.arrivalImprovement};
         std::string robotOrder{toString(PlannerOptions{}.robotOrder)};
@@ -242,6 +243,8 @@ namespace
             throw UsageError("--period: must be in [0.1, 60] s");
         if (!(args.rangeScale > 0.0 && args.rangeScale <= 1.0))
             throw UsageError("--range-scale: must be in (0, 1]");
+        if (!(args.collisionResolution >= 1e-3 && args.collisionResolution <= 0.1))
+            throw UsageError("--collision-resolution: must be in [0.001, 0.1]");
         if (!(args.arrivalImprovement >= 0.0 && args.arrivalImprovement <= 10.0))
             throw UsageError("--arrival-improvement: must be in [0, 10]");
         RobotOrder robotOrder{};
@@ -273,6 +276,7 @@ namespace
         options.placeFromAbove = args.placeFromAbove;
         options.routeMoves = args.routeMoves;
         options.rangeScale = args.rangeScale;
+        options.collisionResolution = args.collisionResolution;
         options.windowYawSamples = !args.fullYawSamples;
         options.arrivalImprovement = args.arrivalImprovement;
         options.robotOrder = robotOrder;
@@ -388,6 +392,9 @@ int main(int argc, char **argv)
                       "park beside the back-off spot before driving home, and time long drives along floor-map routes first (experimental)");
     planCmd->add_option("--range-scale", planArgs.rangeScale,
                         "the ST-RRT's range as a multiple of STRRT's default (0.2 x the extent at full speed), in (0, 1]")
+        ->capture_default_str();
+    planCmd->add_option("--collision-resolution", planArgs.collisionResolution,
+                        "rad or m, the ST-RRT's motion check step in joint space, in [0.001, 0.1] (found paths are re-checked at half of it and on the validator's grid)")
         ->capture_default_str();
     planCmd->add_flag("--full-yaw-samples", planArgs.fullYawSamples,
                       "sample a mobile base's yaw over the joint's whole range (two turns), not within half a turn of the start");

@@ -59,6 +59,9 @@ stamp_cli_test(bad_robot_order EXPECT_RC 2 ARGS plan|${cli_dir}/tiny_tower.yaml|
 stamp_cli_test(bad_range_scale EXPECT_RC 2 ARGS plan|${cli_dir}/tiny_tower.yaml|--range-scale|1.5|--out|${cli_work}/out_range
   CLEAN ${cli_work}/out_range ABSENT ${cli_work}/out_range ONE_LINE_ERR
   EXPECT_ERR "--range-scale: must be in .0, 1.")
+stamp_cli_test(bad_collision_resolution EXPECT_RC 2 ARGS plan|${cli_dir}/tiny_tower.yaml|--collision-resolution|0.5|--out|${cli_work}/out_resolution
+  CLEAN ${cli_work}/out_resolution ABSENT ${cli_work}/out_resolution ONE_LINE_ERR
+  EXPECT_ERR "--collision-resolution: must be in .0.001, 0.1.")
 stamp_cli_test(bad_arrival_improvement EXPECT_RC 2 ARGS plan|${cli_dir}/tiny_tower.yaml|--arrival-improvement|-1|--out|${cli_work}/out_improve
   CLEAN ${cli_work}/out_improve ABSENT ${cli_work}/out_improve ONE_LINE_ERR
   EXPECT_ERR "--arrival-improvement: must be in .0, 10.")
@@ -84,6 +87,9 @@ stamp_cli_test(plan_from_above EXPECT_RC 0 ARGS plan|${cli_dir}/tiny_tower.yaml|
 stamp_cli_test(plan_full_range EXPECT_RC 0 ARGS plan|${cli_dir}/tiny_tower.yaml|--robots|1|--range-scale|1|--out|${cli_work}/out_full_range
   CLEAN ${cli_work}/out_full_range PRESENT ${cli_work}/out_full_range/plan.json EXPECT_OUT "status: solved.*validation: plan valid"
   EXPECT_OPTION "${cli_work}/out_full_range/plan.json|range_scale|^1(\\.0*)?$")
+stamp_cli_test(plan_collision_resolution EXPECT_RC 0 ARGS plan|${cli_dir}/tiny_tower.yaml|--robots|1|--collision-resolution|0.01|--out|${cli_work}/out_resolution_ok
+  CLEAN ${cli_work}/out_resolution_ok PRESENT ${cli_work}/out_resolution_ok/plan.json EXPECT_OUT "status: solved.*validation: plan valid"
+  EXPECT_OPTION "${cli_work}/out_resolution_ok/plan.json|collision_resolution|^0\\.010*$")
 stamp_cli_test(plan_arrival_improvement EXPECT_RC 0 ARGS plan|${cli_dir}/tiny_tower.yaml|--robots|1|--arrival-improvement|2|--out|${cli_work}/out_arrival
   CLEAN ${cli_work}/out_arrival PRESENT ${cli_work}/out_arrival/plan.json EXPECT_OUT "status: solved.*validation: plan valid"
   EXPECT_OPTION "${cli_work}/out_arrival/plan.json|arrival_improvement|^2(\\.0*)?$")

@@ -247,6 +247,17 @@ TEST(Planner, RangeScaleReachesTheSearchAndIsChecked)
     expectRefused(problem, options, &PlannerOptions::rangeScale, {0.0, -0.5, 1.5, std::nan("")});
 }
 
+TEST(Planner, CollisionResolutionReachesTheSearchAndIsChecked)
+{
+    // The motion check step of the searches: the default 0.02 and 0.01 (session 14's) give
+    // different valid plans; steps outside [0.001, 0.1] are refused before any planning.
+    const Problem problem = smallWall(2);
+    PlannerOptions options;
+    options.seed = 11;
+    expectOptionChangesThePlan(problem, options, &PlannerOptions::collisionResolution, 0.01, 0.02);
+    expectRefused(problem, options, &PlannerOptions::collisionResolution, {0.0, 5e-4, 0.2, std::nan("")});
+}
+
 TEST(Planner, YawSampleWindowReachesTheSearchAndIsChecked)
 {
     // Base yaw sampled within half a turn of each segment's start (the default) and over its two
@@ -271,8 +282,10 @@ TEST(Planner, ArrivalImprovementReachesTheSearchAndIsChecked)
     PlannerOptions options;
     options.seed = 11;
     expectOptionChangesThePlan(problem, options, &PlannerOptions::arrivalImprovement, 0.0, 2.0);
-    // The moves' own share reaches their searches (seed 1 has moves whose search improves).
+    // The moves' own share reaches their searches (seed 1 with session 14's motion check step
+    // has moves whose search improves; with the default step its moves' first solutions stand).
     options.seed = 1;
+    options.collisionResolution = 0.01;
     expectOptionChangesThePlan(problem, options, &PlannerOptions::moveArrivalImprovement, 0.0, 4.0);
     for (double PlannerOptions::*share : {&PlannerOptions::arrivalImprovement, &PlannerOptions::moveArrivalImprovement})
         expectRefused(problem, options, share, {-0.1, 10.5, std::nan("")});

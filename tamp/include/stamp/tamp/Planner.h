@@ -146,7 +146,12 @@ namespace stamp::tamp
             on the wall with 10 robots (seeds 1-3) it lays the courses faster but crowds the wall,
             makespan 85 / 80 / 99 s vs 91 / 92 / 90 s at 2-4x the compute (README). */
         bool placeFromAbove{false};
-        double collisionResolution{0.01};    ///< rad or m, motion check step in joint space [1e-3, 0.1]
+        /** rad or m, the ST-RRT's motion check step in joint space [1e-3, 0.1]. A found path is
+            re-checked densely at half this step and on the validator's time grid before it is
+            used, so a coarser step costs only searches whose paths fail that check: 0.02 cut the
+            wall's compute with 10 robots by a quarter, plans as long (README, session 15; 0.01
+            before). */
+        double collisionResolution{0.02};
         /** m, clearance every planned motion keeps from everything it may not touch (round-off
             between the planner's and the validator's poses). Keep it below Problem::contactSkin
             minus the keyframe tolerance, so a tool at its part and a part at its goal stay

@@ -123,13 +123,8 @@ namespace stamp::tamp::detail
         // After its last point the robot holds still (Eq. 2) — possibly where motion planned
         // earlier for a later time passes (robots are planned up to different times T_r): the
         // held configuration must stay clear of everything already committed after it.
-        const double horizon = committedHorizon();
-        if (checkHold && !trajectory.times.empty() && horizon > trajectory.times.back())
-        {
-            const double step = grid > 0.0 ? grid : dtMax;
-            for (double t = std::ceil(trajectory.times.back() / step) * step; t <= horizon + step; t += step)
-                times.push_back(t);
-        }
+        if (checkHold && !trajectory.times.empty() && committedHorizon() > trajectory.times.back())
+            addHoldTimes(trajectory.times.back(), times);
         // Where other robots' motions kink (their waypoints) and parts change phase: the validator
         // samples there too, and a pass-by between two samples of ours may be closest there.
         if (!times.empty())
@@ -166,35 +161,33 @@ namespace stamp::tamp::detail
         return std::numeric_limits<double>::infinity();
     }
 
-    double SegmentPlanner::holdClearFrom(std::size_t r, const Eigen::VectorXd &q, double tFrom, std::string *why)
+    double SegmentPlanner::holdTimeStep() const
     {
-        // The times trajectoryValid() samples a hold at (grid points and knots after the
-        // arrival), scanned from the latest back: the first contact found is the last one.
-        const double step = gridStep();
-        const double end = std::max(committedHorizon(), tFrom) + step;
-        std::vector<double> times;
+        return options_.validation.timeStep > 0.0 ? options_.validation.timeStep : 0.5 * options_.timeResolution;
+    }
+
+    void SegmentPlanner::addHoldTimes(double tFrom, std::vector<double> &times) const
+    {
+        const double step = holdTimeStep();
+        const double end = committedHorizon() + step;
         for (double t = std::ceil(tFrom / step) * step; t <= end; t += step)
             times.push_back(t);
-        addCommittedKnots(tFrom, end, r, times);
+    }
+
+    double SegmentPlanner::holdClearFrom(std::size_t r, const Eigen::VectorXd &q, double tFrom, std::string *why)
+    {
+        // Blocked after everything committed: blocked for good.
+        if (!restsClear(r, q, why))
+            return std::numeric_limits<double>::infinity();
+        // The times trajectoryValid() samples a hold at (its grid and the committed knots after
+        // the arrival), scanned from the latest back: the first contact found is the last one.
+        std::vector<double> times;
+        addHoldTimes(tFrom, times);
+        addCommittedKnots(tFrom, committedHorizon() + holdTimeStep(), r, times);
         std::sort(times.begin(), times.end());
-        if (times.empty() || times.back() < end)
-            times.push_back(end);
         for (auto it = times.rbegin(); it != times.rend(); ++it)
-        {
-            if (!scene_.robotInCollisionAt(r, q, *it, options_.clearance))
-                continue;
-            if (it == times.rbegin())
-            {
-                if (why != nullptr)
-                {
-                    const auto pairs = scene_.robotCollisionsAt(r, q, *it, options_.clearance);
-                    *why = pairs.empty() ? std::string("in contact") : describeContact(pairs.front());
-                }
-                return std::numeric_limits<double>::infinity();
-            }
-            // Any arrival after the contact: the check's next time is the next one scanned.
-            return *it + 1e-6;
-        }
+            if (scene_.robotInCollisionAt(r, q, *it, options_.clearance))
+                return *it + 1e-6;  // any arrival after the contact: the check's next time is clear
         return tFrom;
     }
 

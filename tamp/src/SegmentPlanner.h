@@ -185,6 +185,12 @@ namespace stamp::tamp::detail
         double holdClearFrom(std::size_t r, const Eigen::VectorXd &q, double tFrom, std::string *why = nullptr);
 
     private:
+        /** The step of trajectoryValid()'s hold check: the validator's grid, else half the
+            planner's time resolution. */
+        double holdTimeStep() const;
+        /** Appends the hold check's grid times from \a tFrom to just past committedHorizon()
+            (trajectoryValid() and holdClearFrom() add the committed knots themselves). */
+        void addHoldTimes(double tFrom, std::vector<double> &times) const;
         /** "'link' touches 'body'": the first pair of a collision query, for messages. */
         std::string describeContact(const scene::CollisionPair &pair) const;
         SearchSpace makeSearchSpace(std::size_t r, const Eigen::VectorXd &q_start, double t_start,

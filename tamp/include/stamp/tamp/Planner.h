@@ -89,10 +89,13 @@ namespace stamp::tamp
             277k / 440k, makespans 382 / 419 s instead of 449 / 448 s). */
         unsigned int segmentIterations{10000};
         /** ST-RRT iterations of a move to a fixed configuration between tasks (a leave, a robot
-            sent home from a goal) [100, 1e7]. Such moves succeed within ~3.6k iterations or not
-            at all (wall, 10 robots: 21 failed moves took 155k of 361k iterations at 20000 each);
-            a failed leave is not fatal, the robot then holds where it is if that stays clear. */
-        unsigned int moveIterations{10000};
+            sent home from a goal) [100, 1e7], shared by two searches (a quarter, then half).
+            Such moves succeed early or not at all: at wall m = 10 (8 seeds, session 16) 132 of
+            136 trips home took at most 2.5k iterations, while 22 failed ones ran 7.5k each, 0.94 s
+            of a run's ~16 s; a failed leave is not fatal, the robot then holds where it is if
+            that stays clear. 5000 instead of 10000 (wall m = 10, 20 seeds): 0.94x the compute,
+            median makespan 60.6 vs 64.1 s (README "Shorter searches for moves"). */
+        unsigned int moveIterations{5000};
         /** The ST-RRT's range (its longest extension) as a multiple of STRRT's default, 0.2 x the
             search space's extent crossed at full speed (0, 1]. For a mobile manipulator that
             default is about 3.4 in joint units (the extent counts the base region, two turns of

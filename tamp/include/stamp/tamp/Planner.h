@@ -94,24 +94,24 @@ namespace stamp::tamp
             136 trips home took at most 2.5k iterations, while 22 failed ones ran 7.5k each, 0.94 s
             of a run's ~16 s; a failed leave is not fatal, the robot then holds where it is if
             that stays clear. 5000 instead of 10000 (wall m = 10, 20 seeds): 0.94x the compute,
-            median makespan 60.6 vs 64.1 s (README "Shorter searches for moves"). */
+            median makespan 60.6 vs 64.1 s (benchmarks/HISTORY.md "Shorter searches for moves"). */
         unsigned int moveIterations{5000};
         /** The ST-RRT's range (its longest extension) as a multiple of STRRT's default, 0.2 x the
             search space's extent crossed at full speed (0, 1]. For a mobile manipulator that
             default is about 3.4 in joint units (the extent counts the base region, two turns of
             yaw and the arm), a motion check of some 340 states per full extension; half of it
             was measured faster and with shorter plans on the wall and the tower with 10 robots
-            (README "assembly benchmark: session 13"); a quarter took 3x the iterations. */
+            (benchmarks/HISTORY.md "assembly benchmark: session 13"); a quarter took 3x the iterations. */
         double rangeScale{0.5};
         /** The ST-RRT samples a mobile base's yaw only within half a turn + yawSampleMargin (rad)
             of the segment's start (and 0.5 rad around a fixed goal's yaw); the joint's bounds
             stay its limits. The mobile manipulator's yaw spans two turns, half of its search
             space's squared extent, so uniform samples over it were mostly turns the base never
-            needs (measured at wall m = 10: README "assembly benchmark: session 13"). Off: the
+            needs (measured at wall m = 10: benchmarks/HISTORY.md "assembly benchmark: session 13"). Off: the
             whole joint range, as before session 13. yawSampleMargin in [0, pi]. */
         bool windowYawSamples{true};
         double yawSampleMargin{0.3};
-        /** Experimental, off by default (measured neutral, README "Route-timed moves"): a robot
+        /** Experimental, off by default (measured neutral, benchmarks/HISTORY.md "Route-timed moves"): a robot
             leaving after its tasks may also park at four spots beside the back-off spot (the
             back-off direction turned by +-30 and +-60 degrees) before it is sent home, and a
             move whose base travels more than 1.5 m is first timed along a floor-map route
@@ -137,22 +137,22 @@ namespace stamp::tamp
             solution [0, 10]. A switch's arrival gates the next task of the robot and, for a
             place, every part resting on the part: 2 instead of 0.5 gave 26 % shorter plans on
             the tower with 10 robots (10 seeds, median 22.7 vs 30.7 s) and 5 % on the wall (20
-            seeds, 63.5 vs 66.5 s) for 21 % / 11 % more compute (README "Arrival improvement"). */
+            seeds, 63.5 vs 66.5 s) for 21 % / 11 % more compute (benchmarks/HISTORY.md "Arrival improvement"). */
         double arrivalImprovement{2.0};
         /** The same for moves to a fixed configuration between tasks (a leave, a robot sent
             home) [0, 10]. Their searches are long and often fail; 2 here as well cost the wall
-            with 10 robots 39 % more compute for 3 s of makespan (README). */
+            with 10 robots 39 % more compute for 3 s of makespan (benchmarks/HISTORY.md). */
         double moveArrivalImprovement{0.5};
         /** Approach every place from above: the space-time search ends with the part its height
             + 2 cm over its goal, then the tool comes straight down (scene::toolLine; the
             solution's retract configuration when the arm cannot reach that high). Off by default:
             on the wall with 10 robots (seeds 1-3) it lays the courses faster but crowds the wall,
-            makespan 85 / 80 / 99 s vs 91 / 92 / 90 s at 2-4x the compute (README). */
+            makespan 85 / 80 / 99 s vs 91 / 92 / 90 s at 2-4x the compute (benchmarks/HISTORY.md). */
         bool placeFromAbove{false};
         /** rad or m, the ST-RRT's motion check step in joint space [1e-3, 0.1]. A found path is
             re-checked densely at half this step and on the validator's time grid before it is
             used, so a coarser step costs only searches whose paths fail that check: 0.02 cut the
-            wall's compute with 10 robots by a quarter, plans as long (README, session 15; 0.01
+            wall's compute with 10 robots by a quarter, plans as long (benchmarks/HISTORY.md, session 15; 0.01
             before). */
         double collisionResolution{0.02};
         /** m, clearance every planned motion keeps from everything it may not touch (round-off

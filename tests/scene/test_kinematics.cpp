@@ -222,6 +222,46 @@ TEST(ForwardKinematics, PandaMatchesCraigDhChain)
     EXPECT_TRUE(kin.toolPose(panda->endEffector("gripper")).translation().isApprox(Eigen::Vector3d(0.30689, 0, 0.48688), 1e-4));
 }
 
+// Kinematics::update skips the joint origin's rotation where it is exactly the identity (every
+// joint of the mobile manipulator, the iiwa and the crane; the Panda has turned origins): both
+// paths must give the poses of the plain chain X_parent * X_parent_joint * motion(q).
+TEST(ForwardKinematics, IdentityAndTurnedJointOriginsGiveThePlainChainsPoses)
+{
+    std::mt19937_64 rng(7);
+    for (const std::string &file : {std::string("mobile_manipulator.urdf"), std::string("panda.urdf")})
+    {
+        const auto model = load(file);
+        std::size_t identity = 0;
+        for (const Joint &j : model->joints())
+            identity += j.X_parent_joint.linear() == Eigen::Matrix3d::Identity() ? 1 : 0;
+        if (file == "mobile_manipulator.urdf")
+            EXPECT_EQ(identity, model->joints().size()) << "the fast path is what this robot must exercise";
+        else
+            EXPECT_LT(identity, model->joints().size()) << "the general path is what this robot must exercise";
+        const Eigen::Isometry3d X_world_base = pose(Eigen::Vector3d(1.0, -2.0, 0.1), 0.7);
+        Kinematics kin(model, X_world_base);
+        for (int trial = 0; trial < 20; ++trial)
+        {
+            const Eigen::VectorXd q = randomConfiguration(*model, rng);
+            kin.update(q);
+            std::vector<Eigen::Isometry3d> expected(model->links().size(), X_world_base);
+            for (const Joint &j : model->joints())
+            {
+                Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();
+                if (j.type == JointType::Revolute || j.type == JointType::Continuous)
+                    motion.linear() = Eigen::AngleAxisd(q[j.index], j.axis).toRotationMatrix();
+                else if (j.type == JointType::Prismatic)
+                    motion.translation() = q[j.index] * j.axis;
+                expected[static_cast<std::size_t>(j.childLink)] =
+                    expected[static_cast<std::size_t>(j.parentLink)] * j.X_parent_joint * motion;
+            }
+            for (std::size_t l = 0; l < expected.size(); ++l)
+                EXPECT_TRUE(kin.linkPose(static_cast<int>(l)).isApprox(expected[l], 1e-12))
+                    << file << " link " << l << " trial " << trial;
+        }
+    }
+}
+
 TEST(ForwardKinematics, WrongSizeThrows)
 {
     const auto crane = load("tower_crane.urdf");

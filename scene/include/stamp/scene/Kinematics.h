@@ -69,9 +69,10 @@ namespace stamp::scene
         Eigen::Isometry3d X_world_base_;
         Eigen::VectorXd q_;
         std::vector<Eigen::Isometry3d> X_world_link_;
-        /** Per joint: its origin's rotation is exactly the identity (URDF rpy = 0, every joint
-            of the robots here), so update() skips multiplying by it: the same poses, fewer
-            3 x 3 products in the collision checker's inner loop. */
+        /** Per joint: its origin's rotation is exactly the identity (URDF rpy = 0: every joint
+            of the mobile manipulators and the crane, not the Panda's), so update() skips
+            multiplying by it: the same poses, fewer 3 x 3 products in the collision checker's
+            inner loop. */
         std::vector<char> identityOrigin_;
         /** Per joint: 0 / 1 / 2 when its axis is exactly +x / +y / +z (its rotation is then built
             without the general axis-angle formula, to the same bits), else -1. */

@@ -68,44 +68,35 @@ namespace stamp::scene
             Eigen::Isometry3d &X_world_child = X_world_link_[static_cast<std::size_t>(j.childLink)];
             const Eigen::Matrix3d &R_wp = X_world_parent.linear();
             const Eigen::Matrix3d &R_pj = j.X_parent_joint.linear();
-            switch (j.type)
+            // Rotation: the parent's, then the origin's (skipped when it is the identity), then
+            // a revolute joint's own.
+            if (j.type == JointType::Revolute || j.type == JointType::Continuous)
             {
-                case JointType::Fixed:
-                    if (identity)
-                        X_world_child.linear() = R_wp;
-                    else
-                        X_world_child.linear().noalias() = R_wp * R_pj;
-                    X_world_child.translation().noalias() = X_world_parent * j.X_parent_joint.translation();
-                    break;
-                case JointType::Revolute:
-                case JointType::Continuous:
+                const Eigen::Matrix3d R_jc = unitAxis_[k] >= 0
+                                                 ? unitAxisRotation(q_[j.index], unitAxis_[k])
+                                                 : Eigen::AngleAxisd(q_[j.index], j.axis).toRotationMatrix();
+                if (identity)
+                    X_world_child.linear().noalias() = R_wp * R_jc;
+                else
                 {
-                    const Eigen::Matrix3d R_jc = unitAxis_[k] >= 0
-                                                     ? unitAxisRotation(q_[j.index], unitAxis_[k])
-                                                     : Eigen::AngleAxisd(q_[j.index], j.axis).toRotationMatrix();
-                    if (identity)
-                        X_world_child.linear().noalias() = R_wp * R_jc;
-                    else
-                    {
-                        const Eigen::Matrix3d R_pc = R_pj * R_jc;
-                        X_world_child.linear().noalias() = R_wp * R_pc;
-                    }
-                    X_world_child.translation().noalias() = X_world_parent * j.X_parent_joint.translation();
-                    break;
-                }
-                case JointType::Prismatic:
-                {
-                    const Eigen::Vector3d p_pc = identity ? Eigen::Vector3d(j.X_parent_joint.translation() + q_[j.index] * j.axis)
-                                                          : Eigen::Vector3d(j.X_parent_joint.translation() +
-                                                                            R_pj * (q_[j.index] * j.axis));
-                    if (identity)
-                        X_world_child.linear() = R_wp;
-                    else
-                        X_world_child.linear().noalias() = R_wp * R_pj;
-                    X_world_child.translation().noalias() = X_world_parent * p_pc;
-                    break;
+                    const Eigen::Matrix3d R_pc = R_pj * R_jc;
+                    X_world_child.linear().noalias() = R_wp * R_pc;
                 }
             }
+            else if (identity)
+                X_world_child.linear() = R_wp;
+            else
+                X_world_child.linear().noalias() = R_wp * R_pj;
+            // Translation: the origin's, moved along the axis for a prismatic joint.
+            if (j.type == JointType::Prismatic)
+            {
+                const Eigen::Vector3d p_pc =
+                    identity ? Eigen::Vector3d(j.X_parent_joint.translation() + q_[j.index] * j.axis)
+                             : Eigen::Vector3d(j.X_parent_joint.translation() + R_pj * (q_[j.index] * j.axis));
+                X_world_child.translation().noalias() = X_world_parent * p_pc;
+            }
+            else
+                X_world_child.translation().noalias() = X_world_parent * j.X_parent_joint.translation();
         }
     }
 

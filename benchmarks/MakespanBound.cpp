@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <unordered_map>
 
 namespace stamp::benchmarks
 {
@@ -430,7 +431,7 @@ namespace stamp::benchmarks
         return holders > 0 ? sum / static_cast<double>(holders) : 0.0;
     }
 
-    double MakespanBound::value(std::size_t extraPhases) const
+    double MakespanBound::orderFree(std::size_t extraPhases) const
     {
         const double shared = std::max(singleShared(extraPhases), carryShare(extraPhases));
         if (extraPhases > 0 || !oneCarrierPossible)
@@ -438,214 +439,273 @@ namespace stamp::benchmarks
         return std::max({single, workShare, shared});
     }
 
-    MakespanBound makespanLowerBound(const tamp::Problem &problem, const BoundOptions &options)
+    double MakespanBound::value(std::size_t extraPhases) const
     {
-        const ValidationOptions &vo = options.validation;
-        const double grasp = vo.graspTolerance + problem.contactSkin;  // tool origin off the true surface
-        const double posTol = vo.positionTolerance;
-        const double angTol = vo.angleTolerance;
-        const double vFactor = 1.0 + vo.velocityTolerance;
-        // Per joint: the absolute velocity slack of every segment, and the initial configuration.
-        const double drift =
-            static_cast<double>(options.maxTrajectoryPoints) * vo.velocitySlack + vo.configurationTolerance;
-        const double limitTol = vo.jointLimitTolerance;
+        const double free = orderFree(extraPhases);
+        if (extraPhases > 0 || !oneCarrierPossible)
+            return free;
+        return std::max(free, chain);
+    }
 
-        const std::vector<Part> &parts = problem.building.parts;
-        const std::size_t n = parts.size();
-        const std::size_t m = problem.robots.size();
-
-        // ---- parts: where the tool can be at a pick and at a place ----------------------------
-        // At the pick, the part's carried pose is within posTol / angTol of its resting pose,
-        // which is within the same of the start pose (2 posTol, rotation by <= 2 angTol); the
-        // same at the place. The tool origin is e = X_part_ee in the carried part's frame, within
-        // `grasp` of the true surface, so inside the bounding box grown by `grasp`: |e| <= he.
-        // Hence the tool lies in the nominal box grown by grasp + sigma, sigma = 2 posTol +
-        // 2 sin(angTol) he (a point at |e| <= he moves by <= 2 sin(angle / 2) he).
-        std::vector<OrientedBox> startBox(n), goalBox(n);
-        std::vector<Eigen::Vector3d> half(n);
-        std::vector<double> he(n), carryTool(n);
-        for (std::size_t j = 0; j < n; ++j)
+    namespace
+    {
+        /** What the validator lets every plan give away (see BoundOptions). */
+        struct Slack
         {
-            half[j] = boundingBox(parts[j].shape, Eigen::Isometry3d::Identity()).half.array() + grasp;
-            he[j] = half[j].norm();
-            const double sigma = 2.0 * posTol + 2.0 * std::sin(angTol) * he[j];
-            startBox[j] = grown(parts[j].startBox(), grasp + sigma);
-            goalBox[j] = grown(parts[j].goalBox(), grasp + sigma);
-            // One carrier, one grasp: the tool moves from X's e to X'g e, i.e. by
-            // dp + (R'g - R's) e, with |dp - (pg - ps)| <= 4 posTol and R' within 2 sin(angTol)
-            // (operator norm) of the nominal R. For the unit c = (pg - ps) / |pg - ps|,
-            // |dp + M e| >= c.(dp + M e) >= |pg - ps| - 4 posTol - sum_k |(M^T c)_k| half_k - |dM e|.
-            const Eigen::Vector3d dp = parts[j].X_world_goal.translation() - parts[j].X_world_start.translation();
-            const Eigen::Matrix3d M = parts[j].X_world_goal.linear() - parts[j].X_world_start.linear();
-            double d = dp.norm() - 4.0 * posTol - 4.0 * std::sin(angTol) * he[j];
-            if (dp.norm() > 0.0)
-                d -= (M.transpose() * dp.normalized()).cwiseAbs().dot(half[j]);
-            carryTool[j] = std::max(0.0, d);
+            double grasp{0.0};      ///< m: the tool origin off the part's true surface
+            double posTol{0.0};     ///< m per phase change
+            double angTol{0.0};     ///< rad per phase change
+            double vFactor{1.0};    ///< relative velocity slack
+            double drift{0.0};      ///< rad or m per joint over a whole plan
+            double limitTol{0.0};   ///< joint limits
+        };
+
+        Slack slackOf(const tamp::Problem &problem, const BoundOptions &options)
+        {
+            const ValidationOptions &vo = options.validation;
+            Slack s;
+            s.grasp = vo.graspTolerance + problem.contactSkin;
+            s.posTol = vo.positionTolerance;
+            s.angTol = vo.angleTolerance;
+            s.vFactor = 1.0 + vo.velocityTolerance;
+            // Per joint: the absolute velocity slack of every segment, and the initial configuration.
+            s.drift = static_cast<double>(options.maxTrajectoryPoints) * vo.velocitySlack + vo.configurationTolerance;
+            s.limitTol = vo.jointLimitTolerance;
+            return s;
         }
 
-        // ---- robots --------------------------------------------------------------------------
-        std::vector<RobotTerms> robots(m);
-        MakespanBound b;
-        b.positionTolerance = posTol;
-        for (std::size_t r = 0; r < m; ++r)
+        /** Where the tool can be at a pick and at a place of each part, and how far one grasp
+            must move it between them. */
+        struct PartBoxes
         {
-            const RobotSetup &setup = problem.robots[r];
-            RobotTerms &t = robots[r];
+            std::vector<OrientedBox> startBox, goalBox;
+            std::vector<Eigen::Vector3d> half;  ///< bounding box half sizes grown by the grasp slack
+            std::vector<double> he;             ///< |half|: the farthest a grasp point is from the origin
+            std::vector<double> carryTool;      ///< m: least tool motion of one carrier, one grasp
+        };
+
+        PartBoxes partBoxes(const std::vector<Part> &parts, const Slack &s)
+        {
+            // At the pick, the part's carried pose is within posTol / angTol of its resting pose,
+            // which is within the same of the start pose (2 posTol, rotation by <= 2 angTol); the
+            // same at the place. The tool origin is e = X_part_ee in the carried part's frame, within
+            // `grasp` of the true surface, so inside the bounding box grown by `grasp`: |e| <= he.
+            // Hence the tool lies in the nominal box grown by grasp + sigma, sigma = 2 posTol +
+            // 2 sin(angTol) he (a point at |e| <= he moves by <= 2 sin(angle / 2) he).
+            const std::size_t n = parts.size();
+            PartBoxes p;
+            p.startBox.resize(n);
+            p.goalBox.resize(n);
+            p.half.resize(n);
+            p.he.resize(n);
+            p.carryTool.resize(n);
+            for (std::size_t j = 0; j < n; ++j)
+            {
+                p.half[j] = boundingBox(parts[j].shape, Eigen::Isometry3d::Identity()).half.array() + s.grasp;
+                p.he[j] = p.half[j].norm();
+                const double sigma = 2.0 * s.posTol + 2.0 * std::sin(s.angTol) * p.he[j];
+                p.startBox[j] = grown(parts[j].startBox(), s.grasp + sigma);
+                p.goalBox[j] = grown(parts[j].goalBox(), s.grasp + sigma);
+                // One carrier, one grasp: the tool moves from X's e to X'g e, i.e. by
+                // dp + (R'g - R's) e, with |dp - (pg - ps)| <= 4 posTol and R' within 2 sin(angTol)
+                // (operator norm) of the nominal R. For the unit c = (pg - ps) / |pg - ps|,
+                // |dp + M e| >= c.(dp + M e) >= |pg - ps| - 4 posTol - sum_k |(M^T c)_k| half_k - |dM e|.
+                const Eigen::Vector3d dp = parts[j].X_world_goal.translation() - parts[j].X_world_start.translation();
+                const Eigen::Matrix3d M = parts[j].X_world_goal.linear() - parts[j].X_world_start.linear();
+                double d = dp.norm() - 4.0 * s.posTol - 4.0 * std::sin(s.angTol) * p.he[j];
+                if (dp.norm() > 0.0)
+                    d -= (M.transpose() * dp.normalized()).cwiseAbs().dot(p.half[j]);
+                p.carryTool[j] = std::max(0.0, d);
+            }
+            return p;
+        }
+
+        RobotTerms robotTerms(const RobotSetup &setup, const PartBoxes &boxes, const Slack &s)
+        {
+            RobotTerms t;
             t.picks = setup.can("pick");
             t.carries = setup.can("pick") && setup.can("place");
             t.holds = setup.can("pick") || setup.can("place") || setup.can("handover");
             const scene::EndEffector &ee = setup.model->endEffector(setup.endEffectorName());
-            const ChainSums sums = chainSums(*setup.model, ee, 0.0, limitTol);
-            t.toolSpeed = sums.speed * vFactor;
-            t.toolSlack = drift * sums.drift;
+            const ChainSums sums = chainSums(*setup.model, ee, 0.0, s.limitTol);
+            t.toolSpeed = sums.speed * s.vFactor;
+            t.toolSlack = s.drift * sums.drift;
             scene::Kinematics fk(setup.model, setup.X_world_base);
             const Eigen::VectorXd q0 = setup.initialConfiguration();
             fk.update(q0);
             t.tool0 = fk.toolPose(ee).translation();
-            t.base = planarBase(setup, ee, limitTol);
+            t.base = planarBase(setup, ee, s.limitTol);
             if (t.base.present)
             {
                 t.q0 = Eigen::Vector2d(q0[t.base.q1], q0[t.base.q2]);
-                t.baseSpeed = t.base.speed * vFactor;
-                t.baseSlack = drift * std::sqrt(2.0);
-                for (std::size_t j = 0; j < n; ++j)
+                t.baseSpeed = t.base.speed * s.vFactor;
+                t.baseSlack = s.drift * std::sqrt(2.0);
+                for (std::size_t j = 0; j < boxes.startBox.size(); ++j)
                 {
-                    t.start.push_back(footprint(t.base, startBox[j]));
-                    t.goal.push_back(footprint(t.base, goalBox[j]));
+                    t.start.push_back(footprint(t.base, boxes.startBox[j]));
+                    t.goal.push_back(footprint(t.base, boxes.goalBox[j]));
                 }
             }
-            if (t.holds)
-                b.toolSpeed = std::max(b.toolSpeed, t.toolSpeed);
-            b.carriers += t.carries ? 1 : 0;
-            b.holders += t.holds ? 1 : 0;
+            return t;
         }
 
-        // ---- legs: each a max of two lower bounds on the same interval -----------------------
-        // Tool: the tool origin moves at most toolSpeed (plus its drift over the plan). Base: the
-        // tool is within base.reach (at its height) of the anchor's vertical line, so the anchor
-        // must move its plane coordinates into the target set, one axis at its own speed.
-        const auto toolTime = [](const RobotTerms &t, double distance) {
-            return std::max(0.0, distance - t.toolSlack) / t.toolSpeed;
-        };
-        // From the initial configuration to a pick of part j.
-        const auto approach = [&](const RobotTerms &t, std::size_t j) {
-            double time = toolTime(t, pointBoxDistance(t.tool0, startBox[j]));
-            if (t.base.present)
+        /** The legs of one robot r, each a max of two lower bounds on the same interval. Tool: the
+            tool origin moves at most toolSpeed (plus its drift over the plan). Base: the tool is
+            within base.reach (at its height) of the anchor's vertical line, so the anchor must
+            move its plane coordinates into the target set, one axis at its own speed. */
+        class Legs
+        {
+        public:
+            Legs(const std::vector<Part> &parts, const PartBoxes &boxes, const Slack &slack)
+              : parts_(parts), boxes_(boxes), slack_(slack)
             {
-                const Footprint &f = t.start[j];
-                time = std::max(time, baseTravelTime(f.centre - t.q0, f.half, f.reach + t.baseSlack, t.baseSpeed));
+                const std::size_t n = parts.size();
+                gap_.assign(n, std::vector<double>(n, 0.0));
+                for (std::size_t i = 0; i < n; ++i)
+                    for (std::size_t j = 0; j < n; ++j)
+                        if (i != j)
+                            gap_[i][j] = std::max(0.0, signedDistance(boxes.goalBox[i], boxes.startBox[j]));
             }
-            return time;
-        };
-        // From the pick of part j to its place, the same robot holding it throughout.
-        const auto carry = [&](const RobotTerms &t, std::size_t j) {
-            double time = toolTime(t, carryTool[j]);
-            if (t.base.present)
+
+            /** From the initial configuration to a pick of part j. */
+            double approach(const RobotTerms &t, std::size_t j) const
             {
+                double time = toolTime(t, pointBoxDistance(t.tool0, boxes_.startBox[j]));
+                if (t.base.present)
+                {
+                    const Footprint &f = t.start[j];
+                    time = std::max(time, baseTravelTime(f.centre - t.q0, f.half, f.reach + t.baseSlack, t.baseSpeed));
+                }
+                return time;
+            }
+
+            /** From the pick of part j to its place, the same robot holding it throughout. */
+            double carry(const RobotTerms &t, std::size_t j) const
+            {
+                double time = toolTime(t, boxes_.carryTool[j]);
+                if (!t.base.present)
+                    return time;
                 // The tool moves by dp + (R'g - R's) e: (pg - ps) + a zonotope (the box of e
                 // through M = Rg - Rs, enclosed in its rectangle of plane coordinates) + a ball of
                 // the tolerances; the anchor moves by that minus the tool's offsets from it.
-                const Part &part = parts[j];
+                const Part &part = parts_[j];
                 const Eigen::Vector3d dp = part.X_world_goal.translation() - part.X_world_start.translation();
                 const Eigen::Matrix3d M = part.X_world_goal.linear() - part.X_world_start.linear();
+                const Eigen::Vector3d &half = boxes_.half[j];
                 Eigen::Vector2d zonotope = Eigen::Vector2d::Zero();
                 for (int k = 0; k < 3; ++k)
                 {
-                    zonotope.x() += std::abs(t.base.u1.dot(M.col(k))) * half[j][k];
-                    zonotope.y() += std::abs(t.base.u2.dot(M.col(k))) * half[j][k];
+                    zonotope.x() += std::abs(t.base.u1.dot(M.col(k))) * half[k];
+                    zonotope.y() += std::abs(t.base.u2.dot(M.col(k))) * half[k];
                 }
-                const double ball = 4.0 * posTol + 4.0 * std::sin(angTol) * he[j];
+                const double ball = 4.0 * slack_.posTol + 4.0 * std::sin(slack_.angTol) * boxes_.he[j];
                 const Eigen::Vector2d d(t.base.u1.dot(dp), t.base.u2.dot(dp));
-                time = std::max(
-                    time,
-                    baseTravelTime(d, zonotope, t.start[j].reach + t.goal[j].reach + ball + t.baseSlack, t.baseSpeed));
+                return std::max(time, baseTravelTime(d, zonotope, t.start[j].reach + t.goal[j].reach + ball + t.baseSlack,
+                                                     t.baseSpeed));
             }
-            return time;
-        };
-        // From the place of part i to the pick of part j (empty tool).
-        std::vector<std::vector<double>> gap(n, std::vector<double>(n, 0.0));
-        for (std::size_t i = 0; i < n; ++i)
-            for (std::size_t j = 0; j < n; ++j)
-                if (i != j)
-                    gap[i][j] = std::max(0.0, signedDistance(goalBox[i], startBox[j]));
-        const auto empty = [&](const RobotTerms &t, std::size_t i, std::size_t j) {
-            double time = toolTime(t, gap[i][j]);
-            if (t.base.present)
+
+            /** From the place of part i to the pick of part j (empty tool). */
+            double empty(const RobotTerms &t, std::size_t i, std::size_t j) const
             {
-                const Footprint &from = t.goal[i], &to = t.start[j];
-                time = std::max(time, baseTravelTime(to.centre - from.centre, to.half + from.half,
-                                                     to.reach + from.reach + t.baseSlack, t.baseSpeed));
+                double time = toolTime(t, gap_[i][j]);
+                if (t.base.present)
+                {
+                    const Footprint &from = t.goal[i], &to = t.start[j];
+                    time = std::max(time, baseTravelTime(to.centre - from.centre, to.half + from.half,
+                                                         to.reach + from.reach + t.baseSlack, t.baseSpeed));
+                }
+                return time;
             }
-            return time;
+
+        private:
+            static double toolTime(const RobotTerms &t, double distance)
+            {
+                return std::max(0.0, distance - t.toolSlack) / t.toolSpeed;
+            }
+
+            const std::vector<Part> &parts_;
+            const PartBoxes &boxes_;
+            Slack slack_;
+            std::vector<std::vector<double>> gap_;  ///< distance from goal box i to start box j
         };
 
-        // ---- per part ------------------------------------------------------------------------
-        b.parts.resize(n);
-        double carrySum = 0.0;
-        for (std::size_t j = 0; j < n; ++j)
+        /** The per-part terms and (a); returns the sum of the shortest carries (for (b)). */
+        double partTerms(const tamp::Problem &problem, const std::vector<RobotTerms> &robots, const Legs &legs,
+                         const PartBoxes &boxes, const Slack &s, MakespanBound &b)
         {
-            PartBound &p = b.parts[j];
-            p.distance = (parts[j].X_world_goal.translation() - parts[j].X_world_start.translation()).norm();
-            // Without extra phases a part rests, is carried, rests; one that is never carried
-            // moves by at most its 4 jumps (and turns by at most 4 angle tolerances).
-            const Eigen::AngleAxisd turn(parts[j].X_world_start.linear().transpose() * parts[j].X_world_goal.linear());
-            p.mustCarry = p.distance > 4.0 * posTol || std::abs(turn.angle()) > 4.0 * angTol;
-            double firstPick = kInf, firstPlace = kInf, shortestCarry = kInf, partSlack = 0.0;
-            for (std::size_t r = 0; r < m; ++r)
+            const std::vector<Part> &parts = problem.building.parts;
+            const std::size_t n = parts.size();
+            b.parts.resize(n);
+            double carrySum = 0.0;
+            for (std::size_t j = 0; j < n; ++j)
             {
-                const RobotTerms &t = robots[r];
-                const RobotSetup &setup = problem.robots[r];
-                if (t.holds)
+                PartBound &p = b.parts[j];
+                p.distance = (parts[j].X_world_goal.translation() - parts[j].X_world_start.translation()).norm();
+                // Without extra phases a part rests, is carried, rests; one that is never carried
+                // moves by at most its 4 jumps (and turns by at most 4 angle tolerances).
+                const Eigen::AngleAxisd turn(parts[j].X_world_start.linear().transpose() *
+                                             parts[j].X_world_goal.linear());
+                p.mustCarry = p.distance > 4.0 * s.posTol || std::abs(turn.angle()) > 4.0 * s.angTol;
+                double firstPick = kInf, firstPlace = kInf, shortestCarry = kInf, partSlack = 0.0;
+                for (std::size_t r = 0; r < robots.size(); ++r)
                 {
-                    // Any number of carriers: the held part's origin (within he of the tool) moves
-                    // at most this fast, and it may drift with the joints by this much.
-                    const ChainSums s =
-                        chainSums(*setup.model, setup.model->endEffector(setup.endEffectorName()), he[j], limitTol);
-                    p.partSpeed = std::max(p.partSpeed, s.speed * vFactor);
-                    partSlack = std::max(partSlack, drift * s.drift);
+                    const RobotTerms &t = robots[r];
+                    const RobotSetup &setup = problem.robots[r];
+                    if (t.holds)
+                    {
+                        // Any number of carriers: the held part's origin (within he of the tool)
+                        // moves at most this fast, and it may drift with the joints by this much.
+                        const ChainSums cs = chainSums(
+                            *setup.model, setup.model->endEffector(setup.endEffectorName()), boxes.he[j], s.limitTol);
+                        p.partSpeed = std::max(p.partSpeed, cs.speed * s.vFactor);
+                        partSlack = std::max(partSlack, s.drift * cs.drift);
+                    }
+                    if (!t.picks)
+                        continue;
+                    const double a = legs.approach(t, j);
+                    firstPick = std::min(firstPick, a);
+                    if (t.carries)
+                    {
+                        const double c = legs.carry(t, j);
+                        shortestCarry = std::min(shortestCarry, c);
+                        firstPlace = std::min(firstPlace, a + c);
+                    }
                 }
-                if (!t.picks)
+                p.distance = std::max(0.0, p.distance - partSlack);
+                p.approach = std::isfinite(firstPick) ? firstPick : 0.0;
+                if (!std::isfinite(firstPlace))
+                {
+                    b.oneCarrierPossible = false;
                     continue;
-                const double a = approach(t, j);
-                firstPick = std::min(firstPick, a);
-                if (t.carries)
-                {
-                    const double c = carry(t, j);
-                    shortestCarry = std::min(shortestCarry, c);
-                    firstPlace = std::min(firstPlace, a + c);
                 }
+                p.carry = shortestCarry;
+                p.firstPlace = firstPlace;
+                if (!p.mustCarry)
+                    continue;
+                b.single = std::max(b.single, firstPlace);
+                carrySum += shortestCarry;
             }
-            p.distance = std::max(0.0, p.distance - partSlack);
-            p.approach = std::isfinite(firstPick) ? firstPick : 0.0;
-            if (!std::isfinite(firstPlace))
-            {
-                b.oneCarrierPossible = false;
-                continue;
-            }
-            p.carry = shortestCarry;
-            p.firstPlace = firstPlace;
-            if (!p.mustCarry)
-                continue;
-            b.single = std::max(b.single, firstPlace);
-            carrySum += shortestCarry;
+            return carrySum;
         }
-        // ---- (b): each part's empty trip, one predecessor each -------------------------------
-        // A carrier's parts are held one after the other; before each pick the robot comes from
-        // its initial pose (its first part) or from the goal of the part it placed before. So
-        // every part gets a distinct predecessor among the carriers' initial poses and the other
-        // parts' goals, and the carriers' busy times sum to at least the carries plus these
-        // trips; dropping the other constraints (one sequence per robot, no cycles) only lowers
-        // the minimum.
-        if (b.oneCarrierPossible && b.carriers > 0)
+
+        /** (b): each part's empty trip, one predecessor each. A carrier's parts are held one
+            after the other; before each pick the robot comes from its initial pose (its first
+            part) or from the goal of the part it placed before. So every part gets a distinct
+            predecessor among the carriers' initial poses and the other parts' goals, and the
+            carriers' busy times sum to at least the carries plus these trips; dropping the other
+            constraints (one sequence per robot, no cycles) only lowers the minimum. */
+        void workShareTerm(const std::vector<RobotTerms> &robots, const Legs &legs, double carrySum, MakespanBound &b)
         {
+            if (!b.oneCarrierPossible || b.carriers == 0)
+                return;
             std::vector<std::size_t> carrierIndex;
-            for (std::size_t r = 0; r < m; ++r)
+            for (std::size_t r = 0; r < robots.size(); ++r)
                 if (robots[r].carries)
                     carrierIndex.push_back(r);
             const std::size_t mc = carrierIndex.size();
             // Rows: the parts that must be carried; columns: their goals, then the carriers.
             std::vector<std::size_t> moved;
-            for (std::size_t j = 0; j < n; ++j)
+            for (std::size_t j = 0; j < b.parts.size(); ++j)
                 if (b.parts[j].mustCarry)
                     moved.push_back(j);
             const std::size_t nm = moved.size();
@@ -655,14 +715,208 @@ namespace stamp::benchmarks
                 for (std::size_t k = 0; k < mc; ++k)
                 {
                     const RobotTerms &t = robots[carrierIndex[k]];
-                    cost[row][nm + k] = approach(t, moved[row]);
+                    cost[row][nm + k] = legs.approach(t, moved[row]);
                     for (std::size_t col = 0; col < nm; ++col)
                         if (col != row)
-                            cost[row][col] = std::min(cost[row][col], empty(t, moved[col], moved[row]));
+                            cost[row][col] = std::min(cost[row][col], legs.empty(t, moved[col], moved[row]));
                 }
             b.emptyTrips = assignmentCost(cost);
             b.workShare = (carrySum + b.emptyTrips) / static_cast<double>(mc);
         }
+
+        /** (c): the support chains (MakespanBound::chain). Parts are taken lowest goal first, so
+            that every support (lower by more than the support tolerance) has its bound L before
+            the parts it holds up. */
+        class ChainSearch
+        {
+        public:
+            ChainSearch(const tamp::Problem &problem, const std::vector<RobotTerms> &robots, const Legs &legs,
+                        const MakespanBound &b, std::size_t budget)
+              : legs_(legs), budget_(budget)
+            {
+                const std::size_t n = b.parts.size();
+                n_ = n;
+                for (std::size_t r = 0; r < robots.size(); ++r)
+                    if (robots[r].carries)
+                        carriers_.push_back(&robots[r]);
+                window_ = carriers_.size() + 1;
+                own_.assign(n, 0.0);
+                moved_.assign(n, false);
+                for (std::size_t j = 0; j < n; ++j)
+                {
+                    moved_[j] = b.parts[j].mustCarry;
+                    own_[j] = moved_[j] ? b.parts[j].firstPlace : 0.0;
+                }
+                first_.assign(carriers_.size(), std::vector<double>(n, 0.0));
+                carry_.assign(carriers_.size(), std::vector<double>(n, 0.0));
+                for (std::size_t k = 0; k < carriers_.size(); ++k)
+                    for (std::size_t j = 0; j < n; ++j)
+                    {
+                        carry_[k][j] = legs.carry(*carriers_[k], j);
+                        first_[k][j] = legs.approach(*carriers_[k], j) + carry_[k][j];
+                    }
+                // Sup(j): the neighbours that alone make j supported (isSupported is "some placed
+                // neighbour below"), in the graph the validator builds.
+                const AssemblyGraph graph = assemblyGraph(problem);
+                supports_.assign(n, {});
+                grounded_.assign(n, false);
+                PlacedSet placed = graph.nothingPlaced();
+                for (std::size_t j = 0; j < n; ++j)
+                {
+                    grounded_[j] = graph.touchesGround(j);
+                    if (grounded_[j])
+                        continue;
+                    for (const std::size_t o : graph.neighbours(j))
+                    {
+                        placed[o] = true;
+                        if (graph.isSupported(j, placed))
+                            supports_[j].push_back(o);
+                        placed[o] = false;
+                    }
+                }
+                order_.resize(n);
+                for (std::size_t j = 0; j < n; ++j)
+                    order_[j] = j;
+                std::vector<double> bottom(n);
+                for (std::size_t j = 0; j < n; ++j)
+                    bottom[j] = problem.building.parts[j].goalBox().minZ();
+                std::stable_sort(order_.begin(), order_.end(),
+                                 [&](std::size_t x, std::size_t y) { return bottom[x] < bottom[y]; });
+            }
+
+            void run(MakespanBound &b)
+            {
+                L_.assign(n_, 0.0);
+                b.supports = supports_;
+                b.chainWindow = window_;
+                for (const std::size_t j : order_)
+                {
+                    L_[j] = own_[j];
+                    if (grounded_[j] || supports_[j].empty())
+                        continue;  // on the ground (or no valid plan at all): its own trip only
+                    current_ = j;
+                    left_ = budget_;
+                    exhausted_ = false;
+                    double best = kInf;
+                    std::vector<std::size_t> path{j};
+                    walk(path, best);
+                    if (exhausted_)
+                    {
+                        // Too many paths: the one-step chain (some support is placed no later).
+                        best = kInf;
+                        for (const std::size_t s : supports_[j])
+                            best = std::min(best, L_[s]);
+                        b.chainCapped = true;
+                    }
+                    L_[j] = std::max(own_[j], best);
+                }
+                b.chain = 0.0;
+                for (std::size_t j = 0; j < n_; ++j)
+                {
+                    b.parts[j].chain = L_[j];
+                    b.chain = std::max(b.chain, L_[j]);
+                }
+            }
+
+        private:
+            /** Every support path from current_ downwards, cut at window_ parts or at the ground;
+                best = the least path value (a lower bound for the plan's own path). */
+            void walk(std::vector<std::size_t> &path, double &best)
+            {
+                if (left_ == 0)
+                {
+                    exhausted_ = true;
+                    return;
+                }
+                --left_;
+                const std::size_t top = path.back();
+                if (path.size() == window_ || grounded_[top] || supports_[top].empty())
+                {
+                    best = std::min(best, pathValue(path));
+                    return;
+                }
+                for (const std::size_t s : supports_[top])
+                {
+                    if (best <= own_[current_] || exhausted_)
+                        return;  // the part's own trip already dominates every further path
+                    path.push_back(s);
+                    walk(path, best);
+                    path.pop_back();
+                }
+            }
+
+            /** (Z) every part of the path is placed no later than its first; (W) with window_
+                moved parts two share a carrier, the deeper one a placed first. */
+            double pathValue(const std::vector<std::size_t> &path)
+            {
+                double z = own_[path[0]];
+                for (std::size_t i = 1; i < path.size(); ++i)
+                    z = std::max(z, L_[path[i]]);
+                if (path.size() < window_)
+                    return z;
+                for (const std::size_t p : path)
+                    if (!moved_[p])
+                        return z;
+                double w = kInf;
+                for (std::size_t ia = 1; ia < path.size(); ++ia)
+                    for (std::size_t ib = 0; ib < ia; ++ib)
+                    {
+                        const double later = ib == 0 ? own_[path[0]] : L_[path[ib]];
+                        w = std::min(w, std::max(later, cycle(path[ia], path[ib])));
+                    }
+                return std::max(z, w);
+            }
+
+            /** Earliest place of b after a, both by one carrier R: min over R of
+                max(L_a, approach_R(a) + carry_R(a)) + empty_R(a, b) + carry_R(b). */
+            double cycle(std::size_t a, std::size_t b)
+            {
+                const std::size_t key = a * n_ + b;
+                const auto it = cycles_.find(key);
+                if (it != cycles_.end())
+                    return it->second;
+                double c = kInf;
+                for (std::size_t k = 0; k < carriers_.size(); ++k)
+                    c = std::min(c, std::max(L_[a], first_[k][a]) + legs_.empty(*carriers_[k], a, b) + carry_[k][b]);
+                cycles_.emplace(key, c);
+                return c;
+            }
+
+            const Legs &legs_;
+            std::size_t budget_, left_{0}, n_{0}, window_{1}, current_{0};
+            bool exhausted_{false};
+            std::vector<const RobotTerms *> carriers_;
+            std::vector<double> own_, L_;
+            std::vector<bool> moved_, grounded_;
+            std::vector<std::vector<double>> first_, carry_;  ///< per carrier and part
+            std::vector<std::vector<std::size_t>> supports_;
+            std::vector<std::size_t> order_;
+            std::unordered_map<std::size_t, double> cycles_;
+        };
+    }  // namespace
+
+    MakespanBound makespanLowerBound(const tamp::Problem &problem, const BoundOptions &options)
+    {
+        const Slack s = slackOf(problem, options);
+        const std::vector<Part> &parts = problem.building.parts;
+        const PartBoxes boxes = partBoxes(parts, s);
+        MakespanBound b;
+        b.positionTolerance = s.posTol;
+        std::vector<RobotTerms> robots;
+        for (const RobotSetup &setup : problem.robots)
+        {
+            robots.push_back(robotTerms(setup, boxes, s));
+            const RobotTerms &t = robots.back();
+            if (t.holds)
+                b.toolSpeed = std::max(b.toolSpeed, t.toolSpeed);
+            b.carriers += t.carries ? 1 : 0;
+            b.holders += t.holds ? 1 : 0;
+        }
+        const Legs legs(parts, boxes, s);
+        const double carrySum = partTerms(problem, robots, legs, boxes, s, b);
+        workShareTerm(robots, legs, carrySum, b);
+        if (b.oneCarrierPossible && b.carriers > 0)
+            ChainSearch(problem, robots, legs, b, options.chainPathBudget).run(b);
         return b;
     }
 

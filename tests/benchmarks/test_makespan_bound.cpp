@@ -28,13 +28,17 @@ using stamp::tests::mobileManipulator;
 
 namespace
 {
-    Part cube(const std::string &name, const Eigen::Vector2d &start, const Eigen::Vector2d &goal)
+    /** A 0.2 m cube from the floor at \a start to \a goal, its centre \a goalZ high there; \a id
+        is its index in the building. */
+    Part cube(const std::string &name, const Eigen::Vector2d &start, const Eigen::Vector2d &goal, std::size_t id = 0,
+              double goalZ = 0.1)
     {
         Part part;
         part.name = name;
+        part.id = id;
         part.shape = scene::Shape::box(Eigen::Vector3d(0.2, 0.2, 0.2));
         part.X_world_start = at(start.x(), start.y(), 0.1);
-        part.X_world_goal = at(goal.x(), goal.y(), 0.1);
+        part.X_world_goal = at(goal.x(), goal.y(), goalZ);
         return part;
     }
 
@@ -142,7 +146,7 @@ TEST(MakespanBound, OneRobotOnePartExact)
     EXPECT_NEAR(exact.value(0), approach + carry, 1e-9);
     // A part already at its goal never has to be picked: it adds nothing.
     Problem settled = problem;
-    settled.building.parts.push_back(cube("d", {20.0, 0.0}, {20.0, 0.0}));
+    settled.building.parts.push_back(cube("d", {20.0, 0.0}, {20.0, 0.0}, 1));
     const MakespanBound withSettled = makespanLowerBound(settled, exactOptions());
     EXPECT_FALSE(withSettled.parts[1].mustCarry);
     EXPECT_NEAR(withSettled.value(0), approach + carry, 1e-9);
@@ -171,7 +175,7 @@ TEST(MakespanBound, EmptyTripsAreAnAssignment)
     Problem problem;
     problem.name = "two";
     problem.contactSkin = 0.0;
-    problem.building.parts = {cube("a", {5.0, 0.0}, {-5.0, 0.0}), cube("b", {6.0, 0.0}, {-6.0, 0.0})};
+    problem.building.parts = {cube("a", {5.0, 0.0}, {-5.0, 0.0}), cube("b", {6.0, 0.0}, {-6.0, 0.0}, 1)};
     problem.robots = {mobileManipulator("mm1", 0.0, 0.0)};
     const double r = kFloorReach;
     const double carries = (10.0 - 2.0 * r) + (12.0 - 2.0 * r);

@@ -350,9 +350,22 @@ namespace
 
     using stamp::benchmarks::MakespanBound;
 
-    /** The bound that holds for \a plan: with its number of extra part phases (handovers), and
+    /** A run's two bounds: the one that knows the assembly order (MakespanBound::value) and the
+        one without it (MakespanBound::orderFree, the bound before issue 25). */
+    struct RunBounds
+    {
+        double value{0.0};
+        double orderFree{0.0};
+    };
+
+    RunBounds boundsOf(const MakespanBound &bound, std::size_t extraPhases)
+    {
+        return {bound.value(extraPhases), bound.orderFree(extraPhases)};
+    }
+
+    /** The bounds that hold for \a plan: with its number of extra part phases (handovers), and
         for its longest trajectory (the velocity slack the validator allows per point). */
-    double boundFor(const Problem &problem, const MakespanBound &bound, const Plan &plan)
+    RunBounds boundFor(const Problem &problem, const MakespanBound &bound, const Plan &plan)
     {
         std::size_t longest = 0;
         for (const stamp::scene::Trajectory &t : plan.robotTrajectories)
@@ -360,9 +373,9 @@ namespace
         const std::size_t extra = stamp::benchmarks::extraPhases(plan);
         stamp::benchmarks::BoundOptions options;
         if (longest <= options.maxTrajectoryPoints)
-            return bound.value(extra);
+            return boundsOf(bound, extra);
         options.maxTrajectoryPoints = longest;
-        return stamp::benchmarks::makespanLowerBound(problem, options).value(extra);
+        return boundsOf(stamp::benchmarks::makespanLowerBound(problem, options), extra);
     }
 
     // ------------------------------------------------------------------ runs
@@ -379,6 +392,7 @@ namespace
         bool validated{false};
         double total{kNaN}, keyframes{kNaN}, pathPlanning{kNaN}, postprocess{kNaN}, validation{kNaN};
         double makespan{kNaN}, lowerBound{kNaN}, ratio{kNaN}, busy{kNaN};
+        double orderFreeBound{kNaN}, orderFreeRatio{kNaN};  ///< the bound without the assembly order
         long partsPlaced{0}, tasks{0}, handovers{0}, tried{0}, infeasible{0}, revisited{0}, backtracks{0};
         long keyframeSolves{0}, iterations{0};
         double timeLimit{0.0};
@@ -399,6 +413,12 @@ namespace
     }
 
     const char *const kCsvHeader =
+        "scenario,parts,robots,method,seed,status,solved,validated,total_s,keyframes_s,path_planning_s,"
+        "postprocess_s,validation_s,makespan_s,lower_bound_s,makespan_ratio,order_free_bound_s,order_free_ratio,"
+        "busy_mean,parts_placed,tasks,handovers,subproblems_tried,subproblems_infeasible,subproblems_revisited,"
+        "backtracks,keyframe_solves,planner_iterations,time_limit_s,message";
+    /** The header before issue 25 (no order-free columns: its lower_bound_s was order-free). */
+    const char *const kCsvHeaderOrderFree =
         "scenario,parts,robots,method,seed,status,solved,validated,total_s,keyframes_s,path_planning_s,"
         "postprocess_s,validation_s,makespan_s,lower_bound_s,makespan_ratio,busy_mean,parts_placed,tasks,"
         "handovers,subproblems_tried,subproblems_infeasible,subproblems_revisited,backtracks,keyframe_solves,"
@@ -434,7 +454,8 @@ namespace
         o << r.scenario << ',' << r.parts << ',' << r.robots << ',' << r.method << ',' << r.seed << ',' << r.status
           << ',' << (r.solved ? 1 : 0) << ',' << (r.validated ? 1 : 0) << ',' << num(r.total) << ',' << num(r.keyframes)
           << ',' << num(r.pathPlanning) << ',' << num(r.postprocess) << ',' << num(r.validation) << ','
-          << num(r.makespan) << ',' << num(r.lowerBound) << ',' << num(r.ratio) << ',' << num(r.busy) << ','
+          << num(r.makespan) << ',' << num(r.lowerBound) << ',' << num(r.ratio) << ',' << num(r.orderFreeBound)
+          << ',' << num(r.orderFreeRatio) << ',' << num(r.busy) << ','
           << r.partsPlaced << ',' << r.tasks << ',' << r.handovers << ',' << r.tried << ',' << r.infeasible << ','
           << r.revisited << ',' << r.backtracks << ',' << r.keyframeSolves << ',' << r.iterations << ','
           << num(r.timeLimit, 1) << ',' << csvQuote(r.message);
@@ -485,8 +506,11 @@ namespace
         if (!in)
             throw std::runtime_error(file.string() + ": cannot open");
         std::string line;
-        if (!std::getline(in, line) || line != kCsvHeader)
+        if (!std::getline(in, line) || (line != kCsvHeader && line != kCsvHeaderOrderFree))
             throw std::runtime_error(file.string() + ": not a runs CSV of this version (header differs)");
+        // Files written before the order-free columns: their bound is the order-free one.
+        const bool orderFreeOnly = line == kCsvHeaderOrderFree;
+        const std::size_t fields = orderFreeOnly ? 28 : 30, shift = orderFreeOnly ? 0 : 2;
         std::vector<RunRecord> runs;
         int lineNo = 1;
         while (std::getline(in, line))
@@ -495,8 +519,9 @@ namespace
             if (line.empty())
                 continue;
             const std::vector<std::string> f = csvFields(line);
-            if (f.size() != 28)
-                throw std::runtime_error(file.string() + ":" + std::to_string(lineNo) + ": expected 28 fields");
+            if (f.size() != fields)
+                throw std::runtime_error(file.string() + ":" + std::to_string(lineNo) + ": expected " +
+                                         std::to_string(fields) + " fields");
             RunRecord r;
             try
             {
@@ -516,18 +541,20 @@ namespace
                 r.makespan = toDouble(f[13]);
                 r.lowerBound = toDouble(f[14]);
                 r.ratio = toDouble(f[15]);
-                r.busy = toDouble(f[16]);
-                r.partsPlaced = std::stol(f[17]);
-                r.tasks = std::stol(f[18]);
-                r.handovers = std::stol(f[19]);
-                r.tried = std::stol(f[20]);
-                r.infeasible = std::stol(f[21]);
-                r.revisited = std::stol(f[22]);
-                r.backtracks = std::stol(f[23]);
-                r.keyframeSolves = std::stol(f[24]);
-                r.iterations = std::stol(f[25]);
-                r.timeLimit = toDouble(f[26]);
-                r.message = f[27];
+                r.orderFreeBound = orderFreeOnly ? r.lowerBound : toDouble(f[16]);
+                r.orderFreeRatio = orderFreeOnly ? r.ratio : toDouble(f[17]);
+                r.busy = toDouble(f[16 + shift]);
+                r.partsPlaced = std::stol(f[17 + shift]);
+                r.tasks = std::stol(f[18 + shift]);
+                r.handovers = std::stol(f[19 + shift]);
+                r.tried = std::stol(f[20 + shift]);
+                r.infeasible = std::stol(f[21 + shift]);
+                r.revisited = std::stol(f[22 + shift]);
+                r.backtracks = std::stol(f[23 + shift]);
+                r.keyframeSolves = std::stol(f[24 + shift]);
+                r.iterations = std::stol(f[25 + shift]);
+                r.timeLimit = toDouble(f[26 + shift]);
+                r.message = f[27 + shift];
             }
             catch (const std::logic_error &)
             {
@@ -614,12 +641,16 @@ namespace
                     sum += b;
                 r.busy = sum / static_cast<double>(mt.busyFraction.size());
             }
-            r.lowerBound = boundFor(problem, bound, result.plan);
+            const RunBounds bounds = boundFor(problem, bound, result.plan);
+            r.lowerBound = bounds.value;
+            r.orderFreeBound = bounds.orderFree;
             if (r.solved)
             {
                 r.makespan = mt.makespan;
                 if (r.lowerBound > 0.0)
                     r.ratio = r.makespan / r.lowerBound;
+                if (r.orderFreeBound > 0.0)
+                    r.orderFreeRatio = r.makespan / r.orderFreeBound;
             }
             r.message = result.message;
             if (result.solved() && !result.validation.ok)
@@ -909,9 +940,11 @@ namespace
 
         o << "\n## Table II / Fig. 8: makespan (execution time)\n\n";
         o << "Makespan in seconds of the solved runs; speedup = median fixed-time makespan / median stamp "
-             "makespan; bound = the lower bound of benchmarks/README.md (all runs of the cell), ratio = makespan / bound per solved run.\n\n";
-        o << "| scenario | m | stamp makespan | fixed-time makespan | speedup | bound | stamp ratio | "
-             "fixed-time ratio |\n|---|---|---|---|---|---|---|---|\n";
+             "makespan; bound = the lower bound of benchmarks/README.md, assembly order included (all runs of the "
+             "cell), ratio = makespan / bound per solved run; order-free bound = the same without the assembly "
+             "order (the bound before issue 25).\n\n";
+        o << "| scenario | m | stamp makespan | fixed-time makespan | speedup | bound | order-free bound | stamp ratio | "
+             "fixed-time ratio |\n|---|---|---|---|---|---|---|---|---|\n";
         for (const auto &[key, methods] : g.groups)
         {
             static const Group none;
@@ -924,16 +957,20 @@ namespace
             const auto makespan = [](const RunRecord &r) { return r.makespan; };
             const auto ratio = [](const RunRecord &r) { return r.ratio; };
             // The bound belongs to the problem (and the handover case), not to a solved plan.
-            std::vector<double> bounds;
+            std::vector<double> bounds, orderFree;
             for (const auto &[method, group] : methods)
                 for (const RunRecord *r : group)
+                {
                     bounds.push_back(r->lowerBound);
+                    orderFree.push_back(r->orderFreeBound);
+                }
             const double ms = percentile(solvedValues(st, makespan), 0.5);
             const double mf = percentile(solvedValues(ft, makespan), 0.5);
             o << "| " << g.scenarioNames[static_cast<std::size_t>(key.first)] << " | " << key.second << " | "
               << medianCell(solvedValues(st, makespan), 1) << " | " << medianCell(solvedValues(ft, makespan), 1)
               << " | " << (std::isfinite(ms) && std::isfinite(mf) && ms > 0 ? num(mf / ms, 2) + "×" : "–") << " | "
-              << medianCell(bounds, 1) << " | " << medianCell(solvedValues(st, ratio), 1) << " | "
+              << medianCell(bounds, 1) << " | " << medianCell(orderFree, 1) << " | "
+              << medianCell(solvedValues(st, ratio), 1) << " | "
               << medianCell(solvedValues(ft, ratio), 1) << " |\n";
         }
 
@@ -1051,8 +1088,12 @@ namespace
                                              std::to_string(r.parts));
                 it = bounds.emplace(key, stamp::benchmarks::makespanLowerBound(p)).first;
             }
-            r.lowerBound = it->second.value(static_cast<std::size_t>(std::max(0L, r.handovers)));
-            r.ratio = r.solved && std::isfinite(r.makespan) && r.lowerBound > 0.0 ? r.makespan / r.lowerBound : kNaN;
+            const RunBounds b = boundsOf(it->second, static_cast<std::size_t>(std::max(0L, r.handovers)));
+            const bool has = r.solved && std::isfinite(r.makespan);
+            r.lowerBound = b.value;
+            r.ratio = has && b.value > 0.0 ? r.makespan / b.value : kNaN;
+            r.orderFreeBound = b.orderFree;
+            r.orderFreeRatio = has && b.orderFree > 0.0 ? r.makespan / b.orderFree : kNaN;
         }
     }
 
@@ -1132,9 +1173,10 @@ namespace
                     const MakespanBound b = stamp::benchmarks::makespanLowerBound(p);
                     std::fprintf(stderr,
                                  "%s m=%d: %zu parts; makespan bound %.2f s: one part %.2f s, (carries + empty "
-                                 "trips) / %zu carriers %.2f s; with handovers %.2f s (tool speed <= %.2f m/s)\n",
+                                 "trips) / %zu carriers %.2f s, support chains %.2f s; with handovers %.2f s (tool "
+                                 "speed <= %.2f m/s)\n",
                                  c.scenario.c_str(), c.robots, p.building.parts.size(), b.value(0), b.single,
-                                 b.carriers, b.workShare, b.value(1), b.toolSpeed);
+                                 b.carriers, b.workShare, b.chain, b.value(1), b.toolSpeed);
                     it = problems.emplace(key, std::make_pair(std::move(p), b)).first;
                 }
                 r = runOne(c, o, it->second.first, it->second.second);

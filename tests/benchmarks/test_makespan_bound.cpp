@@ -1,10 +1,12 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The assembly benchmark's makespan lower bound (benchmarks/MakespanBound.h): exact values on
-// hand-checkable problems, never above the makespan of real validated plans (stamp and the
-// fixed-time baseline, with and without a handover), and tighter than the previous bound on the
+// hand-checkable problems (the support chains included), never above the makespan of real
+// validated plans (stamp and the fixed-time baseline, with and without a handover, and a recorded
+// tower m = 10 plan where the chains count), and tighter than the previous bound on the
 // benchmark's scenes. Nothing here is timed.
 #include "MakespanBound.h"
 
+#include <stamp/tamp/PlanIO.h>
 #include <stamp/tamp/Planner.h>
 #include <stamp/tamp/SceneCheck.h>
 #include "TampTestFixtures.h"
@@ -83,12 +85,19 @@ namespace
         const double value = bound.value(extra);
         const double makespan = result.plan.metrics.makespan;
         std::printf(
-            "%s: makespan %.2f s (last place %.2f s), bound %.2f s (one part %.2f, work share %.2f), "
-            "ratio %.2f; previous bound %.2f s\n",
-            what, makespan, lastPlace(result.plan), value, bound.single, bound.workShare, makespan / value,
+            "%s: makespan %.2f s (last place %.2f s), bound %.2f s (one part %.2f, work share %.2f, support "
+            "chains %.2f), ratio %.2f; previous bound %.2f s\n",
+            what, makespan, lastPlace(result.plan), value, bound.single, bound.workShare, bound.chain, makespan / value,
             stamp::benchmarks::speedOnlyBound(problem, extra > 0));
         EXPECT_GT(value, 0.0) << what;
+        EXPECT_GE(value, bound.orderFree(extra)) << what;
         EXPECT_LE(value, lastPlace(result.plan)) << what;
+        if (extra == 0)
+        {
+            // Every part's own chain bound holds for its own rest at the goal.
+            for (std::size_t j = 0; j < bound.parts.size(); ++j)
+                EXPECT_LE(bound.parts[j].chain, result.plan.partPhases[j].back().start + 1e-9) << what << " part " << j;
+        }
         EXPECT_LE(value, makespan) << what;
         EXPECT_GE(value, stamp::benchmarks::speedOnlyBound(problem, extra > 0)) << what;
     }
@@ -196,6 +205,110 @@ TEST(MakespanBound, EmptyTripsAreAnAssignment)
     EXPECT_GT(two.value(1), 0.0);
 }
 
+// ---- the support chains (c) ---------------------------------------------------------------------
+
+namespace
+{
+    /** Three cubes stacked at x = -5 (goal centres 0.1, 0.3, 0.5 m high), lying on the floor at
+        x = -9 (the bottom one, beyond the goal), 7 and 9; \a robots mobile manipulators at the
+        origin. */
+    Problem stackOfThree(std::size_t robots)
+    {
+        Problem problem;
+        problem.name = "stack3";
+        problem.contactSkin = 0.0;
+        problem.building.parts = {cube("bottom", {-9.0, 0.0}, {-5.0, 0.0}, 0, 0.1),
+                                  cube("middle", {7.0, 0.0}, {-5.0, 0.0}, 1, 0.3),
+                                  cube("top", {9.0, 0.0}, {-5.0, 0.0}, 2, 0.5)};
+        for (std::size_t r = 0; r < robots; ++r)
+            problem.robots.push_back(mobileManipulator("mm" + std::to_string(r + 1), 0.0, 0.0));
+        return problem;
+    }
+
+    /** The base reach at the goal heights of stackOfThree: the cube spans [z - 0.1, z + 0.1], the
+        shoulder is 0.7 m up and 1.2 m of arm follow. */
+    double reachAt(double z)
+    {
+        const double gap = std::max(0.0, 0.7 - (z + 0.1));
+        return std::sqrt(1.2 * 1.2 - gap * gap);
+    }
+}  // namespace
+
+TEST(MakespanBound, SupportsComeFromTheAssemblyGraph)
+{
+    const MakespanBound stack = makespanLowerBound(stackOfThree(1), exactOptions());
+    ASSERT_EQ(stack.supports.size(), 3u);
+    EXPECT_TRUE(stack.supports[0].empty());  // on the ground
+    EXPECT_EQ(stack.supports[1], std::vector<std::size_t>{0});
+    EXPECT_EQ(stack.supports[2], std::vector<std::size_t>{1});
+    // Running bond: a brick of the second course rests on either of the two below it; a brick of
+    // the first course on the ground. brick_1_0 spans x in [-1.375, -0.875], over brick_0_0 and 0_1.
+    Problem wall;
+    wall.name = "wall";
+    wall.building = makeWall();
+    wall.robots = {mobileManipulator("mm1", 0.0, -2.0)};
+    const MakespanBound b = makespanLowerBound(wall);
+    const int b00 = wall.findPart("brick_0_0"), b01 = wall.findPart("brick_0_1"), b10 = wall.findPart("brick_1_0");
+    EXPECT_TRUE(b.supports[static_cast<std::size_t>(b00)].empty());
+    EXPECT_EQ(b.supports[static_cast<std::size_t>(b10)],
+              (std::vector<std::size_t>{static_cast<std::size_t>(b00), static_cast<std::size_t>(b01)}));
+    EXPECT_EQ(b.chainWindow, 2u);
+}
+
+TEST(MakespanBound, OneRobotPlacesAStackInItsOrder)
+{
+    // One robot must place bottom, middle, top in this order: its start, the bottom cube's supply
+    // on the far side of the goal (-9 -> -5), across to the middle one and the top one. Each base
+    // leg is the distance less the reach at both ends (per axis, here along x): approach
+    // |x| - 0.1 - rf, carry |dx| - rf - r(goal height), empty from a goal box to a start box
+    // (dx - 0.2 - r(goal) - rf).
+    const double rf = kFloorReach, r1 = reachAt(0.3), r2 = reachAt(0.5);
+    const double approach0 = 8.9 - rf, carry0 = 4.0 - 2.0 * rf, carry1 = 12.0 - rf - r1, carry2 = 14.0 - rf - r2;
+    const double empty01 = 11.8 - 2.0 * rf, empty12 = 13.8 - r1 - rf;
+    const MakespanBound b = makespanLowerBound(stackOfThree(1), exactOptions());
+    EXPECT_NEAR(b.parts[0].chain, approach0 + carry0, 1e-9);
+    EXPECT_NEAR(b.parts[1].chain, approach0 + carry0 + empty01 + carry1, 1e-9);
+    const double ordered = approach0 + carry0 + empty01 + carry1 + empty12 + carry2;
+    EXPECT_NEAR(b.chain, ordered, 1e-9);
+    EXPECT_NEAR(b.value(0), ordered, 1e-9);
+    // Without the order the robot could take the top cube first and sweep back (9 -> -5, then
+    // -9 -> -5, 7 -> -5): the assignment of empty trips is about 10 s cheaper, and the order-free
+    // bound stays what it was.
+    EXPECT_LT(b.workShare, ordered - 5.0);
+    EXPECT_NEAR(b.orderFree(0), std::max(b.single, b.workShare), 1e-12);
+    // With a handover the carrier of a part is not one robot: (c) does not apply.
+    EXPECT_NEAR(b.value(1), b.orderFree(1), 1e-12);
+}
+
+TEST(MakespanBound, TwoRobotsShareAStackOnlyThroughThePigeonhole)
+{
+    // Two robots: bottom and middle may be carried by different robots and come to rest at the
+    // same instant (the validator allows it), so the middle cube adds nothing over the bottom
+    // one's own trip. Of the three cubes two share a robot: the least of the three pairs' cycles.
+    const double rf = kFloorReach, r1 = reachAt(0.3), r2 = reachAt(0.5);
+    const double c0 = (8.9 - rf) + (4.0 - 2.0 * rf), c1 = (6.9 - rf) + (12.0 - rf - r1);
+    const double c2 = (8.9 - rf) + (14.0 - rf - r2);
+    const double carry1 = 12.0 - rf - r1, carry2 = 14.0 - rf - r2;
+    const double empty01 = 11.8 - 2.0 * rf, empty02 = 13.8 - 2.0 * rf, empty12 = 13.8 - r1 - rf;
+    const MakespanBound b = makespanLowerBound(stackOfThree(2), exactOptions());
+    const double l1 = std::max(c0, c1);
+    EXPECT_NEAR(b.parts[1].chain, l1, 1e-9);
+    const double pairs = std::min({std::max(c2, std::max(l1, c1) + empty12 + carry2),
+                                   std::max(c2, c0 + empty02 + carry2), std::max(l1, c0 + empty01 + carry1)});
+    EXPECT_NEAR(b.parts[2].chain, std::max({c2, l1, pairs}), 1e-9);
+    EXPECT_GT(b.chain, b.single + 1.0);
+    // Three robots: no pair has to share a robot, the chain is the slowest part's own trip.
+    const MakespanBound three = makespanLowerBound(stackOfThree(3), exactOptions());
+    EXPECT_NEAR(three.chain, three.single, 1e-12);
+    // A budget of one path per part falls back to the one-step chain: still a bound, lower.
+    BoundOptions capped = exactOptions();
+    capped.chainPathBudget = 1;
+    const MakespanBound c = makespanLowerBound(stackOfThree(2), capped);
+    EXPECT_TRUE(c.chainCapped);
+    EXPECT_FALSE(b.chainCapped);
+    EXPECT_NEAR(c.chain, std::max({c0, c1, c2}), 1e-9);
+}
+
 // ---- never above the makespan of a validated plan -----------------------------------------------
 
 namespace
@@ -285,6 +398,29 @@ TEST(MakespanBound, BelowHandoverPlan)
     options.seed = 4;
     options.timeLimit = 120.0;
     expectBelowMakespan(problem, options, "handover", 1);
+}
+
+TEST(MakespanBound, BelowARecordedTowerPlanWhereTheChainsCount)
+{
+    // tower m = 10 seed 3 as recorded at 6385755 (/work/refplans; the URDF path made relative so
+    // that the reader takes resources/robots): 15 slabs, each on the one below, 10 carriers, so
+    // of any 11 consecutive slabs two have one carrier and the chain outgrows the work share.
+    const std::string file = std::string(STAMP_RESOURCE_DIR) + "/../tests/benchmarks/fixtures/tower_m10_s3_plan.json";
+    const PlanFile recorded = readPlanJson(file);
+    ASSERT_EQ(recorded.problem.robots.size(), 10u);
+    const Plan &plan = recorded.plan;
+    ASSERT_EQ(stamp::benchmarks::extraPhases(plan), 0u);
+    const MakespanBound bound = makespanLowerBound(recorded.problem);
+    std::printf("tower m=10 seed 3 (recorded): makespan %.2f s, bound %.3f s (order-free %.3f, chains %.3f), "
+                "ratio %.2f (order-free %.2f)\n",
+                plan.metrics.makespan, bound.value(0), bound.orderFree(0), bound.chain,
+                plan.metrics.makespan / bound.value(0), plan.metrics.makespan / bound.orderFree(0));
+    EXPECT_EQ(bound.chainWindow, 11u);
+    EXPECT_GT(bound.chain, 1.1 * bound.orderFree(0));
+    EXPECT_LE(bound.value(0), lastPlace(plan));
+    EXPECT_LE(bound.value(0), plan.metrics.makespan);
+    for (std::size_t j = 0; j < bound.parts.size(); ++j)
+        EXPECT_LE(bound.parts[j].chain, plan.partPhases[j].back().start) << "part " << j;
 }
 
 // ---- tighter than the previous bound on the benchmark's scenes -----------------------------------

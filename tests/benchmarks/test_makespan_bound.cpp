@@ -8,7 +8,10 @@
 
 #include <stamp/tamp/PlanIO.h>
 #include <stamp/tamp/Planner.h>
+#include <stamp/tamp/PlanValidator.h>
 #include <stamp/tamp/SceneCheck.h>
+
+#include <stamp/scene/Kinematics.h>
 #include "TampTestFixtures.h"
 
 #include <gtest/gtest.h>
@@ -307,6 +310,125 @@ TEST(MakespanBound, TwoRobotsShareAStackOnlyThroughThePigeonhole)
     EXPECT_TRUE(c.chainCapped);
     EXPECT_FALSE(b.chainCapped);
     EXPECT_NEAR(c.chain, std::max({c0, c1, c2}), 1e-9);
+}
+
+namespace
+{
+    /** Mobile manipulator configuration with the tool pointing straight down at height \a h,
+        its base moved by (x, y) in its own frame (the arm: tests/tamp/test_plan_validator.cpp). */
+    Eigen::VectorXd toolDownAt(double h, double x = 0.0, double y = 0.0)
+    {
+        const double shoulder = std::acos((h - 0.4) / 0.9);
+        Eigen::VectorXd q(6);
+        q << x, y, 0.0, shoulder, M_PI - shoulder, 0.0;
+        return q;
+    }
+
+    Eigen::Isometry3d toolAt(const RobotSetup &robot, const Eigen::VectorXd &q)
+    {
+        scene::Kinematics kinematics(robot.model, robot.X_world_base);
+        kinematics.update(q);
+        return kinematics.toolPose(robot.model->endEffector(robot.endEffectorName()));
+    }
+
+    scene::PartPhase phase(double t, const Eigen::Isometry3d &X_world_part)
+    {
+        scene::PartPhase p;
+        p.start = t;
+        p.mode = scene::PartPhase::Mode::Resting;
+        p.X_world_part = X_world_part;
+        return p;
+    }
+
+    scene::PartPhase carriedBy(double t, std::size_t robot, const Eigen::Isometry3d &X_ee_part)
+    {
+        scene::PartPhase p;
+        p.start = t;
+        p.mode = scene::PartPhase::Mode::Carried;
+        p.robot = robot;
+        p.X_ee_part = X_ee_part;
+        return p;
+    }
+}  // namespace
+
+TEST(MakespanBound, ASupportAndItsLoadMayComeToRestTogether)
+{
+    // Why (c) charges nothing between two carriers: a hand-built plan the validator accepts in
+    // which a brick and the cube it supports reach their goals at the same instant. mm1 (facing
+    // +x) grasps the brick's top at its left end, mm2 (facing -x) the cube's top; both pick at
+    // t = 2 s, lift (the brick 2 cm, the cube 5 cm above their goals), drive 0.7 m sideways to
+    // their goals (3-5 s), wait, and come down together (8-9 s): at t = 9 s both are released.
+    Problem problem;
+    problem.name = "together";
+    problem.robots.push_back(makeRobot("mm1", "mobile_manipulator", at(-1.0, 0.0, 0.0)));
+    problem.robots.push_back(makeRobot("mm2", "mobile_manipulator", at(0.0, 0.0, 0.0, M_PI)));
+    const Eigen::VectorXd up1 = toolDownAt(0.726, 0.0, -0.7), up2 = toolDownAt(0.726, 0.0, -0.7);
+    // The brick (0.5 x 0.25 x 0.15) on the floor; mm1's tool on its top, 0.15 m left of centre.
+    const Eigen::Isometry3d T1 = toolAt(problem.robots[0], toolDownAt(0.15));
+    Eigen::Isometry3d brickGoal = Eigen::Isometry3d::Identity();
+    brickGoal.translation() = T1.translation() + Eigen::Vector3d(0.15, 0.0, -0.075);
+    const Eigen::Isometry3d X_ee_brick = T1.inverse() * brickGoal;
+    const Eigen::Isometry3d brickStart = toolAt(problem.robots[0], toolDownAt(0.15, 0.0, -0.7)) * X_ee_brick;
+    // The cube (0.2) on the brick's right end; mm2's base placed so that its tool is on its top.
+    Eigen::Isometry3d cubeGoal = brickGoal;
+    cubeGoal.translation() += Eigen::Vector3d(0.15, 0.0, 0.175);
+    const Eigen::Vector3d cubeTop = cubeGoal.translation() + Eigen::Vector3d(0.0, 0.0, 0.1);
+    problem.robots[1].X_world_base.translation() += cubeTop - toolAt(problem.robots[1], toolDownAt(0.35)).translation();
+    const Eigen::Isometry3d T2 = toolAt(problem.robots[1], toolDownAt(0.35));
+    const Eigen::Isometry3d X_ee_cube = T2.inverse() * cubeGoal;
+    // mm2 faces -x: its base_y = -0.7 is world y = +0.7.
+    const Eigen::Isometry3d cubeStart = toolAt(problem.robots[1], toolDownAt(0.2, 0.0, -0.7)) * X_ee_cube;
+    problem.robots[0].q_initial = up1;
+    problem.robots[1].q_initial = up2;
+    problem.building.name = "together";
+    problem.building.parts = {stamp::tests::boxPart("brick", 0, Eigen::Vector3d(0.5, 0.25, 0.15), brickGoal, brickStart),
+                              stamp::tests::boxPart("cube", 1, Eigen::Vector3d(0.2, 0.2, 0.2), cubeGoal, cubeStart)};
+
+    Plan plan;
+    plan.robotTrajectories.resize(2);
+    plan.robotTrajectories[0].times = {0.0, 2.0, 3.0, 5.0, 8.0, 9.0, 10.0};
+    plan.robotTrajectories[0].positions = {up1,
+                                           toolDownAt(0.15, 0.0, -0.7),
+                                           toolDownAt(0.17, 0.0, -0.7),
+                                           toolDownAt(0.17),
+                                           toolDownAt(0.17),
+                                           toolDownAt(0.15),
+                                           toolDownAt(0.726)};
+    plan.robotTrajectories[1].times = plan.robotTrajectories[0].times;
+    plan.robotTrajectories[1].positions = {up2,
+                                           toolDownAt(0.2, 0.0, -0.7),
+                                           toolDownAt(0.4, 0.0, -0.7),
+                                           toolDownAt(0.4),
+                                           toolDownAt(0.4),
+                                           toolDownAt(0.35),
+                                           toolDownAt(0.726)};
+    plan.partPhases = {{phase(0.0, brickStart), carriedBy(2.0, 0, X_ee_brick), phase(9.0, brickGoal)},
+                       {phase(0.0, cubeStart), carriedBy(2.0, 1, X_ee_cube), phase(9.0, cubeGoal)}};
+    plan.placementOrder = {0, 1};
+    plan.tasks = {TaskRecord{0, 0, scene::TaskKind::Pick, 0.0, 2.0}, TaskRecord{0, 0, scene::TaskKind::Place, 2.0, 9.0},
+                  TaskRecord{1, 1, scene::TaskKind::Pick, 0.0, 2.0}, TaskRecord{1, 1, scene::TaskKind::Place, 2.0, 9.0}};
+    const ValidationReport report = validatePlan(problem, plan);
+    ASSERT_TRUE(report.ok) << report.summary();
+    EXPECT_GT(report.timesChecked, 1000u);  // every 10 ms over 10 s, collisions included
+    // The order itself is checked: the cube released a moment before the brick is unsupported.
+    Plan early = plan;
+    early.partPhases[1][2].start = 8.99;
+    early.robotTrajectories[1].times = {0.0, 2.0, 3.0, 5.0, 7.99, 8.99, 10.0};
+    const ValidationReport unsupported = validatePlan(problem, early);
+    ASSERT_FALSE(unsupported.ok);
+    EXPECT_EQ(unsupported.violations.front().kind, Violation::Kind::Unsupported) << unsupported.summary();
+
+    // The bound: the cube is supported by the brick only; two carriers, a path of two parts, so
+    // the cube's chain bound is the larger of the two parts' own trips, no cycle in between.
+    const MakespanBound bound = makespanLowerBound(problem);
+    ASSERT_EQ(bound.supports[1], std::vector<std::size_t>{0});
+    EXPECT_NEAR(bound.parts[1].chain, std::max(bound.parts[0].firstPlace, bound.parts[1].firstPlace), 1e-12);
+    EXPECT_LE(bound.value(0), 9.0);
+    // With one carrier for both the cube could only follow a full cycle after the brick.
+    Problem alone = problem;
+    alone.robots.pop_back();
+    const MakespanBound one = makespanLowerBound(alone);
+    EXPECT_GT(one.parts[1].chain, one.parts[0].firstPlace + one.parts[1].carry);
 }
 
 // ---- never above the makespan of a validated plan -----------------------------------------------

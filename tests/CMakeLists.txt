@@ -71,6 +71,14 @@ if(STAMP_BUILD_BENCHMARKS AND TARGET stamp::tamp)
     COMMAND sh -c "set -e; rm -rf \"$1\"; \"$0\" --scenarios tower --robots 1 --seeds 1 --parts 2 --time-limit 120 --no-plots --out \"$1\" >/dev/null; test -s \"$1/tower_m1.log\"; test -s \"$1/summary.md\"; command -v ompl_benchmark_statistics >/dev/null || exit 77; ompl_benchmark_statistics \"$1/tower_m1.log\" -d \"$1/runs.db\" >/dev/null; n=$(/usr/bin/python3 -c 'import sqlite3, sys; print(sqlite3.connect(sys.argv[1]).execute(\"select count(*), sum(solved), sum(validated), count(makespan_ratio) from runs\").fetchone())' \"$1/runs.db\"); echo \"runs (count, solved, validated, with ratio): $n\"; test \"$n\" = '(2, 2, 2, 2)'"
             $<TARGET_FILE:assembly_benchmark> ${CMAKE_CURRENT_BINARY_DIR}/assembly_log)
   set_tests_properties(assembly_benchmark_log PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+  # merge --recompute-bound reads a runs CSV from before the order-free columns (the tower rows of
+  # the sweep) and writes both bounds: on the 15-slab tower with 10 robots the support chains
+  # raise the bound above the order-free one, with one robot never below it.
+  add_test(NAME assembly_benchmark_bounds
+    COMMAND sh -c "set -e; rm -rf \"$1\"; mkdir -p \"$1/in\"; cp \"$2\" \"$1/in/runs.csv\"; \"$0\" merge --recompute-bound --no-plots --out \"$1/out\" \"$1/in\" >/dev/null; /usr/bin/python3 -c 'import csv, sys; rows = list(csv.DictReader(open(sys.argv[1]))); ten = [r for r in rows if r[\"robots\"] == \"10\"]; assert ten and all(float(r[\"lower_bound_s\"]) > 1.1 * float(r[\"order_free_bound_s\"]) for r in ten); assert all(float(r[\"lower_bound_s\"]) >= float(r[\"order_free_bound_s\"]) for r in rows); assert all(float(r[\"makespan_ratio\"]) < float(r[\"order_free_ratio\"]) for r in ten); print(len(rows), \"rows\")' \"$1/out/runs.csv\"; grep -q 'order-free bound' \"$1/out/summary.md\""
+            $<TARGET_FILE:assembly_benchmark> ${CMAKE_CURRENT_BINARY_DIR}/assembly_bounds
+            ${CMAKE_CURRENT_SOURCE_DIR}/benchmarks/fixtures/assembly_tower_runs.csv)
+  set_tests_properties(assembly_benchmark_bounds PROPERTIES TIMEOUT 120)
 endif()
 # The figures (benchmarks/plot_assembly.py, matplotlib): drawn from a small fixture, the tower rows
 # (both methods, m = 1 ... 10, seeds 1-3) of the sweep in benchmarks/results/assembly_sweep_runs.csv.

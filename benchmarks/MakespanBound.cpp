@@ -452,12 +452,12 @@ namespace stamp::benchmarks
         /** What the validator lets every plan give away (see BoundOptions). */
         struct Slack
         {
-            double grasp{0.0};      ///< m: the tool origin off the part's true surface
-            double posTol{0.0};     ///< m per phase change
-            double angTol{0.0};     ///< rad per phase change
-            double vFactor{1.0};    ///< relative velocity slack
-            double drift{0.0};      ///< rad or m per joint over a whole plan
-            double limitTol{0.0};   ///< joint limits
+            double grasp{0.0};     ///< m: the tool origin off the part's true surface
+            double posTol{0.0};    ///< m per phase change
+            double angTol{0.0};    ///< rad per phase change
+            double vFactor{1.0};   ///< relative velocity slack
+            double drift{0.0};     ///< rad or m per joint over a whole plan
+            double limitTol{0.0};  ///< joint limits
         };
 
         Slack slackOf(const tamp::Problem &problem, const BoundOptions &options)
@@ -600,8 +600,9 @@ namespace stamp::benchmarks
                 }
                 const double ball = 4.0 * slack_.posTol + 4.0 * std::sin(slack_.angTol) * boxes_.he[j];
                 const Eigen::Vector2d d(t.base.u1.dot(dp), t.base.u2.dot(dp));
-                return std::max(time, baseTravelTime(d, zonotope, t.start[j].reach + t.goal[j].reach + ball + t.baseSlack,
-                                                     t.baseSpeed));
+                return std::max(
+                    time,
+                    baseTravelTime(d, zonotope, t.start[j].reach + t.goal[j].reach + ball + t.baseSlack, t.baseSpeed));
             }
 
             /** From the place of part i to the pick of part j (empty tool). */
@@ -655,8 +656,8 @@ namespace stamp::benchmarks
                     {
                         // Any number of carriers: the held part's origin (within he of the tool)
                         // moves at most this fast, and it may drift with the joints by this much.
-                        const ChainSums cs = chainSums(
-                            *setup.model, setup.model->endEffector(setup.endEffectorName()), boxes.he[j], s.limitTol);
+                        const ChainSums cs = chainSums(*setup.model, setup.model->endEffector(setup.endEffectorName()),
+                                                       boxes.he[j], s.limitTol);
                         p.partSpeed = std::max(p.partSpeed, cs.speed * s.vFactor);
                         partSlack = std::max(partSlack, s.drift * cs.drift);
                     }

@@ -454,11 +454,10 @@ namespace
         o << r.scenario << ',' << r.parts << ',' << r.robots << ',' << r.method << ',' << r.seed << ',' << r.status
           << ',' << (r.solved ? 1 : 0) << ',' << (r.validated ? 1 : 0) << ',' << num(r.total) << ',' << num(r.keyframes)
           << ',' << num(r.pathPlanning) << ',' << num(r.postprocess) << ',' << num(r.validation) << ','
-          << num(r.makespan) << ',' << num(r.lowerBound) << ',' << num(r.ratio) << ',' << num(r.orderFreeBound)
-          << ',' << num(r.orderFreeRatio) << ',' << num(r.busy) << ','
-          << r.partsPlaced << ',' << r.tasks << ',' << r.handovers << ',' << r.tried << ',' << r.infeasible << ','
-          << r.revisited << ',' << r.backtracks << ',' << r.keyframeSolves << ',' << r.iterations << ','
-          << num(r.timeLimit, 1) << ',' << csvQuote(r.message);
+          << num(r.makespan) << ',' << num(r.lowerBound) << ',' << num(r.ratio) << ',' << num(r.orderFreeBound) << ','
+          << num(r.orderFreeRatio) << ',' << num(r.busy) << ',' << r.partsPlaced << ',' << r.tasks << ',' << r.handovers
+          << ',' << r.tried << ',' << r.infeasible << ',' << r.revisited << ',' << r.backtracks << ','
+          << r.keyframeSolves << ',' << r.iterations << ',' << num(r.timeLimit, 1) << ',' << csvQuote(r.message);
         return o.str();
     }
 
@@ -970,8 +969,7 @@ namespace
               << medianCell(solvedValues(st, makespan), 1) << " | " << medianCell(solvedValues(ft, makespan), 1)
               << " | " << (std::isfinite(ms) && std::isfinite(mf) && ms > 0 ? num(mf / ms, 2) + "×" : "–") << " | "
               << medianCell(bounds, 1) << " | " << medianCell(orderFree, 1) << " | "
-              << medianCell(solvedValues(st, ratio), 1) << " | "
-              << medianCell(solvedValues(ft, ratio), 1) << " |\n";
+              << medianCell(solvedValues(st, ratio), 1) << " | " << medianCell(solvedValues(ft, ratio), 1) << " |\n";
         }
 
         o << "\n## Unsolved or invalid runs\n\n";

@@ -381,8 +381,9 @@ TEST(MakespanBound, ASupportAndItsLoadMayComeToRestTogether)
     problem.robots[0].q_initial = up1;
     problem.robots[1].q_initial = up2;
     problem.building.name = "together";
-    problem.building.parts = {stamp::tests::boxPart("brick", 0, Eigen::Vector3d(0.5, 0.25, 0.15), brickGoal, brickStart),
-                              stamp::tests::boxPart("cube", 1, Eigen::Vector3d(0.2, 0.2, 0.2), cubeGoal, cubeStart)};
+    problem.building.parts = {
+        stamp::tests::boxPart("brick", 0, Eigen::Vector3d(0.5, 0.25, 0.15), brickGoal, brickStart),
+        stamp::tests::boxPart("cube", 1, Eigen::Vector3d(0.2, 0.2, 0.2), cubeGoal, cubeStart)};
 
     Plan plan;
     plan.robotTrajectories.resize(2);
@@ -406,7 +407,8 @@ TEST(MakespanBound, ASupportAndItsLoadMayComeToRestTogether)
                        {phase(0.0, cubeStart), carriedBy(2.0, 1, X_ee_cube), phase(9.0, cubeGoal)}};
     plan.placementOrder = {0, 1};
     plan.tasks = {TaskRecord{0, 0, scene::TaskKind::Pick, 0.0, 2.0}, TaskRecord{0, 0, scene::TaskKind::Place, 2.0, 9.0},
-                  TaskRecord{1, 1, scene::TaskKind::Pick, 0.0, 2.0}, TaskRecord{1, 1, scene::TaskKind::Place, 2.0, 9.0}};
+                  TaskRecord{1, 1, scene::TaskKind::Pick, 0.0, 2.0},
+                  TaskRecord{1, 1, scene::TaskKind::Place, 2.0, 9.0}};
     const ValidationReport report = validatePlan(problem, plan);
     ASSERT_TRUE(report.ok) << report.summary();
     EXPECT_GT(report.timesChecked, 1000u);  // every 10 ms over 10 s, collisions included
@@ -533,10 +535,11 @@ TEST(MakespanBound, BelowARecordedTowerPlanWhereTheChainsCount)
     const Plan &plan = recorded.plan;
     ASSERT_EQ(stamp::benchmarks::extraPhases(plan), 0u);
     const MakespanBound bound = makespanLowerBound(recorded.problem);
-    std::printf("tower m=10 seed 3 (recorded): makespan %.2f s, bound %.3f s (order-free %.3f, chains %.3f), "
-                "ratio %.2f (order-free %.2f)\n",
-                plan.metrics.makespan, bound.value(0), bound.orderFree(0), bound.chain,
-                plan.metrics.makespan / bound.value(0), plan.metrics.makespan / bound.orderFree(0));
+    std::printf(
+        "tower m=10 seed 3 (recorded): makespan %.2f s, bound %.3f s (order-free %.3f, chains %.3f), "
+        "ratio %.2f (order-free %.2f)\n",
+        plan.metrics.makespan, bound.value(0), bound.orderFree(0), bound.chain, plan.metrics.makespan / bound.value(0),
+        plan.metrics.makespan / bound.orderFree(0));
     EXPECT_EQ(bound.chainWindow, 11u);
     EXPECT_GT(bound.chain, 1.1 * bound.orderFree(0));
     EXPECT_LE(bound.value(0), lastPlace(plan));

@@ -788,6 +788,8 @@ namespace stamp::benchmarks
             void run(MakespanBound &b)
             {
                 L_.assign(n_, 0.0);
+                left_ = budget_;  // path steps for all parts together
+                exhausted_ = false;
                 b.supports = supports_;
                 b.chainWindow = window_;
                 for (const std::size_t j : order_)
@@ -796,14 +798,14 @@ namespace stamp::benchmarks
                     if (grounded_[j] || supports_[j].empty())
                         continue;  // on the ground (or no valid plan at all): its own trip only
                     current_ = j;
-                    left_ = budget_;
-                    exhausted_ = false;
                     double best = kInf;
                     std::vector<std::size_t> path{j};
-                    walk(path, best);
+                    if (!exhausted_)
+                        walk(path, best);
                     if (exhausted_)
                     {
-                        // Too many paths: the one-step chain (some support is placed no later).
+                        // Out of path steps (here or for an earlier part): the one-step chain (some
+                        // support is placed no later).
                         best = kInf;
                         for (const std::size_t s : supports_[j])
                             best = std::min(best, L_[s]);
@@ -811,6 +813,7 @@ namespace stamp::benchmarks
                     }
                     L_[j] = std::max(own_[j], best);
                 }
+                b.chainSteps = budget_ - left_;
                 b.chain = 0.0;
                 for (std::size_t j = 0; j < n_; ++j)
                 {

@@ -74,10 +74,11 @@ namespace stamp::benchmarks
             trajectory of N points may drift N times that beyond its limits; the bound gives that
             drift away for N = this. */
         std::size_t maxTrajectoryPoints{1000000};
-        /** >= 1: support paths walked per part for (c) (see the file comment) before that part
-            falls back to the one-step chain L_j = max(c_j, min_{s in Sup(j)} L_s), which is
-            valid but ignores (W); MakespanBound::chainCapped says it happened. */
-        std::size_t chainPathBudget{200000};
+        /** >= 1: steps of the support-path walk of (c) (see the file comment), all parts
+            together. The parts still to do when they run out fall back to the one-step chain
+            L_j = max(c_j, min_{s in Sup(j)} L_s), which is valid but ignores (W);
+            MakespanBound::chainCapped says it happened. */
+        std::size_t chainPathBudget{1000000};
     };
 
     /** \brief Per part: the terms the bound is made of (seconds, metres, m/s). */
@@ -114,7 +115,8 @@ namespace stamp::benchmarks
         /** (c) max over parts of L_j (file comment): the support chains, one carrier per part. */
         double chain{0.0};
         std::size_t chainWindow{0};  ///< m_c + 1: the parts of a path (W) needs
-        bool chainCapped{false};     ///< some part hit BoundOptions::chainPathBudget
+        bool chainCapped{false};     ///< the walk ran out of BoundOptions::chainPathBudget
+        std::size_t chainSteps{0};   ///< steps of the support-path walk taken
         /** Sup(j) of (F2): the neighbours that alone support part j (empty on the ground). */
         std::vector<std::vector<std::size_t>> supports;
 

@@ -303,7 +303,7 @@ TEST(MakespanBound, TwoRobotsShareAStackOnlyThroughThePigeonhole)
     // Three robots: no pair has to share a robot, the chain is the slowest part's own trip.
     const MakespanBound three = makespanLowerBound(stackOfThree(3), exactOptions());
     EXPECT_NEAR(three.chain, three.single, 1e-12);
-    // A budget of one path per part falls back to the one-step chain: still a bound, lower.
+    // A budget of one step falls back to the one-step chain: still a bound, lower.
     BoundOptions capped = exactOptions();
     capped.chainPathBudget = 1;
     const MakespanBound c = makespanLowerBound(stackOfThree(2), capped);
@@ -567,5 +567,24 @@ TEST(MakespanBound, TighterThanTheSpeedBoundOnTowerAndWall)
                 scenario, m, bound.value(0), bound.single, bound.workShare, bound.value(1), before, beforeShared);
             EXPECT_GT(bound.value(0), 1.2 * before) << scenario << " m=" << m;
             EXPECT_GE(bound.value(1), beforeShared) << scenario << " m=" << m;
+        }
+}
+
+TEST(MakespanBound, SupportChainsOfTheScenesAreWalkedInFull)
+{
+    // The support-path walk of (c) stays far inside its budget on every built-in scene, so no
+    // part falls back to the weaker one-step chain there.
+    for (const char *scenario : {"tower", "wall", "well", "pavilion"})
+        for (const int m : {1, 5, 10})
+        {
+            SceneOverrides overrides;
+            overrides.robots = m;
+            const Problem problem = loadSceneFile(resolveScenePath(scenario), overrides);
+            const MakespanBound bound = makespanLowerBound(problem);
+            std::printf("%s m=%d: support chains %.2f s, order-free %.2f s, %zu walk steps\n", scenario, m, bound.chain,
+                        bound.orderFree(0), bound.chainSteps);
+            EXPECT_FALSE(bound.chainCapped) << scenario << " m=" << m;
+            EXPECT_LT(bound.chainSteps, BoundOptions{}.chainPathBudget / 10) << scenario << " m=" << m;
+            EXPECT_GE(bound.value(0), bound.orderFree(0)) << scenario << " m=" << m;
         }
 }

@@ -23,7 +23,9 @@
 // has the machine's cores to itself as far as this program is concerned).
 #include <stamp/tamp/Planner.h>
 #include <stamp/tamp/SceneCheck.h>
+#include <stamp/tools/PlannerFlags.h>
 
+#include "AssemblyBenchmarkOptions.h"
 #include "MakespanBound.h"
 
 #include <ompl/util/Console.h>
@@ -61,263 +63,7 @@ namespace
 
     // ------------------------------------------------------------------ options
 
-    struct Options
-    {
-        std::vector<std::string> scenarios{"tower", "wall", "well", "pavilion"};
-        std::vector<int> robots;  // empty: the paper's set per scenario
-        std::vector<std::string> methods{"stamp", "fixed-time"};
-        int seeds{0};  // 0: the paper's count per scenario
-        std::uint64_t seedBase{1};
-        double timeLimit{600.0};
-        double period{2.0};
-        int parts{0};  // 0: the whole building
-        std::string out{"assembly_out"};
-        bool quick{false};
-        bool scaling{false};  // the robot-count sweep (scalingRobots), stamp only
-        int shardIndex{0};
-        int shardCount{1};
-        bool plots{true};
-        bool placeFromAbove{false};                                      // PlannerOptions::placeFromAbove for every run
-        double rangeScale{PlannerOptions{}.rangeScale};                  // PlannerOptions::rangeScale for every run
-        double arrivalImprovement{PlannerOptions{}.arrivalImprovement};  // for every run
-        double collisionResolution{PlannerOptions{}.collisionResolution};  // for every run
-        RobotOrder robotOrder{PlannerOptions{}.robotOrder};                // PlannerOptions::robotOrder for every run
-        // merge mode
-        bool merge{false};
-        bool recomputeBound{false};
-        std::vector<std::string> mergeDirs;
-        bool outGiven{false};
-    };
-
-    [[noreturn]] void usage(const std::string &error, int code = 2)
-    {
-        if (!error.empty())
-            std::fprintf(stderr, "assembly_benchmark: %s\n", error.c_str());
-        std::fprintf(
-            code == 0 ? stdout : stderr,
-            "usage: assembly_benchmark [options]\n"
-            "       assembly_benchmark merge [--out DIR] [--no-plots] [--recompute-bound] DIR...\n"
-            "  --scenarios a,b    built-in scenes (default tower,wall,well,pavilion)\n"
-            "  --robots 1,2,4     robot counts m (default: tower/wall 1..10, well 1,5,6, pavilion 1,5,8)\n"
-            "  --methods a,b      stamp, fixed-time (default both)\n"
-            "  --seeds N          seeds per configuration (default 10 tower/wall, 5 well/pavilion)\n"
-            "  --seed-base N      run k uses seed N + k (default 1)\n"
-            "  --time-limit S     wall-clock limit per run (default 600; --quick 120)\n"
-            "  --period S         switch period of fixed-time (default 2)\n"
-            "  --parts N          plan only the first N parts of each building\n"
-            "  --out DIR          output directory (default assembly_out)\n"
-            "  --quick            tower and wall, m = 1, 2, 4, one seed\n"
-            "  --scaling          many robots: wall m = 1, 5, 10, 15, 20, pavilion 5, 8, 12, 16,\n"
-            "                     tower 5, 10, 13; 5 seeds, stamp only (benchmarks/README.md)\n"
-            "  --shard I/N        run configurations I, I+N, I+2N, ... (0 <= I < N)\n"
-            "  --no-plots         do not run plot_assembly.py\n"
-            "  --place-from-above approach every place from above (PlannerOptions::placeFromAbove)\n"
-            "  --robot-order O    arrival or availability (PlannerOptions::robotOrder; default arrival)\n"
-            "  --range-scale F    ST-RRT range / STRRT's default, in (0, 1] (PlannerOptions::rangeScale; default 0.5)\n"
-            "  --arrival-improvement F  a task's search goes on after its first solution for F x its\n"
-            "                     iterations, in [0, 10] (PlannerOptions::arrivalImprovement; default 2)\n"
-            "  --collision-resolution F  the searches' motion check step, rad or m, in [0.001, 0.1]\n"
-            "                     (PlannerOptions::collisionResolution; default 0.02)\n"
-            "merge: combine the runs*.csv of the given directories into --out (default the first);\n"
-            "  --recompute-bound  recompute each run's lower bound and ratio from its scene\n");
-        std::exit(code);
-    }
-
-    std::vector<std::string> splitList(const std::string &s, char sep = ',')
-    {
-        std::vector<std::string> out;
-        std::string item;
-        std::istringstream in(s);
-        while (std::getline(in, item, sep))
-            if (!item.empty())
-                out.push_back(item);
-        return out;
-    }
-
-    /** A whole-string number in [lo, hi] (std::stol or std::stod as \a convert), else usage(). */
-    template <typename T, typename Convert>
-    T parseNumber(const std::string &value, const std::string &arg, T lo, T hi, Convert convert)
-    {
-        std::size_t used = 0;
-        T v{};
-        try
-        {
-            v = convert(value, &used);
-        }
-        catch (const std::logic_error &)
-        {
-            usage("invalid value '" + value + "' for " + arg);
-        }
-        if (used != value.size() || !(v >= lo && v <= hi))
-            usage("invalid value '" + value + "' for " + arg);
-        return v;
-    }
-
-    long parseInt(const std::string &value, const std::string &arg, long lo, long hi)
-    {
-        return parseNumber<long>(value, arg, lo, hi,
-                                 [](const std::string &s, std::size_t *used) { return std::stol(s, used); });
-    }
-
-    double parseDouble(const std::string &value, const std::string &arg, double lo, double hi)
-    {
-        return parseNumber<double>(value, arg, lo, hi,
-                                   [](const std::string &s, std::size_t *used) { return std::stod(s, used); });
-    }
-
-    Options parse(int argc, char **argv)
-    {
-        Options o;
-        int first = 1;
-        if (argc > 1 && std::string(argv[1]) == "merge")
-        {
-            o.merge = true;
-            first = 2;
-        }
-        bool timeGiven = false, scenariosGiven = false, robotsGiven = false, seedsGiven = false, methodsGiven = false;
-        for (int i = first; i < argc; ++i)
-        {
-            const std::string arg = argv[i];
-            if (arg == "--help" || arg == "-h")
-                usage("", 0);
-            // Flags without a value: each sets one option.
-            struct Flag
-            {
-                const char *name;
-                bool *option;
-                bool value;
-            };
-            const Flag flags[] = {{"--quick", &o.quick, true},
-                                  {"--scaling", &o.scaling, true},
-                                  {"--no-plots", &o.plots, false},
-                                  {"--place-from-above", &o.placeFromAbove, true}};
-            const auto flag =
-                std::find_if(std::begin(flags), std::end(flags), [&](const Flag &f) { return arg == f.name; });
-            if (flag != std::end(flags))
-            {
-                *flag->option = flag->value;
-                continue;
-            }
-            if (arg == "--recompute-bound")
-            {
-                if (!o.merge)
-                    usage("--recompute-bound is an option of merge");
-                o.recomputeBound = true;
-                continue;
-            }
-            if (o.merge && arg.rfind("--", 0) != 0)
-            {
-                o.mergeDirs.push_back(arg);
-                continue;
-            }
-            if (i + 1 >= argc)
-                usage("missing value for '" + arg + "'");
-            const std::string value = argv[++i];
-            if (arg == "--out")
-            {
-                o.out = value;
-                o.outGiven = true;
-            }
-            else if (o.merge)
-                usage("merge takes only --out, --no-plots, --recompute-bound and directories, not '" + arg + "'");
-            else if (arg == "--scenarios")
-            {
-                o.scenarios = splitList(value);
-                scenariosGiven = true;
-            }
-            else if (arg == "--robots")
-            {
-                o.robots.clear();
-                for (const std::string &s : splitList(value))
-                    o.robots.push_back(static_cast<int>(parseInt(s, arg, 1, 100)));
-                robotsGiven = true;
-            }
-            else if (arg == "--methods")
-            {
-                o.methods = splitList(value);
-                methodsGiven = true;
-                for (const std::string &m : o.methods)
-                    if (m != "stamp" && m != "fixed-time")
-                        usage("--methods: unknown method '" + m + "' (known: stamp, fixed-time)");
-            }
-            else if (arg == "--seeds")
-            {
-                o.seeds = static_cast<int>(parseInt(value, arg, 1, 100000));
-                seedsGiven = true;
-            }
-            else if (arg == "--seed-base")
-                o.seedBase = static_cast<std::uint64_t>(parseInt(value, arg, 0, 1L << 40));
-            else if (arg == "--time-limit")
-            {
-                o.timeLimit = parseDouble(value, arg, 1e-3, 1e7);
-                timeGiven = true;
-            }
-            else if (arg == "--robot-order")
-            {
-                try
-                {
-                    o.robotOrder = parseRobotOrder(value);
-                }
-                catch (const std::invalid_argument &e)
-                {
-                    usage(std::string("--robot-order: ") + e.what());
-                }
-            }
-            else if (arg == "--period")
-                o.period = parseDouble(value, arg, 0.1, 60.0);
-            else if (arg == "--range-scale")
-                o.rangeScale = parseDouble(value, arg, 1e-3, 1.0);
-            else if (arg == "--arrival-improvement")
-                o.arrivalImprovement = parseDouble(value, arg, 0.0, 10.0);
-            else if (arg == "--collision-resolution")
-                o.collisionResolution = parseDouble(value, arg, 1e-3, 0.1);
-            else if (arg == "--parts")
-                o.parts = static_cast<int>(parseInt(value, arg, 1, 100000));
-            else if (arg == "--shard")
-            {
-                const std::size_t slash = value.find('/');
-                if (slash == std::string::npos)
-                    usage("--shard: expected I/N, got '" + value + "'");
-                o.shardIndex = static_cast<int>(parseInt(value.substr(0, slash), arg, 0, 100000));
-                o.shardCount = static_cast<int>(parseInt(value.substr(slash + 1), arg, 1, 100000));
-                if (o.shardIndex >= o.shardCount)
-                    usage("--shard: I must be smaller than N");
-            }
-            else
-                usage("unknown argument '" + arg + "'");
-        }
-        if (o.merge && o.mergeDirs.empty())
-            usage("merge: no directories given");
-        if (o.merge && !o.outGiven)
-            o.out = o.mergeDirs.front();
-        if (o.quick && o.scaling)
-            usage("--quick and --scaling are two different sweeps; give one");
-        if (o.scaling)
-        {
-            // The robot counts come per scenario from scalingRobots() unless --robots is given.
-            if (!scenariosGiven)
-                o.scenarios = {"wall", "pavilion", "tower"};
-            if (!seedsGiven)
-                o.seeds = 5;
-            if (!methodsGiven)
-                o.methods = {"stamp"};
-        }
-        if (o.quick)
-        {
-            // Measured to finish in a few minutes on 2 loaded cores (benchmarks/README.md).
-            if (!scenariosGiven)
-                o.scenarios = {"tower", "wall"};
-            if (!robotsGiven)
-                o.robots = {1, 2, 4};
-            if (!seedsGiven)
-                o.seeds = 1;
-            if (!timeGiven)
-                o.timeLimit = 120.0;
-        }
-        if (o.scenarios.empty() || o.methods.empty())
-            usage("nothing to run");
-        return o;
-    }
+    using Options = stamp::benchmarks::AssemblyBenchmarkOptions;  // AssemblyBenchmarkOptions.h
 
     std::vector<int> paperRobots(const std::string &scenario)
     {
@@ -599,17 +345,10 @@ namespace
         r.robots = c.robots;
         r.method = c.method;
         r.seed = c.seed;
-        r.timeLimit = o.timeLimit;
-        PlannerOptions options;
+        r.timeLimit = o.planner.budgets.timeLimit;
+        PlannerOptions options = o.planner;
         options.seed = c.seed;
-        options.timeLimit = o.timeLimit;
         options.timing = c.method == "stamp" ? SwitchTiming::Free : SwitchTiming::FixedPeriod;
-        options.fixedPeriod = o.period;
-        options.placeFromAbove = o.placeFromAbove;
-        options.rangeScale = o.rangeScale;
-        options.arrivalImprovement = o.arrivalImprovement;
-        options.collisionResolution = o.collisionResolution;
-        options.robotOrder = o.robotOrder;
         try
         {
             const PlanResult result = plan(problem, options);
@@ -1146,7 +885,7 @@ namespace
                                                               std::to_string(o.shardCount) + ".csv"
                                                         : std::string("runs.csv"));
         std::fprintf(stderr, "assembly_benchmark: %zu of %zu runs, time limit %.0f s each, rows to %s\n", mine.size(),
-                     all.size(), o.timeLimit, csv.string().c_str());
+                     all.size(), o.planner.budgets.timeLimit, csv.string().c_str());
 
         // Problems and their bounds are the same for every seed and method.
         std::map<std::pair<std::string, int>, std::pair<Problem, MakespanBound>> problems;
@@ -1186,7 +925,7 @@ namespace
                 r.robots = c.robots;
                 r.method = c.method;
                 r.seed = c.seed;
-                r.timeLimit = o.timeLimit;
+                r.timeLimit = o.planner.budgets.timeLimit;
                 r.status = "error";
                 r.message = e.what();
             }
@@ -1214,7 +953,21 @@ namespace
 
 int main(int argc, char **argv)
 {
-    const Options o = parse(argc, argv);
+    Options o;
+    try
+    {
+        o = stamp::benchmarks::parseAssemblyBenchmarkArguments(argc, argv);
+    }
+    catch (const stamp::benchmarks::HelpRequested &help)
+    {
+        std::fputs(help.text.c_str(), stdout);
+        return 0;
+    }
+    catch (const stamp::tools::CommandLineError &e)
+    {
+        std::fprintf(stderr, "assembly_benchmark: error: %s (see assembly_benchmark --help)\n", e.what());
+        return 2;
+    }
     ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
     const std::string command = joinArgs(argc, argv);
     try

@@ -75,7 +75,7 @@ int main(int argc, char **argv)
 
     PlannerOptions options;
     options.seed = 3;
-    options.timeLimit = 300.0;
+    options.budgets.timeLimit = 300.0;
     options.progress = [](const PlannerProgress &p) {
         std::fprintf(stderr, "[%zu/%zu placed, %.1f s] %s\n", p.partsPlaced, p.partsTotal, p.elapsed,
                      p.current.c_str());

@@ -92,8 +92,14 @@ install(TARGETS tamp EXPORT stampTargets)
 add_executable(building_dump tools/building_dump.cpp)
 target_link_libraries(building_dump PRIVATE stamp::tamp_problem stamp_warnings)
 
-# The `stamp` command: plan a scene, validate a plan file, list the built-in scenes.
+# The command lines' shared parts (not installed): the planner flags, defined once for `stamp plan`
+# and the assembly benchmark (PlannerFlags), and the `plan` subcommand (PlanCommand).
 find_package(CLI11 CONFIG REQUIRED)
+add_library(stamp_tools STATIC tools/src/PlannerFlags.cpp tools/src/PlanCommand.cpp)
+target_include_directories(stamp_tools PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/tools/include)
+target_link_libraries(stamp_tools PUBLIC stamp::tamp CLI11::CLI11 PRIVATE stamp_warnings)
+
+# The `stamp` command: plan a scene, validate a plan file, list the built-in scenes.
 add_executable(stamp tools/stamp.cpp)
-target_link_libraries(stamp PRIVATE stamp::tamp CLI11::CLI11 stamp_warnings)
+target_link_libraries(stamp PRIVATE stamp_tools stamp_warnings)
 install(TARGETS stamp RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -26,12 +26,18 @@ if(TARGET stamp::tamp)
   # A few tests exercise tamp's internal helpers (tamp/planner/src, not installed).
   target_include_directories(tamp_tests PRIVATE ${PROJECT_SOURCE_DIR}/tamp/planner/src)
 endif()
-# The assembly benchmark's makespan lower bound (benchmarks/MakespanBound.cpp), built here from
-# its source so that the tests run with or without STAMP_BUILD_BENCHMARKS.
+# The assembly benchmark's makespan lower bound (benchmarks/MakespanBound.cpp) and command line
+# (AssemblyBenchmarkOptions.cpp), built here from their sources so that the tests run with or
+# without STAMP_BUILD_BENCHMARKS.
 if(TARGET stamp::tamp)
-  stamp_add_test_suite(benchmark_tests benchmarks stamp::tamp)
-  target_sources(benchmark_tests PRIVATE ${PROJECT_SOURCE_DIR}/benchmarks/MakespanBound.cpp)
+  stamp_add_test_suite(benchmark_tests benchmarks stamp::tamp stamp_tools)
+  target_sources(benchmark_tests PRIVATE ${PROJECT_SOURCE_DIR}/benchmarks/MakespanBound.cpp
+                                         ${PROJECT_SOURCE_DIR}/benchmarks/AssemblyBenchmarkOptions.cpp)
   target_include_directories(benchmark_tests PRIVATE ${PROJECT_SOURCE_DIR}/benchmarks)
+endif()
+# The command lines' shared parts (tamp/tools: the planner flags, `stamp plan`'s options).
+if(TARGET stamp_tools)
+  stamp_add_test_suite(tools_tests tools stamp_tools)
 endif()
 # The `stamp` command (tests/cli): exit codes, messages, no partial output, validate.
 if(TARGET stamp)
@@ -79,6 +85,11 @@ if(STAMP_BUILD_BENCHMARKS AND TARGET stamp::tamp)
             $<TARGET_FILE:assembly_benchmark> ${CMAKE_CURRENT_BINARY_DIR}/assembly_bounds
             ${CMAKE_CURRENT_SOURCE_DIR}/benchmarks/fixtures/assembly_tower_runs.csv)
   set_tests_properties(assembly_benchmark_bounds PROPERTIES TIMEOUT 120)
+  # A planner flag out of its range: exit 2, one line naming the flag, the range and the value (the
+  # same rule as `stamp plan`'s, tests/tools), before anything is written.
+  add_test(NAME assembly_benchmark_bad_flag
+    COMMAND sh -c "rm -rf \"$1\"; err=$(\"$0\" --range-scale 1.5 --out \"$1\" 2>&1 >/dev/null); rc=$?; echo \"$err\"; test $rc -eq 2 && test \"$err\" = 'assembly_benchmark: error: --range-scale: must be in (0, 1], got 1.5 (see assembly_benchmark --help)' && test ! -e \"$1\""
+            $<TARGET_FILE:assembly_benchmark> ${CMAKE_CURRENT_BINARY_DIR}/assembly_bad_flag)
 endif()
 # The figures (benchmarks/plot_assembly.py, matplotlib): drawn from a small fixture, the tower rows
 # (both methods, m = 1 ... 10, seeds 1-3) of the sweep in benchmarks/results/assembly_sweep_runs.csv.

@@ -17,6 +17,8 @@
 #include <stamp/scene/RobotModel.h>
 #include <stamp/scene/SelfCollision.h>
 
+#include <stamp/tools/PlanCommand.h>
+
 #include <CLI/CLI.hpp>
 #include <ompl/util/Console.h>
 
@@ -36,10 +38,12 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 namespace fs = std::filesystem;
 using namespace stamp::tamp;
+using stamp::tools::PlanArgs;
 
 namespace
 {
@@ -48,10 +52,7 @@ namespace
     constexpr int kExitBadInput = 2;
 
     /** Input errors of the command line itself (not of a file). */
-    struct UsageError : std::runtime_error
-    {
-        using std::runtime_error::runtime_error;
-    };
+    using UsageError = stamp::tools::CommandLineError;
 
     std::atomic<bool> gCancel{false};
     extern "C" void onInterrupt(int)
@@ -72,19 +73,6 @@ namespace
         char buf[64];
         const auto r = std::to_chars(buf, buf + sizeof buf, v);
         return std::string(buf, r.ptr);
-    }
-
-    /** --seed: a whole number in [0, 2^64 - 1]. strtoull would take "-1" as 2^64 - 1. */
-    std::uint64_t parseSeed(const std::string &text)
-    {
-        const std::string flag = "--seed " + text;
-        if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos)
-            throw UsageError(flag + ": expected a whole number >= 0");
-        errno = 0;
-        const unsigned long long v = std::strtoull(text.c_str(), nullptr, 10);
-        if (errno == ERANGE)
-            throw UsageError(flag + ": larger than 18446744073709551615");
-        return static_cast<std::uint64_t>(v);
     }
 
     /** The files of one plan, written into a fresh directory next to DIR and moved into place
@@ -287,70 +275,23 @@ namespace
         std::cout << "validation: " << result.validation.summary() << "\n";
     }
 
-    struct PlanArgs
-    {
-        std::string scene;
-        int robots{0};
-        bool robotsGiven{false};
-        int parts{0};
-        bool partsGiven{false};
-        std::string method{"stamp"};
-        double period{2.0};
-        std::string seed{"1"};
-        std::vector<std::string> robotPath;
-        double timeLimit{600.0};
-        std::string out;
-        double csvStep{0.1};
-        bool writeFailed{false};
-        bool quiet{false};
-        bool verbose{false};
-        bool placeFromAbove{false};
-        double rangeScale{PlannerOptions{}.rangeScale};
-        double collisionResolution{PlannerOptions{}.collisionResolution};
-        double arrivalImprovement{PlannerOptions{}.arrivalImprovement};
-        std::string robotOrder{toString(PlannerOptions{}.robotOrder)};
-    };
-
     int runPlan(const PlanArgs &args)
     {
-        if (args.method != "stamp" && args.method != "fixed-time")
-            throw UsageError("--method " + args.method + ": expected stamp or fixed-time");
-        // Each message names the flag, the rule and the value given.
-        const auto got = [](double v) { return ", got " + shortest(v); };
-        if (!(args.timeLimit > 0.0 && args.timeLimit <= 1e7))
-            throw UsageError("--time-limit: must be > 0 s (and at most 1e7 s)" + got(args.timeLimit));
+        PlannerOptions options = stamp::tools::plannerOptionsOf(args);
         // trajectories.csv has one row per step of the plan: a step below 1 ms fills the disk.
         if (!(args.csvStep >= 1e-3 && args.csvStep <= 60.0))
-            throw UsageError("--csv-step: must be in [0.001, 60] s" + got(args.csvStep));
-        if (!(args.period >= 0.1 && args.period <= 60.0))
-            throw UsageError("--period: must be in [0.1, 60] s" + got(args.period));
-        if (!(args.rangeScale > 0.0 && args.rangeScale <= 1.0))
-            throw UsageError("--range-scale: must be in (0, 1]" + got(args.rangeScale));
-        if (!(args.collisionResolution >= 1e-3 && args.collisionResolution <= 0.1))
-            throw UsageError("--collision-resolution: must be in [0.001, 0.1]" + got(args.collisionResolution));
-        if (!(args.arrivalImprovement >= 0.0 && args.arrivalImprovement <= 10.0))
-            throw UsageError("--arrival-improvement: must be in [0, 10]" + got(args.arrivalImprovement));
-        const std::uint64_t seed = parseSeed(args.seed);
+            throw UsageError("--csv-step: must be in [0.001, 60] s, got " + shortest(args.csvStep));
         for (const std::string &dir : args.robotPath)
         {
             std::error_code ec;
             if (!fs::is_directory(dir, ec))
                 throw UsageError("--robot-path " + dir + ": not a directory");
         }
-        RobotOrder robotOrder{};
-        try
-        {
-            robotOrder = parseRobotOrder(args.robotOrder);
-        }
-        catch (const std::invalid_argument &e)
-        {
-            throw UsageError(std::string("--robot-order: ") + e.what());
-        }
 
         SceneOverrides overrides;
-        if (args.robotsGiven)
+        if (args.robotsGiven())
             overrides.robots = args.robots;
-        if (args.partsGiven)
+        if (args.partsGiven())
             overrides.parts = args.parts;
         overrides.robotPath = args.robotPath;
         const std::string scenePath = resolveScenePath(args.scene);
@@ -359,16 +300,6 @@ namespace
         const std::string sceneName = scenePath == args.scene ? fs::path(args.scene).stem().string() : args.scene;
         OutputDirectory out(args.out.empty() ? fs::path("stamp_out") / sceneName : fs::path(args.out));
 
-        PlannerOptions options;
-        options.seed = seed;
-        options.timeLimit = args.timeLimit;
-        options.timing = args.method == "stamp" ? SwitchTiming::Free : SwitchTiming::FixedPeriod;
-        options.fixedPeriod = args.period;
-        options.placeFromAbove = args.placeFromAbove;
-        options.rangeScale = args.rangeScale;
-        options.collisionResolution = args.collisionResolution;
-        options.arrivalImprovement = args.arrivalImprovement;
-        options.robotOrder = robotOrder;
         ProgressPrinter progress(args.quiet);
         options.progress = [&](const PlannerProgress &p) { progress(p); };
         options.cancel = &gCancel;
@@ -377,7 +308,8 @@ namespace
 
         if (!args.quiet)
             std::cerr << "planning " << problem.name << " (" << problem.building.parts.size() << " parts, "
-                      << problem.robots.size() << " robots), time limit " << fixed(args.timeLimit, 0) << " s\n";
+                      << problem.robots.size() << " robots), time limit " << fixed(options.budgets.timeLimit, 0)
+                      << " s\n";
         const PlanResult result = plan(problem, options);
         progress.finish();
         const RunInfo run = makeRunInfo(args.scene, options);
@@ -594,175 +526,161 @@ namespace
         std::cout << "(scene files and robot models in " << resourceDirectory() << ")\n";
         return kExitOk;
     }
+    /** Every subcommand of `stamp` and what it was given. */
+    struct CommandLine
+    {
+        CLI::App app{"stamp: Space-Time Assembly Multi-robot Planner"};
+        PlanArgs plan;
+        CLI::App *planCommand{nullptr};
+        std::string planPath;
+        bool all{false};
+        double timeStep{0.0};
+        CLI::App *validateCommand{nullptr};
+        CLI::App *scenesCommand{nullptr};
+        std::string robotFile;
+        CLI::App *robotCheckCommand{nullptr};
+    };
+
+    void defineCommands(CommandLine &commandLine)
+    {
+        CLI::App &app = commandLine.app;
+        app.require_subcommand(1);
+        app.set_version_flag("--version", std::string("stamp ") + stampVersion());
+
+        commandLine.planCommand = stamp::tools::addPlanCommand(app, commandLine.plan);
+
+        CLI::App *validate = app.add_subcommand("validate", "re-check a plan.json with the independent validator");
+        validate->add_option("plan", commandLine.planPath, "plan.json (or the output directory holding it)")
+            ->required();
+        validate->add_flag("--all", commandLine.all, "list every violation, not only the first");
+        validate->add_option("--time-step", commandLine.timeStep,
+                             "s, a finer collision check step than the default 0.01, in (0, 0.01] (the sweep is "
+                             "certified between its samples at any step)");
+        commandLine.validateCommand = validate;
+
+        commandLine.scenesCommand = app.add_subcommand("scenes", "list the built-in scenes");
+
+        CLI::App *robot = app.add_subcommand("robot", "inspect a robot model");
+        robot->require_subcommand(1);
+        CLI::App *robotCheck = robot->add_subcommand(
+            "check",
+            "load FILE.urdf (and its sidecar) as the planner does and print its joints, tools, reach, "
+            "self-collision pairs and problems");
+        robotCheck
+            ->add_option("urdf", commandLine.robotFile, "the robot's URDF file (sidecar <stem>.robot.json beside it)")
+            ->required();
+        commandLine.robotCheckCommand = robotCheck;
+    }
+
+    /** CLI11 says only "A subcommand is required" for `stamp frob`: name the word it did not know. */
+    bool knownCommand(const CLI::App &app, int argc, char **argv)
+    {
+        if (argc <= 1 || argv[1][0] == '-')
+            return true;
+        const std::string word = argv[1];
+        for (const CLI::App *sub : app.get_subcommands({}))
+            if (sub->get_name() == word)
+                return true;
+        std::cerr << "stamp: error: unknown command '" << word
+                  << "' (known: plan, validate, scenes, robot; see stamp --help)\n";
+        return false;
+    }
+
+    /** Parses the command line: an exit code when stamp is done (help, version, a parse error),
+        nothing when a subcommand is to run. */
+    std::optional<int> parseCommandLine(CommandLine &commandLine, int argc, char **argv)
+    {
+        if (!knownCommand(commandLine.app, argc, argv))
+            return kExitBadInput;
+        try
+        {
+            commandLine.app.parse(argc, argv);
+        }
+        catch (const CLI::CallForHelp &e)
+        {
+            return commandLine.app.exit(e);
+        }
+        catch (const CLI::CallForAllHelp &e)
+        {
+            return commandLine.app.exit(e);
+        }
+        catch (const CLI::CallForVersion &e)
+        {
+            return commandLine.app.exit(e);
+        }
+        catch (const CLI::ParseError &e)
+        {
+            std::cerr << "stamp: error: " << e.what() << " (see stamp --help)\n";
+            return kExitBadInput;
+        }
+        return std::nullopt;
+    }
+
+    int runCommand(CommandLine &commandLine)
+    {
+        if (commandLine.planCommand->parsed())
+            return runPlan(commandLine.plan);
+        if (commandLine.validateCommand->parsed())
+        {
+            std::string path = commandLine.planPath;
+            std::error_code ec;
+            if (fs::is_directory(path, ec))
+                path = (fs::path(path) / "plan.json").string();
+            return runValidate(path, commandLine.all, commandLine.validateCommand->count("--time-step") > 0,
+                               commandLine.timeStep);
+        }
+        if (commandLine.scenesCommand->parsed())
+            return runScenes();
+        if (commandLine.robotCheckCommand->parsed())
+            return runRobotCheck(commandLine.robotFile);
+        return kExitBadInput;
+    }
+
+    /** Runs the parsed subcommand; bad input (a scene or plan file, the command line, the problem,
+        the output directory) is one line and exit 2, anything else exit 1. */
+    int runReportingErrors(CommandLine &commandLine)
+    {
+        try
+        {
+            return runCommand(commandLine);
+        }
+        catch (const SceneError &e)
+        {
+            std::cerr << "stamp: error: " << e.what() << "\n";
+        }
+        catch (const PlanFileError &e)
+        {
+            std::cerr << "stamp: error: " << e.what() << "\n";
+        }
+        catch (const UsageError &e)
+        {
+            std::cerr << "stamp: error: " << e.what() << "\n";
+        }
+        catch (const ProblemError &e)
+        {
+            std::cerr << "stamp: error: " << e.what() << "\n";
+        }
+        catch (const fs::filesystem_error &e)
+        {
+            // The output directory cannot be made or replaced (permissions, a file in the way).
+            std::cerr << "stamp: error: " << e.what() << "\n";
+        }
+        catch (const std::exception &e)
+        {
+            // Anything else (an I/O failure while writing, a library error) is not the user's input.
+            std::cerr << "stamp: failed: " << e.what() << "\n";
+            return kExitNoPlan;
+        }
+        return kExitBadInput;
+    }
 }  // namespace
 
 int main(int argc, char **argv)
 {
     ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
-
-    CLI::App app{"stamp: Space-Time Assembly Multi-robot Planner"};
-    app.require_subcommand(1);
-    app.set_version_flag("--version", std::string("stamp ") + stampVersion());
-
-    PlanArgs planArgs;
-    CLI::App *planCmd =
-        app.add_subcommand("plan", "plan a scene and write plan.json, trajectories.csv, schedule.svg and report.html");
-    planCmd->add_option("scene", planArgs.scene, "a built-in scene name (see `stamp scenes`) or a scene file")
-        ->required();
-    planCmd->add_option("--robots", planArgs.robots, "number of robots of the scene's first robot group");
-    planCmd->add_option("--parts", planArgs.parts, "plan only the first N parts of the building");
-    planCmd->add_option("--method", planArgs.method, "stamp (free switch times) or fixed-time (the baseline)")
-        ->capture_default_str();
-    planCmd->add_option("--period", planArgs.period, "s, switch period of --method fixed-time")->capture_default_str();
-    planCmd
-        ->add_option("--robot-order", planArgs.robotOrder,
-                     "which robots are offered a part first: arrival (free time + straight drive to the part) or "
-                     "availability (free time alone, the paper's Eq. 7)")
-        ->capture_default_str();
-    planCmd->add_option("--seed", planArgs.seed, "random seed, a whole number >= 0 (same seed, same plan)")
-        ->capture_default_str();
-    planCmd
-        ->add_option("--robot-path", planArgs.robotPath,
-                     "a folder searched for robot types (<DIR>/<type>.urdf and its sidecar) before the installed "
-                     "ones; repeatable, searched in the order given")
-        ->type_name("DIR")
-        ->expected(1)
-        ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-    planCmd->add_option("--time-limit", planArgs.timeLimit, "s, wall-clock limit of the solve")->capture_default_str();
-    planCmd->add_option("--out", planArgs.out, "output directory (default stamp_out/<scene>)");
-    planCmd->add_option("--csv-step", planArgs.csvStep, "s, time step of trajectories.csv")->capture_default_str();
-    planCmd->add_flag("--write-failed", planArgs.writeFailed, "write the outputs of an unsolved run too (exit 1)");
-    planCmd->add_flag(
-        "--place-from-above", planArgs.placeFromAbove,
-        "approach every place from above: the search ends with the part its height + 2 cm over its goal, the tool comes straight down (experimental)");
-    planCmd
-        ->add_option("--range-scale", planArgs.rangeScale,
-                     "the ST-RRT's range as a multiple of STRRT's default (0.2 x the extent at full speed), in (0, 1]")
-        ->capture_default_str();
-    planCmd
-        ->add_option(
-            "--collision-resolution", planArgs.collisionResolution,
-            "rad or m, the ST-RRT's motion check step in joint space, in [0.001, 0.1] (found paths are re-checked at half of it and on the validator's grid)")
-        ->capture_default_str();
-    planCmd
-        ->add_option(
-            "--arrival-improvement", planArgs.arrivalImprovement,
-            "after the first solution of a task's search, search on for this share of the iterations it took, for an earlier arrival, in [0, 10] (more: shorter plans, more compute)")
-        ->capture_default_str();
-    planCmd->add_flag("-q,--quiet", planArgs.quiet, "no progress on stderr");
-    planCmd->add_flag("-v,--verbose", planArgs.verbose,
-                      "list every subproblem that failed on the way (stage and reason), also when solved");
-
-    std::string planPath;
-    bool all = false;
-    double timeStep = 0.0;
-    CLI::App *validateCmd = app.add_subcommand("validate", "re-check a plan.json with the independent validator");
-    validateCmd->add_option("plan", planPath, "plan.json (or the output directory holding it)")->required();
-    validateCmd->add_flag("--all", all, "list every violation, not only the first");
-    validateCmd->add_option("--time-step", timeStep,
-                            "s, a finer collision check step than the default 0.01, in (0, 0.01] (the sweep is "
-                            "certified between its samples at any step)");
-
-    CLI::App *scenesCmd = app.add_subcommand("scenes", "list the built-in scenes");
-
-    std::string robotFile;
-    CLI::App *robotCmd = app.add_subcommand("robot", "inspect a robot model");
-    robotCmd->require_subcommand(1);
-    CLI::App *robotCheckCmd = robotCmd->add_subcommand(
-        "check",
-        "load FILE.urdf (and its sidecar) as the planner does and print its joints, tools, reach, "
-        "self-collision pairs and problems");
-    robotCheckCmd->add_option("urdf", robotFile, "the robot's URDF file (sidecar <stem>.robot.json beside it)")
-        ->required();
-
-    // CLI11 says only "A subcommand is required" for `stamp frob`: name the word it did not know.
-    if (argc > 1 && argv[1][0] != '-')
-    {
-        const std::string word = argv[1];
-        bool known = false;
-        for (const CLI::App *sub : app.get_subcommands({}))
-            known = known || sub->get_name() == word;
-        if (!known)
-        {
-            std::cerr << "stamp: error: unknown command '" << word
-                      << "' (known: plan, validate, scenes, robot; see stamp --help)\n";
-            return kExitBadInput;
-        }
-    }
-
-    try
-    {
-        app.parse(argc, argv);
-    }
-    catch (const CLI::CallForHelp &e)
-    {
-        return app.exit(e);
-    }
-    catch (const CLI::CallForAllHelp &e)
-    {
-        return app.exit(e);
-    }
-    catch (const CLI::CallForVersion &e)
-    {
-        return app.exit(e);
-    }
-    catch (const CLI::ParseError &e)
-    {
-        std::cerr << "stamp: error: " << e.what() << " (see stamp --help)\n";
-        return kExitBadInput;
-    }
-
-    try
-    {
-        if (planCmd->parsed())
-        {
-            planArgs.robotsGiven = planCmd->count("--robots") > 0;
-            planArgs.partsGiven = planCmd->count("--parts") > 0;
-            return runPlan(planArgs);
-        }
-        if (validateCmd->parsed())
-        {
-            std::error_code ec;
-            if (fs::is_directory(planPath, ec))
-                planPath = (fs::path(planPath) / "plan.json").string();
-            return runValidate(planPath, all, validateCmd->count("--time-step") > 0, timeStep);
-        }
-        if (scenesCmd->parsed())
-            return runScenes();
-        if (robotCheckCmd->parsed())
-            return runRobotCheck(robotFile);
-    }
-    catch (const SceneError &e)
-    {
-        std::cerr << "stamp: error: " << e.what() << "\n";
-        return kExitBadInput;
-    }
-    catch (const PlanFileError &e)
-    {
-        std::cerr << "stamp: error: " << e.what() << "\n";
-        return kExitBadInput;
-    }
-    catch (const UsageError &e)
-    {
-        std::cerr << "stamp: error: " << e.what() << "\n";
-        return kExitBadInput;
-    }
-    catch (const ProblemError &e)
-    {
-        std::cerr << "stamp: error: " << e.what() << "\n";
-        return kExitBadInput;
-    }
-    catch (const fs::filesystem_error &e)
-    {
-        // The output directory cannot be made or replaced (permissions, a file in the way).
-        std::cerr << "stamp: error: " << e.what() << "\n";
-        return kExitBadInput;
-    }
-    catch (const std::exception &e)
-    {
-        // Anything else (an I/O failure while writing, a library error) is not the user's input.
-        std::cerr << "stamp: failed: " << e.what() << "\n";
-        return kExitNoPlan;
-    }
-    return kExitBadInput;
+    CommandLine commandLine;
+    defineCommands(commandLine);
+    if (const std::optional<int> done = parseCommandLine(commandLine, argc, argv))
+        return *done;
+    return runReportingErrors(commandLine);
 }

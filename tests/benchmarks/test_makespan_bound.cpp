@@ -447,7 +447,7 @@ namespace
         problem.robots = robots;
         PlannerOptions options;
         options.seed = 7;
-        options.timeLimit = 120.0;
+        options.budgets.timeLimit = 120.0;
         expectBelowMakespan(problem, options, (what + " stamp").c_str());
         options.timing = SwitchTiming::FixedPeriod;
         options.fixedPeriod = 2.0;
@@ -483,7 +483,7 @@ TEST(MakespanBound, BelowSixBrickWallStamp)
 {
     PlannerOptions options;
     options.seed = 3;
-    options.timeLimit = 120.0;
+    options.budgets.timeLimit = 120.0;
     expectBelowMakespan(smallWall(), options, "wall6 x2 stamp");
 }
 
@@ -491,7 +491,7 @@ TEST(MakespanBound, BelowSixBrickWallFixedTime)
 {
     PlannerOptions options;
     options.seed = 5;
-    options.timeLimit = 120.0;
+    options.budgets.timeLimit = 120.0;
     options.timing = SwitchTiming::FixedPeriod;
     options.fixedPeriod = 2.0;
     expectBelowMakespan(smallWall(), options, "wall6 x2 fixed-time");
@@ -520,7 +520,7 @@ TEST(MakespanBound, BelowHandoverPlan)
     problem.robots.push_back(makeRobot("crane", "tower_crane", at(-1.5, 0.5, 0.0)));
     PlannerOptions options;
     options.seed = 4;
-    options.timeLimit = 120.0;
+    options.budgets.timeLimit = 120.0;
     expectBelowMakespan(problem, options, "handover", 1);
 }
 

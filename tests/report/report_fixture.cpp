@@ -55,7 +55,7 @@ int main(int argc, char **argv)
 
         PlannerOptions options;
         options.seed = 7;
-        options.timeLimit = 120.0;
+        options.budgets.timeLimit = 120.0;
         const PlanResult result = plan(problem, options);
         if (!result.solved())
         {

@@ -113,7 +113,7 @@ TEST(OwnRobot, PlansAndRoundTripsWithEveryJointType)
     const Problem problem = loadSceneFile(kCli + "own_robot.yaml", overrides);
     PlannerOptions options;
     options.seed = 1;
-    options.timeLimit = 120.0;
+    options.budgets.timeLimit = 120.0;
     const PlanResult result = plan(problem, options);
     ASSERT_TRUE(result.solved()) << result.message;
     ASSERT_TRUE(result.validation.ok) << result.validation.summary();

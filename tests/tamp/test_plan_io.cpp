@@ -38,7 +38,7 @@ robots:
             problem_ = new Problem(loadSceneString(kTwoSlabs, "two_slabs.yaml"));
             PlannerOptions options;
             options.seed = 4;
-            options.timeLimit = 120.0;
+            options.budgets.timeLimit = 120.0;
             result_ = new PlanResult(plan(*problem_, options));
             run_ = new RunInfo(makeRunInfo("two_slabs", options));
         }

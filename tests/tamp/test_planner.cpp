@@ -46,8 +46,8 @@ TEST(Planner, ThreePartTowerWithOneRobot)
     problem.robots.push_back(mobileManipulator("mm1", -1.2, 0.0));
     PlannerOptions options;
     options.seed = 7;
-    options.timeLimit = 120.0;
-    options.placeFromAbove = true;
+    options.budgets.timeLimit = 120.0;
+    options.search.placeFromAbove = true;
     const PlanResult result = plan(problem, options);
     ASSERT_TRUE(result.solved()) << describe(result);
     EXPECT_TRUE(result.validation.ok) << result.validation.summary();
@@ -141,7 +141,7 @@ TEST(Planner, SixBrickWallWithTwoAndThreeRobots)
     {
         PlannerOptions options;
         options.seed = 3;
-        options.timeLimit = 240.0;
+        options.budgets.timeLimit = 240.0;
         const PlanResult result = plan(smallWall(robots), options);
         printMetrics(robots == 2 ? "wall6 x2" : "wall6 x3", result);
         ASSERT_TRUE(result.solved()) << describe(result);
@@ -191,25 +191,26 @@ namespace
         EXPECT_TRUE(differ);
     }
 
-    /** The plans of \a problem with \a options but \a field = \a a and = \a b: see
-        expectBothValidAndDifferent. */
-    void expectOptionChangesThePlan(const Problem &problem, PlannerOptions options, double PlannerOptions::*field,
+    /** The plans of \a problem with \a options but the search option \a field = \a a and = \a b:
+        see expectBothValidAndDifferent. */
+    void expectOptionChangesThePlan(const Problem &problem, PlannerOptions options, double SearchOptions::*field,
                                     double a, double b)
     {
-        options.*field = a;
+        options.search.*field = a;
         const PlanResult first = plan(problem, options);
-        options.*field = b;
+        options.search.*field = b;
         const PlanResult second = plan(problem, options);
         expectBothValidAndDifferent(first, second);
     }
 
-    /** Planner's constructor refuses \a options with \a field set to each of \a bad. */
-    void expectRefused(const Problem &problem, PlannerOptions options, double PlannerOptions::*field,
+    /** Planner's constructor refuses \a options with the search option \a field set to each of
+        \a bad. */
+    void expectRefused(const Problem &problem, PlannerOptions options, double SearchOptions::*field,
                        std::initializer_list<double> bad)
     {
         for (const double value : bad)
         {
-            options.*field = value;
+            options.search.*field = value;
             EXPECT_THROW(Planner(problem, options), std::invalid_argument) << value;
         }
     }
@@ -223,8 +224,8 @@ TEST(Planner, RangeScaleReachesTheSearchAndIsChecked)
     const Problem problem = smallWall(2);
     PlannerOptions options;
     options.seed = 11;
-    expectOptionChangesThePlan(problem, options, &PlannerOptions::rangeScale, 1.0, 0.5);
-    expectRefused(problem, options, &PlannerOptions::rangeScale, {0.0, -0.5, 1.5, std::nan("")});
+    expectOptionChangesThePlan(problem, options, &SearchOptions::rangeScale, 1.0, 0.5);
+    expectRefused(problem, options, &SearchOptions::rangeScale, {0.0, -0.5, 1.5, std::nan("")});
 }
 
 TEST(Planner, CollisionResolutionReachesTheSearchAndIsChecked)
@@ -234,8 +235,8 @@ TEST(Planner, CollisionResolutionReachesTheSearchAndIsChecked)
     const Problem problem = smallWall(2);
     PlannerOptions options;
     options.seed = 11;
-    expectOptionChangesThePlan(problem, options, &PlannerOptions::collisionResolution, 0.01, 0.02);
-    expectRefused(problem, options, &PlannerOptions::collisionResolution, {0.0, 5e-4, 0.2, std::nan("")});
+    expectOptionChangesThePlan(problem, options, &SearchOptions::collisionResolution, 0.01, 0.02);
+    expectRefused(problem, options, &SearchOptions::collisionResolution, {0.0, 5e-4, 0.2, std::nan("")});
 }
 
 TEST(Planner, YawSampleWindowReachesTheSearchAndIsChecked)
@@ -246,8 +247,8 @@ TEST(Planner, YawSampleWindowReachesTheSearchAndIsChecked)
     const Problem problem = smallWall(2);
     PlannerOptions options;
     options.seed = 11;
-    expectOptionChangesThePlan(problem, options, &PlannerOptions::yawSampleMargin, 0.3, M_PI);
-    expectRefused(problem, options, &PlannerOptions::yawSampleMargin, {-0.1, 3.5, std::nan("")});
+    expectOptionChangesThePlan(problem, options, &SearchOptions::yawSampleMargin, 0.3, M_PI);
+    expectRefused(problem, options, &SearchOptions::yawSampleMargin, {-0.1, 3.5, std::nan("")});
 }
 
 TEST(Planner, ArrivalImprovementReachesTheSearchAndIsChecked)
@@ -258,19 +259,19 @@ TEST(Planner, ArrivalImprovementReachesTheSearchAndIsChecked)
     const Problem problem = smallWall(2);
     PlannerOptions options;
     options.seed = 11;
-    expectOptionChangesThePlan(problem, options, &PlannerOptions::arrivalImprovement, 0.0, 2.0);
+    expectOptionChangesThePlan(problem, options, &SearchOptions::arrivalImprovement, 0.0, 2.0);
     // The moves' own share reaches their searches (seed 1 with the motion check step 0.01
     // has moves whose search improves; with the default step its moves' first solutions stand).
     // (In the true shapes, issue 29, seed 1's moves' first solutions stand too: the first of
     // seeds 1-6 whose moves' searches improve shows it.)
-    options.collisionResolution = 0.01;
+    options.search.collisionResolution = 0.01;
     bool reached = false;
     for (unsigned int seed = 1; seed <= 6 && !reached; ++seed)
     {
         options.seed = seed;
-        options.moveArrivalImprovement = 0.0;
+        options.search.moveArrivalImprovement = 0.0;
         const PlanResult first = plan(problem, options);
-        options.moveArrivalImprovement = 4.0;
+        options.search.moveArrivalImprovement = 4.0;
         const PlanResult second = plan(problem, options);
         ASSERT_TRUE(first.solved() && second.solved()) << describe(first) << "\n" << describe(second);
         EXPECT_TRUE(first.validation.ok && second.validation.ok);
@@ -278,7 +279,7 @@ TEST(Planner, ArrivalImprovementReachesTheSearchAndIsChecked)
             reached = first.plan.robotTrajectories[r].times != second.plan.robotTrajectories[r].times;
     }
     EXPECT_TRUE(reached);
-    for (double PlannerOptions::*share : {&PlannerOptions::arrivalImprovement, &PlannerOptions::moveArrivalImprovement})
+    for (double SearchOptions::*share : {&SearchOptions::arrivalImprovement, &SearchOptions::moveArrivalImprovement})
         expectRefused(problem, options, share, {-0.1, 10.5, std::nan("")});
 }
 
@@ -296,7 +297,7 @@ TEST(Planner, UnreachableGoalIsReportedInfeasibleAtOnce)
     column.X_world_body = at(0.0, 0.0, 2.925 / 2.0);
     problem.statics.push_back(column);
     PlannerOptions options;
-    options.timeLimit = 30.0;
+    options.budgets.timeLimit = 30.0;
     const PlanResult result = plan(problem, options);
     EXPECT_EQ(result.status, PlanStatus::Infeasible) << describe(result);
     EXPECT_NE(result.message.find(problem.building.parts[1].name), std::string::npos) << result.message;
@@ -364,7 +365,7 @@ TEST(Planner, BacktracksWhenTheGreedyOrderBlocksItself)
 
     PlannerOptions options;
     options.seed = 2;
-    options.timeLimit = 300.0;
+    options.budgets.timeLimit = 300.0;
     const PlanResult result = plan(problem, options);
     printMetrics("pocket", result);
     ASSERT_TRUE(result.solved()) << describe(result);
@@ -405,7 +406,7 @@ TEST(Planner, NoRobotStaysWhereTheFinishedBuildingShutsItIn)
             problem.robots.push_back(mobileManipulator("mm2", 3.2, -2.2, 0.5 * M_PI));
         PlannerOptions options;
         options.seed = seed;
-        options.timeLimit = 120.0;
+        options.budgets.timeLimit = 120.0;
         const PlanResult result = plan(problem, options);
         printMetrics("enclosure", result);
         ASSERT_TRUE(result.solved()) << "seed " << seed << ": " << describe(result);
@@ -446,7 +447,7 @@ TEST(Planner, HandoverArmToCraneWhenNeitherCanAlone)
 {
     PlannerOptions options;
     options.seed = 4;
-    options.timeLimit = 300.0;
+    options.budgets.timeLimit = 300.0;
     const PlanResult result = plan(craneHandover(), options);
     printMetrics("handover", result);
     ASSERT_TRUE(result.solved()) << describe(result);
@@ -495,7 +496,7 @@ TEST(Planner, HandoverTowerSceneIsBuiltWithCraneHandovers)
     // restarts each (now 3). The limit only bounds a regression; here it takes ~15 s.
     PlannerOptions options;
     options.seed = 4;
-    options.timeLimit = 400.0;
+    options.budgets.timeLimit = 400.0;
     const auto [problem, result] = planBuiltinScene("handover_tower", options, "handover_tower");
     ASSERT_TRUE(result.solved()) << describe(result);
     ASSERT_TRUE(result.validation.ok);
@@ -534,7 +535,7 @@ TEST(Planner, FixedTimeBaselineHandsOverOnItsGrid)
     PlannerOptions options;
     options.timing = SwitchTiming::FixedPeriod;
     options.fixedPeriod = 2.0;
-    options.timeLimit = 300.0;
+    options.budgets.timeLimit = 300.0;
     for (const std::uint64_t seed : {4u, 5u})
     {
         options.seed = seed;
@@ -578,7 +579,7 @@ TEST(Planner, FixedTimeBaselineStacksTheTwoArmBoxes)
     options.timing = SwitchTiming::FixedPeriod;
     options.fixedPeriod = 2.0;
     options.seed = 1;
-    options.timeLimit = 300.0;
+    options.budgets.timeLimit = 300.0;
     const PlanResult result = planBuiltinScene("two_arm_stack", options, "two_arm_stack fixed-time").result;
     ASSERT_TRUE(result.solved()) << describe(result);
     ASSERT_TRUE(result.validation.ok);
@@ -643,7 +644,7 @@ TEST(Planner, CancelFlagAndTimeLimitEndTheSolveCleanly)
 
     // A time limit far too short for six bricks: TimeLimit, with the reason in the message.
     PlannerOptions hurried;
-    hurried.timeLimit = 0.05;
+    hurried.budgets.timeLimit = 0.05;
     const PlanResult late = plan(smallWall(2), hurried);
     EXPECT_EQ(late.status, PlanStatus::TimeLimit) << describe(late);
     EXPECT_NE(late.message.find("time limit"), std::string::npos) << late.message;
@@ -673,7 +674,7 @@ TEST(Planner, TenRobotsShoulderToShoulderAroundATowerNeedNoRetries)
     }
     PlannerOptions options;
     options.seed = 1;
-    options.timeLimit = 240.0;
+    options.budgets.timeLimit = 240.0;
     const PlanResult result = plan(problem, options);
     printMetrics("tower4 x10 tight ring", result);
     ASSERT_TRUE(result.solved()) << describe(result);
@@ -685,57 +686,71 @@ TEST(Planner, EveryDocumentedOptionRangeIsCheckedInOnePlace)
 {
     EXPECT_NO_THROW(checkOptions(PlannerOptions{}));
     const double nan = std::numeric_limits<double>::quiet_NaN();
-    const std::vector<std::pair<double PlannerOptions::*, std::vector<double>>> doubles = {
-        {&PlannerOptions::timeLimit, {0.0, -1.0, nan}},
-        {&PlannerOptions::fixedPeriod, {0.09, 61.0, nan}},
-        {&PlannerOptions::rangeScale, {0.0, 1.01, nan}},
-        {&PlannerOptions::yawSampleMargin, {-0.1, 3.2, nan}},
-        {&PlannerOptions::segmentHorizon, {0.5, 2e4, nan}},
-        {&PlannerOptions::waitLead, {-1.0, 61.0, nan}},
-        {&PlannerOptions::arrivalImprovement, {-0.1, 10.5, nan}},
-        {&PlannerOptions::moveArrivalImprovement, {-0.1, 10.5, nan}},
-        {&PlannerOptions::collisionResolution, {9e-4, 0.11, nan}},
-        {&PlannerOptions::timeResolution, {9e-4, 0.6, nan}},
-        {&PlannerOptions::baseRegionMargin, {0.4, 21.0, nan}},
-        {&PlannerOptions::leaveDistance, {-0.1, 5.1, nan}},
-        {&PlannerOptions::clearRadius, {-0.1, 10.1, nan}},
+    using DoubleField = double &(*)(PlannerOptions &);
+    const std::vector<std::pair<DoubleField, std::vector<double>>> doubles = {
+        {[](PlannerOptions &options) -> double & { return options.budgets.timeLimit; }, {0.0, -1.0, nan}},
+        {[](PlannerOptions &options) -> double & { return options.fixedPeriod; }, {0.09, 61.0, nan}},
+        {[](PlannerOptions &options) -> double & { return options.search.rangeScale; }, {0.0, 1.01, nan}},
+        {[](PlannerOptions &options) -> double & { return options.search.yawSampleMargin; }, {-0.1, 3.2, nan}},
+        {[](PlannerOptions &options) -> double & { return options.search.segmentHorizon; }, {0.5, 2e4, nan}},
+        {[](PlannerOptions &options) -> double & { return options.search.waitLead; }, {-1.0, 61.0, nan}},
+        {[](PlannerOptions &options) -> double & { return options.search.arrivalImprovement; }, {-0.1, 10.5, nan}},
+        {[](PlannerOptions &options) -> double & { return options.search.moveArrivalImprovement; }, {-0.1, 10.5, nan}},
+        {[](PlannerOptions &options) -> double & { return options.search.collisionResolution; }, {9e-4, 0.11, nan}},
+        {[](PlannerOptions &options) -> double & { return options.search.timeResolution; }, {9e-4, 0.6, nan}},
+        {[](PlannerOptions &options) -> double & { return options.search.baseRegionMargin; }, {0.4, 21.0, nan}},
+        {[](PlannerOptions &options) -> double & { return options.parking.leaveDistance; }, {-0.1, 5.1, nan}},
+        {[](PlannerOptions &options) -> double & { return options.parking.clearRadius; }, {-0.1, 10.1, nan}},
     };
     for (const auto &[field, bad] : doubles)
         for (const double value : bad)
         {
             PlannerOptions options;
-            options.*field = value;
+            field(options) = value;
             EXPECT_THROW(checkOptions(options), std::invalid_argument) << value;
         }
-    const std::vector<std::pair<unsigned int PlannerOptions::*, std::vector<unsigned int>>> counts = {
-        {&PlannerOptions::segmentIterations, {99, 10000001}},
-        {&PlannerOptions::moveIterations, {99, 10000001}},
-        {&PlannerOptions::goalSolvesPerSegment, {0, 101}},
-        {&PlannerOptions::goalFailuresPerSegment, {0, 101}},
-        {&PlannerOptions::attemptsPerChoice, {0, 21}},
-        {&PlannerOptions::maxRevisits, {11}},
-        {&PlannerOptions::maxBacktracks, {1001}},
+    using CountField = unsigned int &(*)(PlannerOptions &);
+    const std::vector<std::pair<CountField, std::vector<unsigned int>>> counts = {
+        {[](PlannerOptions &options) -> unsigned int & { return options.budgets.segmentIterations; }, {99, 10000001}},
+        {[](PlannerOptions &options) -> unsigned int & { return options.budgets.moveIterations; }, {99, 10000001}},
+        {[](PlannerOptions &options) -> unsigned int & { return options.budgets.goalSolvesPerSegment; }, {0, 101}},
+        {[](PlannerOptions &options) -> unsigned int & { return options.budgets.goalFailuresPerSegment; }, {0, 101}},
+        {[](PlannerOptions &options) -> unsigned int & { return options.budgets.attemptsPerChoice; }, {0, 21}},
+        {[](PlannerOptions &options) -> unsigned int & { return options.budgets.maxRevisits; }, {11}},
+        {[](PlannerOptions &options) -> unsigned int & { return options.budgets.maxBacktracks; }, {1001}},
     };
     for (const auto &[field, bad] : counts)
         for (const unsigned int value : bad)
         {
             PlannerOptions options;
-            options.*field = value;
+            field(options) = value;
             EXPECT_THROW(checkOptions(options), std::invalid_argument) << value;
         }
+    // Every range of the table is exercised above, and each row reads its own field.
+    EXPECT_EQ(optionRanges().size(), doubles.size() + counts.size());
+    for (const OptionRange &range : optionRanges())
+    {
+        PlannerOptions options;
+        EXPECT_TRUE(range.contains(range.value(options))) << range.option << ": its default";
+    }
+    EXPECT_EQ(optionRange("search.rangeScale").rule(), "in (0, 1]");
+    EXPECT_EQ(optionRange("budgets.timeLimit").rule(), "> 0 s");
+    EXPECT_THROW(optionRange("search.noSuchOption"), std::out_of_range);
     // The message names the option, its range and the value.
     PlannerOptions options;
-    options.waitLead = 99.0;
+    options.search.waitLead = 99.0;
     try
     {
         checkOptions(options);
         ADD_FAILURE() << "waitLead 99 accepted";
     }
-    catch (const std::invalid_argument &e)
+    catch (const OptionError &e)
     {
-        EXPECT_NE(std::string(e.what()).find("PlannerOptions::waitLead must lie in [0, 60] s, got 99"),
+        EXPECT_NE(std::string(e.what()).find("PlannerOptions::search.waitLead must be in [0, 60] s, got 99"),
                   std::string::npos)
             << e.what();
+        EXPECT_EQ(std::string(e.range().option), "search.waitLead");
+        EXPECT_EQ(e.value(), 99.0);
     }
 }
 
@@ -786,7 +801,7 @@ TEST(Planner, RunningBondBrickTouchesOnlyItsDesignedNeighbours)
 
     PlannerOptions options;
     options.seed = 2;
-    options.timeLimit = 240.0;
+    options.budgets.timeLimit = 240.0;
     const PlanResult result = plan(problem, options);
     printMetrics("wall8 x2", result);
     ASSERT_TRUE(result.solved()) << describe(result);
@@ -818,7 +833,7 @@ TEST(Planner, TwoArmStackValidAtATenTimesFinerStep)
     // whatever the default sweep calls valid stays valid at a tenth of its step.
     PlannerOptions options;
     options.seed = 1;
-    options.timeLimit = 240.0;
+    options.budgets.timeLimit = 240.0;
     const ScenePlan run = planBuiltinScene("two_arm_stack", options, "two_arm_stack");
     ASSERT_TRUE(run.result.solved()) << describe(run.result);
     ValidationOptions fine;

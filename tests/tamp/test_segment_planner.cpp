@@ -186,7 +186,7 @@ TEST(SegmentPlanner, HoldClearFromFindsTheEarliestArrivalToStayAt)
     const double step = segments.gridStep();
     bool touched = false;
     for (double t = from - 2.0 * step; t < from; t += 0.05 * step)
-        touched = touched || world.scene.robotInCollisionAt(world.waiting, world.home, t, options.clearance);
+        touched = touched || world.scene.robotInCollisionAt(world.waiting, world.home, t, options.search.clearance);
     EXPECT_TRUE(touched);
     scene::Trajectory arrive;
     arrive.times = {from};

@@ -246,7 +246,7 @@ namespace stamp::tamp
                 return true;
             if (options.cancel != nullptr && options.cancel->load())
                 abortStatus = PlanStatus::Cancelled;
-            else if (secondsSince(started) > options.timeLimit)
+            else if (secondsSince(started) > options.budgets.timeLimit)
                 abortStatus = PlanStatus::TimeLimit;
             return abortStatus != PlanStatus::Solved;
         }
@@ -272,7 +272,7 @@ namespace stamp::tamp
             for (const StaticBody &body : problem.statics)
                 staticBodies.push_back(scene->addStatic(body.name, body.shapes, body.X_world_body));
             // Parts in their true shapes (tracker issue 29): only designed contacts may overlap,
-            // by the problem's contact tolerance; every other pair keeps options.clearance.
+            // by the problem's contact tolerance; every other pair keeps options.search.clearance.
             for (const Part &part : problem.building.parts)
             {
                 scene::PlacedShape shape;
@@ -700,8 +700,8 @@ namespace stamp::tamp
             recorder.state->warmStart = solve.reachedSolution[i];
             recorder.inner =
                 keyframes::makeGoalSampler(*sampler, solve.subproblem, solve.fixed, solve.times, i, recorder.state);
-            recorder.maxSolves = options.goalSolvesPerSegment;
-            recorder.maxFailures = options.goalFailuresPerSegment;
+            recorder.maxSolves = options.budgets.goalSolvesPerSegment;
+            recorder.maxFailures = options.budgets.goalFailuresPerSegment;
             recorder.keyframeSeconds = &metrics.keyframeSeconds;
             recorder.keyframeSolves = &metrics.keyframeSolves;
             recorder.solverFailure = [this] { return sampler->solver().lastStats().failure; };
@@ -718,7 +718,7 @@ namespace stamp::tamp
                 recorder.readyFrom = [this, taker, tTaker, qTaker, i](const keyframes::Keyframes &kf) {
                     return tTaker + 1.2 * segments->minTravelTime(taker, qTaker, kf.configurations[i + 1][0]) + 0.5;
                 };
-                recorder.latest = tStart + options.segmentHorizon;
+                recorder.latest = tStart + options.search.segmentHorizon;
                 goal.retimable = false;
             }
             goal.sampler = [&recorder](double t) { return recorder(t); };
@@ -794,7 +794,7 @@ namespace stamp::tamp
             // A third of the segment budget per grid time, as the free method's searches get a
             // quarter, a quarter and a half: the baseline's budget per grid time is what it was
             // when segments had 20000 split six ways.
-            when.iterationBudget = std::max(100u, options.segmentIterations / 3);
+            when.iterationBudget = std::max(100u, options.budgets.segmentIterations / 3);
             const auto renewKeyframes = [&recorder, &solve, i] {
                 if (!recorder.state)
                     return;
@@ -960,8 +960,8 @@ namespace stamp::tamp
             // stay out of the empty goal slots beside their own, where they would block
             // neighbours' places until they have passed.
             const auto &tasksOfRobot = sequence.robots[i].tasks;
-            const bool fromAbove = options.placeFromAbove && kind == TaskKind::Place && j + 1 < tasksOfRobot.size() &&
-                                   tasksOfRobot[j + 1] == TaskKind::Retract;
+            const bool fromAbove = options.search.placeFromAbove && kind == TaskKind::Place &&
+                                   j + 1 < tasksOfRobot.size() && tasksOfRobot[j + 1] == TaskKind::Retract;
             // Per approach configuration the search may end at: the way down to the place (from
             // it to the place keyframe).
             std::vector<std::vector<Eigen::VectorXd>> descents;
@@ -1072,7 +1072,7 @@ namespace stamp::tamp
             effort: false when no move was planned. */
         bool leave(std::size_t r, std::size_t part)
         {
-            if (options.leaveDistance <= 0.0)
+            if (options.parking.leaveDistance <= 0.0)
                 return false;
             const scene::RobotModel &model = scene->robot(r).model();
             const scene::Timeline &timeline = scene->timeline();
@@ -1088,14 +1088,14 @@ namespace stamp::tamp
                     scene->robot(r).basePose().inverse() * problem.building.parts[part].X_world_goal.translation();
                 Eigen::Vector2d away(qStart[base.x] - goalInBase.x(), qStart[base.y] - goalInBase.y());
                 away = away.norm() > 1e-6 ? away.normalized() : Eigen::Vector2d::UnitX();
-                qBack[base.x] = qStart[base.x] + options.leaveDistance * away.x();
-                qBack[base.y] = qStart[base.y] + options.leaveDistance * away.y();
+                qBack[base.x] = qStart[base.x] + options.parking.leaveDistance * away.x();
+                qBack[base.y] = qStart[base.y] + options.parking.leaveDistance * away.y();
                 if (base.yaw >= 0)
                     qBack[base.yaw] = qStart[base.yaw];
                 qBack = model.clampToLimits(qBack);
                 // Backing off away from a part placed from inside an enclosure (the well's ring)
                 // leads further in; that spot is no place to stay.
-                if (canDriveHomeFrom(r, qBack) && !scene->robotInCollisionAt(r, qBack, 0.0, options.clearance))
+                if (canDriveHomeFrom(r, qBack) && !scene->robotInCollisionAt(r, qBack, 0.0, options.search.clearance))
                     candidates.push_back(qBack);
             }
             else
@@ -1121,8 +1121,8 @@ namespace stamp::tamp
             goal.tLo = tStart;
             goal.tHi = kInf;
             goal.workPoints = points;
-            goal.iterationBudget = options.moveIterations;
-            goal.arrivalImprovement = options.moveArrivalImprovement;
+            goal.iterationBudget = options.budgets.moveIterations;
+            goal.arrivalImprovement = options.search.moveArrivalImprovement;
             goal.maxHoldWait = kMoveHoldWait;
             const double noKeyframes = 0.0;
             detail::SegmentResult segment =
@@ -1375,7 +1375,7 @@ namespace stamp::tamp
                 }
                 if (pass == 1)
                 {
-                    if (marked.empty() || search.revisitsAt[search.node] >= options.maxRevisits)
+                    if (marked.empty() || search.revisitsAt[search.node] >= options.budgets.maxRevisits)
                         break;
                     ++search.revisitsAt[search.node];
                 }
@@ -1416,7 +1416,7 @@ namespace stamp::tamp
             the backtracking budget is spent. */
         bool backtrack(AssemblySearch &search)
         {
-            if (search.stack.empty() || metrics.backtracks >= static_cast<int>(options.maxBacktracks))
+            if (search.stack.empty() || metrics.backtracks >= static_cast<int>(options.budgets.maxBacktracks))
                 return false;
             Placement last = search.stack.back();
             search.stack.pop_back();
@@ -1494,7 +1494,7 @@ namespace stamp::tamp
                 // Robots parked where the next parts go block them for good: move them away once
                 // per node and try again.
                 if (search.clearedAt.insert(search.node).second &&
-                    clearGoals(graph->nextParts(search.placed), options.clearRadius))
+                    clearGoals(graph->nextParts(search.placed), options.parking.clearRadius))
                 {
                     search.infeasibleAt[search.node].clear();
                     search.revisitsAt[search.node] = 0;
@@ -1541,7 +1541,7 @@ namespace stamp::tamp
                 return false;
             };
             Attempt attempt;
-            for (unsigned int k = 0; k < options.attemptsPerChoice; ++k)
+            for (unsigned int k = 0; k < options.budgets.attemptsPerChoice; ++k)
             {
                 attempt = solveSubproblem(choice.part, choice.sequence);
                 if (attempt.ok)
@@ -1648,51 +1648,6 @@ namespace stamp::tamp
             plan.metrics = metrics;
         }
     };
-
-    namespace
-    {
-        /** A number in [lo, hi] (the brackets of its documentation in Planner.h); NaN fails. */
-        void requireIn(const char *name, double value, double lo, double hi, const char *range)
-        {
-            if (!(value >= lo && value <= hi))
-            {
-                std::ostringstream why;
-                why << "PlannerOptions::" << name << " must lie in " << range << ", got " << value;
-                throw std::invalid_argument(why.str());
-            }
-        }
-    }  // namespace
-
-    void checkOptions(const PlannerOptions &options)
-    {
-        if (!(options.timeLimit > 0.0))  // +inf allowed: no limit
-        {
-            std::ostringstream why;
-            why << "PlannerOptions::timeLimit must be > 0 s, got " << options.timeLimit;
-            throw std::invalid_argument(why.str());
-        }
-        requireIn("fixedPeriod", options.fixedPeriod, 0.1, 60.0, "[0.1, 60] s");
-        requireIn("segmentIterations", options.segmentIterations, 100, 1e7, "[100, 1e7]");
-        requireIn("moveIterations", options.moveIterations, 100, 1e7, "[100, 1e7]");
-        if (!(options.rangeScale > 0.0 && options.rangeScale <= 1.0))
-            throw std::invalid_argument("PlannerOptions::rangeScale must lie in (0, 1], got " +
-                                        std::to_string(options.rangeScale));
-        requireIn("yawSampleMargin", options.yawSampleMargin, 0.0, M_PI, "[0, pi]");
-        requireIn("goalSolvesPerSegment", options.goalSolvesPerSegment, 1, 100, "[1, 100]");
-        requireIn("goalFailuresPerSegment", options.goalFailuresPerSegment, 1, 100, "[1, 100]");
-        requireIn("segmentHorizon", options.segmentHorizon, 1.0, 1e4, "[1, 1e4] s");
-        requireIn("waitLead", options.waitLead, 0.0, 60.0, "[0, 60] s");
-        requireIn("arrivalImprovement", options.arrivalImprovement, 0.0, 10.0, "[0, 10]");
-        requireIn("moveArrivalImprovement", options.moveArrivalImprovement, 0.0, 10.0, "[0, 10]");
-        requireIn("collisionResolution", options.collisionResolution, 1e-3, 0.1, "[0.001, 0.1]");
-        requireIn("timeResolution", options.timeResolution, 1e-3, 0.5, "[0.001, 0.5] s");
-        requireIn("baseRegionMargin", options.baseRegionMargin, 0.5, 20.0, "[0.5, 20] m");
-        requireIn("attemptsPerChoice", options.attemptsPerChoice, 1, 20, "[1, 20]");
-        requireIn("maxRevisits", options.maxRevisits, 0, 10, "[0, 10]");
-        requireIn("maxBacktracks", options.maxBacktracks, 0, 1000, "[0, 1000]");
-        requireIn("leaveDistance", options.leaveDistance, 0.0, 5.0, "[0, 5] m");
-        requireIn("clearRadius", options.clearRadius, 0.0, 10.0, "[0, 10] m");
-    }
 
     Planner::Planner(Problem problem, PlannerOptions options)
     {

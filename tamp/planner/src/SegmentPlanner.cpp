@@ -85,7 +85,7 @@ namespace stamp::tamp::detail
 
     double SegmentPlanner::gridStep() const
     {
-        return options_.validation.timeStep > 0.0 ? options_.validation.timeStep : options_.timeResolution;
+        return options_.validation.timeStep > 0.0 ? options_.validation.timeStep : options_.search.timeResolution;
     }
 
     bool SegmentPlanner::holdClear(std::size_t r, std::string *why)
@@ -104,7 +104,7 @@ namespace stamp::tamp::detail
         // every point of the validator's time grid, so the independent validator (same geometry,
         // its own sampling) cannot find a collision at a time this check skipped.
         std::vector<double> times;
-        const double dtMax = options_.timeResolution * 0.5;
+        const double dtMax = options_.search.timeResolution * 0.5;
         for (std::size_t k = 0; k + 1 < trajectory.times.size(); ++k)
         {
             const Eigen::VectorXd &a = trajectory.positions[k];
@@ -112,7 +112,7 @@ namespace stamp::tamp::detail
             const double dt = trajectory.times[k + 1] - trajectory.times[k];
             const double steps =
                 std::max({1.0, std::ceil(dt / dtMax),
-                          std::ceil((b - a).cwiseAbs().maxCoeff() / (0.5 * options_.collisionResolution))});
+                          std::ceil((b - a).cwiseAbs().maxCoeff() / (0.5 * options_.search.collisionResolution))});
             const int n = static_cast<int>(std::min(steps, 1e6));
             for (int i = (k == 0 ? 0 : 1); i <= n; ++i)
                 times.push_back(trajectory.times[k] + dt * static_cast<double>(i) / n);
@@ -158,7 +158,7 @@ namespace stamp::tamp::detail
         const auto fail = [&](double t) {
             if (why != nullptr)
             {
-                const auto pairs = scene_.robotCollisionsAt(r, qa, t, options_.clearance);
+                const auto pairs = scene_.robotCollisionsAt(r, qa, t, options_.search.clearance);
                 *why = "collision at t = " + std::to_string(t);
                 if (!pairs.empty())
                     *why += " between '" + scene_.world().bodyName(pairs.front().a) + "' and '" +
@@ -192,7 +192,7 @@ namespace stamp::tamp::detail
                 double b = std::min(end, bucketEnd);
                 // How far to look: what robot r and any other robot could move until b.
                 const double others = b > a ? motionsUntil(a, b, all) : 0.0;
-                const double reach = options_.clearance + (b > a ? 2.0 * selfMotion + others : 0.0) + kSlack;
+                const double reach = options_.search.clearance + (b > a ? 2.0 * selfMotion + others : 0.0) + kSlack;
                 // Most times nothing is that close: one boolean query certifies [a, b].
                 if (!scene_.robotInCollisionAt(r, qa, a, reach))
                 {
@@ -207,7 +207,7 @@ namespace stamp::tamp::detail
                 close.clear();
                 for (const scene::DistanceResult &pair : pairs)
                 {
-                    if (pair.distance < options_.clearance)
+                    if (pair.distance < options_.search.clearance)
                         return fail(a);
                     const int moverA = scene_.bodyMover(pair.bodyA), moverB = scene_.bodyMover(pair.bodyB);
                     close.push_back({pair.distance, moverA == static_cast<int>(r) && moverB == static_cast<int>(r)
@@ -225,7 +225,7 @@ namespace stamp::tamp::detail
                                              : c.mover >= 0
                                                  ? selfMotion + othersMotion[static_cast<std::size_t>(c.mover)]
                                                  : selfMotion;
-                            if (m > std::max(c.distance - options_.clearance - kSlack, kMinMotion))
+                            if (m > std::max(c.distance - options_.search.clearance - kSlack, kMinMotion))
                                 return false;
                         }
                         return true;
@@ -261,7 +261,7 @@ namespace stamp::tamp::detail
 
     double SegmentPlanner::holdTimeStep() const
     {
-        return options_.validation.timeStep > 0.0 ? options_.validation.timeStep : 0.5 * options_.timeResolution;
+        return options_.validation.timeStep > 0.0 ? options_.validation.timeStep : 0.5 * options_.search.timeResolution;
     }
 
     void SegmentPlanner::addHoldTimes(double tFrom, std::vector<double> &times) const
@@ -305,18 +305,18 @@ namespace stamp::tamp::detail
                 if (k != r)
                     others = std::max(others, motion[k] = scene_.timelineMotion(k, t0, t1));
         if (others == 0.0)
-            return scene_.robotInCollisionAt(r, q, t0, options_.clearance);
-        const double reach = options_.clearance + others + kSlack;
+            return scene_.robotInCollisionAt(r, q, t0, options_.search.clearance);
+        const double reach = options_.search.clearance + others + kSlack;
         if (!scene_.robotInCollisionAt(r, q, t0, reach))
             return false;
         for (const scene::DistanceResult &pair : scene_.robotDistancesAt(r, q, t0, reach))
         {
-            if (pair.distance < options_.clearance)
+            if (pair.distance < options_.search.clearance)
                 return true;
             const int a = scene_.bodyMover(pair.bodyA), b = scene_.bodyMover(pair.bodyB);
             const int mover = a == static_cast<int>(r) ? b : a;
             if (mover >= 0 && mover != static_cast<int>(r) &&
-                motion[static_cast<std::size_t>(mover)] > pair.distance - options_.clearance - kSlack)
+                motion[static_cast<std::size_t>(mover)] > pair.distance - options_.search.clearance - kSlack)
                 return true;
         }
         return false;
@@ -370,7 +370,7 @@ namespace stamp::tamp::detail
     {
         const double step = gridStep();
         const double t = std::max(committedHorizon(), scene_.timeline().plannedUntil(r)) + step;
-        const auto pairs = scene_.robotCollisionsAt(r, q, t, options_.clearance);
+        const auto pairs = scene_.robotCollisionsAt(r, q, t, options_.search.clearance);
         if (!pairs.empty() && why != nullptr)
             *why = describeContact(pairs.front());
         return pairs.empty();
@@ -399,7 +399,7 @@ namespace stamp::tamp::detail
         for (const double t : times)
         {
             scene_.setTime(t);
-            if (scene_.world().inCollision(scene_.partGroup(part), options_.clearance))
+            if (scene_.world().inCollision(scene_.partGroup(part), options_.search.clearance))
                 return false;
         }
         return true;
@@ -419,9 +419,9 @@ namespace stamp::tamp::detail
             for (std::size_t m : movers)
                 world.setGroupEnabled(scene_.robotGroup(m).group(), false);
             world.setBodyPose(body, X_goal);
-            bool hit = world.inCollision(group, options_.clearance);
+            bool hit = world.inCollision(group, options_.search.clearance);
             if (hit && who != nullptr)
-                for (const scene::CollisionPair &pair : world.collidingPairs(group, options_.clearance))
+                for (const scene::CollisionPair &pair : world.collidingPairs(group, options_.search.clearance))
                 {
                     const scene::BodyId other = world.bodyGroup(pair.a) == group ? pair.b : pair.a;
                     for (std::size_t r = 0; r < scene_.numRobots(); ++r)
@@ -495,10 +495,10 @@ namespace stamp::tamp::detail
         // later; a handover partner comes later) means waiting. Waiting where the robot is,
         // when that is clear, and searching only the last waitLead seconds spares the
         // space-time search a long stretch of time among moving robots.
-        if (options_.waitLead > 0.0 && goal.tLo - t_start > options_.waitLead)
+        if (options_.search.waitLead > 0.0 && goal.tLo - t_start > options_.search.waitLead)
         {
             // Wait until the lead time, or until shortly before something would come too close.
-            const double t_lead = goal.tLo - options_.waitLead;
+            const double t_lead = goal.tLo - options_.search.waitLead;
             const double t_go = std::min(t_lead, holdClearUntil(r, q_start, t_start, t_lead + 0.5) - 0.5);
             scene::Trajectory wait;
             wait.times = {t_start, t_go};
@@ -509,7 +509,8 @@ namespace stamp::tamp::detail
         searches.push_back({t_start, 0.25});
         searches.push_back({t_start, 0.5});
 
-        const unsigned int budget = goal.iterationBudget > 0 ? goal.iterationBudget : options_.segmentIterations;
+        const unsigned int budget =
+            goal.iterationBudget > 0 ? goal.iterationBudget : options_.budgets.segmentIterations;
         SegmentStats spent;
         SegmentResult result;
         for (std::size_t k = 0; k < searches.size(); ++k)
@@ -606,8 +607,8 @@ namespace stamp::tamp::detail
             if (baseX || baseY)
             {
                 const int axis = baseX ? 0 : 1;
-                l = std::max(l, std::min(lo[axis], q_start[i]) - options_.baseRegionMargin);
-                u = std::min(u, std::max(hi[axis], q_start[i]) + options_.baseRegionMargin);
+                l = std::max(l, std::min(lo[axis], q_start[i]) - options_.search.baseRegionMargin);
+                u = std::min(u, std::max(hi[axis], q_start[i]) + options_.search.baseRegionMargin);
             }
             // The start (and a fixed goal) must stay inside, whatever the region says.
             l = std::min(l, q_start[i]);
@@ -629,7 +630,7 @@ namespace stamp::tamp::detail
             // fixed goal's yaw); the bounds stay the joint's, so goals and paths beyond the window
             // remain valid (WindowedJointSampler says why).
             const int yaw = base.yaw;
-            const double half = M_PI + options_.yawSampleMargin;
+            const double half = M_PI + options_.search.yawSampleMargin;
             double lo = q_start[yaw] - half, hi = q_start[yaw] + half;
             if (goal.configuration)
             {
@@ -643,10 +644,10 @@ namespace stamp::tamp::detail
             });
         }
         joints->setLongestValidSegmentFraction(
-            std::min(1.0, options_.collisionResolution / std::max(1e-9, joints->getMaximumExtent())));
+            std::min(1.0, options_.search.collisionResolution / std::max(1e-9, joints->getMaximumExtent())));
         std::vector<double> vmax(model.velocityLimits().data(), model.velocityLimits().data() + dof);
         made.space = std::make_shared<ompl_st::SpaceTimeStateSpace>(joints, vmax);
-        made.tMax = std::isfinite(goal.tHi) ? goal.tHi : t_start + options_.segmentHorizon;
+        made.tMax = std::isfinite(goal.tHi) ? goal.tHi : t_start + options_.search.segmentHorizon;
         made.space->setTimeBounds(t_start, std::max(made.tMax, t_start + 1e-6));
         made.si = std::make_shared<ob::SpaceInformation>(made.space);
         auto q = std::make_shared<Eigen::VectorXd>(dof);
@@ -658,60 +659,52 @@ namespace stamp::tamp::detail
             if (!joints->satisfiesBounds(ompl_st::SpaceTimeStateSpace::getSpaceComponent(state)))
                 return false;
             return !scene_.robotInCollisionAt(r, *q, ompl_st::SpaceTimeStateSpace::getStateTime(state),
-                                              options_.clearance);
+                                              options_.search.clearance);
         });
         made.si->setup();
         auto validator = std::make_shared<ompl_st::SpaceTimeMotionValidator>(made.si);
-        validator->setTimeResolution(options_.timeResolution);
+        validator->setTimeResolution(options_.search.timeResolution);
         made.si->setMotionValidator(validator);
         made.si->setup();
         return made;
     }
 
-    SegmentResult SegmentPlanner::planFrom(std::size_t r, const Eigen::VectorXd &q_start, double t_start,
-                                           const SegmentGoal &goal, std::uint32_t seed, const double &keyframeSeconds,
-                                           const std::function<bool()> &stop)
+    std::string SegmentPlanner::endpointFailure(std::size_t r, const ob::SpaceInformationPtr &si,
+                                                const Eigen::VectorXd &q_start, double t_start, const SegmentGoal &goal,
+                                                ob::ProblemDefinition &pdef)
     {
-        SegmentResult result;
-        const scene::RobotModel &model = scene_.robot(r).model();
-        const int dof = model.dof();
-        if (goal.tHi < t_start)
-        {
-            result.failure = "the goal window ends before the robot is free";
-            return result;
-        }
-        const SearchSpace made = makeSearchSpace(r, q_start, t_start, goal);
-        const ob::SpaceInformationPtr &si = made.si;
-        const double tMax = made.tMax;
-
-        auto pdef = std::make_shared<ob::ProblemDefinition>(si);
         ob::State *start = si->allocState();
         toState(q_start, t_start, start);
         if (!si->isValid(start))
         {
             std::string why;
-            const auto pairs = scene_.robotCollisionsAt(r, q_start, t_start, options_.clearance);
+            const auto pairs = scene_.robotCollisionsAt(r, q_start, t_start, options_.search.clearance);
             if (!pairs.empty())
                 why = " (" + describeContact(pairs.front()) + ")";
             si->freeState(start);
-            result.failure = "the start state is in collision" + why;
-            return result;
+            return "the start state is in collision" + why;
         }
-        pdef->addStartState(start);
+        pdef.addStartState(start);
         si->freeState(start);
         if (goal.configuration && goal.tHi == goal.tLo)
         {
             // An exact arrival (a handover take): say so at once when the goal itself is blocked.
-            const auto pairs = scene_.robotCollisionsAt(r, *goal.configuration, goal.tLo, options_.clearance);
-            if (!pairs.empty() || !model.withinLimits(*goal.configuration, 1e-9))
+            const auto pairs = scene_.robotCollisionsAt(r, *goal.configuration, goal.tLo, options_.search.clearance);
+            if (!pairs.empty() || !scene_.robot(r).model().withinLimits(*goal.configuration, 1e-9))
             {
-                result.failure = "the goal configuration is invalid at t = " + std::to_string(goal.tLo);
+                std::string failure = "the goal configuration is invalid at t = " + std::to_string(goal.tLo);
                 if (!pairs.empty())
-                    result.failure += " (" + describeContact(pairs.front()) + ")";
-                return result;
+                    failure += " (" + describeContact(pairs.front()) + ")";
+                return failure;
             }
         }
+        return {};
+    }
 
+    std::shared_ptr<ompl_st::TimedGoal> SegmentPlanner::makeTimedGoal(const ob::SpaceInformationPtr &si,
+                                                                      const SegmentGoal &goal, double tMax,
+                                                                      int dof) const
+    {
         auto timedGoal = std::make_shared<ompl_st::TimedGoal>(si);
         timedGoal->setTimeWindow(goal.tLo, goal.tHi);
         timedGoal->setSamplingHorizon(tMax);
@@ -728,9 +721,12 @@ namespace stamp::tamp::detail
                 return ompl_st::Configuration(qg->data(), qg->data() + qg->size());
             });
         }
-        pdef->setGoal(timedGoal);
+        return timedGoal;
+    }
 
-        ompl_st::STRRT planner(si);
+    void SegmentPlanner::configureSearch(ompl_st::STRRT &planner, const ob::SpaceInformationPtr &si,
+                                         const ob::ProblemDefinitionPtr &pdef, std::uint32_t seed) const
+    {
         planner.setSeed(seed);
         // ompl_st's batch schedule and path certification as they were before its issue 28 (whose
         // new defaults would change these plans): tamp re-checks every found path densely itself
@@ -746,19 +742,42 @@ namespace stamp::tamp::detail
         planner.setRefinedRetiming(false);
         planner.setProblemDefinition(pdef);
         planner.setup();
+        // rangeScale is a multiple of STRRT's default range before its issue 28 (0.2 x the
+        // extent at full speed; now 0.06), spelled out as STRRT::setup() computed it.
+        const auto *stSpace = si->getStateSpace()->as<ompl_st::SpaceTimeStateSpace>();
+        const double extent = stSpace->getMaximumExtent();
+        const double lambda = stSpace->getLambda();
+        planner.setRange(options_.search.rangeScale * (0.2 * extent * (lambda + (1.0 - lambda) / stSpace->getVMax())));
+    }
+
+    SegmentResult SegmentPlanner::planFrom(std::size_t r, const Eigen::VectorXd &q_start, double t_start,
+                                           const SegmentGoal &goal, std::uint32_t seed, const double &keyframeSeconds,
+                                           const std::function<bool()> &stop)
+    {
+        SegmentResult result;
+        if (goal.tHi < t_start)
         {
-            // rangeScale is a multiple of STRRT's default range before its issue 28 (0.2 x the
-            // extent at full speed; now 0.06), spelled out as STRRT::setup() computed it.
-            const auto *stSpace = si->getStateSpace()->as<ompl_st::SpaceTimeStateSpace>();
-            const double extent = stSpace->getMaximumExtent();
-            const double lambda = stSpace->getLambda();
-            planner.setRange(options_.rangeScale * (0.2 * extent * (lambda + (1.0 - lambda) / stSpace->getVMax())));
+            result.failure = "the goal window ends before the robot is free";
+            return result;
         }
-        const unsigned long budget = goal.iterationBudget > 0 ? goal.iterationBudget : options_.segmentIterations;
+        const SearchSpace made = makeSearchSpace(r, q_start, t_start, goal);
+        const ob::SpaceInformationPtr &si = made.si;
+
+        auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+        result.failure = endpointFailure(r, si, q_start, t_start, goal, *pdef);
+        if (!result.failure.empty())
+            return result;
+        const auto timedGoal = makeTimedGoal(si, goal, made.tMax, scene_.robot(r).model().dof());
+        pdef->setGoal(timedGoal);
+
+        ompl_st::STRRT planner(si);
+        configureSearch(planner, si, pdef, seed);
+        const unsigned long budget =
+            goal.iterationBudget > 0 ? goal.iterationBudget : options_.budgets.segmentIterations;
         // Anytime (STRRT's optimize mode): after the first solution, keep searching for an
         // earlier arrival for a share of the iterations the first one took (at least 50), since
         // a late arrival delays everything that waits for this switch.
-        const double improve = goal.arrivalImprovement.value_or(options_.arrivalImprovement);
+        const double improve = goal.arrivalImprovement.value_or(options_.search.arrivalImprovement);
         planner.setOptimize(improve > 0.0);
         unsigned long firstSolutionAt = 0;
         bool hemmedIn = false;
@@ -840,9 +859,9 @@ namespace stamp::tamp::detail
         const auto t1 = Clock::now();
         const Eigen::VectorXd qGoal = configurationOf(path.getState(path.getStateCount() - 1), dof);
         ompl_st::SpaceTimePathSimplifier simplifier(si, seed ^ 0x9e3779b9u);
-        if (options_.shortcut)
+        if (options_.postProcessing.shortcut)
             simplifier.shortcut(path, 1);
-        if (options_.retime && goal.retimable && goal.tHi > goal.tLo)
+        if (options_.postProcessing.retime && goal.retimable && goal.tHi > goal.tLo)
         {
             // No margin and no refined re-check (unlike ompl_st's defaults since its issue 28): the dense
             // re-check below decides, as before.
@@ -882,18 +901,18 @@ namespace stamp::tamp::detail
             result.failure.clear();
             result.trajectory = std::move(unsimplified);
         }
-        if (options_.smooth && result.trajectory.times.size() >= 3)
+        if (options_.postProcessing.smooth && result.trajectory.times.size() >= 3)
         {
             JointLimits limits;
             limits.lower = model.lowerLimits();
             limits.upper = model.upperLimits();
             limits.maxVelocity = model.velocityLimits();
-            TrajectorySmootherOptions smoothing = options_.smoothing;
-            smoothing.validationResolution = options_.timeResolution;  // trajectoryValid() judges below
+            TrajectorySmootherOptions smoothing = options_.postProcessing.smoothing;
+            smoothing.validationResolution = options_.search.timeResolution;  // trajectoryValid() judges below
             TrajectorySmoother smoother(
                 limits,
                 [this, r](const Eigen::VectorXd &qs, double t) {
-                    return !scene_.robotInCollisionAt(r, qs, t, options_.clearance);
+                    return !scene_.robotInCollisionAt(r, qs, t, options_.search.clearance);
                 },
                 {}, smoothing);
             SmoothingResult smoothed = smoother.smooth(result.trajectory);

@@ -9,6 +9,7 @@
 
 #include <stamp/scene/Scene.h>
 
+#include <ompl/base/ProblemDefinition.h>
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/StateSampler.h>
 #include <ompl/geometric/PathGeometric.h>
@@ -21,9 +22,16 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
+
+namespace ompl_st
+{
+    class STRRT;
+    class TimedGoal;
+}  // namespace ompl_st
 
 namespace stamp::tamp::detail
 {
@@ -196,6 +204,18 @@ namespace stamp::tamp::detail
                          const ompl::geometric::PathGeometric &found, const Eigen::VectorXd &q_start, double t_start,
                          const SegmentGoal &goal, const std::function<bool(const ompl::base::State *)> &inWindow,
                          std::uint32_t seed, SegmentResult &result);
+        /** Why no search can start: the start state is invalid (then it is not added to \a pdef),
+            or an exact arrival's goal configuration is; empty (and the start added) otherwise. */
+        std::string endpointFailure(std::size_t r, const ompl::base::SpaceInformationPtr &si,
+                                    const Eigen::VectorXd &q_start, double t_start, const SegmentGoal &goal,
+                                    ompl::base::ProblemDefinition &pdef);
+        /** The goal of the search: \a goal's time window, its fixed configuration and sampler. */
+        std::shared_ptr<ompl_st::TimedGoal> makeTimedGoal(const ompl::base::SpaceInformationPtr &si,
+                                                          const SegmentGoal &goal, double tMax, int dof) const;
+        /** The STRRT's settings (seed, batches, certification, range from search.rangeScale),
+            set up on \a pdef. */
+        void configureSearch(ompl_st::STRRT &planner, const ompl::base::SpaceInformationPtr &si,
+                             const ompl::base::ProblemDefinitionPtr &pdef, std::uint32_t seed) const;
         /** One space-time search from (q_start, t_start) and its post-processing. */
         SegmentResult planFrom(std::size_t r, const Eigen::VectorXd &q_start, double t_start, const SegmentGoal &goal,
                                std::uint32_t seed, const double &keyframeSeconds, const std::function<bool()> &stop);

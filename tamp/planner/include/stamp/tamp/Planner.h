@@ -22,6 +22,7 @@
 #include <functional>
 #include <limits>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -59,27 +60,14 @@ namespace stamp::tamp
         double elapsed{0.0};  ///< s
     };
 
-    /** \brief Tunables of the planner. Ranges in brackets. */
-    struct PlannerOptions
+    /** \brief The planner's budgets: how long the whole solve may run, and how many iterations,
+        keyframe solves, attempts and rewinds its parts may spend. Only timeLimit is measured in
+        seconds; everything else counts, so a run that finishes within the limit does not depend
+        on the machine's speed. Ranges in brackets. */
+    struct BudgetOptions
     {
-        std::uint64_t seed{1};  ///< the same seed gives the same plan
-        /** s, wall clock of the whole solve [> 0]. Hitting it ends the solve with TimeLimit (the
-            only budget measured in seconds: everything below counts iterations or evaluations,
-            so a run that finishes within the limit does not depend on the machine's speed). */
+        /** s, wall clock of the whole solve [> 0]. Hitting it ends the solve with TimeLimit. */
         double timeLimit{600.0};
-        SwitchTiming timing{SwitchTiming::Free};
-        double fixedPeriod{2.0};  ///< s, the baseline's period T [0.1, 60]
-        RobotOrder robotOrder{RobotOrder::Arrival};
-        /** The keyframe optimizer (Eq. 4). Its acceptance tolerances are tighter than its own
-            defaults: they bound the tool pose, and the part's origin lies up to a part's size away
-            from the tool, so 0.1 deg at the tool is about 0.4 mm at the far side of a brick. The
-            validator's 1 mm at the part's goal then holds. */
-        keyframes::Options keyframes = [] {
-            keyframes::Options o;
-            o.positionTolerance = 5e-4;
-            o.angleTolerance = 0.2 * 3.14159265358979323846 / 180.0;
-            return o;
-        }();
         /** ST-RRT iterations per segment (a task's search to its timed goal) before the segment
             counts as failed [100, 1e7]. Default measured in benchmarks/HISTORY.md, "assembly
             benchmark: robots by estimated arrival, 10 000-iteration segments". */
@@ -89,20 +77,31 @@ namespace stamp::tamp
             A failed leave is not fatal: the robot then holds where it is if that stays clear.
             Default measured in benchmarks/HISTORY.md, "Shorter searches for moves". */
         unsigned int moveIterations{5000};
-        /** The ST-RRT's range (its longest extension) as a multiple of STRRT's default, 0.2 x the
-            search space's extent crossed at full speed (0, 1]. Default measured in
-            benchmarks/HISTORY.md, "assembly benchmark: the ST-RRT's range halved". */
+        /** New keyframe solves a segment's goal sampler may run; afterwards it reuses the goal
+            configurations found so far at the times the planner asks [1, 100]. */
+        unsigned int goalSolvesPerSegment{6};
+        /** Consecutive failed keyframe solves after which a segment gives up [1, 100]. */
+        unsigned int goalFailuresPerSegment{3};
+        unsigned int attemptsPerChoice{2};  ///< Alg. 2 restarts of one (part, robots, sequence) [1, 20]
+        unsigned int maxRevisits{1};        ///< retries of choices marked infeasible, per search node [0, 10]
+        unsigned int maxBacktracks{20};     ///< placements rewound before giving up [0, 1000]
+    };
+
+    /** \brief The space-time search of a segment (Alg. 3 with the timed goals of Eq. 4's
+        keyframes): its range, sampling, horizon, anytime phase and motion checks. Ranges in
+        brackets. */
+    struct SearchOptions
+    {
+        /** The ST-RRT's range (its longest extension) as a multiple of 0.2 x the search space's
+            extent crossed at full speed (STRRT's default range before ompl_st's issue 28) (0, 1].
+            Default measured in benchmarks/HISTORY.md, "assembly benchmark: the ST-RRT's range
+            halved". */
         double rangeScale{0.5};
         /** rad, [0, pi]: the ST-RRT samples a mobile base's yaw only within half a turn + this
             margin of the segment's start (and 0.5 rad around a fixed goal's yaw); the joint's
             bounds stay its limits. Measured in benchmarks/HISTORY.md, "... a base's yaw sampled
             within half a turn of the start". */
         double yawSampleMargin{0.3};
-        /** New keyframe solves a segment's goal sampler may run; afterwards it reuses the goal
-            configurations found so far at the times the planner asks [1, 100]. */
-        unsigned int goalSolvesPerSegment{6};
-        /** Consecutive failed keyframe solves after which a segment gives up [1, 100]. */
-        unsigned int goalFailuresPerSegment{3};
         double segmentHorizon{120.0};  ///< s, latest arrival of a segment after its start [1, 1e4]
         /** s: when a segment's goal window opens more than this after the robot is free, the
             robot first waits where it is (if that is clear) and the space-time search covers
@@ -126,38 +125,72 @@ namespace stamp::tamp
             re-checked densely at half this step and on the validator's time grid before it is
             used. Default measured in benchmarks/HISTORY.md, "The searches' motion check step". */
         double collisionResolution{0.02};
+        double timeResolution{0.02};  ///< s, motion check step in time [1e-3, 0.5]
         /** m, clearance every planned motion keeps from everything it may not touch (round-off
             between the planner's and the validator's poses), in the true shapes; designed
             contacts may come closer by Problem::contactTolerance. Keep it below that tolerance,
             so a tool at its part and a part at its goal stay valid [0, contactTolerance). */
         double clearance{0.0005};
-        double timeResolution{0.02};  ///< s, motion check step in time [1e-3, 0.5]
         /** Margin (m) around the region of interest (robot, part start and goal) that bounds the
             base translation joints ("*base_x", "*base_y") while planning a segment [0.5, 20]. */
         double baseRegionMargin{2.0};
-        unsigned int attemptsPerChoice{2};  ///< Alg. 2 restarts of one (part, robots, sequence) [1, 20]
-        unsigned int maxRevisits{1};        ///< retries of choices marked infeasible, per search node [0, 10]
-        unsigned int maxBacktracks{20};     ///< placements rewound before giving up [0, 1000]
-        bool allowHandovers{true};
+    };
+
+    /** \brief What happens to a segment's path after the search (Sec. IV-C): every step keeps
+        the path valid, and the dense re-check judges the result. */
+    struct PostProcessingOptions
+    {
         bool shortcut{true};  ///< random shortcutting [63]
         bool retime{true};    ///< move switches to the earliest valid time
         bool smooth{true};    ///< acceleration smoothing [64] (kept only if valid)
         /** The smoother's budgets: fewer evaluations and attempts than its stand-alone defaults,
             because every segment is smoothed and the dense re-check judges the result anyway. */
         TrajectorySmootherOptions smoothing = [] {
-            TrajectorySmootherOptions o;
-            o.maxEvaluations = 400;
-            o.maxAttempts = 2;
-            return o;
+            TrajectorySmootherOptions defaults;
+            defaults.maxEvaluations = 400;
+            defaults.maxAttempts = 2;
+            return defaults;
         }();
+    };
+
+    /** \brief Where robots go when they are done or in the way (paper end of VI-A). Ranges in
+        brackets. */
+    struct ParkingOptions
+    {
         /** After its last task a robot drives its base back by this much (m) from the part and
-            folds its arm to home, so it does not block later picks and places (paper end of
-            VI-A); 0 disables the move [0, 5]. */
+            folds its arm to home, so it does not block later picks and places; 0 disables the
+            move [0, 5]. */
         double leaveDistance{0.8};
         /** m: when no choice can place any next part, robots resting with their tool or base
             within this horizontal distance of one of those parts' goals go back to their initial
             configuration, and the choices are tried again before backtracking [0, 10]. */
         double clearRadius{1.5};
+    };
+
+    /** \brief Tunables of the planner: the method at the top, then its budgets, the segments'
+        search, the post-processing, the parking of idle robots, and the options of the keyframe
+        solver and the final validation. Ranges in brackets; checkOptions() checks them all. */
+    struct PlannerOptions
+    {
+        std::uint64_t seed{1};  ///< the same seed gives the same plan
+        SwitchTiming timing{SwitchTiming::Free};
+        double fixedPeriod{2.0};  ///< s, the baseline's period T [0.1, 60]
+        RobotOrder robotOrder{RobotOrder::Arrival};
+        bool allowHandovers{true};
+        BudgetOptions budgets;
+        SearchOptions search;
+        PostProcessingOptions postProcessing;
+        ParkingOptions parking;
+        /** The keyframe optimizer (Eq. 4). Its acceptance tolerances are tighter than its own
+            defaults: they bound the tool pose, and the part's origin lies up to a part's size away
+            from the tool, so 0.1 deg at the tool is about 0.4 mm at the far side of a brick. The
+            validator's 1 mm at the part's goal then holds. */
+        keyframes::Options keyframes = [] {
+            keyframes::Options tight;
+            tight.positionTolerance = 5e-4;
+            tight.angleTolerance = 0.2 * 3.14159265358979323846 / 180.0;
+            return tight;
+        }();
         ValidationOptions validation;                           ///< the final independent check
         std::function<void(const PlannerProgress &)> progress;  ///< called after every subproblem
         const std::atomic<bool> *cancel{nullptr};               ///< set to true to stop
@@ -193,9 +226,46 @@ namespace stamp::tamp
         bool solved() const { return status == PlanStatus::Solved; }
     };
 
-    /** \brief Checks every documented range of \a options (the brackets above) in one place; the
+    /** \brief The documented range of one numeric option (the brackets above): [low, high], or
+        (low, high] when lowOpen; high may be infinite. */
+    struct OptionRange
+    {
+        const char *option;  ///< its path in PlannerOptions, e.g. "search.rangeScale"
+        double low;
+        double high;
+        bool lowOpen;
+        const char *unit;                                ///< "s", "m", "rad" or "" (a count or a ratio)
+        double (*value)(const PlannerOptions &options);  ///< reads the option
+        bool contains(double value) const;               ///< NaN is in no range
+        /** "in [0.1, 60] s", "in (0, 1]", "> 0 s" (no upper bound). */
+        std::string rule() const;
+    };
+
+    /** \brief Every documented numeric range of PlannerOptions, in declaration order: the one
+        table checkOptions() applies and the command lines' flags quote. */
+    const std::vector<OptionRange> &optionRanges();
+
+    /** \brief The range of \a option ("search.rangeScale").
+        \throws std::out_of_range for a name that has no documented range. */
+    const OptionRange &optionRange(const std::string &option);
+
+    /** \brief An option outside its documented range. */
+    class OptionError : public std::invalid_argument
+    {
+    public:
+        OptionError(const OptionRange &range, double value);
+        const OptionRange &range() const { return range_; }
+        double value() const { return value_; }
+
+    private:
+        OptionRange range_;
+        double value_;
+    };
+
+    /** \brief Checks every documented range of \a options (optionRanges()) in one place; the
         Planner's constructor, the `stamp` command and the assembly benchmark call it.
-        \throws std::invalid_argument naming the option, its range and the value. */
+        \throws OptionError (a std::invalid_argument) naming the option, its range and the value:
+        "PlannerOptions::search.waitLead must be in [0, 60] s, got 99". */
     void checkOptions(const PlannerOptions &options);
 
     /** \brief Plans a whole assembly problem. One planner per thread. */

@@ -10,6 +10,7 @@
 #include <ompl/util/Console.h>
 
 #include <algorithm>
+#include <map>
 #include <cmath>
 #include <sstream>
 
@@ -319,4 +320,52 @@ TEST_F(PlanIO, PartIdsMustBeTheirIndex)
         EXPECT_EQ(e.pointer(), "/problem/building/parts/1/id");
         EXPECT_EQ(e.reason(), "expected 1 (a part's id is its index)");
     }
+}
+
+TEST(PlanIORunOptions, KeepTheirFlatKeysWithTheOptionsGrouped)
+{
+    // PlannerOptions' fields are grouped (budgets, search, postProcessing, parking), but plan.json
+    // keeps the flat keys it always had, so older files and their readers need nothing new; each
+    // key carries its field's value.
+    PlannerOptions options;
+    options.budgets.segmentIterations = 1234;
+    options.search.waitLead = 7.5;
+    options.postProcessing.smooth = false;
+    options.parking.leaveDistance = 0.25;
+    const RunInfo run = makeRunInfo("s", options);
+    std::vector<std::string> keys;
+    for (const auto &[key, value] : run.options)
+        keys.push_back(key);
+    const std::vector<std::string> expected = {"time_limit",
+                                               "switch_timing",
+                                               "fixed_period",
+                                               "robot_order",
+                                               "segment_iterations",
+                                               "move_iterations",
+                                               "range_scale",
+                                               "collision_resolution",
+                                               "yaw_sample_margin",
+                                               "goal_solves_per_segment",
+                                               "segment_horizon",
+                                               "wait_lead",
+                                               "arrival_improvement",
+                                               "move_arrival_improvement",
+                                               "place_from_above",
+                                               "attempts_per_choice",
+                                               "max_backtracks",
+                                               "allow_handovers",
+                                               "shortcut",
+                                               "retime",
+                                               "smooth",
+                                               "leave_distance",
+                                               "keyframe_max_restarts",
+                                               "validation_time_step"};
+    EXPECT_EQ(keys, expected);
+    using OptionValue = decltype(RunInfo::options)::value_type::second_type;
+    const std::map<std::string, OptionValue> values(run.options.begin(), run.options.end());
+    const auto valueOf = [&](const std::string &key) { return values.at(key); };
+    EXPECT_EQ(std::get<std::int64_t>(valueOf("segment_iterations")), 1234);
+    EXPECT_EQ(std::get<double>(valueOf("wait_lead")), 7.5);
+    EXPECT_FALSE(std::get<bool>(valueOf("smooth")));
+    EXPECT_EQ(std::get<double>(valueOf("leave_distance")), 0.25);
 }

@@ -153,8 +153,8 @@ namespace stamp::tamp
         }();
     };
 
-    /** \brief Where robots go when they are done or in the way (paper end of VI-A). Ranges in
-        brackets. */
+    /** \brief Where robots go when they are done (paper end of VI-A) or in the way of the next
+        parts. Ranges in brackets. */
     struct ParkingOptions
     {
         /** After its last task a robot drives its base back by this much (m) from the part and
@@ -169,7 +169,8 @@ namespace stamp::tamp
 
     /** \brief Tunables of the planner: the method at the top, then its budgets, the segments'
         search, the post-processing, the parking of idle robots, and the options of the keyframe
-        solver and the final validation. Ranges in brackets; checkOptions() checks them all. */
+        solver and the final validation. Ranges in brackets; checkOptions() checks them all but
+        search.clearance's, which depends on the problem. */
     struct PlannerOptions
     {
         std::uint64_t seed{1};  ///< the same seed gives the same plan

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// The named constructors declared in Geometry.h.
+// The named constructors and the URDF pose declared in Geometry.h.
 #include <stamp/scene/Geometry.h>
 
 namespace stamp::scene
@@ -36,6 +36,17 @@ namespace stamp::scene
         s.radius = radius;
         s.length = length;
         return s;
+    }
+
+    Eigen::Isometry3d poseFromXyzRpy(const Eigen::Vector3d &xyz, const Eigen::Vector3d &rpy)
+    {
+        Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+        X.linear() = (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
+                      Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
+                      Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
+                         .toRotationMatrix();
+        X.translation() = xyz;
+        return X;
     }
 
     Shape Shape::mesh(const std::string &path, const Eigen::Vector3d &scale)

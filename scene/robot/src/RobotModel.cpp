@@ -279,18 +279,6 @@ namespace stamp::scene
             return X;
         }
 
-        Eigen::Isometry3d fromXyzRpy(const Eigen::Vector3d &xyz, const Eigen::Vector3d &rpy)
-        {
-            // URDF convention: fixed-axis roll about x, then pitch about y, then yaw about z.
-            Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-            X.linear() = (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
-                          Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
-                          Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
-                             .toRotationMatrix();
-            X.translation() = xyz;
-            return X;
-        }
-
         // Resolve a URDF mesh filename against the URDF's folder (see RobotModel.h).
         std::string resolveMeshPath(const std::string &filename, const std::string &baseDir, const std::string &source,
                                     const std::string &element)
@@ -869,7 +857,7 @@ namespace stamp::scene
                     e.contains("xyz") ? vector3(e["xyz"], at + ".xyz") : Eigen::Vector3d::Zero();
                 const Eigen::Vector3d rpy =
                     e.contains("rpy") ? vector3(e["rpy"], at + ".rpy") : Eigen::Vector3d::Zero();
-                ee.X_link_tool = fromXyzRpy(xyz, rpy);
+                ee.X_link_tool = poseFromXyzRpy(xyz, rpy);
                 if (ee.type == EndEffectorType::TwoFinger)
                 {
                     if (!e.contains("max_opening"))

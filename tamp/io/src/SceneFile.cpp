@@ -54,18 +54,6 @@ namespace stamp::tamp
             return type;
         }
 
-        Eigen::Isometry3d poseXyzRpy(const Eigen::Vector3d &xyz, const Eigen::Vector3d &rpy)
-        {
-            // URDF convention: fixed-axis roll, pitch, yaw, i.e. R = Rz(yaw) Ry(pitch) Rx(roll).
-            Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-            X.linear() = (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
-                          Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
-                          Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
-                             .toRotationMatrix();
-            X.translation() = xyz;
-            return X;
-        }
-
         /** Reads one scene document; every accessor knows the file and reports the node's place. */
         class Reader
         {
@@ -179,12 +167,17 @@ namespace stamp::tamp
             Eigen::Isometry3d pose(const YAML::Node &node, const std::string &field) const
             {
                 checkMap(node, field, {"xyz", "rpy"});
+                return xyzRpy(node, field);
+            }
+            /** The optional xyz and rpy keys of a mapping (checked by the caller) as a pose. */
+            Eigen::Isometry3d xyzRpy(const YAML::Node &node, const std::string &field) const
+            {
                 Eigen::Vector3d xyz = Eigen::Vector3d::Zero(), rpy = Eigen::Vector3d::Zero();
                 if (node["xyz"])
                     xyz = vector(node["xyz"], sub(field, "xyz"), 3);
                 if (node["rpy"])
                     rpy = vector(node["rpy"], sub(field, "rpy"), 3);
-                return poseXyzRpy(xyz, rpy);
+                return scene::poseFromXyzRpy(xyz, rpy);
             }
             /** Exactly one of box: [x, y, z], cylinder: {radius, length}, sphere: r in \a node
                 (a mapping that may hold other keys, checked by the caller). */
@@ -311,6 +304,61 @@ namespace stamp::tamp
             }
             rule.spiral = spiral;
             return rule;
+        }
+
+        /** A spiral starting inside the building pushes every part outwards in 1 cm steps past
+            all the goals: minutes for the pavilion from 0.2 m (found by fuzz/fuzz_scene_loader).
+            Refused when most goals reach beyond the base radius (a few outlying parts cost
+            little); absurd coordinates are ProblemChecks' to name. */
+        void checkSpiralOutsideBuilding(const Reader &in, const SupplyRule &supply, const Building &building)
+        {
+            double reach = 0.0;
+            std::size_t beyond = 0;
+            for (const Part &part : building.parts)
+            {
+                double r = 0.0;
+                for (const Eigen::Vector3d &corner : part.goalBox().corners())
+                    r = std::max(r, (corner.head<2>() - supply.spiral->centre).norm());
+                reach = std::max(reach, r);
+                beyond += r > supply.spiral->baseRadius ? 1 : 0;
+            }
+            if (2 * beyond > building.parts.size() && reach <= ProblemCheckOptions{}.maxCoordinate)
+            {
+                char why[240];
+                std::snprintf(why, sizeof why,
+                              "%.3g m starts inside the building: %zu of its %zu goals reach farther from the "
+                              "spiral's centre (up to %.3g m); give at least %.3g m (the supply lies around the "
+                              "building)",
+                              supply.spiral->baseRadius, beyond, building.parts.size(), reach,
+                              std::ceil(reach * 100.0) / 100.0);
+                in.fail(supply.baseRadiusMark, "supply.spiral.base_radius", why);
+            }
+        }
+
+        /** The parts' start poses by the supply rule: the file's spiral, else a generator's own
+            supply, else the starts the file gives (or `keep`). */
+        void applySupply(const Reader &in, const SupplyRule &supply, bool generated, bool dropped, Loaded &loaded)
+        {
+            Building &building = loaded.problem.building;
+            if (supply.spiral)
+            {
+                checkSpiralOutsideBuilding(in, supply, building);
+                layOutSupplySpiral(building, *supply.spiral);
+                loaded.supplyFromSpiral = true;
+            }
+            else if (generated && !supply.keep)
+            {
+                // The generator's own supply (the two-arm stack's table positions are fixed, the
+                // others a spiral), re-laid when parts were dropped so that the kept ones lie on
+                // the spiral's first turns.
+                loaded.supplyFromSpiral = loaded.generator != "two_arm_stack";
+                if (dropped && loaded.supplyFromSpiral)
+                {
+                    SupplySpiral spiral;
+                    spiral.upright = loaded.generator == "well";  // as makeWell() lays its segments
+                    layOutSupplySpiral(building, spiral);
+                }
+            }
         }
 
         /** The building: a generator name, or a mapping with a generator or inline parts. */
@@ -459,6 +507,262 @@ namespace stamp::tamp
             }
         }
 
+        /** A robot group's type: a robot model name (searched in --robot-path, then
+            resources/robots) or the path of a URDF file, relative to the scene file (a user's own
+            robot, its sidecar <stem>.robot.json beside it). */
+        struct RobotType
+        {
+            std::string written;   // as the file gives it
+            std::string urdfPath;  // the model file it names
+            bool byPath{false};    // given as a path rather than a model name
+            std::string stem() const { return std::filesystem::path(urdfPath).stem().string(); }
+        };
+
+        RobotType readRobotType(const Reader &in, const YAML::Node &group, const std::string &field,
+                                const SceneOverrides &overrides, const std::vector<std::string> &known)
+        {
+            if (!group["type"])
+                in.fail(group, field, "needs a type (one of " + joined(known) + ")");
+            RobotType type;
+            type.written = in.string(group["type"], Reader::sub(field, "type"));
+            const std::string &written = type.written;
+            type.byPath = written.size() > 5 && written.compare(written.size() - 5, 5, ".urdf") == 0;
+            if (type.byPath)
+            {
+                std::filesystem::path path(written);
+                if (path.is_relative())
+                    path = in.baseDir() / path;
+                type.urdfPath = path.lexically_normal().string();
+                std::error_code ec;
+                if (!std::filesystem::is_regular_file(type.urdfPath, ec))
+                    in.fail(group["type"], Reader::sub(field, "type"),
+                            "no URDF file '" + type.urdfPath + "' (a path is relative to the scene file's folder)");
+            }
+            else
+            {
+                type.urdfPath = findRobotType(written, overrides.robotPath);
+                if (type.urdfPath.empty())
+                    in.fail(group["type"], Reader::sub(field, "type"),
+                            "unknown robot type '" + written + "' (known: " + joined(known) +
+                                "); or give the path of a .urdf file");
+            }
+            return type;
+        }
+
+        /** How many robots group \a g has: its count, else the number of its poses, else one;
+            --robots sets it for the first group. */
+        long readRobotCount(const Reader &in, const YAML::Node &group, const std::string &field, std::size_t g,
+                            const SceneOverrides &overrides)
+        {
+            long count = 1;
+            if (group["count"])
+            {
+                count = in.integer(group["count"], Reader::sub(field, "count"));
+                if (count < 1)
+                    in.fail(group["count"], Reader::sub(field, "count"),
+                            std::to_string(count) + ": the number of robots must be >= 1");
+                if (count > 100)
+                    in.fail(group["count"], Reader::sub(field, "count"), "at most 100 robots per group");
+            }
+            else if (group["poses"] && group["poses"].IsSequence())
+                count = static_cast<long>(group["poses"].size());
+            if (g == 0 && overrides.robots)
+            {
+                if (*overrides.robots < 1)
+                    throw SceneError("--robots", 0, 0, "",
+                                     std::to_string(*overrides.robots) + ": the number of robots must be >= 1");
+                if (group["poses"])
+                    in.fail(group["poses"], Reader::sub(field, "poses"),
+                            "--robots cannot change the number of robots of a group with explicit poses "
+                            "(give it a ring layout)");
+                count = *overrides.robots;
+            }
+            return count;
+        }
+
+        /** The group's robot before placement: its model and end effector (end_effector, or the
+            model's default). */
+        RobotSetup readRobotPrototype(const Reader &in, const YAML::Node &group, const std::string &field,
+                                      const RobotType &type, const std::string &prefix)
+        {
+            RobotSetup prototype;
+            try
+            {
+                prototype = type.byPath || type.urdfPath != findRobotType(type.written)
+                                ? makeRobotFromFile(prefix, type.urdfPath)
+                                : makeRobot(prefix, type.written);
+            }
+            catch (const std::exception &e)
+            {
+                in.fail(group["type"], Reader::sub(field, "type"), std::string("cannot load the model: ") + e.what());
+            }
+            const scene::RobotModel &model = *prototype.model;
+            if (group["end_effector"])
+            {
+                prototype.endEffector = in.string(group["end_effector"], Reader::sub(field, "end_effector"));
+                if (!model.findEndEffector(prototype.endEffector))
+                {
+                    std::vector<std::string> names;
+                    for (const auto &ee : model.endEffectors())
+                        names.push_back(ee.name);
+                    in.fail(group["end_effector"], Reader::sub(field, "end_effector"),
+                            "model '" + type.written + "' has no end effector '" + prototype.endEffector +
+                                "' (it has: " + joined(names) + ")");
+                }
+            }
+            return prototype;
+        }
+
+        /** The group's initial configuration: the model's home with the joints `initial` names. */
+        Eigen::VectorXd readInitialConfiguration(const Reader &in, const YAML::Node &group, const std::string &field,
+                                                 const scene::RobotModel &model, const std::string &type)
+        {
+            Eigen::VectorXd q = model.home();
+            if (!group["initial"])
+                return q;
+            const YAML::Node initial = group["initial"];
+            const std::string fieldInitial = Reader::sub(field, "initial");
+            if (!initial.IsMap())
+                in.fail(initial, fieldInitial, "expected a mapping joint: position");
+            const std::vector<std::string> joints = model.variableNames();
+            for (auto it = initial.begin(); it != initial.end(); ++it)
+            {
+                const std::string joint = in.string(it->first, fieldInitial);
+                const int k = model.variableIndex(joint);
+                if (k < 0)
+                    in.fail(it->first.Mark(), Reader::sub(fieldInitial, joint),
+                            "model '" + type + "' has no joint '" + joint + "' (joints: " + joined(joints) + ")");
+                q[k] = in.number(it->second, Reader::sub(fieldInitial, joint));
+            }
+            return q;
+        }
+
+        /** The base pose (x, y, z, yaw) and name of one robot of a group. */
+        struct Placement
+        {
+            std::string name;
+            Eigen::Vector4d xyzYaw;
+            YAML::Mark mark;
+            std::string field;
+        };
+
+        /** ring: {radius, centre, start_angle, facing, min_spacing}: \a count robots evenly on a circle. */
+        std::vector<Placement> ringPlacements(const Reader &in, const YAML::Node &ring, const std::string &field,
+                                              long count, const std::string &prefix)
+        {
+            in.checkMap(ring, field, {"radius", "centre", "start_angle", "facing", "min_spacing"});
+            if (!ring["radius"])
+                in.fail(ring, field, "needs a radius (m)");
+            double radius = in.number(ring["radius"], Reader::sub(field, "radius"), 0.0, 100.0, "0 .. 100 m");
+            // Many robots on a small ring would stand shoulder to shoulder, a fence every trip
+            // between the supply and the building has to squeeze through: the ring grows until
+            // neighbours are min_spacing apart (chord length).
+            if (ring["min_spacing"] && count > 1)
+            {
+                const double spacing =
+                    in.number(ring["min_spacing"], Reader::sub(field, "min_spacing"), 0.0, 20.0, "0 .. 20 m");
+                radius = std::max(radius, spacing / (2.0 * std::sin(kPi / static_cast<double>(count))));
+            }
+            Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+            if (ring["centre"])
+                centre = in.vector(ring["centre"], Reader::sub(field, "centre"), 2);
+            const double start =
+                ring["start_angle"] ? in.number(ring["start_angle"], Reader::sub(field, "start_angle")) : 0.0;
+            std::string facing = "centre";
+            if (ring["facing"])
+            {
+                facing = in.string(ring["facing"], Reader::sub(field, "facing"));
+                if (facing != "centre" && facing != "outward" && facing != "tangent")
+                    in.fail(ring["facing"], Reader::sub(field, "facing"),
+                            "'" + facing + "': expected centre, outward or tangent");
+            }
+            std::vector<Placement> placements;
+            for (long i = 0; i < count; ++i)
+            {
+                const double angle = start + 2.0 * kPi * static_cast<double>(i) / static_cast<double>(count);
+                double yaw = angle + kPi;
+                if (facing == "outward")
+                    yaw = angle;
+                else if (facing == "tangent")
+                    yaw = angle + 0.5 * kPi;
+                yaw = std::remainder(yaw, 2.0 * kPi);
+                placements.push_back({prefix + std::to_string(i + 1),
+                                      Eigen::Vector4d(centre.x() + radius * std::cos(angle),
+                                                      centre.y() + radius * std::sin(angle), 0.0, yaw),
+                                      ring.Mark(), field});
+            }
+            return placements;
+        }
+
+        /** poses: [{name, x, y, z, yaw}, ...]: one per robot of the group. */
+        std::vector<Placement> listedPlacements(const Reader &in, const YAML::Node &group, const std::string &field,
+                                                long count, const std::string &prefix)
+        {
+            const YAML::Node poses = group["poses"];
+            const std::string fieldPoses = Reader::sub(field, "poses");
+            if (!poses.IsSequence() || poses.size() == 0)
+                in.fail(poses, fieldPoses, "expected a non-empty list of {name, x, y, z, yaw}");
+            if (static_cast<long>(poses.size()) != count)
+                in.fail(group["count"], Reader::sub(field, "count"),
+                        std::to_string(count) + " robots but " + std::to_string(poses.size()) + " poses");
+            std::vector<Placement> placements;
+            for (std::size_t i = 0; i < poses.size(); ++i)
+            {
+                const YAML::Node pose = poses[i];
+                const std::string fieldPose = Reader::index(fieldPoses, i);
+                in.checkMap(pose, fieldPose, {"name", "x", "y", "z", "yaw"});
+                Eigen::Vector4d xyzYaw = Eigen::Vector4d::Zero();
+                const char *keys[4] = {"x", "y", "z", "yaw"};
+                for (int k = 0; k < 4; ++k)
+                    if (pose[keys[k]])
+                        xyzYaw[k] = in.number(pose[keys[k]], Reader::sub(fieldPose, keys[k]));
+                const std::string name = pose["name"]
+                                             ? in.string(pose["name"], Reader::sub(fieldPose, "name"))
+                                             : (count == 1 && group["name"] ? prefix : prefix + std::to_string(i + 1));
+                placements.push_back({name, xyzYaw, pose.Mark(), fieldPose});
+            }
+            return placements;
+        }
+
+        /** One robot of a group at its placement: a planar base's joints carry the pose, any
+            other base is posed by X_world_base. */
+        RobotSetup placeRobot(const Reader &in, const YAML::Node &group, const std::string &field,
+                              const RobotSetup &prototype, const Eigen::VectorXd &q, const Placement &placement,
+                              const std::string &type)
+        {
+            const scene::RobotModel &model = *prototype.model;
+            RobotSetup robot = prototype;
+            robot.name = placement.name;
+            robot.q_initial = q;
+            if (scene::hasPlanarBase(model))
+            {
+                // The base joints carry the pose; the URDF root stays at the origin (lifted by z
+                // if given, e.g. a platform).
+                robot.X_world_base = Eigen::Isometry3d::Identity();
+                robot.X_world_base.translation().z() = placement.xyzYaw[2];
+                robot.q_initial[0] = placement.xyzYaw[0];
+                robot.q_initial[1] = placement.xyzYaw[1];
+                robot.q_initial[2] = placement.xyzYaw[3];
+                const Eigen::VectorXd &lower = model.lowerLimits(), &upper = model.upperLimits();
+                for (int k = 0; k < 3; ++k)
+                    if (robot.q_initial[k] < lower[k] || robot.q_initial[k] > upper[k])
+                        in.fail(placement.mark, placement.field,
+                                "robot '" + placement.name + "': base " +
+                                    model.variableNames()[static_cast<std::size_t>(k)] + " = " +
+                                    std::to_string(robot.q_initial[k]) + " is outside the joint limits [" +
+                                    std::to_string(lower[k]) + ", " + std::to_string(upper[k]) + "]");
+            }
+            else
+                robot.X_world_base =
+                    scene::poseFromXyzRpy(placement.xyzYaw.head<3>(), Eigen::Vector3d(0.0, 0.0, placement.xyzYaw[3]));
+            if (!model.withinLimits(robot.q_initial, 1e-9))
+                in.fail(group["initial"] ? group["initial"] : group,
+                        group["initial"] ? Reader::sub(field, "initial") : field,
+                        "the initial configuration is outside the joint limits of '" + type + "'");
+            return robot;
+        }
+
+        /** robots: a list of groups {type, count, name, end_effector, ring | poses, initial}. */
         void readRobots(const Reader &in, const YAML::Node &node, const SceneOverrides &overrides, Loaded &out)
         {
             if (!node.IsSequence() || node.size() == 0)
@@ -468,227 +772,32 @@ namespace stamp::tamp
             for (std::size_t g = 0; g < node.size(); ++g)
             {
                 const YAML::Node group = node[g];
-                const std::string f = Reader::index("robots", g);
-                in.checkMap(group, f, {"type", "count", "name", "end_effector", "ring", "poses", "initial"});
-                if (!group["type"])
-                    in.fail(group, f, "needs a type (one of " + joined(known) + ")");
-                const std::string type = in.string(group["type"], Reader::sub(f, "type"));
-                // A type is a robot model name (searched in --robot-path, then resources/robots)
-                // or the path of a URDF file, relative to the scene file (a user's own robot,
-                // its sidecar <stem>.robot.json beside it).
-                const bool byPath = type.size() > 5 && type.compare(type.size() - 5, 5, ".urdf") == 0;
-                std::string urdfPath;
-                if (byPath)
-                {
-                    std::filesystem::path p(type);
-                    if (p.is_relative())
-                        p = in.baseDir() / p;
-                    urdfPath = p.lexically_normal().string();
-                    std::error_code ec;
-                    if (!std::filesystem::is_regular_file(urdfPath, ec))
-                        in.fail(group["type"], Reader::sub(f, "type"),
-                                "no URDF file '" + urdfPath + "' (a path is relative to the scene file's folder)");
-                }
-                else
-                {
-                    urdfPath = findRobotType(type, overrides.robotPath);
-                    if (urdfPath.empty())
-                        in.fail(group["type"], Reader::sub(f, "type"),
-                                "unknown robot type '" + type + "' (known: " + joined(known) +
-                                    "); or give the path of a .urdf file");
-                }
-                const std::string typeName = std::filesystem::path(urdfPath).stem().string();
+                const std::string field = Reader::index("robots", g);
+                in.checkMap(group, field, {"type", "count", "name", "end_effector", "ring", "poses", "initial"});
+                const RobotType type = readRobotType(in, group, field, overrides, known);
                 if (group["ring"] && group["poses"])
-                    in.fail(group, f, "give either 'ring' or 'poses', not both");
+                    in.fail(group, field, "give either 'ring' or 'poses', not both");
                 if (!group["ring"] && !group["poses"])
-                    in.fail(group, f, "needs a layout: ring: {radius: ...} or poses: [{x: ..., y: ..., yaw: ...}]");
-                long count = 1;
-                if (group["count"])
-                {
-                    count = in.integer(group["count"], Reader::sub(f, "count"));
-                    if (count < 1)
-                        in.fail(group["count"], Reader::sub(f, "count"),
-                                std::to_string(count) + ": the number of robots must be >= 1");
-                    if (count > 100)
-                        in.fail(group["count"], Reader::sub(f, "count"), "at most 100 robots per group");
-                }
-                else if (group["poses"] && group["poses"].IsSequence())
-                    count = static_cast<long>(group["poses"].size());
-                if (g == 0 && overrides.robots)
-                {
-                    if (*overrides.robots < 1)
-                        throw SceneError("--robots", 0, 0, "",
-                                         std::to_string(*overrides.robots) + ": the number of robots must be >= 1");
-                    if (group["poses"])
-                        in.fail(group["poses"], Reader::sub(f, "poses"),
-                                "--robots cannot change the number of robots of a group with explicit poses "
-                                "(give it a ring layout)");
-                    count = *overrides.robots;
-                }
+                    in.fail(group, field, "needs a layout: ring: {radius: ...} or poses: [{x: ..., y: ..., yaw: ...}]");
+                const long count = readRobotCount(in, group, field, g, overrides);
                 const std::string prefix =
-                    group["name"] ? in.string(group["name"], Reader::sub(f, "name")) : defaultPrefix(typeName);
-
-                RobotSetup prototype;
-                try
+                    group["name"] ? in.string(group["name"], Reader::sub(field, "name")) : defaultPrefix(type.stem());
+                const RobotSetup prototype = readRobotPrototype(in, group, field, type, prefix);
+                const Eigen::VectorXd q = readInitialConfiguration(in, group, field, *prototype.model, type.written);
+                const std::vector<Placement> placements =
+                    group["ring"] ? ringPlacements(in, group["ring"], Reader::sub(field, "ring"), count, prefix)
+                                  : listedPlacements(in, group, field, count, prefix);
+                for (const Placement &placement : placements)
                 {
-                    prototype = byPath || urdfPath != findRobotType(type) ? makeRobotFromFile(prefix, urdfPath)
-                                                                          : makeRobot(prefix, type);
-                }
-                catch (const std::exception &e)
-                {
-                    in.fail(group["type"], Reader::sub(f, "type"), std::string("cannot load the model: ") + e.what());
-                }
-                const scene::RobotModel &model = *prototype.model;
-                if (group["end_effector"])
-                {
-                    prototype.endEffector = in.string(group["end_effector"], Reader::sub(f, "end_effector"));
-                    if (!model.findEndEffector(prototype.endEffector))
-                    {
-                        std::vector<std::string> names;
-                        for (const auto &ee : model.endEffectors())
-                            names.push_back(ee.name);
-                        in.fail(group["end_effector"], Reader::sub(f, "end_effector"),
-                                "model '" + type + "' has no end effector '" + prototype.endEffector +
-                                    "' (it has: " + joined(names) + ")");
-                    }
-                }
-                Eigen::VectorXd q = model.home();
-                if (group["initial"])
-                {
-                    const YAML::Node init = group["initial"];
-                    const std::string fi = Reader::sub(f, "initial");
-                    if (!init.IsMap())
-                        in.fail(init, fi, "expected a mapping joint: position");
-                    const std::vector<std::string> joints = model.variableNames();
-                    for (auto it = init.begin(); it != init.end(); ++it)
-                    {
-                        const std::string joint = in.string(it->first, fi);
-                        const int k = model.variableIndex(joint);
-                        if (k < 0)
-                            in.fail(
-                                it->first.Mark(), Reader::sub(fi, joint),
-                                "model '" + type + "' has no joint '" + joint + "' (joints: " + joined(joints) + ")");
-                        q[k] = in.number(it->second, Reader::sub(fi, joint));
-                    }
-                }
-                const bool planar = scene::hasPlanarBase(model);
-
-                // Base poses (x, y, z, yaw) and names of the group's robots.
-                struct Placement
-                {
-                    std::string name;
-                    Eigen::Vector4d xyzYaw;
-                    YAML::Mark mark;
-                    std::string field;
-                };
-                std::vector<Placement> placements;
-                if (group["ring"])
-                {
-                    const YAML::Node ring = group["ring"];
-                    const std::string fr = Reader::sub(f, "ring");
-                    in.checkMap(ring, fr, {"radius", "centre", "start_angle", "facing", "min_spacing"});
-                    if (!ring["radius"])
-                        in.fail(ring, fr, "needs a radius (m)");
-                    double radius = in.number(ring["radius"], Reader::sub(fr, "radius"), 0.0, 100.0, "0 .. 100 m");
-                    // Many robots on a small ring would stand shoulder to shoulder, a fence every
-                    // trip between the supply and the building has to squeeze through: the ring
-                    // grows until neighbours are min_spacing apart (chord length).
-                    if (ring["min_spacing"] && count > 1)
-                    {
-                        const double spacing =
-                            in.number(ring["min_spacing"], Reader::sub(fr, "min_spacing"), 0.0, 20.0, "0 .. 20 m");
-                        radius = std::max(radius, spacing / (2.0 * std::sin(kPi / static_cast<double>(count))));
-                    }
-                    Eigen::Vector2d centre = Eigen::Vector2d::Zero();
-                    if (ring["centre"])
-                        centre = in.vector(ring["centre"], Reader::sub(fr, "centre"), 2);
-                    const double start =
-                        ring["start_angle"] ? in.number(ring["start_angle"], Reader::sub(fr, "start_angle")) : 0.0;
-                    std::string facing = "centre";
-                    if (ring["facing"])
-                    {
-                        facing = in.string(ring["facing"], Reader::sub(fr, "facing"));
-                        if (facing != "centre" && facing != "outward" && facing != "tangent")
-                            in.fail(ring["facing"], Reader::sub(fr, "facing"),
-                                    "'" + facing + "': expected centre, outward or tangent");
-                    }
-                    for (long i = 0; i < count; ++i)
-                    {
-                        const double a = start + 2.0 * kPi * static_cast<double>(i) / static_cast<double>(count);
-                        double yaw = a + kPi;
-                        if (facing == "outward")
-                            yaw = a;
-                        else if (facing == "tangent")
-                            yaw = a + 0.5 * kPi;
-                        yaw = std::remainder(yaw, 2.0 * kPi);
-                        placements.push_back({prefix + std::to_string(i + 1),
-                                              Eigen::Vector4d(centre.x() + radius * std::cos(a),
-                                                              centre.y() + radius * std::sin(a), 0.0, yaw),
-                                              ring.Mark(), fr});
-                    }
-                }
-                else
-                {
-                    const YAML::Node poses = group["poses"];
-                    const std::string fp = Reader::sub(f, "poses");
-                    if (!poses.IsSequence() || poses.size() == 0)
-                        in.fail(poses, fp, "expected a non-empty list of {name, x, y, z, yaw}");
-                    if (static_cast<long>(poses.size()) != count)
-                        in.fail(group["count"], Reader::sub(f, "count"),
-                                std::to_string(count) + " robots but " + std::to_string(poses.size()) + " poses");
-                    for (std::size_t i = 0; i < poses.size(); ++i)
-                    {
-                        const YAML::Node p = poses[i];
-                        const std::string fi = Reader::index(fp, i);
-                        in.checkMap(p, fi, {"name", "x", "y", "z", "yaw"});
-                        Eigen::Vector4d v = Eigen::Vector4d::Zero();
-                        const char *keys[4] = {"x", "y", "z", "yaw"};
-                        for (int k = 0; k < 4; ++k)
-                            if (p[keys[k]])
-                                v[k] = in.number(p[keys[k]], Reader::sub(fi, keys[k]));
-                        const std::string name =
-                            p["name"] ? in.string(p["name"], Reader::sub(fi, "name"))
-                                      : (count == 1 && group["name"] ? prefix : prefix + std::to_string(i + 1));
-                        placements.push_back({name, v, p.Mark(), fi});
-                    }
-                }
-
-                for (const Placement &pl : placements)
-                {
-                    if (pl.name.empty() || pl.name.find('/') != std::string::npos)
-                        in.fail(pl.mark, pl.field, "robot name '" + pl.name + "' must be non-empty without '/'");
-                    auto [it, fresh] = nameOwner.emplace(pl.name, pl.field);
+                    if (placement.name.empty() || placement.name.find('/') != std::string::npos)
+                        in.fail(placement.mark, placement.field,
+                                "robot name '" + placement.name + "' must be non-empty without '/'");
+                    auto [it, fresh] = nameOwner.emplace(placement.name, placement.field);
                     if (!fresh)
-                        in.fail(pl.mark, pl.field, "robot name '" + pl.name + "' already used by " + it->second);
-                    RobotSetup robot = prototype;
-                    robot.name = pl.name;
-                    robot.q_initial = q;
-                    if (planar)
-                    {
-                        // The base joints carry the pose; the URDF root stays at the origin
-                        // (lifted by z if given, e.g. a platform).
-                        robot.X_world_base = Eigen::Isometry3d::Identity();
-                        robot.X_world_base.translation().z() = pl.xyzYaw[2];
-                        robot.q_initial[0] = pl.xyzYaw[0];
-                        robot.q_initial[1] = pl.xyzYaw[1];
-                        robot.q_initial[2] = pl.xyzYaw[3];
-                        const Eigen::VectorXd &lo = model.lowerLimits(), &hi = model.upperLimits();
-                        for (int k = 0; k < 3; ++k)
-                            if (robot.q_initial[k] < lo[k] || robot.q_initial[k] > hi[k])
-                                in.fail(pl.mark, pl.field,
-                                        "robot '" + pl.name + "': base " +
-                                            model.variableNames()[static_cast<std::size_t>(k)] + " = " +
-                                            std::to_string(robot.q_initial[k]) + " is outside the joint limits [" +
-                                            std::to_string(lo[k]) + ", " + std::to_string(hi[k]) + "]");
-                    }
-                    else
-                        robot.X_world_base = poseXyzRpy(pl.xyzYaw.head<3>(), Eigen::Vector3d(0.0, 0.0, pl.xyzYaw[3]));
-                    if (!model.withinLimits(robot.q_initial, 1e-9))
-                        in.fail(group["initial"] ? group["initial"] : group,
-                                group["initial"] ? Reader::sub(f, "initial") : f,
-                                "the initial configuration is outside the joint limits of '" + type + "'");
-                    out.problem.robots.push_back(robot);
-                    out.robotOrigins.push_back({pl.field, pl.mark});
+                        in.fail(placement.mark, placement.field,
+                                "robot name '" + placement.name + "' already used by " + it->second);
+                    out.problem.robots.push_back(placeRobot(in, group, field, prototype, q, placement, type.written));
+                    out.robotOrigins.push_back({placement.field, placement.mark});
                 }
             }
         }
@@ -722,12 +831,7 @@ namespace stamp::tamp
                     in.checkMap(shapes[k], fk, {"box", "cylinder", "sphere", "xyz", "rpy"});
                     scene::PlacedShape placed;
                     placed.shape = in.shape(shapes[k], fk, false);
-                    Eigen::Vector3d xyz = Eigen::Vector3d::Zero(), rpy = Eigen::Vector3d::Zero();
-                    if (shapes[k]["xyz"])
-                        xyz = in.vector(shapes[k]["xyz"], Reader::sub(fk, "xyz"), 3);
-                    if (shapes[k]["rpy"])
-                        rpy = in.vector(shapes[k]["rpy"], Reader::sub(fk, "rpy"), 3);
-                    placed.X_parent_shape = poseXyzRpy(xyz, rpy);
+                    placed.X_parent_shape = in.xyzRpy(shapes[k], fk);
                     body.shapes.push_back(placed);
                 }
                 out.problem.statics.push_back(body);
@@ -748,46 +852,47 @@ namespace stamp::tamp
         }
 
         /** What a check made after loading needs to name the file positions of robots and starts. */
-        SceneLocations locationsOf(const std::string &source, const Loaded &L)
+        SceneLocations locationsOf(const std::string &source, const Loaded &loaded)
         {
             SceneLocations where;
             where.file = source;
-            where.supply = positionOf(L.supplyMark, "supply");
-            for (const RobotOrigin &origin : L.robotOrigins)
+            where.supply = positionOf(loaded.supplyMark, "supply");
+            for (const RobotOrigin &origin : loaded.robotOrigins)
                 where.robotEntries.push_back(positionOf(origin.mark, origin.field));
-            for (std::size_t p = 0; p < L.problem.building.parts.size(); ++p)
+            for (std::size_t p = 0; p < loaded.problem.building.parts.size(); ++p)
                 where.partStarts.push_back(
-                    L.supplyFromSpiral ? where.supply
-                                       : positionOf(L.partMarks[p], "building.parts[" + std::to_string(p) + "].start"));
+                    loaded.supplyFromSpiral
+                        ? where.supply
+                        : positionOf(loaded.partMarks[p], "building.parts[" + std::to_string(p) + "].start"));
             return where;
         }
 
         /** The first issue of checkProblemGeometry(), at the line of the field it names. */
-        void checkGeometry(const Reader &in, const Loaded &L)
+        void checkGeometry(const Reader &in, const Loaded &loaded)
         {
-            const std::vector<ProblemIssue> issues = checkProblemGeometry(L.problem);
+            const std::vector<ProblemIssue> issues = checkProblemGeometry(loaded.problem);
             if (issues.empty())
                 return;
-            const ProblemIssue &i = issues.front();
-            YAML::Mark mark = L.supplyMark;
-            std::string field = i.field;
-            if (i.part >= 0)
+            const ProblemIssue &issue = issues.front();
+            YAML::Mark mark = loaded.supplyMark;
+            std::string field = issue.field;
+            if (issue.part >= 0)
             {
-                const std::size_t p = static_cast<std::size_t>(i.part);
-                mark = L.partMarks[p];
-                if (i.key == "start" && L.supplyFromSpiral)
+                const std::size_t p = static_cast<std::size_t>(issue.part);
+                mark = loaded.partMarks[p];
+                if (issue.key == "start" && loaded.supplyFromSpiral)
                 {
-                    mark = L.supplyMark;
+                    mark = loaded.supplyMark;
                     field = "supply";
                 }
-                else if (auto it = L.partKeyMarks[p].find(i.key); it != L.partKeyMarks[p].end())
+                else if (auto it = loaded.partKeyMarks[p].find(issue.key); it != loaded.partKeyMarks[p].end())
                     mark = it->second;
             }
-            else if (i.robot >= 0)
-                mark = L.robotOrigins[static_cast<std::size_t>(i.robot)].mark;
-            else if (i.statik >= 0)
-                mark = L.staticMarks[static_cast<std::size_t>(i.statik)];
-            in.fail(mark, field, i.reason);
+            else if (issue.robot >= 0)
+                mark = loaded.robotOrigins[static_cast<std::size_t>(issue.robot)].mark;
+            else if (issue.statik >= 0)
+                mark = loaded.staticMarks[static_cast<std::size_t>(issue.statik)];
+            in.fail(mark, field, issue.reason);
         }
 
         /** Rejects NUL bytes in any key or value (a "\0" escape): they would cut names short in C
@@ -845,88 +950,46 @@ namespace stamp::tamp
             if (root["format"] && in.integer(root["format"], "format") != 1)
                 in.fail(root["format"], "format", "unsupported scene format (this version reads format 1)");
 
-            Loaded L;
-            Problem &problem = L.problem;
+            Loaded loaded;
+            Problem &problem = loaded.problem;
             problem.name =
                 root["name"] ? in.string(root["name"], "name") : std::filesystem::path(source).stem().string();
             if (root["description"])
                 in.string(root["description"], "description");
             if (root["options"])
             {
-                const YAML::Node o = root["options"];
-                in.checkMap(o, "options", {"contact_skin", "ground"});
-                if (o["contact_skin"])
+                const YAML::Node options = root["options"];
+                in.checkMap(options, "options", {"contact_skin", "ground"});
+                if (options["contact_skin"])
                     problem.contactSkin =
-                        in.number(o["contact_skin"], "options.contact_skin", 0.0, 0.01, "0 .. 0.01 m");
-                if (o["ground"])
-                    problem.ground = in.boolean(o["ground"], "options.ground");
+                        in.number(options["contact_skin"], "options.contact_skin", 0.0, 0.01, "0 .. 0.01 m");
+                if (options["ground"])
+                    problem.ground = in.boolean(options["ground"], "options.ground");
             }
             if (!root["building"])
                 in.fail(root, "building", "missing (a generator name such as 'wall', or a mapping with parts)");
             bool generated = false, dropped = false;
-            readBuilding(in, root["building"], overrides, L, generated, dropped);
+            readBuilding(in, root["building"], overrides, loaded, generated, dropped);
 
             SupplyRule supply;
             if (root["supply"])
                 supply = readSupply(in, root["supply"]);
-            L.supplyMark = supply.mark;
-            if (supply.spiral)
-            {
-                // A spiral starting inside the building pushes every part outwards in 1 cm steps
-                // past all the goals: minutes for the pavilion from 0.2 m (found by
-                // fuzz/fuzz_scene_loader). Refused when most goals reach beyond the base radius
-                // (a few outlying parts cost little); absurd coordinates are ProblemChecks' to name.
-                double reach = 0.0;
-                std::size_t beyond = 0;
-                for (const Part &part : problem.building.parts)
-                {
-                    double r = 0.0;
-                    for (const Eigen::Vector3d &corner : part.goalBox().corners())
-                        r = std::max(r, (corner.head<2>() - supply.spiral->centre).norm());
-                    reach = std::max(reach, r);
-                    beyond += r > supply.spiral->baseRadius ? 1 : 0;
-                }
-                if (2 * beyond > problem.building.parts.size() && reach <= ProblemCheckOptions{}.maxCoordinate)
-                {
-                    char why[240];
-                    std::snprintf(why, sizeof why,
-                                  "%.3g m starts inside the building: %zu of its %zu goals reach farther from the "
-                                  "spiral's centre (up to %.3g m); give at least %.3g m (the supply lies around the "
-                                  "building)",
-                                  supply.spiral->baseRadius, beyond, problem.building.parts.size(), reach,
-                                  std::ceil(reach * 100.0) / 100.0);
-                    in.fail(supply.baseRadiusMark, "supply.spiral.base_radius", why);
-                }
-                layOutSupplySpiral(problem.building, *supply.spiral);
-                L.supplyFromSpiral = true;
-            }
-            else if (generated && !supply.keep)
-            {
-                // The generator's own supply (the two-arm stack's table positions are fixed, the
-                // others a spiral), re-laid when parts were dropped so that the kept ones lie on
-                // the spiral's first turns.
-                L.supplyFromSpiral = L.generator != "two_arm_stack";
-                if (dropped && L.supplyFromSpiral)
-                {
-                    SupplySpiral spiral;
-                    spiral.upright = L.generator == "well";  // as makeWell() lays its segments
-                    layOutSupplySpiral(problem.building, spiral);
-                }
-            }
-            if (L.supplyMark.is_null())
-                L.supplyMark = root["building"].Mark();
+            loaded.supplyMark = supply.mark;
+            applySupply(in, supply, generated, dropped, loaded);
+            if (loaded.supplyMark.is_null())
+                loaded.supplyMark = root["building"].Mark();
             for (std::size_t p = 0; p < problem.building.parts.size(); ++p)
                 if (!problem.building.parts[p].X_world_start.matrix().allFinite())
-                    in.fail(L.partMarks[p], "building.parts[" + std::to_string(p) + "].start",
+                    in.fail(loaded.partMarks[p], "building.parts[" + std::to_string(p) + "].start",
                             "missing: give a start pose or a supply spiral (supply: {spiral: {base_radius: ...}})");
 
             if (!root["robots"])
                 in.fail(root, "robots", "missing (a list of robot groups: type, count, ring or poses)");
-            readRobots(in, root["robots"], overrides, L);
+            readRobots(in, root["robots"], overrides, loaded);
             if (root["statics"])
-                readStatics(in, root["statics"], L);
+                readStatics(in, root["statics"], loaded);
 
-            checkGeometry(in, L);
+            checkGeometry(in, loaded);
             try
             {
                 problem.validate();
@@ -936,7 +999,7 @@ namespace stamp::tamp
                 throw SceneError(source, 0, 0, "", e.what());
             }
             if (locations)
-                *locations = locationsOf(source, L);
+                *locations = locationsOf(source, loaded);
             return problem;
         }
 

@@ -245,6 +245,734 @@ namespace stamp::tamp
             }
         };
 
+        // ---- 4. collisions ----------------------------------------------------------------------
+
+        /** Radius about the origin of its frame of a shape placed at X (a sphere holding it). */
+        double placedRadius(const scene::Shape &shape, const Eigen::Isometry3d &X)
+        {
+            using Type = scene::Shape::Type;
+            double r = 0.0;
+            switch (shape.type)
+            {
+                case Type::Box:
+                    r = 0.5 * shape.size.norm();
+                    break;
+                case Type::Cylinder:
+                    r = std::hypot(shape.radius, 0.5 * shape.length);
+                    break;
+                case Type::Sphere:
+                    r = shape.radius;
+                    break;
+                case Type::Capsule:
+                    r = shape.radius + 0.5 * shape.length;
+                    break;
+                case Type::Mesh:
+                    r = kInf;  // robot models are primitives; a mesh gets no bound
+                    break;
+            }
+            return X.translation().norm() + r;
+        }
+
+        /** How far any point of a robot's bodies (and of what it holds) can move while its
+            joints move: |dp| <= sum_j rho_j |dq_j| (rho_j: the farthest any geometry below
+            joint j can be from its axis, 1 for a prismatic joint), summed over the joints
+            above the body, with the joints' travel accumulated along the trajectory. */
+        struct MotionBound
+        {
+            Eigen::VectorXd rho;                       // per q index
+            std::vector<Eigen::VectorXd> travel;       // per trajectory point: cumulative |dq|
+            std::vector<std::vector<int>> linkJoints;  // per link: q indices of the joints above it (sorted)
+            std::vector<int> allJoints;                // every q index
+
+            /** Cumulative travel of every joint at time t (trajectories are linear between
+                points, so the travel is too). */
+            void travelAt(const scene::Trajectory &trajectory, double t, Eigen::VectorXd &out) const
+            {
+                const std::vector<double> &times = trajectory.times;
+                if (t <= times.front())
+                {
+                    out = travel.front();
+                    return;
+                }
+                if (t >= times.back())
+                {
+                    out = travel.back();
+                    return;
+                }
+                const std::size_t k =
+                    static_cast<std::size_t>(std::upper_bound(times.begin(), times.end(), t) - times.begin()) - 1;
+                const double s = (t - times[k]) / (times[k + 1] - times[k]);
+                out = travel[k] + s * (travel[k + 1] - travel[k]);
+            }
+        };
+
+        /** Per body of the sweep's world: short name for Violation, phrase for the message, and
+            what moves it (robot, link; a carried part is bound through its carrier's tool link). */
+        struct BodyInfo
+        {
+            std::string subject, text;
+            int robot{-1};
+            int link{-1};
+            int part{-1};
+        };
+
+        /** Designed contacts (see designedContacts) and the tools at the faces they grasp: the
+            only pairs that may overlap, by at most the problem's contact tolerance, and only
+            while near the poses where they touch by design. */
+        struct Contact
+        {
+            scene::BodyId a, b;
+            std::size_t part;
+            Eigen::Isometry3d X_world_part;  // where `part` touches b by design
+            int otherPart{-1};               // b is a part that must be at its goal too
+            int robot{-1};                   // a tool contact: robot and its grasps
+            std::vector<Eigen::Isometry3d> X_ee_part;
+            bool active{false};
+        };
+
+        /** A pair closer than the query margin at a checked time, with its effective distance
+            (signed distance + designed-contact tolerance - clearance, >= 0). */
+        using ClosePair = std::pair<scene::CollisionPair, double>;
+
+        /** Check 4: no two bodies (robot links, parts, ground, statics) overlap beyond their
+            tolerance at any time of the plan. One world of the true shapes; the sweep samples the
+            plan so that no point moves more than maxPointMotion between samples and certifies
+            every close pair clear between two checked times (conservative advancement). */
+        class CollisionSweep
+        {
+        public:
+            CollisionSweep(const Problem &problem, const Plan &plan, const ValidationOptions &options,
+                           std::vector<RobotEval> &robots, double endTime)
+              : problem_(problem)
+              , plan_(plan)
+              , options_(options)
+              , robots_(robots)
+              , parts_(problem.building.parts)
+              , endTime_(endTime)
+            {
+                addEnvironment();
+                addRobots();
+                addParts();
+                addContacts();
+            }
+
+            /** The sweep. At each checked time t (with the next one t'), the bodies that moved
+                since the last checked time or move before t' are queried with a margin of twice
+                the farthest any of them moves in [t, t']. A pair closer than that is measured:
+                overlapping beyond its tolerance it is a collision at t; otherwise the signed
+                distance can drop in [t, t'] by at most how far the two bodies move (D_a + D_b,
+                only the joints below their common link for links of one robot), and where that
+                could reach an overlap t' moves halfway closer, until each pair is certified clear
+                up to t' (conservative advancement) or moves less than kMinMotion. Nothing
+                between two checked times is stepped over. */
+            void run(Collector &out, double until, ValidationReport &report)
+            {
+                const std::vector<double> base = baseTimes(until);
+                const std::size_t robotCount = robots_.size();
+                lastQ_.resize(robotCount);
+                lastPose_.resize(parts_.size());
+                phaseCursor_.assign(parts_.size(), 0);
+                motion_.assign(robotCount, 0.0);
+
+                bool first = true;
+                std::size_t next = 1;  // index of the next base time
+                double t = base.front();
+                while (true)
+                {
+                    ++report.timesChecked;
+                    poseAt(t, first);
+                    updateContacts();
+
+                    // The interval ahead and what moves in it.
+                    const bool last = next >= base.size();
+                    double tNext = last ? t : base[next];
+                    double maxMotion = 0.0;
+                    for (std::size_t r = 0; r < robotCount; ++r)
+                    {
+                        motion_[r] = last ? 0.0 : robotMotion(r, t, tNext);
+                        maxMotion = std::max(maxMotion, motion_[r]);
+                    }
+                    const std::vector<scene::GroupId> query = first ? allGroups_ : movingGroups();
+                    first = false;
+                    std::vector<scene::CollisionPair> pairs;
+                    if (!query.empty())
+                    {
+                        ++report.collisionQueries;
+                        pairs = world_.collidingPairs(
+                            query, options_.clearance + (maxMotion > 0.0 ? 2.0 * maxMotion + kSlack : 0.0));
+                    }
+                    std::vector<ClosePair> close;
+                    if (!measurePairs(pairs, t, out, close))
+                        return;
+                    if (last)
+                        break;
+                    tNext = certifiedEnd(t, tNext, close);
+                    if (tNext >= base[next])
+                        ++next;
+                    t = tNext;
+                }
+            }
+
+        private:
+            static constexpr double kSlack = 1e-4;      // m, the narrow phase's distance accuracy
+            static constexpr double kMinMotion = 2e-5;  // m, motion below which a pair is not split further
+
+            // ---- the world ----
+
+            BodyInfo &named(scene::BodyId body, std::string subject, std::string text)
+            {
+                if (info_.size() <= body.value)
+                    info_.resize(body.value + 1);
+                info_[body.value].subject = std::move(subject);
+                info_[body.value].text = std::move(text);
+                return info_[body.value];
+            }
+
+            /** The environment: one group, so its bodies are never checked against each other. */
+            void addEnvironment()
+            {
+                staticGroup_ = world_.addGroup("static", scene::BodyKind::Static);
+                if (problem_.ground)
+                {
+                    scene::PlacedShape slab;
+                    slab.shape = scene::Shape::box(Eigen::Vector3d(100.0, 100.0, 0.1));
+                    Eigen::Isometry3d X_world_slab = Eigen::Isometry3d::Identity();
+                    X_world_slab.translation().z() = -0.05;
+                    ground_ = world_.addBody(staticGroup_, "ground", {slab}, X_world_slab);
+                    named(ground_, "ground", "the ground");
+                }
+                for (const StaticBody &body : problem_.statics)
+                {
+                    const scene::BodyId id = world_.addBody(staticGroup_, body.name, body.shapes, body.X_world_body);
+                    named(id, body.name, "static body " + quoted(body.name));
+                    staticBodies_.push_back(id);
+                }
+                allGroups_.push_back(staticGroup_);
+            }
+
+            /** Robots: one group each, self-collision pairs from the model. */
+            void addRobots()
+            {
+                toolBodies_.resize(robots_.size());
+                travelA_.resize(robots_.size());
+                travelB_.resize(robots_.size());
+                for (std::size_t r = 0; r < robots_.size(); ++r)
+                {
+                    RobotEval &eval = robots_[r];
+                    const RobotSetup &setup = *eval.setup;
+                    instances_.push_back(
+                        std::make_unique<scene::RobotInstance>(setup.name, setup.model, setup.X_world_base));
+                    scene::RobotCollisionOptions groupOptions;
+                    groupOptions.groupName = "robot:" + setup.name;
+                    robotGroups_.push_back(
+                        std::make_unique<scene::RobotCollisionGroup>(world_, *instances_.back(), groupOptions));
+                    const scene::RobotCollisionGroup &group = *robotGroups_.back();
+                    allGroups_.push_back(group.group());
+                    const auto &links = setup.model->links();
+                    for (std::size_t l = 0; l < links.size(); ++l)
+                        if (group.linkBody(static_cast<int>(l)).valid())
+                        {
+                            BodyInfo &body = named(group.linkBody(static_cast<int>(l)),
+                                                   scene::qualifiedName(setup.name, links[l].name),
+                                                   "robot " + quoted(setup.name) + " link " + quoted(links[l].name));
+                            body.robot = static_cast<int>(r);
+                            body.link = static_cast<int>(l);
+                        }
+                    toolBodies_[r] = group.linkBody(eval.endEffector->link);
+                    bounds_.push_back(makeMotionBound(r));
+                    // Wheels, a base or a mast foot stand on the ground: decided once, at the start.
+                    if (ground_.valid())
+                    {
+                        group.update(world_, *eval.kinematics, setup.initialConfiguration());
+                        for (scene::BodyId body : world_.groupBodies(group.group()))
+                            if (PairProbe(world_, body, ground_)
+                                    .collides(Eigen::Vector3d::Zero(), options_.groundContactDistance))
+                                world_.setAllowedContact(body, ground_);
+                    }
+                }
+            }
+
+            /** Per link of a robot: the radius about the link frame of its collision shapes (and,
+                for the tool link, of every part the robot holds in the plan); -1 without any. */
+            std::vector<double> linkRadii(std::size_t robot) const
+            {
+                const RobotEval &eval = robots_[robot];
+                const std::vector<scene::Link> &links = eval.setup->model->links();
+                const scene::EndEffector &ee = *eval.endEffector;
+                // What the robot ever holds, seen from its tool: the grasp offset plus the part.
+                double held = 0.0;
+                for (std::size_t p = 0; p < plan_.partPhases.size(); ++p)
+                    for (const PartPhase &phase : plan_.partPhases[p])
+                        if (phase.mode == PartPhase::Mode::Carried && phase.robot == robot)
+                            held = std::max(held, placedRadius(parts_[p].shape, phase.X_ee_part));
+                std::vector<double> linkRadius(links.size(), -1.0);
+                for (std::size_t l = 0; l < links.size(); ++l)
+                    for (const scene::PlacedShape &shape : links[l].collision)
+                        linkRadius[l] = std::max(linkRadius[l], placedRadius(shape.shape, shape.X_parent_shape));
+                if (ee.link >= 0 && held > 0.0)
+                    linkRadius[static_cast<std::size_t>(ee.link)] = std::max(
+                        linkRadius[static_cast<std::size_t>(ee.link)], ee.X_link_tool.translation().norm() + held);
+                return linkRadius;
+            }
+
+            MotionBound makeMotionBound(std::size_t robot) const
+            {
+                const RobotEval &eval = robots_[robot];
+                const scene::RobotModel &model = *eval.setup->model;
+                const std::vector<scene::Joint> &joints = model.joints();
+                const std::vector<scene::Link> &links = model.links();
+                const std::vector<double> linkRadius = linkRadii(robot);
+
+                MotionBound bound;
+                bound.rho = Eigen::VectorXd::Zero(model.dof());
+                bound.linkJoints.assign(links.size(), {});
+                std::vector<double> distance(links.size());
+                for (std::size_t j = 0; j < joints.size(); ++j)
+                {
+                    const scene::Joint &joint = joints[j];
+                    if (!joint.isActive())
+                        continue;
+                    bound.allJoints.push_back(joint.index);
+                    // Joints are in topological order: the subtree of j comes after it. Link
+                    // origins below it are at most this far from its origin (which is on its axis).
+                    std::fill(distance.begin(), distance.end(), -1.0);
+                    distance[static_cast<std::size_t>(joint.childLink)] = 0.0;
+                    for (std::size_t k = j + 1; k < joints.size(); ++k)
+                    {
+                        const scene::Joint &below = joints[k];
+                        const double parent = distance[static_cast<std::size_t>(below.parentLink)];
+                        if (parent < 0.0)
+                            continue;
+                        const double travel = below.type == scene::JointType::Prismatic
+                                                  ? std::max(std::abs(below.lower), std::abs(below.upper))
+                                                  : 0.0;
+                        distance[static_cast<std::size_t>(below.childLink)] =
+                            parent + below.X_parent_joint.translation().norm() + travel;
+                    }
+                    double reach = 0.0;
+                    for (std::size_t l = 0; l < links.size(); ++l)
+                        if (distance[l] >= 0.0)
+                        {
+                            bound.linkJoints[l].push_back(joint.index);
+                            if (linkRadius[l] >= 0.0)
+                                reach = std::max(reach, distance[l] + linkRadius[l]);
+                        }
+                    bound.rho[joint.index] = joint.type == scene::JointType::Prismatic ? 1.0 : reach;
+                }
+                for (std::vector<int> &above : bound.linkJoints)
+                    std::sort(above.begin(), above.end());  // for set_symmetric_difference (pairMotion)
+                const scene::Trajectory &trajectory = *eval.trajectory;
+                bound.travel.resize(trajectory.positions.size());
+                bound.travel[0] = Eigen::VectorXd::Zero(model.dof());
+                for (std::size_t k = 1; k < trajectory.positions.size(); ++k)
+                    bound.travel[k] =
+                        bound.travel[k - 1] + (trajectory.positions[k] - trajectory.positions[k - 1]).cwiseAbs();
+                return bound;
+            }
+
+            /** Parts: one group each (parts are checked against each other), in their true
+                shapes (tracker issue 29: shrinking hides overlaps, deepest at edges and corners). */
+            void addParts()
+            {
+                for (std::size_t p = 0; p < parts_.size(); ++p)
+                {
+                    const Part &part = parts_[p];
+                    const scene::GroupId group = world_.addGroup("part:" + part.name, scene::BodyKind::Part);
+                    scene::PlacedShape shape;
+                    shape.shape = part.shape;
+                    const scene::BodyId body = world_.addBody(group, part.name, {shape}, part.X_world_start);
+                    named(body, part.name, "part " + quoted(part.name)).part = static_cast<int>(p);
+                    partBodies_.push_back(body);
+                    partGroups_.push_back(group);
+                    allGroups_.push_back(group);
+                }
+                partPose_.resize(parts_.size());
+                carrierAt_.assign(parts_.size(), -1);
+            }
+
+            /** The designed contacts of the problem, then one contact per robot and part it
+                carries, with every grasp it holds the part by. */
+            void addContacts()
+            {
+                for (const DesignedContact &designed : designedContacts(problem_))
+                {
+                    Contact c;
+                    c.part = designed.part;
+                    c.a = partBodies_[designed.part];
+                    c.X_world_part = designed.where == DesignedContact::Where::Start
+                                         ? parts_[designed.part].X_world_start
+                                         : parts_[designed.part].X_world_goal;
+                    if (designed.otherPart >= 0)
+                    {
+                        c.b = partBodies_[static_cast<std::size_t>(designed.otherPart)];
+                        c.otherPart = designed.otherPart;
+                    }
+                    else
+                        c.b = designed.staticBody >= 0 ? staticBodies_[static_cast<std::size_t>(designed.staticBody)]
+                                                       : ground_;
+                    if (c.b.valid())
+                        contacts_.push_back(c);
+                }
+                for (std::size_t p = 0; p < parts_.size(); ++p)
+                    for (const PartPhase &phase : plan_.partPhases[p])
+                    {
+                        if (phase.mode != PartPhase::Mode::Carried || !toolBodies_[phase.robot].valid())
+                            continue;
+                        auto it = std::find_if(contacts_.begin(), contacts_.end(), [&](const Contact &c) {
+                            return c.robot == static_cast<int>(phase.robot) && c.part == p;
+                        });
+                        if (it == contacts_.end())
+                        {
+                            Contact c;
+                            c.a = partBodies_[p];
+                            c.b = toolBodies_[phase.robot];
+                            c.part = p;
+                            c.robot = static_cast<int>(phase.robot);
+                            it = contacts_.insert(contacts_.end(), c);
+                        }
+                        it->X_ee_part.push_back(phase.X_ee_part);
+                    }
+            }
+
+            // ---- the sweep's times ----
+
+            /** The base times of the sweep: every multiple of timeStep, every trajectory point and
+                every phase start up to the end (or \a until). */
+            std::vector<double> sampleTimes(double until) const
+            {
+                const double end = std::min(endTime_, until);
+                std::vector<double> times;
+                const double step = options_.timeStep;
+                const auto steps = static_cast<std::size_t>(std::floor(end / step + 1e-9));
+                times.reserve(steps + 2);
+                for (std::size_t k = 0; k <= steps; ++k)
+                    times.push_back(std::min(end, static_cast<double>(k) * step));
+                times.push_back(end);
+                const auto add = [&](double t) {
+                    if (t >= 0.0 && t <= end)
+                        times.push_back(t);
+                };
+                for (const scene::Trajectory &trajectory : plan_.robotTrajectories)
+                    for (double t : trajectory.times)
+                        add(t);
+                for (const std::vector<PartPhase> &phases : plan_.partPhases)
+                    for (const PartPhase &phase : phases)
+                        add(phase.start);
+                std::sort(times.begin(), times.end());
+                times.erase(std::unique(times.begin(), times.end(), [](double a, double b) { return b - a <= 1e-12; }),
+                            times.end());
+                return times;
+            }
+
+            /** The sample times, split so that no point of any robot moves more than
+                maxPointMotion between two of them. */
+            std::vector<double> baseTimes(double until)
+            {
+                const std::vector<double> samples = sampleTimes(until);
+                std::vector<double> split;
+                split.reserve(samples.size());
+                for (std::size_t k = 0; k + 1 < samples.size(); ++k)
+                {
+                    double motion = 0.0;
+                    for (std::size_t r = 0; r < robots_.size(); ++r)
+                        motion = std::max(motion, robotMotion(r, samples[k], samples[k + 1]));
+                    const double pieces = std::min(1e6, std::ceil(motion / options_.maxPointMotion));
+                    split.push_back(samples[k]);
+                    for (double i = 1; i < pieces; ++i)
+                        split.push_back(samples[k] + (samples[k + 1] - samples[k]) * i / pieces);
+                }
+                split.push_back(samples.back());
+                return split;
+            }
+
+            /** The farthest any point of robot r moves over [t0, t1]; leaves its travel at t0 and
+                t1 in travelA_ / travelB_. */
+            double robotMotion(std::size_t r, double t0, double t1)
+            {
+                bounds_[r].travelAt(*robots_[r].trajectory, t0, travelA_[r]);
+                bounds_[r].travelAt(*robots_[r].trajectory, t1, travelB_[r]);
+                return bounds_[r].rho.dot(travelB_[r] - travelA_[r]);
+            }
+
+            // ---- the state at a checked time ----
+
+            /** Poses every robot and part at t (all of them when \a force) and notes in changed_
+                what moved since the last checked time. */
+            void poseAt(double t, bool force)
+            {
+                const std::size_t robotCount = robots_.size();
+                changed_.assign(robotCount + parts_.size(), 0);
+                for (std::size_t r = 0; r < robotCount; ++r)
+                {
+                    scene::interpolate(*robots_[r].trajectory, t, q_);
+                    if (!force && q_ == lastQ_[r])
+                        continue;
+                    lastQ_[r] = q_;
+                    robotGroups_[r]->update(world_, *robots_[r].kinematics, q_);
+                    changed_[r] = 1;
+                }
+                for (std::size_t p = 0; p < parts_.size(); ++p)
+                {
+                    const std::vector<PartPhase> &phases = plan_.partPhases[p];
+                    std::size_t &k = phaseCursor_[p];
+                    while (k + 1 < phases.size() && phases[k + 1].start <= t)
+                        ++k;
+                    const PartPhase &phase = phases[k];
+                    setCarrier(p, phase.mode == PartPhase::Mode::Carried ? static_cast<int>(phase.robot) : -1);
+                    // Carried parts follow the tool of their carrier's last update (at t).
+                    const Eigen::Isometry3d pose =
+                        phase.mode == PartPhase::Mode::Resting
+                            ? phase.X_world_part
+                            : robots_[phase.robot].kinematics->toolPose(*robots_[phase.robot].endEffector) *
+                                  phase.X_ee_part;
+                    partPose_[p] = pose;
+                    if (!force && pose.matrix() == lastPose_[p].matrix())
+                        continue;
+                    lastPose_[p] = pose;
+                    world_.setBodyPose(partBodies_[p], pose);
+                    changed_[robotCount + p] = 1;
+                }
+            }
+
+            /** A robot's tool and the part it holds: allowed while it holds it. */
+            void setCarrier(std::size_t p, int carrier)
+            {
+                if (carrierAt_[p] == carrier)
+                    return;
+                if (carrierAt_[p] >= 0 && toolBodies_[static_cast<std::size_t>(carrierAt_[p])].valid())
+                    world_.setAllowedContact(toolBodies_[static_cast<std::size_t>(carrierAt_[p])], partBodies_[p],
+                                             false);
+                if (carrier >= 0 && toolBodies_[static_cast<std::size_t>(carrier)].valid())
+                    world_.setAllowedContact(toolBodies_[static_cast<std::size_t>(carrier)], partBodies_[p], true);
+                carrierAt_[p] = carrier;
+            }
+
+            bool near(const Eigen::Isometry3d &a, const Eigen::Isometry3d &b) const
+            {
+                return (a.translation() - b.translation()).norm() <= problem_.designedContactReach &&
+                       angleBetween(a, b) <= problem_.designedContactAngle;
+            }
+
+            /** A tool on the face it grasps: turned as in the grasp and within reach of the
+                grasp's plane along its approach axis (anywhere across the face: a tool comes
+                down onto a face, or slides off it, not only at the grasp point). */
+            bool onGraspedFace(const Eigen::Isometry3d &X_part_tool, const Eigen::Isometry3d &grasp) const
+            {
+                const Eigen::Vector3d approach = grasp.linear().col(2);
+                return std::abs((X_part_tool.translation() - grasp.translation()).dot(approach)) <=
+                           problem_.designedContactReach &&
+                       angleBetween(X_part_tool, grasp) <= problem_.designedContactAngle;
+            }
+
+            /** A contact is active (has the tolerance) while near a pose where it touches by design. */
+            bool isActive(const Contact &c) const
+            {
+                if (c.robot < 0)
+                    return near(partPose_[c.part], c.X_world_part) &&
+                           (c.otherPart < 0 || near(partPose_[static_cast<std::size_t>(c.otherPart)],
+                                                    parts_[static_cast<std::size_t>(c.otherPart)].X_world_goal));
+                // A tool at the part it grasps: while it holds it the contact is allowed outright
+                // (the grasp check judges it); before a pick and after a release only with the
+                // tolerance, near one of its grasps.
+                bool active = false;
+                if (carrierAt_[c.part] != c.robot)
+                {
+                    const RobotEval &robot = robots_[static_cast<std::size_t>(c.robot)];
+                    const Eigen::Isometry3d X_world_tool = robot.kinematics->toolPose(*robot.endEffector);
+                    const Eigen::Isometry3d X_part_tool = partPose_[c.part].inverse() * X_world_tool;
+                    for (const Eigen::Isometry3d &grasp : c.X_ee_part)
+                        active = active || onGraspedFace(X_part_tool, grasp.inverse());
+                }
+                return active;
+            }
+
+            void updateContacts()
+            {
+                for (Contact &c : contacts_)
+                    c.active = isActive(c);
+                // One body pair may have several designed contacts (a part on the ground at its
+                // start and at its goal): it has the tolerance while any of them is near.
+                for (Contact &c : contacts_)
+                    pairActive_[{c.a.value, c.b.value}] = 0;
+                for (Contact &c : contacts_)
+                    pairActive_[{c.a.value, c.b.value}] |= c.active ? 1 : 0;
+                for (auto &[pair, active] : pairActive_)
+                {
+                    const scene::BodyId a{pair.first}, b{pair.second};
+                    const bool was = world_.contactTolerance(a, b) > 0.0;
+                    if (was != (active != 0))
+                        world_.setContactTolerance(a, b, active ? problem_.contactTolerance : 0.0);
+                }
+            }
+
+            /** The groups to query after the first checked time: what moved since the last one
+                or moves in the interval ahead (motion_). */
+            std::vector<scene::GroupId> movingGroups() const
+            {
+                const std::size_t robotCount = robots_.size();
+                std::vector<scene::GroupId> query;
+                for (std::size_t r = 0; r < robotCount; ++r)
+                    if (changed_[r] || motion_[r] > 0.0)
+                        query.push_back(robotGroups_[r]->group());
+                for (std::size_t p = 0; p < parts_.size(); ++p)
+                    if (changed_[robotCount + p] ||
+                        (carrierAt_[p] >= 0 && motion_[static_cast<std::size_t>(carrierAt_[p])] > 0.0))
+                        query.push_back(partGroups_[p]);
+                return query;
+            }
+
+            // ---- collisions now, certification ahead ----
+
+            /** Effective distances at t: each pair overlapping beyond its tolerance is a collision
+                (reported once per pair), the rest go to \a close. False when the collector is
+                full. */
+            bool measurePairs(const std::vector<scene::CollisionPair> &pairs, double t, Collector &out,
+                              std::vector<ClosePair> &close)
+            {
+                for (const scene::CollisionPair &pair : pairs)
+                {
+                    const scene::DistanceResult d = world_.distance(pair.a, pair.b);
+                    const double tolerance = world_.contactTolerance(pair.a, pair.b);
+                    const double effective = d.distance + tolerance - options_.clearance;
+                    if (effective >= 0.0)
+                    {
+                        close.emplace_back(pair, effective);
+                        continue;
+                    }
+                    const std::uint32_t a = std::min(pair.a.value, pair.b.value);
+                    const std::uint32_t b = std::max(pair.a.value, pair.b.value);
+                    if (!reportedPairs_.insert({a, b}).second)
+                        continue;
+                    const double depth = -d.distance;
+                    out.add(Kind::Collision, t, info_[pair.a.value].subject, info_[pair.b.value].subject, depth,
+                            tolerance,
+                            "collision between " + info_[pair.a.value].text + " and " + info_[pair.b.value].text +
+                                (depth >= 0.0 ? " (depth " + fmt(depth, 5) + " m"
+                                              : " (apart by " + fmt(-depth, 5) + " m, less than the clearance " +
+                                                    fmt(options_.clearance, 5) + " m") +
+                                (tolerance > 0.0 ? ", designed contact tolerance " + fmt(tolerance, 4) + " m"
+                                                 : std::string()) +
+                                ")");
+                    if (out.list().size() >= out.cap())
+                        return false;
+                }
+                return true;
+            }
+
+            /** Motion of the given joints of robot r over the interval travelA_ / travelB_ hold. */
+            double jointsMotion(std::size_t r, const std::vector<int> &indices) const
+            {
+                double m = 0.0;
+                for (int j : indices)
+                    m += bounds_[r].rho[j] * (travelB_[r][j] - travelA_[r][j]);
+                return m;
+            }
+
+            /** The link that moves a body and (in \a robot) its robot; -1 for what no robot moves. */
+            int linkOfBody(const BodyInfo &body, int &robot) const
+            {
+                robot = body.robot;
+                if (body.part >= 0)
+                {
+                    robot = carrierAt_[static_cast<std::size_t>(body.part)];
+                    return robot >= 0 ? robots_[static_cast<std::size_t>(robot)].endEffector->link : -1;
+                }
+                return body.link;
+            }
+
+            /** How far bodies a and b can move relative to each other over the interval. */
+            double pairMotion(scene::BodyId a, scene::BodyId b) const
+            {
+                int robotA = -1, robotB = -1;
+                const int linkA = linkOfBody(info_[a.value], robotA);
+                const int linkB = linkOfBody(info_[b.value], robotB);
+                if (robotA >= 0 && robotA == robotB)
+                {
+                    // Links of one robot: only the joints above one and not the other move them
+                    // relative to each other.
+                    const MotionBound &bound = bounds_[static_cast<std::size_t>(robotA)];
+                    const std::vector<int> &aboveA = bound.linkJoints[static_cast<std::size_t>(linkA)];
+                    const std::vector<int> &aboveB = bound.linkJoints[static_cast<std::size_t>(linkB)];
+                    std::vector<int> only;
+                    std::set_symmetric_difference(aboveA.begin(), aboveA.end(), aboveB.begin(), aboveB.end(),
+                                                  std::back_inserter(only));
+                    return jointsMotion(static_cast<std::size_t>(robotA), only);
+                }
+                double m = 0.0;
+                if (robotA >= 0)
+                    m += jointsMotion(
+                        static_cast<std::size_t>(robotA),
+                        bounds_[static_cast<std::size_t>(robotA)].linkJoints[static_cast<std::size_t>(linkA)]);
+                if (robotB >= 0)
+                    m += jointsMotion(
+                        static_cast<std::size_t>(robotB),
+                        bounds_[static_cast<std::size_t>(robotB)].linkJoints[static_cast<std::size_t>(linkB)]);
+                return m;
+            }
+
+            /** The end of the interval from t: \a tNext halved until every close pair is
+                certified clear over it. */
+            double certifiedEnd(double t, double tNext, const std::vector<ClosePair> &close)
+            {
+                while (!close.empty())
+                {
+                    for (std::size_t r = 0; r < robots_.size(); ++r)
+                    {
+                        bounds_[r].travelAt(*robots_[r].trajectory, t, travelA_[r]);
+                        bounds_[r].travelAt(*robots_[r].trajectory, tNext, travelB_[r]);
+                    }
+                    bool certified = true;
+                    for (const auto &[pair, effective] : close)
+                    {
+                        const double m = pairMotion(pair.a, pair.b);
+                        if (m > kMinMotion && effective - kSlack < m)
+                        {
+                            certified = false;
+                            break;
+                        }
+                    }
+                    if (certified || tNext - t < 1e-9)
+                        break;
+                    tNext = t + 0.5 * (tNext - t);
+                }
+                return tNext;
+            }
+
+            const Problem &problem_;
+            const Plan &plan_;
+            const ValidationOptions &options_;
+            std::vector<RobotEval> &robots_;
+            const std::vector<Part> &parts_;
+            double endTime_;
+
+            scene::CollisionWorld world_;
+            std::vector<BodyInfo> info_;  // per body id
+            scene::GroupId staticGroup_;
+            scene::BodyId ground_;
+            std::vector<scene::BodyId> staticBodies_;
+            std::vector<std::unique_ptr<scene::RobotInstance>> instances_;
+            std::vector<std::unique_ptr<scene::RobotCollisionGroup>> robotGroups_;
+            std::vector<scene::GroupId> allGroups_;
+            std::vector<scene::BodyId> toolBodies_;  // per robot
+            std::vector<MotionBound> bounds_;        // per robot
+            std::vector<scene::BodyId> partBodies_;
+            std::vector<scene::GroupId> partGroups_;
+            std::vector<Contact> contacts_;
+            std::map<std::pair<std::uint32_t, std::uint32_t>, char> pairActive_;
+
+            // The state of the sweep.
+            std::vector<Eigen::Isometry3d> partPose_;  // per part, at the checked time
+            std::vector<int> carrierAt_;               // per part: its carrier or -1
+            std::vector<Eigen::VectorXd> travelA_, travelB_;
+            std::vector<Eigen::VectorXd> lastQ_;
+            std::vector<Eigen::Isometry3d> lastPose_;
+            std::vector<std::size_t> phaseCursor_;
+            std::vector<char> changed_;   // robots, then parts: moved since the last checked time
+            std::vector<double> motion_;  // per robot, over the interval ahead
+            Eigen::VectorXd q_;
+            std::set<std::pair<std::uint32_t, std::uint32_t>> reportedPairs_;
+        };
+
         class Validator
         {
         public:
@@ -789,603 +1517,9 @@ namespace stamp::tamp
 
             // ---- 4. collisions ------------------------------------------------------------------
 
-            /** The base times of the sweep: every multiple of timeStep, every trajectory point and
-                every phase start up to the end (or \a until). */
-            std::vector<double> sampleTimes(double until) const
-            {
-                const double end = std::min(endTime_, until);
-                std::vector<double> times;
-                const double step = options_.timeStep;
-                const auto steps = static_cast<std::size_t>(std::floor(end / step + 1e-9));
-                times.reserve(steps + 2);
-                for (std::size_t k = 0; k <= steps; ++k)
-                    times.push_back(std::min(end, static_cast<double>(k) * step));
-                times.push_back(end);
-                const auto add = [&](double t) {
-                    if (t >= 0.0 && t <= end)
-                        times.push_back(t);
-                };
-                for (const scene::Trajectory &trajectory : plan_.robotTrajectories)
-                    for (double t : trajectory.times)
-                        add(t);
-                for (const std::vector<PartPhase> &phases : plan_.partPhases)
-                    for (const PartPhase &phase : phases)
-                        add(phase.start);
-                std::sort(times.begin(), times.end());
-                times.erase(std::unique(times.begin(), times.end(), [](double a, double b) { return b - a <= 1e-12; }),
-                            times.end());
-                return times;
-            }
-
-            /** How far any point of a robot's bodies (and of what it holds) can move while its
-                joints move: |dp| <= sum_j rho_j |dq_j| (rho_j: the farthest any geometry below
-                joint j can be from its axis, 1 for a prismatic joint), summed over the joints
-                above the body, with the joints' travel accumulated along the trajectory. */
-            struct MotionBound
-            {
-                Eigen::VectorXd rho;                       // per q index
-                std::vector<Eigen::VectorXd> travel;       // per trajectory point: cumulative |dq|
-                std::vector<std::vector<int>> linkJoints;  // per link: q indices of the joints above it
-                std::vector<int> allJoints;                // every q index
-
-                /** Cumulative travel of every joint at time t (trajectories are linear between
-                    points, so the travel is too). */
-                void travelAt(const scene::Trajectory &trajectory, double t, Eigen::VectorXd &out) const
-                {
-                    const std::vector<double> &times = trajectory.times;
-                    if (t <= times.front())
-                    {
-                        out = travel.front();
-                        return;
-                    }
-                    if (t >= times.back())
-                    {
-                        out = travel.back();
-                        return;
-                    }
-                    const std::size_t k =
-                        static_cast<std::size_t>(std::upper_bound(times.begin(), times.end(), t) - times.begin()) - 1;
-                    const double s = (t - times[k]) / (times[k + 1] - times[k]);
-                    out = travel[k] + s * (travel[k + 1] - travel[k]);
-                }
-            };
-
-            /** Radius about the origin of its frame of a shape placed at X (a sphere holding it). */
-            static double placedRadius(const scene::Shape &shape, const Eigen::Isometry3d &X)
-            {
-                using Type = scene::Shape::Type;
-                double r = 0.0;
-                switch (shape.type)
-                {
-                    case Type::Box:
-                        r = 0.5 * shape.size.norm();
-                        break;
-                    case Type::Cylinder:
-                        r = std::hypot(shape.radius, 0.5 * shape.length);
-                        break;
-                    case Type::Sphere:
-                        r = shape.radius;
-                        break;
-                    case Type::Capsule:
-                        r = shape.radius + 0.5 * shape.length;
-                        break;
-                    case Type::Mesh:
-                        r = kInf;  // robot models are primitives; a mesh gets no bound
-                        break;
-                }
-                return X.translation().norm() + r;
-            }
-
-            MotionBound makeMotionBound(std::size_t r) const
-            {
-                const RobotEval &eval = robots_[r];
-                const scene::RobotModel &model = *eval.setup->model;
-                const std::vector<scene::Joint> &joints = model.joints();
-                const std::vector<scene::Link> &links = model.links();
-                const scene::EndEffector &ee = *eval.endEffector;
-                // What the robot ever holds, seen from its tool: the grasp offset plus the part.
-                double held = 0.0;
-                for (std::size_t p = 0; p < plan_.partPhases.size(); ++p)
-                    for (const PartPhase &phase : plan_.partPhases[p])
-                        if (phase.mode == PartPhase::Mode::Carried && phase.robot == r)
-                            held = std::max(held, placedRadius(problem_.building.parts[p].shape, phase.X_ee_part));
-                std::vector<double> linkRadius(links.size(), -1.0);
-                for (std::size_t l = 0; l < links.size(); ++l)
-                    for (const scene::PlacedShape &shape : links[l].collision)
-                        linkRadius[l] = std::max(linkRadius[l], placedRadius(shape.shape, shape.X_parent_shape));
-                if (ee.link >= 0 && held > 0.0)
-                    linkRadius[static_cast<std::size_t>(ee.link)] = std::max(
-                        linkRadius[static_cast<std::size_t>(ee.link)], ee.X_link_tool.translation().norm() + held);
-
-                MotionBound bound;
-                bound.rho = Eigen::VectorXd::Zero(model.dof());
-                bound.linkJoints.assign(links.size(), {});
-                std::vector<double> distance(links.size());
-                for (std::size_t j = 0; j < joints.size(); ++j)
-                {
-                    const scene::Joint &joint = joints[j];
-                    if (!joint.isActive())
-                        continue;
-                    bound.allJoints.push_back(joint.index);
-                    // Joints are in topological order: the subtree of j comes after it. Link
-                    // origins below it are at most this far from its origin (which is on its axis).
-                    std::fill(distance.begin(), distance.end(), -1.0);
-                    distance[static_cast<std::size_t>(joint.childLink)] = 0.0;
-                    for (std::size_t k = j + 1; k < joints.size(); ++k)
-                    {
-                        const scene::Joint &next = joints[k];
-                        const double parent = distance[static_cast<std::size_t>(next.parentLink)];
-                        if (parent < 0.0)
-                            continue;
-                        const double travel = next.type == scene::JointType::Prismatic
-                                                  ? std::max(std::abs(next.lower), std::abs(next.upper))
-                                                  : 0.0;
-                        distance[static_cast<std::size_t>(next.childLink)] =
-                            parent + next.X_parent_joint.translation().norm() + travel;
-                    }
-                    double reach = 0.0;
-                    for (std::size_t l = 0; l < links.size(); ++l)
-                        if (distance[l] >= 0.0)
-                        {
-                            bound.linkJoints[l].push_back(joint.index);
-                            if (linkRadius[l] >= 0.0)
-                                reach = std::max(reach, distance[l] + linkRadius[l]);
-                        }
-                    bound.rho[joint.index] = joint.type == scene::JointType::Prismatic ? 1.0 : reach;
-                }
-                const scene::Trajectory &trajectory = *eval.trajectory;
-                bound.travel.resize(trajectory.positions.size());
-                bound.travel[0] = Eigen::VectorXd::Zero(model.dof());
-                for (std::size_t k = 1; k < trajectory.positions.size(); ++k)
-                    bound.travel[k] =
-                        bound.travel[k - 1] + (trajectory.positions[k] - trajectory.positions[k - 1]).cwiseAbs();
-                return bound;
-            }
-
             void checkCollisions(Collector &out, double until, ValidationReport &report)
             {
-                using scene::BodyId;
-                using scene::BodyKind;
-                using scene::GroupId;
-                scene::CollisionWorld world;
-                const std::size_t nR = robots_.size();
-                const std::vector<Part> &parts = problem_.building.parts;
-                const std::size_t nP = parts.size();
-
-                // Per body id: short name for Violation, phrase for the message, and what moves it
-                // (robot, link; a carried part is bound through its carrier's tool link).
-                struct BodyInfo
-                {
-                    std::string subject, text;
-                    int robot{-1};
-                    int link{-1};
-                    int part{-1};
-                };
-                std::vector<BodyInfo> info;
-                const auto named = [&](BodyId body, std::string subject, std::string text) -> BodyInfo & {
-                    if (info.size() <= body.value)
-                        info.resize(body.value + 1);
-                    info[body.value].subject = std::move(subject);
-                    info[body.value].text = std::move(text);
-                    return info[body.value];
-                };
-
-                // The environment: one group, so its bodies are never checked against each other.
-                const GroupId staticGroup = world.addGroup("static", BodyKind::Static);
-                BodyId ground;
-                if (problem_.ground)
-                {
-                    scene::PlacedShape slab;
-                    slab.shape = scene::Shape::box(Eigen::Vector3d(100.0, 100.0, 0.1));
-                    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-                    X.translation().z() = -0.05;
-                    ground = world.addBody(staticGroup, "ground", {slab}, X);
-                    named(ground, "ground", "the ground");
-                }
-                std::vector<BodyId> staticBodies;
-                for (const StaticBody &body : problem_.statics)
-                {
-                    const BodyId id = world.addBody(staticGroup, body.name, body.shapes, body.X_world_body);
-                    named(id, body.name, "static body " + quoted(body.name));
-                    staticBodies.push_back(id);
-                }
-
-                // Robots: one group each, self-collision pairs from the model.
-                std::vector<std::unique_ptr<scene::RobotInstance>> instances;
-                std::vector<std::unique_ptr<scene::RobotCollisionGroup>> robotGroups;
-                std::vector<GroupId> allGroups{staticGroup};
-                std::vector<BodyId> toolBodies(nR);
-                std::vector<MotionBound> bounds;
-                for (std::size_t r = 0; r < nR; ++r)
-                {
-                    RobotEval &eval = robots_[r];
-                    const RobotSetup &setup = *eval.setup;
-                    instances.push_back(
-                        std::make_unique<scene::RobotInstance>(setup.name, setup.model, setup.X_world_base));
-                    scene::RobotCollisionOptions groupOptions;
-                    groupOptions.groupName = "robot:" + setup.name;
-                    robotGroups.push_back(
-                        std::make_unique<scene::RobotCollisionGroup>(world, *instances.back(), groupOptions));
-                    const scene::RobotCollisionGroup &group = *robotGroups.back();
-                    allGroups.push_back(group.group());
-                    const auto &links = setup.model->links();
-                    for (std::size_t l = 0; l < links.size(); ++l)
-                        if (group.linkBody(static_cast<int>(l)).valid())
-                        {
-                            BodyInfo &bi = named(group.linkBody(static_cast<int>(l)),
-                                                 scene::qualifiedName(setup.name, links[l].name),
-                                                 "robot " + quoted(setup.name) + " link " + quoted(links[l].name));
-                            bi.robot = static_cast<int>(r);
-                            bi.link = static_cast<int>(l);
-                        }
-                    toolBodies[r] = group.linkBody(eval.endEffector->link);
-                    bounds.push_back(makeMotionBound(r));
-                    // Wheels, a base or a mast foot stand on the ground: decided once, at the start.
-                    if (ground.valid())
-                    {
-                        group.update(world, *eval.kinematics, setup.initialConfiguration());
-                        for (BodyId body : world.groupBodies(group.group()))
-                            if (PairProbe(world, body, ground)
-                                    .collides(Eigen::Vector3d::Zero(), options_.groundContactDistance))
-                                world.setAllowedContact(body, ground);
-                    }
-                }
-
-                // Parts: one group each (parts are checked against each other), in their true
-                // shapes (tracker issue 29: shrinking hides overlaps, deepest at edges and corners).
-                std::vector<BodyId> partBodies;
-                std::vector<GroupId> partGroups;
-                for (std::size_t p = 0; p < nP; ++p)
-                {
-                    const Part &part = parts[p];
-                    const GroupId group = world.addGroup("part:" + part.name, BodyKind::Part);
-                    scene::PlacedShape shape;
-                    shape.shape = part.shape;
-                    const BodyId body = world.addBody(group, part.name, {shape}, part.X_world_start);
-                    named(body, part.name, "part " + quoted(part.name)).part = static_cast<int>(p);
-                    partBodies.push_back(body);
-                    partGroups.push_back(group);
-                    allGroups.push_back(group);
-                }
-
-                // Designed contacts (see designedContacts) and the tools at the faces they grasp:
-                // the only pairs that may overlap, by at most the problem's contact tolerance, and
-                // only while near the poses where they touch by design.
-                struct Contact
-                {
-                    BodyId a, b;
-                    std::size_t part;
-                    Eigen::Isometry3d X_world_part;  // where `part` touches b by design
-                    int otherPart{-1};               // b is a part that must be at its goal too
-                    int robot{-1};                   // a tool contact: robot and its grasps
-                    std::vector<Eigen::Isometry3d> X_ee_part;
-                    bool active{false};
-                };
-                std::vector<Contact> contacts;
-                for (const DesignedContact &d : designedContacts(problem_))
-                {
-                    Contact c;
-                    c.part = d.part;
-                    c.a = partBodies[d.part];
-                    c.X_world_part = d.where == DesignedContact::Where::Start ? parts[d.part].X_world_start
-                                                                              : parts[d.part].X_world_goal;
-                    if (d.otherPart >= 0)
-                    {
-                        c.b = partBodies[static_cast<std::size_t>(d.otherPart)];
-                        c.otherPart = d.otherPart;
-                    }
-                    else
-                        c.b = d.staticBody >= 0 ? staticBodies[static_cast<std::size_t>(d.staticBody)] : ground;
-                    if (c.b.valid())
-                        contacts.push_back(c);
-                }
-                for (std::size_t p = 0; p < nP; ++p)
-                    for (const PartPhase &phase : plan_.partPhases[p])
-                    {
-                        if (phase.mode != PartPhase::Mode::Carried || !toolBodies[phase.robot].valid())
-                            continue;
-                        auto it = std::find_if(contacts.begin(), contacts.end(), [&](const Contact &c) {
-                            return c.robot == static_cast<int>(phase.robot) && c.part == p;
-                        });
-                        if (it == contacts.end())
-                        {
-                            Contact c;
-                            c.a = partBodies[p];
-                            c.b = toolBodies[phase.robot];
-                            c.part = p;
-                            c.robot = static_cast<int>(phase.robot);
-                            it = contacts.insert(contacts.end(), c);
-                        }
-                        it->X_ee_part.push_back(phase.X_ee_part);
-                    }
-                const double reach = problem_.designedContactReach;
-                const double reachAngle = problem_.designedContactAngle;
-                const auto near = [&](const Eigen::Isometry3d &a, const Eigen::Isometry3d &b) {
-                    return (a.translation() - b.translation()).norm() <= reach && angleBetween(a, b) <= reachAngle;
-                };
-                // A tool on the face it grasps: turned as in the grasp and within reach of the
-                // grasp's plane along its approach axis (anywhere across the face: a tool comes
-                // down onto a face, or slides off it, not only at the grasp point).
-                const auto onGraspedFace = [&](const Eigen::Isometry3d &X_part_tool, const Eigen::Isometry3d &grasp) {
-                    const Eigen::Vector3d approach = grasp.linear().col(2);
-                    return std::abs((X_part_tool.translation() - grasp.translation()).dot(approach)) <= reach &&
-                           angleBetween(X_part_tool, grasp) <= reachAngle;
-                };
-                std::vector<Eigen::Isometry3d> partPose(nP);
-                std::vector<int> carrierAt(nP, -1);
-                std::map<std::pair<std::uint32_t, std::uint32_t>, char> pairActive;
-                const auto updateContacts = [&]() {
-                    for (Contact &c : contacts)
-                    {
-                        bool active = false;
-                        if (c.robot >= 0)
-                        {
-                            // A tool at the part it grasps: while it holds it the contact is
-                            // allowed outright (the grasp check judges it); before a pick and
-                            // after a release only with the tolerance, near one of its grasps.
-                            if (carrierAt[c.part] != c.robot)
-                            {
-                                const Eigen::Isometry3d X_world_tool =
-                                    robots_[static_cast<std::size_t>(c.robot)].kinematics->toolPose(
-                                        *robots_[static_cast<std::size_t>(c.robot)].endEffector);
-                                const Eigen::Isometry3d X_part_tool = partPose[c.part].inverse() * X_world_tool;
-                                for (const Eigen::Isometry3d &grasp : c.X_ee_part)
-                                    active = active || onGraspedFace(X_part_tool, grasp.inverse());
-                            }
-                        }
-                        else
-                            active =
-                                near(partPose[c.part], c.X_world_part) &&
-                                (c.otherPart < 0 || near(partPose[static_cast<std::size_t>(c.otherPart)],
-                                                         parts[static_cast<std::size_t>(c.otherPart)].X_world_goal));
-                        c.active = active;
-                    }
-                    // One body pair may have several designed contacts (a part on the ground at
-                    // its start and at its goal): it has the tolerance while any of them is near.
-                    for (Contact &c : contacts)
-                        pairActive[{c.a.value, c.b.value}] = 0;
-                    for (Contact &c : contacts)
-                        pairActive[{c.a.value, c.b.value}] |= c.active ? 1 : 0;
-                    for (auto &[pair, active] : pairActive)
-                    {
-                        const bool was = world.contactTolerance(BodyId{pair.first}, BodyId{pair.second}) > 0.0;
-                        if (was != (active != 0))
-                            world.setContactTolerance(BodyId{pair.first}, BodyId{pair.second},
-                                                      active ? problem_.contactTolerance : 0.0);
-                    }
-                };
-                // A robot's tool and the part it holds: allowed while it holds it.
-                const auto setCarrier = [&](std::size_t p, int carrier) {
-                    if (carrierAt[p] == carrier)
-                        return;
-                    if (carrierAt[p] >= 0 && toolBodies[static_cast<std::size_t>(carrierAt[p])].valid())
-                        world.setAllowedContact(toolBodies[static_cast<std::size_t>(carrierAt[p])], partBodies[p],
-                                                false);
-                    if (carrier >= 0 && toolBodies[static_cast<std::size_t>(carrier)].valid())
-                        world.setAllowedContact(toolBodies[static_cast<std::size_t>(carrier)], partBodies[p], true);
-                    carrierAt[p] = carrier;
-                };
-
-                // Base times, split so that no point of any robot moves more than maxPointMotion
-                // between two of them.
-                std::vector<double> base = sampleTimes(until);
-                std::vector<Eigen::VectorXd> travelA(nR), travelB(nR);
-                const auto robotMotion = [&](std::size_t r, double t0, double t1) {
-                    bounds[r].travelAt(*robots_[r].trajectory, t0, travelA[r]);
-                    bounds[r].travelAt(*robots_[r].trajectory, t1, travelB[r]);
-                    return bounds[r].rho.dot(travelB[r] - travelA[r]);
-                };
-                {
-                    std::vector<double> split;
-                    split.reserve(base.size());
-                    for (std::size_t k = 0; k + 1 < base.size(); ++k)
-                    {
-                        double motion = 0.0;
-                        for (std::size_t r = 0; r < nR; ++r)
-                            motion = std::max(motion, robotMotion(r, base[k], base[k + 1]));
-                        const double pieces = std::min(1e6, std::ceil(motion / options_.maxPointMotion));
-                        split.push_back(base[k]);
-                        for (double i = 1; i < pieces; ++i)
-                            split.push_back(base[k] + (base[k + 1] - base[k]) * i / pieces);
-                    }
-                    split.push_back(base.back());
-                    base.swap(split);
-                }
-
-                // The sweep. At each checked time t (with the next one t'), the bodies that moved
-                // since the last checked time or move before t' are queried with a margin of
-                // twice the farthest any of them moves in [t, t']. A pair closer than that is
-                // measured: overlapping beyond its tolerance it is a collision at t; otherwise
-                // the signed distance can drop in [t, t'] by at most how far the two bodies move
-                // (D_a + D_b, only the joints below their common link for links of one robot),
-                // and where that could reach an overlap t' moves halfway closer, until each pair
-                // is certified clear up to t' (conservative advancement) or moves less than
-                // kMinMotion. Nothing between two checked times is stepped over.
-                constexpr double kSlack = 1e-4;      // m, the narrow phase's distance accuracy
-                constexpr double kMinMotion = 2e-5;  // m, motion below which a pair is not split further
-                std::vector<Eigen::VectorXd> lastQ(nR);
-                std::vector<Eigen::Isometry3d> lastPose(nP);
-                std::vector<std::size_t> phaseCursor(nP, 0);
-                std::vector<char> changed(nR + nP, 0);
-                std::vector<GroupId> query;
-                std::vector<double> motion(nR, 0.0);
-                Eigen::VectorXd q;
-                std::set<std::pair<std::uint32_t, std::uint32_t>> reportedPairs;
-
-                // Motion of a body over [t0, t1] (travelA / travelB hold the robots' travel then).
-                const auto jointsMotion = [&](std::size_t r, const std::vector<int> &indices) {
-                    double m = 0.0;
-                    for (int j : indices)
-                        m += bounds[r].rho[j] * (travelB[r][j] - travelA[r][j]);
-                    return m;
-                };
-                const auto linkOfBody = [&](const BodyInfo &bi, int &robot) -> int {
-                    robot = bi.robot;
-                    if (bi.part >= 0)
-                    {
-                        robot = carrierAt[static_cast<std::size_t>(bi.part)];
-                        return robot >= 0 ? robots_[static_cast<std::size_t>(robot)].endEffector->link : -1;
-                    }
-                    return bi.link;
-                };
-                const auto pairMotion = [&](BodyId a, BodyId b) {
-                    int ra = -1, rb = -1;
-                    const int la = linkOfBody(info[a.value], ra);
-                    const int lb = linkOfBody(info[b.value], rb);
-                    if (ra >= 0 && ra == rb)
-                    {
-                        // Links of one robot: only the joints above one and not the other move
-                        // them relative to each other.
-                        const MotionBound &mb = bounds[static_cast<std::size_t>(ra)];
-                        const std::vector<int> &ja = mb.linkJoints[static_cast<std::size_t>(la)];
-                        const std::vector<int> &jb = mb.linkJoints[static_cast<std::size_t>(lb)];
-                        std::vector<int> only;
-                        std::set_symmetric_difference(ja.begin(), ja.end(), jb.begin(), jb.end(),
-                                                      std::back_inserter(only));
-                        return jointsMotion(static_cast<std::size_t>(ra), only);
-                    }
-                    double m = 0.0;
-                    if (ra >= 0)
-                        m +=
-                            jointsMotion(static_cast<std::size_t>(ra),
-                                         bounds[static_cast<std::size_t>(ra)].linkJoints[static_cast<std::size_t>(la)]);
-                    if (rb >= 0)
-                        m +=
-                            jointsMotion(static_cast<std::size_t>(rb),
-                                         bounds[static_cast<std::size_t>(rb)].linkJoints[static_cast<std::size_t>(lb)]);
-                    return m;
-                };
-                for (MotionBound &mb : bounds)
-                    for (std::vector<int> &j : mb.linkJoints)
-                        std::sort(j.begin(), j.end());
-
-                bool first = true;
-                std::size_t next = 1;  // index of the next base time
-                double t = base.front();
-                while (true)
-                {
-                    ++report.timesChecked;
-                    // Pose everything at t; note what changed.
-                    std::fill(changed.begin(), changed.end(), 0);
-                    for (std::size_t r = 0; r < nR; ++r)
-                    {
-                        scene::interpolate(*robots_[r].trajectory, t, q);
-                        if (!first && q == lastQ[r])
-                            continue;
-                        lastQ[r] = q;
-                        robotGroups[r]->update(world, *robots_[r].kinematics, q);
-                        changed[r] = 1;
-                    }
-                    for (std::size_t p = 0; p < nP; ++p)
-                    {
-                        const std::vector<PartPhase> &phases = plan_.partPhases[p];
-                        std::size_t &k = phaseCursor[p];
-                        while (k + 1 < phases.size() && phases[k + 1].start <= t)
-                            ++k;
-                        const PartPhase &phase = phases[k];
-                        setCarrier(p, phase.mode == PartPhase::Mode::Carried ? static_cast<int>(phase.robot) : -1);
-                        // Carried parts follow the tool of their carrier's last update (at t).
-                        const Eigen::Isometry3d pose =
-                            phase.mode == PartPhase::Mode::Resting
-                                ? phase.X_world_part
-                                : robots_[phase.robot].kinematics->toolPose(*robots_[phase.robot].endEffector) *
-                                      phase.X_ee_part;
-                        partPose[p] = pose;
-                        if (!first && pose.matrix() == lastPose[p].matrix())
-                            continue;
-                        lastPose[p] = pose;
-                        world.setBodyPose(partBodies[p], pose);
-                        changed[nR + p] = 1;
-                    }
-                    updateContacts();
-
-                    // The interval ahead and what moves in it.
-                    const bool last = next >= base.size();
-                    double tNext = last ? t : base[next];
-                    double maxMotion = 0.0;
-                    for (std::size_t r = 0; r < nR; ++r)
-                    {
-                        motion[r] = last ? 0.0 : robotMotion(r, t, tNext);
-                        maxMotion = std::max(maxMotion, motion[r]);
-                    }
-                    query.clear();
-                    if (first)
-                        query = allGroups;
-                    else
-                    {
-                        for (std::size_t r = 0; r < nR; ++r)
-                            if (changed[r] || motion[r] > 0.0)
-                                query.push_back(robotGroups[r]->group());
-                        for (std::size_t p = 0; p < nP; ++p)
-                            if (changed[nR + p] ||
-                                (carrierAt[p] >= 0 && motion[static_cast<std::size_t>(carrierAt[p])] > 0.0))
-                                query.push_back(partGroups[p]);
-                    }
-                    first = false;
-                    std::vector<scene::CollisionPair> pairs;
-                    if (!query.empty())
-                    {
-                        ++report.collisionQueries;
-                        pairs = world.collidingPairs(
-                            query, options_.clearance + (maxMotion > 0.0 ? 2.0 * maxMotion + kSlack : 0.0));
-                    }
-                    // Effective distances at t: collisions now, the rest to certify ahead.
-                    std::vector<std::pair<scene::CollisionPair, double>> close;
-                    for (const scene::CollisionPair &pair : pairs)
-                    {
-                        const scene::DistanceResult d = world.distance(pair.a, pair.b);
-                        const double tolerance = world.contactTolerance(pair.a, pair.b);
-                        const double effective = d.distance + tolerance - options_.clearance;
-                        if (effective >= 0.0)
-                        {
-                            close.emplace_back(pair, effective);
-                            continue;
-                        }
-                        const std::uint32_t a = std::min(pair.a.value, pair.b.value);
-                        const std::uint32_t b = std::max(pair.a.value, pair.b.value);
-                        if (!reportedPairs.insert({a, b}).second)
-                            continue;
-                        const double depth = -d.distance;
-                        out.add(Kind::Collision, t, info[pair.a.value].subject, info[pair.b.value].subject, depth,
-                                tolerance,
-                                "collision between " + info[pair.a.value].text + " and " + info[pair.b.value].text +
-                                    (depth >= 0.0 ? " (depth " + fmt(depth, 5) + " m"
-                                                  : " (apart by " + fmt(-depth, 5) + " m, less than the clearance " +
-                                                        fmt(options_.clearance, 5) + " m") +
-                                    (tolerance > 0.0 ? ", designed contact tolerance " + fmt(tolerance, 4) + " m"
-                                                     : std::string()) +
-                                    ")");
-                        if (out.list().size() >= out.cap())
-                            return;
-                    }
-                    if (last)
-                        break;
-                    // Shorten the interval until every close pair is certified clear over it.
-                    while (!close.empty())
-                    {
-                        for (std::size_t r = 0; r < nR; ++r)
-                        {
-                            bounds[r].travelAt(*robots_[r].trajectory, t, travelA[r]);
-                            bounds[r].travelAt(*robots_[r].trajectory, tNext, travelB[r]);
-                        }
-                        bool certified = true;
-                        for (const auto &[pair, effective] : close)
-                        {
-                            const double m = pairMotion(pair.a, pair.b);
-                            if (m > kMinMotion && effective - kSlack < m)
-                            {
-                                certified = false;
-                                break;
-                            }
-                        }
-                        if (certified || tNext - t < 1e-9)
-                            break;
-                        tNext = t + 0.5 * (tNext - t);
-                    }
-                    if (tNext >= base[next])
-                        ++next;
-                    t = tNext;
-                }
+                CollisionSweep(problem_, plan_, options_, robots_, endTime_).run(out, until, report);
             }
 
             const Problem &problem_;

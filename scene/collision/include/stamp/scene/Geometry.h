@@ -35,6 +35,12 @@ namespace stamp::scene
         static Shape mesh(const std::string &path, const Eigen::Vector3d &scale = Eigen::Vector3d::Ones());
     };
 
+    /** \brief The pose URDF's <origin xyz="..." rpy="..."/> means: translation \a xyz, rotation
+        fixed-axis roll about x, then pitch about y, then yaw about z, i.e.
+        R = Rz(yaw) Ry(pitch) Rx(roll) with \a rpy = (roll, pitch, yaw). Used for robot sidecars
+        and scene files alike. */
+    Eigen::Isometry3d poseFromXyzRpy(const Eigen::Vector3d &xyz, const Eigen::Vector3d &rpy);
+
     /** \brief A shape placed in some parent frame (e.g. a link frame): X_parent_shape. */
     struct PlacedShape
     {

@@ -42,7 +42,7 @@ namespace ompl_st::demo
     std::vector<std::string> problemNames();
 
     /** \brief Builds a fresh problem (new SpaceInformation and ProblemDefinition each call).
-        Throws std::invalid_argument for an unknown name. */
+        \throws std::invalid_argument for an unknown name. */
     DemoProblem makeProblem(const std::string &name);
 
     struct PathCheck
@@ -79,6 +79,7 @@ namespace ompl_st::demo
         at bestKnownArrival up to 1e-4 s: analytic optima for "1d", "7d_ball" (wait, then sweep
         behind the ball), "7d_door_window", "goal_window", "door2d", "door7d", "late_goal_region" and "per_joint_limits"; the waypoint search documented in the
         source for "2d_door" and "start_100". Witnesses touch the true obstacles closer than the
-        planner's (slightly inflated) validity checker allows, so si->checkMotion may reject them. */
+        planner's (slightly inflated) validity checker allows, so si->checkMotion may reject them.
+        \throws std::invalid_argument for a problem without a witness. */
     ompl::geometric::PathGeometric makeWitnessPath(const DemoProblem &problem);
 }  // namespace ompl_st::demo

@@ -35,7 +35,8 @@ namespace ompl_st
         /** \throws ompl::Exception unless \a si has an ompl_st::SpaceTimeStateSpace. */
         explicit PathTimingSearch(ompl::base::SpaceInformationPtr si);
 
-        /** \brief Duration of one lattice step (s, > 0; default 0.1). */
+        /** \brief Duration of one lattice step (s, > 0; default 0.1).
+            \throws ompl::Exception when \a seconds is not positive and finite. */
         void setTimeStep(double seconds);
         double getTimeStep() const { return timeStep_; }
         /** \brief States expanded before the search gives up (default 20000). */
@@ -50,7 +51,8 @@ namespace ompl_st
             and no later than the state space's time bound (or tStart + 1e4 s when unbounded).
             Writes the timed path (space-time states, only the corners of the timing kept) into
             \a path and returns true when found; false when no lattice timing exists, the start
-            state is invalid, the budget ran out or \a ptc fired. */
+            state is invalid, the budget ran out or \a ptc fired.
+            \throws ompl::Exception when \a route is empty. */
         bool solve(const std::vector<const ompl::base::State *> &route, double tStart, double tArriveNotBefore,
                    const ompl::base::PlannerTerminationCondition &ptc, ompl::geometric::PathGeometric &path);
 

@@ -68,6 +68,7 @@ namespace ompl_st
         using ompl::base::Planner::solve;  // keep solve(double seconds) visible
         ompl::base::PlannerStatus solve(const ompl::base::PlannerTerminationCondition &ptc) override;
         void clear() override;
+        /** \throws ompl::Exception unless the problem's space is an ompl_st::SpaceTimeStateSpace. */
         void setup() override;
         void getPlannerData(ompl::base::PlannerData &data) const override;
 
@@ -77,13 +78,17 @@ namespace ompl_st
         /** \brief Probability of adding a goal root in an iteration. */
         void setGoalBias(double p);
         double getGoalBias() const;
-        /** \brief lambda of Eq. 5 (sets it on the state space). */
+        /** \brief lambda of Eq. 5 (sets it on the state space).
+            \throws ompl::Exception when the space is not an ompl_st::SpaceTimeStateSpace or
+            \a lambda is outside (0, 1]. */
         void setLambda(double lambda);
         double getLambda() const;
-        /** \brief First batch: goal times up to t_lo + factor * (t_lo - t_start). */
+        /** \brief First batch: goal times up to t_lo + factor * (t_lo - t_start).
+            \throws ompl::Exception when \a factor < 1. */
         void setInitialTimeBoundFactor(double factor);
         double getInitialTimeBoundFactor() const;
-        /** \brief Factor by which the batch's time range grows while no solution is found. */
+        /** \brief Factor by which the batch's time range grows while no solution is found.
+            \throws ompl::Exception unless \a growth > 1. */
         void setTimeBoundGrowth(double growth);
         double getTimeBoundGrowth() const;
         /** \brief Iterations of the first batch of goal times; batch k lasts batch_size * growth^k

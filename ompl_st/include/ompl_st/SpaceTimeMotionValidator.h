@@ -41,6 +41,7 @@ namespace ompl_st
     class SpaceTimeMotionValidator : public ompl::base::MotionValidator
     {
     public:
+        /** \throws ompl::Exception unless \a si has an ompl_st::SpaceTimeStateSpace (both overloads). */
         explicit SpaceTimeMotionValidator(const ompl::base::SpaceInformationPtr &si);
         explicit SpaceTimeMotionValidator(ompl::base::SpaceInformation *si);
 

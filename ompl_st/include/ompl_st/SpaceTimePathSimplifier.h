@@ -25,6 +25,7 @@ namespace ompl_st
         /** \brief Predicate on the final state of a path (e.g. "is a goal at this time"). */
         using GoalCheck = std::function<bool(const ompl::base::State *)>;
 
+        /** \throws ompl::Exception unless \a si has an ompl_st::SpaceTimeStateSpace. */
         explicit SpaceTimePathSimplifier(ompl::base::SpaceInformationPtr si, std::uint32_t seed = 0);
 
         /** \brief Random shortcuts between points on two segments (Geraerts & Overmars): when the

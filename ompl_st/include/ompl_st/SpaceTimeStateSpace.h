@@ -34,10 +34,15 @@ namespace ompl_st
     class SpaceTimeStateSpace : public ompl::base::CompoundStateSpace
     {
     public:
-        /** \brief One scalar velocity limit on d_Q / dt. */
+        /** \brief One scalar velocity limit on d_Q / dt.
+            \throws ompl::Exception when \a space is null, \a vMax is not positive and finite or
+            \a lambda is outside (0, 1]. */
         SpaceTimeStateSpace(const ompl::base::StateSpacePtr &space, double vMax, double lambda = 0.5);
 
-        /** \brief One velocity limit per dimension of \a space (per joint). */
+        /** \brief One velocity limit per dimension of \a space (per joint).
+            \throws ompl::Exception when \a space is null, the number of limits is not its
+            dimension, a limit is not positive and finite, \a space is not made of real
+            coordinates (RealVector, SO2 or compounds of these) or \a lambda is outside (0, 1]. */
         SpaceTimeStateSpace(const ompl::base::StateSpacePtr &space, std::vector<double> vMaxPerDimension,
                             double lambda = 0.5);
 
@@ -65,7 +70,8 @@ namespace ompl_st
         bool isReachable(const ompl::base::State *a, const ompl::base::State *b) const;
 
         /** \brief Absolute per-dimension differences |q_b - q_a| (angles wrapped); only available
-            with per-dimension limits or a real-coordinate space (see hasPerDimensionDifferences()). */
+            with per-dimension limits or a real-coordinate space (see hasPerDimensionDifferences()).
+            \throws ompl::Exception when hasPerDimensionDifferences() is false. */
         void dimensionDifferences(const ompl::base::State *qa, const ompl::base::State *qb,
                                   std::vector<double> &out) const;
         bool hasPerDimensionDifferences() const { return !coordinateKinds_.empty(); }
@@ -81,13 +87,15 @@ namespace ompl_st
         const ompl::base::StateSpacePtr &getSpaceComponentSpace() const { return getSubspace(0); }
         ompl::base::TimeStateSpace *getTimeComponentSpace() const;
 
-        /** \brief Bound time to [tMin, tMax] (unbounded by default). */
+        /** \brief Bound time to [tMin, tMax] (unbounded by default).
+            \throws ompl::Exception unless tMin < tMax. */
         void setTimeBounds(double tMin, double tMax);
         bool isTimeBounded() const;
         double getMinTime() const;
         double getMaxTime() const;
 
         double getLambda() const { return lambda_; }
+        /** \throws ompl::Exception when \a lambda is outside (0, 1]. */
         void setLambda(double lambda);
 
         /** \brief Scalar limit (if constructed with one); otherwise the smallest per-dimension limit. */

@@ -37,14 +37,18 @@ namespace ompl_st
     class TimedGoal : public ompl::base::GoalSampleableRegion
     {
     public:
+        /** \throws ompl::Exception unless \a si has an ompl_st::SpaceTimeStateSpace. */
         explicit TimedGoal(const ompl::base::SpaceInformationPtr &si);
 
+        /** \brief Goals are valid for t in [tLo, tHi] (either bound may be infinite).
+            \throws ompl::Exception when a bound is NaN or tLo > tHi. */
         void setTimeWindow(double tLo, double tHi);
         double getTimeLo() const { return tLo_; }
         double getTimeHi() const { return tHi_; }
         bool isTimeInWindow(double t) const { return t >= tLo_ && t <= tHi_; }
 
-        /** \brief A goal configuration valid at any time in the window. */
+        /** \brief A goal configuration valid at any time in the window.
+            \throws ompl::Exception when \a q's size is not the space's dimension. */
         void addConfiguration(const Configuration &q);
         /** \brief Lazy time-conditioned sampler (may return nothing). */
         void setSampler(TimedGoalSampler sampler);
@@ -56,13 +60,17 @@ namespace ompl_st
         /** \brief Write into \a state (a space-time state) a goal at time \a t; false if none. */
         bool sampleAtTime(double t, ompl::base::State *state) const;
         /** \brief The same, drawing the choice among goal sources from \a rng (a planner's seeded
-            RNG, so that a planner seed also fixes which goal configuration is used). */
+            RNG, so that a planner seed also fixes which goal configuration is used).
+            \throws ompl::Exception when the lazy sampler returns a configuration of the wrong size
+            (both overloads). */
         bool sampleAtTime(double t, ompl::base::State *state, ompl::RNG &rng) const;
 
         /** \brief The known goal configurations (fixed + returned by the sampler so far). */
         std::vector<Configuration> knownConfigurations() const;
 
         // ompl::base::GoalSampleableRegion
+        /** \throws ompl::Exception when no goal configuration is available (no fixed goal and the
+            lazy sampler has none yet): planners should check canSample() or use sampleAtTime(). */
         void sampleGoal(ompl::base::State *st) const override;
         unsigned int maxSampleCount() const override;
         bool couldSample() const override;

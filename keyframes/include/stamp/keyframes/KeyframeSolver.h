@@ -134,11 +134,13 @@ namespace stamp::keyframes
         /** \brief Re-verify \a keyframes against \a problem with plain FCL checks and constraint
             residuals (not the optimizer's word): tool poses within the tolerances, grasp on the face
             within the inset, joint limits, no collision beyond Options::verifyPenetration at any
-            keyframe, the part at its goal not penetrating its neighbours. */
+            keyframe, the part at its goal not penetrating its neighbours.
+            \throws std::invalid_argument on an ill-formed subproblem, as solve(). */
         Verification verify(const Subproblem &problem, const Keyframes &keyframes) const;
 
         /** \brief Cheap reachability pre-check (workspace bounds: base limits + arm reach vs the
-            point): could robot r's tool reach a point within \a radius of \a p_world at all? */
+            point): could robot r's tool reach a point within \a radius of \a p_world at all?
+            \throws std::invalid_argument when the robot has no end effector named robot.endEffector. */
         bool mayReach(const RobotSpec &robot, const Eigen::Vector3d &p_world, double radius);
 
         /** \brief Lower bound of Sec. IV-D.3: is there any placement configuration (place +

@@ -144,10 +144,12 @@ namespace stamp::scene
         const Link &link(int i) const { return links_.at(static_cast<std::size_t>(i)); }
         const Joint &joint(int i) const { return joints_.at(static_cast<std::size_t>(i)); }
         int rootLink() const { return 0; }
-        int findLink(const std::string &name) const;    // -1 when absent
-        int findJoint(const std::string &name) const;   // -1 when absent
-        int linkIndex(const std::string &name) const;   // throws std::out_of_range when absent
-        int jointIndex(const std::string &name) const;  // throws std::out_of_range when absent
+        int findLink(const std::string &name) const;   // -1 when absent
+        int findJoint(const std::string &name) const;  // -1 when absent
+        /** \throws std::out_of_range when no link is named \a name. */
+        int linkIndex(const std::string &name) const;
+        /** \throws std::out_of_range when no joint is named \a name. */
+        int jointIndex(const std::string &name) const;
         /** True when \a ancestor lies on the path from the root to \a link (a link is its own ancestor). */
         bool isAncestor(int ancestor, int link) const;
 
@@ -171,7 +173,8 @@ namespace stamp::scene
         // ---- tools and task-level facts (sidecar) ----
         const std::vector<EndEffector> &endEffectors() const { return endEffectors_; }
         const EndEffector *findEndEffector(const std::string &name) const;  // nullptr when absent
-        const EndEffector &endEffector(const std::string &name) const;      // throws std::out_of_range
+        /** \throws std::out_of_range when the model has no end effector named \a name. */
+        const EndEffector &endEffector(const std::string &name) const;
         const std::vector<std::string> &capabilities() const { return capabilities_; }
         bool hasCapability(const std::string &capability) const;
 

@@ -78,7 +78,8 @@ namespace stamp::tamp
         Non-finite numbers (a phase starting at -inf) are written as 0 where the schema allows it.
         \throws std::runtime_error when the stream fails. */
     void writePlanJson(std::ostream &out, const Problem &problem, const Plan &plan, const RunInfo &run);
-    /** \brief The same with a planner run's status, message and validation verdict. */
+    /** \brief The same with a planner run's status, message and validation verdict.
+        \throws std::runtime_error when the stream fails. */
     void writePlanJson(std::ostream &out, const Problem &problem, const Plan &plan, const RunInfo &run,
                        const PlanVerdict &verdict);
     /** \brief To a file (created or replaced). \throws std::runtime_error on I/O errors. */
@@ -89,7 +90,8 @@ namespace stamp::tamp
         from the recorded URDF path), the plan and the run information.
         \throws PlanFileError naming the file and the JSON path. */
     PlanFile readPlanJson(const std::string &path);
-    /** \brief The same from text; \a sourceName stands for the file in messages. */
+    /** \brief The same from text; \a sourceName stands for the file in messages.
+        \throws PlanFileError naming \a sourceName and the JSON path. */
     PlanFile readPlanJsonString(const std::string &text, const std::string &sourceName);
 
     /** \brief Qualified joint names of every robot ("mm1/base_x", ...), in the problem's robot
@@ -104,6 +106,6 @@ namespace stamp::tamp
         \a step (s, > 0) from 0 to the plan's end time (plus a last row at the end time), every
         joint linearly interpolated between trajectory points and held after the last one.
         \throws std::invalid_argument for a step that is not > 0 and finite, or that would give
-        more than kMaxCsvRows rows. */
+        more than kMaxCsvRows rows; std::runtime_error when the stream fails. */
     void writeTrajectoriesCsv(std::ostream &out, const Problem &problem, const Plan &plan, double step = 0.1);
 }  // namespace stamp::tamp

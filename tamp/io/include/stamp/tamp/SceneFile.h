@@ -87,7 +87,8 @@ namespace stamp::tamp
     Problem readSceneFile(const std::string &path, const SceneOverrides &overrides = {},
                           SceneLocations *locations = nullptr);
 
-    /** \brief The same from YAML text; \a sourceName stands for the file in messages. */
+    /** \brief The same from YAML text; \a sourceName stands for the file in messages.
+        \throws SceneError naming \a sourceName, line, column, field path and reason. */
     Problem readSceneString(const std::string &yaml, const std::string &sourceName,
                             const SceneOverrides &overrides = {}, SceneLocations *locations = nullptr);
 

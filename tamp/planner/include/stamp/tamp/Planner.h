@@ -48,7 +48,8 @@ namespace stamp::tamp
         Arrival
     };
     const char *toString(RobotOrder order);
-    /** \brief "availability" / "arrival"; std::invalid_argument for anything else. */
+    /** \brief "availability" / "arrival".
+        \throws std::invalid_argument for anything else. */
     RobotOrder parseRobotOrder(const std::string &name);
 
     /** \brief What the planner reports while it runs. */
@@ -283,6 +284,9 @@ namespace stamp::tamp
         const Problem &problem() const;
         const PlannerOptions &options() const;
 
+        /** \brief Alg. 1 over the whole problem. Infeasible subproblems and spent budgets are
+            statuses of the result, not exceptions.
+            \throws std::logic_error only on a broken internal invariant (a bug to report). */
         PlanResult solve();
 
     private:
@@ -290,6 +294,7 @@ namespace stamp::tamp
         std::unique_ptr<Impl> impl_;
     };
 
-    /** \brief One-call convenience: Planner(problem, options).solve(). */
+    /** \brief One-call convenience: Planner(problem, options).solve().
+        \throws what Planner's constructor and solve() throw. */
     PlanResult plan(const Problem &problem, const PlannerOptions &options = {});
 }  // namespace stamp::tamp

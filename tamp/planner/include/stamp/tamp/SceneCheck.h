@@ -25,7 +25,8 @@ namespace stamp::tamp
         \throws SceneError naming the file, line, column, field path and reason. */
     Problem loadSceneFile(const std::string &path, const SceneOverrides &overrides = {});
 
-    /** \brief The same from YAML text; \a sourceName stands for the file in messages. */
+    /** \brief The same from YAML text; \a sourceName stands for the file in messages.
+        \throws SceneError naming \a sourceName, line, column, field path and reason. */
     Problem loadSceneString(const std::string &yaml, const std::string &sourceName,
                             const SceneOverrides &overrides = {});
 }  // namespace stamp::tamp

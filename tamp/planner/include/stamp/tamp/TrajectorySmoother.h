@@ -122,7 +122,7 @@ namespace stamp::tamp
     class TrajectorySmoother
     {
     public:
-        /** \brief Throws std::invalid_argument if `isValid` is empty, the limits are inconsistent
+        /** \throws std::invalid_argument when `isValid` is empty, the limits are inconsistent
             (sizes differ, lower > upper, maxVelocity <= 0 or NaN) or an option is out of range. */
         TrajectorySmoother(JointLimits limits, StateValidityFn isValid, ClearanceFn clearance = {},
                            const TrajectorySmootherOptions &options = {});
@@ -130,10 +130,13 @@ namespace stamp::tamp
         const TrajectorySmootherOptions &options() const { return options_; }
         const JointLimits &limits() const { return limits_; }
 
-        /** \brief Smooth `trajectory`. Throws std::invalid_argument if it is malformed: sizes of
-            times and positions differ, positions of different dimension or not that of
-            non-empty limits, non-finite values, or times not strictly increasing (a trajectory
-            whose start and end time are equal is returned unchanged, ZeroDuration). */
+        /** \brief Smooth `trajectory` (a trajectory whose start and end time are equal is
+            returned unchanged, ZeroDuration).
+            \throws std::invalid_argument when it is malformed: sizes of times and positions
+            differ, positions of different dimension or not that of non-empty limits, non-finite
+            values, or times not strictly increasing; std::runtime_error when the clearance
+            function returns a gradient of the wrong size; and whatever the state check or the
+            clearance function throws (passed on after NLopt has stopped). */
         SmoothingResult smooth(const scene::Trajectory &trajectory) const;
 
     private:

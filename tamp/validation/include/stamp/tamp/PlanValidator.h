@@ -158,6 +158,8 @@ namespace stamp::tamp
            one; everything is queried once at t = 0.
 
         The validator builds its own collision world from the problem, so it costs a few tens of
-        ms of setup plus the sweep. Throws std::invalid_argument for options out of range. */
+        ms of setup plus the sweep. An ill-formed problem or plan is a Structure violation, not
+        an exception.
+        \throws std::invalid_argument for options out of range (see ValidationOptions). */
     ValidationReport validatePlan(const Problem &problem, const Plan &plan, const ValidationOptions &options = {});
 }  // namespace stamp::tamp

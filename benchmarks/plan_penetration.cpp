@@ -186,221 +186,312 @@ namespace
         std::size_t samples{0};
     };
 
-    Summary check(const tamp::PlanFile &file, Options o)
-    {
-        o.reach = file.problem.designedContactReach;
-        o.reachAngle = file.problem.designedContactAngle;
-        const tamp::Problem &problem = file.problem;
-        const tamp::Plan &plan = file.plan;
-        std::vector<std::unique_ptr<Body>> bodies;
-        const auto make = [&](std::string name, Body::Kind kind) -> Body & {
-            bodies.push_back(std::make_unique<Body>());
-            bodies.back()->name = std::move(name);
-            bodies.back()->kind = kind;
-            return *bodies.back();
-        };
-        Body *ground = nullptr;
-        if (problem.ground)
-        {
-            Body &g = make("ground", Body::Kind::Static);
-            Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-            X.translation().z() = -0.05;
-            g.add(scene::Shape::box(Eigen::Vector3d(200.0, 200.0, 0.1)), X);
-            g.setPose(Eigen::Isometry3d::Identity());
-            ground = &g;
-        }
-        std::vector<Body *> statics;
-        for (std::size_t s = 0; s < problem.statics.size(); ++s)
-        {
-            Body &b = make(problem.statics[s].name, Body::Kind::Static);
-            b.staticIndex = static_cast<int>(s);
-            for (const scene::PlacedShape &shape : problem.statics[s].shapes)
-                b.add(shape.shape, shape.X_parent_shape);
-            b.setPose(problem.statics[s].X_world_body);
-            statics.push_back(&b);
-        }
-        const std::size_t nR = problem.robots.size(), nP = problem.building.parts.size();
-        std::vector<std::unique_ptr<scene::Kinematics>> kin;
-        std::vector<std::vector<Body *>> linkBodies(nR);
-        std::vector<std::set<std::pair<int, int>>> selfChecked(nR);
-        for (std::size_t r = 0; r < nR; ++r)
-        {
-            const tamp::RobotSetup &setup = problem.robots[r];
-            kin.push_back(std::make_unique<scene::Kinematics>(setup.model, setup.X_world_base));
-            const auto &links = setup.model->links();
-            linkBodies[r].assign(links.size(), nullptr);
-            for (std::size_t l = 0; l < links.size(); ++l)
-            {
-                if (links[l].collision.empty())
-                    continue;
-                Body &b = make(setup.name + "/" + links[l].name, Body::Kind::Link);
-                b.robot = static_cast<int>(r);
-                b.link = static_cast<int>(l);
-                for (const scene::PlacedShape &shape : links[l].collision)
-                    b.add(shape.shape, shape.X_parent_shape);
-                linkBodies[r][l] = &b;
-            }
-            for (const scene::LinkPair &pair : setup.model->selfCollisionPairs())
-                selfChecked[r].insert({pair.a, pair.b});
-        }
-        std::vector<Body *> partBodies;
-        for (std::size_t p = 0; p < nP; ++p)
-        {
-            Body &b = make(problem.building.parts[p].name, Body::Kind::Part);
-            b.part = static_cast<int>(p);
-            b.add(problem.building.parts[p].shape, Eigen::Isometry3d::Identity());
-            partBodies.push_back(&b);
-        }
-        // Designed contacts by pair of bodies: the pose(s) that make them designed.
-        struct Design
-        {
-            int part;
-            Eigen::Isometry3d X;
-            int otherPart;
-        };
-        std::map<std::pair<const Body *, const Body *>, std::vector<Design>> designed;
-        const auto key = [](const Body *a, const Body *b) {
-            return a < b ? std::make_pair(a, b) : std::make_pair(b, a);
-        };
-        for (const DesignedContact &d : tamp::designedContacts(problem))
-        {
-            const Body *other = d.otherPart >= 0    ? partBodies[static_cast<std::size_t>(d.otherPart)]
-                                : d.staticBody >= 0 ? statics[static_cast<std::size_t>(d.staticBody)]
-                                                    : ground;
-            const tamp::Part &part = problem.building.parts[d.part];
-            designed[key(partBodies[d.part], other)].push_back(
-                {static_cast<int>(d.part),
-                 d.where == DesignedContact::Where::Start ? part.X_world_start : part.X_world_goal, d.otherPart});
-        }
-        // Grasps per (robot, part).
-        std::map<std::pair<std::size_t, std::size_t>, std::vector<Eigen::Isometry3d>> grasps;
-        for (std::size_t p = 0; p < nP; ++p)
-            for (const scene::PartPhase &phase : plan.partPhases[p])
-                if (phase.mode == scene::PartPhase::Mode::Carried)
-                    grasps[{phase.robot, p}].push_back(phase.X_ee_part);
+    using BodyPair = std::pair<const Body *, const Body *>;
 
-        // Pose everything at t.
-        std::vector<int> carrier(nP, -1);
-        Eigen::VectorXd q;
-        const auto poseAt = [&](double t) {
-            for (std::size_t r = 0; r < nR; ++r)
+    BodyPair orderedPair(const Body *a, const Body *b)
+    {
+        return a < b ? std::make_pair(a, b) : std::make_pair(b, a);
+    }
+
+    /** How a colliding pair counts. */
+    enum class PairKind
+    {
+        Ignored,   // never checked (statics, unchecked self pairs, feet on the ground, tool and held part)
+        Designed,  // a designed contact near its design pose
+        Outside    // must not overlap
+    };
+
+    /** The check of one plan: its own bodies and broad phase, sampled over the plan's time. */
+    class PenetrationCheck
+    {
+    public:
+        PenetrationCheck(const tamp::PlanFile &file, const Options &options)
+          : problem_(file.problem), plan_(file.plan), options_(options)
+        {
+            options_.reach = problem_.designedContactReach;
+            options_.reachAngle = problem_.designedContactAngle;
+            addEnvironment();
+            addRobots();
+            addParts();
+            addDesignedContacts();
+            findGroundContacts();
+            for (auto &body : bodies_)
+                for (auto &object : body->objects)
+                    manager_.registerObject(object.get());
+            manager_.setup();
+        }
+
+        /** Fixed steps, halved where any body moved more than options.motion (its origin's travel
+            plus its rotation times its radius) since the last sample. */
+        Summary run()
+        {
+            const double end = endTime();
+            poseAt(0.0);
+            visit(0.0);
+            std::vector<Eigen::Isometry3d> previous = snapshot();
+            double t = 0.0;
+            while (t < end)
             {
-                scene::interpolate(plan.robotTrajectories[r], t, q);
-                kin[r]->update(q);
-                for (std::size_t l = 0; l < linkBodies[r].size(); ++l)
-                    if (linkBodies[r][l] != nullptr)
-                        linkBodies[r][l]->setPose(kin[r]->linkPose(static_cast<int>(l)));
+                double dt = std::min(options_.step, end - t);
+                std::vector<Eigen::Isometry3d> poses;
+                while (true)
+                {
+                    poseAt(t + dt);
+                    poses = snapshot();
+                    // A part that switches holder may jump a little: that is no motion to split.
+                    if (moved(previous, poses) <= options_.motion || dt < 1e-6)
+                        break;
+                    dt *= 0.5;
+                }
+                t += dt;
+                visit(t);
+                previous = poses;
             }
-            for (std::size_t p = 0; p < nP; ++p)
+            return summary_;
+        }
+
+    private:
+        // ---- the bodies ----
+
+        Body &make(std::string name, Body::Kind kind)
+        {
+            bodies_.push_back(std::make_unique<Body>());
+            bodies_.back()->name = std::move(name);
+            bodies_.back()->kind = kind;
+            return *bodies_.back();
+        }
+
+        void addEnvironment()
+        {
+            if (problem_.ground)
             {
-                const auto &phases = plan.partPhases[p];
+                Body &slab = make("ground", Body::Kind::Static);
+                Eigen::Isometry3d X_body_slab = Eigen::Isometry3d::Identity();
+                X_body_slab.translation().z() = -0.05;
+                slab.add(scene::Shape::box(Eigen::Vector3d(200.0, 200.0, 0.1)), X_body_slab);
+                slab.setPose(Eigen::Isometry3d::Identity());
+                ground_ = &slab;
+            }
+            for (std::size_t s = 0; s < problem_.statics.size(); ++s)
+            {
+                Body &body = make(problem_.statics[s].name, Body::Kind::Static);
+                body.staticIndex = static_cast<int>(s);
+                for (const scene::PlacedShape &shape : problem_.statics[s].shapes)
+                    body.add(shape.shape, shape.X_parent_shape);
+                body.setPose(problem_.statics[s].X_world_body);
+                statics_.push_back(&body);
+            }
+        }
+
+        void addRobots()
+        {
+            const std::size_t robotCount = problem_.robots.size();
+            linkBodies_.resize(robotCount);
+            selfChecked_.resize(robotCount);
+            for (std::size_t r = 0; r < robotCount; ++r)
+            {
+                const tamp::RobotSetup &setup = problem_.robots[r];
+                kinematics_.push_back(std::make_unique<scene::Kinematics>(setup.model, setup.X_world_base));
+                const auto &links = setup.model->links();
+                linkBodies_[r].assign(links.size(), nullptr);
+                for (std::size_t l = 0; l < links.size(); ++l)
+                {
+                    if (links[l].collision.empty())
+                        continue;
+                    Body &body = make(setup.name + "/" + links[l].name, Body::Kind::Link);
+                    body.robot = static_cast<int>(r);
+                    body.link = static_cast<int>(l);
+                    for (const scene::PlacedShape &shape : links[l].collision)
+                        body.add(shape.shape, shape.X_parent_shape);
+                    linkBodies_[r][l] = &body;
+                }
+                for (const scene::LinkPair &pair : setup.model->selfCollisionPairs())
+                    selfChecked_[r].insert({pair.a, pair.b});
+            }
+        }
+
+        void addParts()
+        {
+            for (std::size_t p = 0; p < problem_.building.parts.size(); ++p)
+            {
+                Body &body = make(problem_.building.parts[p].name, Body::Kind::Part);
+                body.part = static_cast<int>(p);
+                body.add(problem_.building.parts[p].shape, Eigen::Isometry3d::Identity());
+                partBodies_.push_back(&body);
+            }
+            carrier_.assign(partBodies_.size(), -1);
+        }
+
+        /** Designed contacts by pair of bodies (the pose(s) that make them designed), and the
+            grasps per (robot, part). */
+        void addDesignedContacts()
+        {
+            for (const DesignedContact &contact : tamp::designedContacts(problem_))
+            {
+                const Body *other = contact.otherPart >= 0    ? partBodies_[static_cast<std::size_t>(contact.otherPart)]
+                                    : contact.staticBody >= 0 ? statics_[static_cast<std::size_t>(contact.staticBody)]
+                                                              : ground_;
+                const tamp::Part &part = problem_.building.parts[contact.part];
+                designed_[orderedPair(partBodies_[contact.part], other)].push_back(
+                    {static_cast<int>(contact.part),
+                     contact.where == DesignedContact::Where::Start ? part.X_world_start : part.X_world_goal,
+                     contact.otherPart});
+            }
+            for (std::size_t p = 0; p < partBodies_.size(); ++p)
+                for (const scene::PartPhase &phase : plan_.partPhases[p])
+                    if (phase.mode == scene::PartPhase::Mode::Carried)
+                        grasps_[{phase.robot, p}].push_back(phase.X_ee_part);
+        }
+
+        /** Links standing on the ground at the start may touch it. */
+        void findGroundContacts()
+        {
+            poseAt(0.0);
+            if (ground_ == nullptr)
+                return;
+            for (auto &body : bodies_)
+                if (body->kind == Body::Kind::Link)
+                    for (auto &object : body->objects)
+                    {
+                        fcl::DistanceRequestd request;
+                        fcl::DistanceResultd result;
+                        fcl::distance(object.get(), ground_->objects.front().get(), request, result);
+                        if (result.min_distance < 0.005)
+                            onGround_.insert(body.get());
+                    }
+        }
+
+        // ---- the plan at a time ----
+
+        /** Poses everything at t. */
+        void poseAt(double t)
+        {
+            for (std::size_t r = 0; r < kinematics_.size(); ++r)
+            {
+                scene::interpolate(plan_.robotTrajectories[r], t, q_);
+                kinematics_[r]->update(q_);
+                for (std::size_t l = 0; l < linkBodies_[r].size(); ++l)
+                    if (linkBodies_[r][l] != nullptr)
+                        linkBodies_[r][l]->setPose(kinematics_[r]->linkPose(static_cast<int>(l)));
+            }
+            for (std::size_t p = 0; p < partBodies_.size(); ++p)
+            {
+                const auto &phases = plan_.partPhases[p];
                 std::size_t k = 0;
                 while (k + 1 < phases.size() && phases[k + 1].start <= t)
                     ++k;
                 const scene::PartPhase &phase = phases[k];
                 if (phase.mode == scene::PartPhase::Mode::Resting)
                 {
-                    carrier[p] = -1;
-                    partBodies[p]->setPose(phase.X_world_part);
+                    carrier_[p] = -1;
+                    partBodies_[p]->setPose(phase.X_world_part);
                 }
                 else
                 {
-                    carrier[p] = static_cast<int>(phase.robot);
-                    const tamp::RobotSetup &setup = problem.robots[phase.robot];
-                    partBodies[p]->setPose(
-                        kin[phase.robot]->toolPose(setup.model->endEffector(setup.endEffectorName())) *
+                    carrier_[p] = static_cast<int>(phase.robot);
+                    const tamp::RobotSetup &setup = problem_.robots[phase.robot];
+                    partBodies_[p]->setPose(
+                        kinematics_[phase.robot]->toolPose(setup.model->endEffector(setup.endEffectorName())) *
                         phase.X_ee_part);
                 }
             }
-        };
+        }
 
-        // Links standing on the ground at the start may touch it.
-        std::set<const Body *> onGround;
-        poseAt(0.0);
-        if (ground != nullptr)
-            for (auto &b : bodies)
-                if (b->kind == Body::Kind::Link)
-                    for (auto &o : b->objects)
-                    {
-                        fcl::DistanceRequestd request;
-                        fcl::DistanceResultd result;
-                        fcl::distance(o.get(), ground->objects.front().get(), request, result);
-                        if (result.min_distance < 0.005)
-                            onGround.insert(b.get());
-                    }
+        double endTime() const
+        {
+            double end = 0.0;
+            for (const auto &trajectory : plan_.robotTrajectories)
+                end = std::max(end, trajectory.times.back());
+            for (const auto &phases : plan_.partPhases)
+                end = std::max(end, phases.back().start);
+            return end;
+        }
 
-        const auto near = [&](const Eigen::Isometry3d &a, const Eigen::Isometry3d &b) {
-            return (a.translation() - b.translation()).norm() <= o.reach && angle(a, b) <= o.reachAngle;
-        };
-        /** 0: not to check; 1: designed (near its design pose); 2: must not overlap. */
-        const auto classify = [&](const Body *a, const Body *b) -> int {
+        std::vector<Eigen::Isometry3d> snapshot() const
+        {
+            std::vector<Eigen::Isometry3d> poses;
+            for (const auto &body : bodies_)
+                poses.push_back(body->pose);
+            return poses;
+        }
+
+        double moved(const std::vector<Eigen::Isometry3d> &a, const std::vector<Eigen::Isometry3d> &b) const
+        {
+            double m = 0.0;
+            for (std::size_t i = 0; i < bodies_.size(); ++i)
+                m = std::max(m,
+                             (a[i].translation() - b[i].translation()).norm() + angle(a[i], b[i]) * bodies_[i]->radius);
+            return m;
+        }
+
+        // ---- which pairs count ----
+
+        bool near(const Eigen::Isometry3d &a, const Eigen::Isometry3d &b) const
+        {
+            return (a.translation() - b.translation()).norm() <= options_.reach && angle(a, b) <= options_.reachAngle;
+        }
+
+        /** A robot link and a part: only the tool may touch a part, the one it holds, or one it
+            grasps near the grasped face (turned as in the grasp, within reach of its plane). */
+        PairKind linkAndPart(const Body *link, const Body *part) const
+        {
+            const tamp::RobotSetup &setup = problem_.robots[static_cast<std::size_t>(link->robot)];
+            const scene::EndEffector &ee = setup.model->endEffector(setup.endEffectorName());
+            if (link->link != ee.link)
+                return PairKind::Outside;
+            if (carrier_[static_cast<std::size_t>(part->part)] == link->robot)
+                return PairKind::Ignored;  // the tool and the part it holds
+            const auto it = grasps_.find({static_cast<std::size_t>(link->robot), static_cast<std::size_t>(part->part)});
+            if (it == grasps_.end())
+                return PairKind::Outside;
+            const Eigen::Isometry3d X_part_tool =
+                part->pose.inverse() * kinematics_[static_cast<std::size_t>(link->robot)]->toolPose(ee);
+            for (const Eigen::Isometry3d &X_ee_part : it->second)
+            {
+                const Eigen::Isometry3d grasp = X_ee_part.inverse();
+                if (std::abs((X_part_tool.translation() - grasp.translation()).dot(grasp.linear().col(2))) <=
+                        options_.reach &&
+                    angle(X_part_tool, grasp) <= options_.reachAngle)
+                    return PairKind::Designed;
+            }
+            return PairKind::Outside;
+        }
+
+        PairKind classify(const Body *a, const Body *b) const
+        {
             if (a->kind == Body::Kind::Static && b->kind == Body::Kind::Static)
-                return 0;
+                return PairKind::Ignored;
             if (a->kind == Body::Kind::Link && b->kind == Body::Kind::Link && a->robot == b->robot)
-                return selfChecked[static_cast<std::size_t>(a->robot)].count(
+                return selfChecked_[static_cast<std::size_t>(a->robot)].count(
                            {std::min(a->link, b->link), std::max(a->link, b->link)})
-                           ? 2
-                           : 0;
-            if ((a == ground && onGround.count(b)) || (b == ground && onGround.count(a)))
-                return 0;
+                           ? PairKind::Outside
+                           : PairKind::Ignored;
+            if ((a == ground_ && onGround_.count(b)) || (b == ground_ && onGround_.count(a)))
+                return PairKind::Ignored;
             const Body *link = a->kind == Body::Kind::Link ? a : b->kind == Body::Kind::Link ? b : nullptr;
             const Body *part = a->kind == Body::Kind::Part ? a : b->kind == Body::Kind::Part ? b : nullptr;
             if (link != nullptr && part != nullptr)
-            {
-                const tamp::RobotSetup &setup = problem.robots[static_cast<std::size_t>(link->robot)];
-                const scene::EndEffector &ee = setup.model->endEffector(setup.endEffectorName());
-                if (link->link != ee.link)
-                    return 2;
-                if (carrier[static_cast<std::size_t>(part->part)] == link->robot)
-                    return 0;  // the tool and the part it holds
-                const auto it =
-                    grasps.find({static_cast<std::size_t>(link->robot), static_cast<std::size_t>(part->part)});
-                if (it != grasps.end())
-                {
-                    // On the grasped face: turned as in the grasp, within reach of its plane.
-                    const Eigen::Isometry3d X_part_tool =
-                        part->pose.inverse() * kin[static_cast<std::size_t>(link->robot)]->toolPose(ee);
-                    for (const Eigen::Isometry3d &g : it->second)
-                    {
-                        const Eigen::Isometry3d grasp = g.inverse();
-                        if (std::abs((X_part_tool.translation() - grasp.translation()).dot(grasp.linear().col(2))) <=
-                                o.reach &&
-                            angle(X_part_tool, grasp) <= o.reachAngle)
-                            return 1;
-                    }
-                }
-                return 2;
-            }
-            const auto it = designed.find(key(a, b));
-            if (it != designed.end())
-                for (const Design &d : it->second)
-                    if (near(partBodies[static_cast<std::size_t>(d.part)]->pose, d.X) &&
-                        (d.otherPart < 0 ||
-                         near(partBodies[static_cast<std::size_t>(d.otherPart)]->pose,
-                              problem.building.parts[static_cast<std::size_t>(d.otherPart)].X_world_goal)))
-                        return 1;
-            return 2;
-        };
+                return linkAndPart(link, part);
+            const auto it = designed_.find(orderedPair(a, b));
+            if (it != designed_.end())
+                for (const Design &design : it->second)
+                    if (near(partBodies_[static_cast<std::size_t>(design.part)]->pose, design.X_world_part) &&
+                        (design.otherPart < 0 ||
+                         near(partBodies_[static_cast<std::size_t>(design.otherPart)]->pose,
+                              problem_.building.parts[static_cast<std::size_t>(design.otherPart)].X_world_goal)))
+                        return PairKind::Designed;
+            return PairKind::Outside;
+        }
 
-        fcl::DynamicAABBTreeCollisionManagerd manager;
-        for (auto &b : bodies)
-            for (auto &obj : b->objects)
-                manager.registerObject(obj.get());
-        manager.setup();
+        // ---- one sample ----
 
-        Summary summary;
-        std::map<std::pair<const Body *, const Body *>, double> open;  // pair -> deepest this episode
-        std::map<std::pair<const Body *, const Body *>, Eigen::Matrix4d> lastPoses;
-        const auto visit = [&](double t) {
-            ++summary.samples;
-            manager.update();
-            std::set<std::pair<const Body *, const Body *>> now;
-            struct Data
-            {
-                std::set<std::pair<const Body *, const Body *>> *pairs;
-            } data{&now};
-            manager.collide(&data, [](fcl::CollisionObjectd *o1, fcl::CollisionObjectd *o2, void *raw) {
-                auto *d = static_cast<Data *>(raw);
+        /** The pairs FCL's broad and narrow phase find colliding now. */
+        std::set<BodyPair> collidingPairs()
+        {
+            manager_.update();
+            std::set<BodyPair> now;
+            manager_.collide(&now, [](fcl::CollisionObjectd *o1, fcl::CollisionObjectd *o2, void *raw) {
+                auto *pairs = static_cast<std::set<BodyPair> *>(raw);
                 const auto *a = static_cast<const Body *>(o1->getUserData());
                 const auto *b = static_cast<const Body *>(o2->getUserData());
                 if (a == b)
@@ -408,99 +499,101 @@ namespace
                 fcl::CollisionRequestd request;
                 fcl::CollisionResultd result;
                 if (fcl::collide(o1, o2, request, result) > 0)
-                    d->pairs->insert(a < b ? std::make_pair(a, b) : std::make_pair(b, a));
+                    pairs->insert(orderedPair(a, b));
                 return false;
             });
-            for (const auto &pair : now)
+            return now;
+        }
+
+        void visit(double t)
+        {
+            ++summary_.samples;
+            const std::set<BodyPair> now = collidingPairs();
+            for (const BodyPair &pair : now)
             {
                 Body *a = const_cast<Body *>(pair.first);
                 Body *b = const_cast<Body *>(pair.second);
-                const int kind = classify(a, b);
-                if (kind == 0)
+                const PairKind kind = classify(a, b);
+                if (kind == PairKind::Ignored)
                     continue;
                 // Unmoved pairs keep their depth.
-                Eigen::Matrix4d rel = (a->pose.inverse() * b->pose).matrix();
-                auto last = lastPoses.find(pair);
+                const Eigen::Matrix4d relative = (a->pose.inverse() * b->pose).matrix();
+                const auto last = lastPoses_.find(pair);
                 double depth;
-                if (last != lastPoses.end() && last->second.isApprox(rel, 1e-12) && open.count(pair))
-                    depth = open[pair];
+                if (last != lastPoses_.end() && last->second.isApprox(relative, 1e-12) && open_.count(pair))
+                    depth = open_[pair];
                 else
                     depth = depthBound(*a, *b);
-                lastPoses[pair] = rel;
-                const std::string what = a->name + " / " + b->name + " at t = " + std::to_string(t);
-                if (kind == 1)
-                {
-                    if (depth > summary.worstDesigned)
-                    {
-                        summary.worstDesigned = depth;
-                        summary.worstDesignedWhat = what;
-                    }
-                }
-                else
-                {
-                    if (depth > summary.worstOutside)
-                    {
-                        summary.worstOutside = depth;
-                        summary.worstOutsideWhat = what;
-                    }
-                    if (depth > o.threshold && (!open.count(pair) || open[pair] <= o.threshold))
-                        ++summary.episodes;
-                }
-                open[pair] = std::max(open.count(pair) ? open[pair] : 0.0, depth);
+                lastPoses_[pair] = relative;
+                record(pair, kind, depth, a->name + " / " + b->name + " at t = " + std::to_string(t));
             }
-            for (auto it = open.begin(); it != open.end();)
-                it = now.count(it->first) ? std::next(it) : open.erase(it);
+            for (auto it = open_.begin(); it != open_.end();)
+                it = now.count(it->first) ? std::next(it) : open_.erase(it);
+        }
+
+        /** Adds one overlap to the summary; an episode starts where a pair outside designed
+            contacts first goes deeper than the threshold. */
+        void record(const BodyPair &pair, PairKind kind, double depth, const std::string &what)
+        {
+            if (kind == PairKind::Designed)
+            {
+                if (depth > summary_.worstDesigned)
+                {
+                    summary_.worstDesigned = depth;
+                    summary_.worstDesignedWhat = what;
+                }
+            }
+            else
+            {
+                if (depth > summary_.worstOutside)
+                {
+                    summary_.worstOutside = depth;
+                    summary_.worstOutsideWhat = what;
+                }
+                if (depth > options_.threshold && (!open_.count(pair) || open_[pair] <= options_.threshold))
+                    ++summary_.episodes;
+            }
+            open_[pair] = std::max(open_.count(pair) ? open_[pair] : 0.0, depth);
+        }
+
+        struct Design
+        {
+            int part;
+            Eigen::Isometry3d X_world_part;  // where the part touches the other body by design
+            int otherPart;                   // a part that must be at its goal too, or -1
         };
 
-        double end = 0.0;
-        for (const auto &trajectory : plan.robotTrajectories)
-            end = std::max(end, trajectory.times.back());
-        for (const auto &phases : plan.partPhases)
-            end = std::max(end, phases.back().start);
-        // Fixed steps, halved where any body moved more than o.motion (its origin's travel plus
-        // its rotation times its radius) since the last sample.
-        std::vector<Eigen::Isometry3d> previous;
-        const auto snapshot = [&] {
-            std::vector<Eigen::Isometry3d> poses;
-            for (auto &b : bodies)
-                poses.push_back(b->pose);
-            return poses;
-        };
-        const auto moved = [&](const std::vector<Eigen::Isometry3d> &a, const std::vector<Eigen::Isometry3d> &b) {
-            double m = 0.0;
-            for (std::size_t i = 0; i < bodies.size(); ++i)
-                m = std::max(m,
-                             (a[i].translation() - b[i].translation()).norm() + angle(a[i], b[i]) * bodies[i]->radius);
-            return m;
-        };
-        poseAt(0.0);
-        visit(0.0);
-        previous = snapshot();
-        double t = 0.0;
-        while (t < end)
-        {
-            double dt = std::min(o.step, end - t);
-            std::vector<Eigen::Isometry3d> poses;
-            while (true)
-            {
-                poseAt(t + dt);
-                poses = snapshot();
-                // A part that switches holder may jump a little: that is no motion to split.
-                if (moved(previous, poses) <= o.motion || dt < 1e-6)
-                    break;
-                dt *= 0.5;
-            }
-            t += dt;
-            visit(t);
-            previous = poses;
-        }
-        return summary;
+        const tamp::Problem &problem_;
+        const tamp::Plan &plan_;
+        Options options_;
+        std::vector<std::unique_ptr<Body>> bodies_;
+        Body *ground_{nullptr};
+        std::vector<Body *> statics_;
+        std::vector<std::unique_ptr<scene::Kinematics>> kinematics_;
+        std::vector<std::vector<Body *>> linkBodies_;             // per robot, per link (or null)
+        std::vector<std::set<std::pair<int, int>>> selfChecked_;  // per robot: the link pairs checked
+        std::vector<Body *> partBodies_;
+        std::map<BodyPair, std::vector<Design>> designed_;
+        std::map<std::pair<std::size_t, std::size_t>, std::vector<Eigen::Isometry3d>> grasps_;
+        std::vector<int> carrier_;  // per part: its carrier at the posed time, or -1
+        std::set<const Body *> onGround_;
+        fcl::DynamicAABBTreeCollisionManagerd manager_;
+        Eigen::VectorXd q_;
+
+        Summary summary_;
+        std::map<BodyPair, double> open_;  // pair -> deepest this episode
+        std::map<BodyPair, Eigen::Matrix4d> lastPoses_;
+    };
+
+    Summary check(const tamp::PlanFile &file, const Options &options)
+    {
+        return PenetrationCheck(file, options).run();
     }
 }  // namespace
 
 int main(int argc, char **argv)
 {
-    Options o;
+    Options options;
     std::vector<std::string> plans;
     for (int i = 1; i < argc; ++i)
     {
@@ -511,11 +604,11 @@ int main(int argc, char **argv)
             v = std::stod(argv[++i]);
         };
         if (arg == "--step")
-            value(o.step);
+            value(options.step);
         else if (arg == "--motion")
-            value(o.motion);
+            value(options.motion);
         else if (arg == "--threshold")
-            value(o.threshold);
+            value(options.threshold);
         else
             plans.push_back(arg);
     }
@@ -523,12 +616,13 @@ int main(int argc, char **argv)
     for (const std::string &path : plans)
     {
         const tamp::PlanFile file = tamp::readPlanJson(path);
-        const Summary s = check(file, o);
+        const Summary s = check(file, options);
         std::printf(
             "%s: outside designed contacts deepest %.5f m (%s), %zu episodes > %.4f m; designed "
             "deepest %.5f m (%s); %zu samples\n",
             path.c_str(), s.worstOutside, s.worstOutsideWhat.empty() ? "-" : s.worstOutsideWhat.c_str(), s.episodes,
-            o.threshold, s.worstDesigned, s.worstDesignedWhat.empty() ? "-" : s.worstDesignedWhat.c_str(), s.samples);
+            options.threshold, s.worstDesigned, s.worstDesignedWhat.empty() ? "-" : s.worstDesignedWhat.c_str(),
+            s.samples);
         any = any || s.episodes > 0;
     }
     return any ? 1 : 0;

@@ -361,27 +361,119 @@ namespace stamp::tamp
             }
         }
 
+        /** A generated building by name (\a where: the node that names it, for the message). */
+        void generateBuilding(const Reader &in, const YAML::Node &where, const std::string &field,
+                              const std::string &name, Loaded &out)
+        {
+            try
+            {
+                out.problem.building = makeBuilding(name);
+                out.generator = name;
+            }
+            catch (const std::invalid_argument &)
+            {
+                in.fail(where, field, "unknown building '" + name + "' (known: " + joined(buildingNames()) + ")");
+            }
+        }
+
+        /** building.parts: {name, box | cylinder, goal, start} each, with the marks of their keys. */
+        void readInlineParts(const Reader &in, const YAML::Node &parts, Loaded &out)
+        {
+            if (!parts.IsSequence() || parts.size() == 0)
+                in.fail(parts, "building.parts", "expected a non-empty list of parts");
+            for (std::size_t i = 0; i < parts.size(); ++i)
+            {
+                const YAML::Node node = parts[i];
+                const std::string field = Reader::index("building.parts", i);
+                in.checkMap(node, field, {"name", "box", "cylinder", "goal", "start"});
+                Part part;
+                part.id = i;
+                part.name =
+                    node["name"] ? in.string(node["name"], Reader::sub(field, "name")) : "part_" + std::to_string(i);
+                part.shape = in.shape(node, field, true);
+                if (!node["goal"])
+                    in.fail(node, field, "needs a goal pose (goal: {xyz: [...], rpy: [...]})");
+                part.X_world_goal = in.pose(node["goal"], Reader::sub(field, "goal"));
+                // No start: the supply rule must give one (checked after reading the supply).
+                part.X_world_start.matrix().setConstant(std::numeric_limits<double>::quiet_NaN());
+                if (node["start"])
+                    part.X_world_start = in.pose(node["start"], Reader::sub(field, "start"));
+                out.problem.building.parts.push_back(part);
+                out.partMarks.push_back(node.Mark());
+                std::map<std::string, YAML::Mark> keys;
+                for (const char *key : {"name", "goal", "start"})
+                    if (node[key])
+                        keys[key] = node[key].Mark();
+                keys["shape"] = (node["box"] ? node["box"] : node["cylinder"]).Mark();
+                out.partKeyMarks.push_back(keys);
+            }
+        }
+
+        /** building.edges: [part, part] name pairs, as indices into \a parts. */
+        std::vector<AssemblyEdge> readEdges(const Reader &in, const YAML::Node &node, const std::vector<Part> &parts)
+        {
+            if (!node.IsSequence())
+                in.fail(node, "building.edges", "expected a list of [part, part] name pairs");
+            std::vector<AssemblyEdge> edges;
+            for (std::size_t i = 0; i < node.size(); ++i)
+            {
+                const std::string field = Reader::index("building.edges", i);
+                if (!node[i].IsSequence() || node[i].size() != 2)
+                    in.fail(node[i], field, "expected a pair [part, part]");
+                std::size_t ends[2];
+                for (std::size_t k = 0; k < 2; ++k)
+                {
+                    const std::string name = in.string(node[i][k], Reader::index(field, k));
+                    auto it = std::find_if(parts.begin(), parts.end(), [&](const Part &p) { return p.name == name; });
+                    if (it == parts.end())
+                        in.fail(node[i][k], Reader::index(field, k), "no part named '" + name + "'");
+                    ends[k] = static_cast<std::size_t>(it - parts.begin());
+                }
+                if (ends[0] == ends[1])
+                    in.fail(node[i], field, "an edge joins two different parts");
+                edges.emplace_back(ends[0], ends[1]);
+            }
+            return edges;
+        }
+
+        /** Keeps the first parts (building.first, or --parts, whichever is fewer); true when
+            parts were dropped. */
+        bool keepFirstParts(std::optional<long> first, const SceneOverrides &overrides, Loaded &out)
+        {
+            Building &building = out.problem.building;
+            if (overrides.parts)
+            {
+                if (*overrides.parts < 1)
+                    throw SceneError("--parts", 0, 0, "", "must be >= 1");
+                first = first ? std::min<long>(*first, *overrides.parts) : *overrides.parts;
+            }
+            if (!first || static_cast<std::size_t>(*first) >= building.parts.size())
+                return false;
+            const std::size_t n = static_cast<std::size_t>(*first);
+            building.parts.resize(n);
+            out.partMarks.resize(n);
+            out.partKeyMarks.resize(n);
+            if (building.edges)
+            {
+                // Edges to dropped parts go; the rest keep their (unchanged) indices.
+                auto &edges = *building.edges;
+                edges.erase(std::remove_if(edges.begin(), edges.end(),
+                                           [n](const AssemblyEdge &e) { return e.first >= n || e.second >= n; }),
+                            edges.end());
+            }
+            return true;
+        }
+
         /** The building: a generator name, or a mapping with a generator or inline parts. */
         void readBuilding(const Reader &in, const YAML::Node &node, const SceneOverrides &overrides, Loaded &out,
                           bool &generated, bool &dropped)
         {
             Building &building = out.problem.building;
             generated = false;
-            dropped = false;
             std::optional<long> first;
-            YAML::Node firstNode;
             if (node.IsScalar())
             {
-                try
-                {
-                    building = makeBuilding(node.Scalar());
-                    out.generator = node.Scalar();
-                }
-                catch (const std::invalid_argument &)
-                {
-                    in.fail(node, "building",
-                            "unknown building '" + node.Scalar() + "' (known: " + joined(buildingNames()) + ")");
-                }
+                generateBuilding(in, node, "building", node.Scalar(), out);
                 generated = true;
             }
             else
@@ -391,51 +483,12 @@ namespace stamp::tamp
                     in.fail(node, "building", "give either 'generator' or 'parts', not both");
                 if (node["generator"])
                 {
-                    const std::string g = in.string(node["generator"], "building.generator");
-                    try
-                    {
-                        building = makeBuilding(g);
-                        out.generator = g;
-                    }
-                    catch (const std::invalid_argument &)
-                    {
-                        in.fail(node["generator"], "building.generator",
-                                "unknown building '" + g + "' (known: " + joined(buildingNames()) + ")");
-                    }
+                    generateBuilding(in, node["generator"], "building.generator",
+                                     in.string(node["generator"], "building.generator"), out);
                     generated = true;
                 }
                 else if (node["parts"])
-                {
-                    const YAML::Node parts = node["parts"];
-                    if (!parts.IsSequence() || parts.size() == 0)
-                        in.fail(parts, "building.parts", "expected a non-empty list of parts");
-                    for (std::size_t i = 0; i < parts.size(); ++i)
-                    {
-                        const YAML::Node p = parts[i];
-                        const std::string f = Reader::index("building.parts", i);
-                        in.checkMap(p, f, {"name", "box", "cylinder", "goal", "start"});
-                        Part part;
-                        part.id = i;
-                        part.name =
-                            p["name"] ? in.string(p["name"], Reader::sub(f, "name")) : "part_" + std::to_string(i);
-                        part.shape = in.shape(p, f, true);
-                        if (!p["goal"])
-                            in.fail(p, f, "needs a goal pose (goal: {xyz: [...], rpy: [...]})");
-                        part.X_world_goal = in.pose(p["goal"], Reader::sub(f, "goal"));
-                        // No start: the supply rule must give one (checked after reading the supply).
-                        part.X_world_start.matrix().setConstant(std::numeric_limits<double>::quiet_NaN());
-                        if (p["start"])
-                            part.X_world_start = in.pose(p["start"], Reader::sub(f, "start"));
-                        building.parts.push_back(part);
-                        out.partMarks.push_back(p.Mark());
-                        std::map<std::string, YAML::Mark> keys;
-                        for (const char *key : {"name", "goal", "start"})
-                            if (p[key])
-                                keys[key] = p[key].Mark();
-                        keys["shape"] = (p["box"] ? p["box"] : p["cylinder"]).Mark();
-                        out.partKeyMarks.push_back(keys);
-                    }
-                }
+                    readInlineParts(in, node["parts"], out);
                 else
                     in.fail(node, "building",
                             "needs 'generator' (one of " + joined(buildingNames()) + ") or a list of 'parts'");
@@ -445,66 +498,19 @@ namespace stamp::tamp
                     building.name = "custom";
                 if (node["first"])
                 {
-                    firstNode = node["first"];
-                    first = in.integer(firstNode, "building.first");
+                    first = in.integer(node["first"], "building.first");
                     if (*first < 1)
-                        in.fail(firstNode, "building.first", "must be >= 1");
+                        in.fail(node["first"], "building.first", "must be >= 1");
                 }
                 if (node["edges"])
-                {
-                    const YAML::Node e = node["edges"];
-                    if (!e.IsSequence())
-                        in.fail(e, "building.edges", "expected a list of [part, part] name pairs");
-                    std::vector<AssemblyEdge> edges;
-                    for (std::size_t i = 0; i < e.size(); ++i)
-                    {
-                        const std::string f = Reader::index("building.edges", i);
-                        if (!e[i].IsSequence() || e[i].size() != 2)
-                            in.fail(e[i], f, "expected a pair [part, part]");
-                        std::size_t ends[2];
-                        for (std::size_t k = 0; k < 2; ++k)
-                        {
-                            const std::string name = in.string(e[i][k], Reader::index(f, k));
-                            auto it = std::find_if(building.parts.begin(), building.parts.end(),
-                                                   [&](const Part &p) { return p.name == name; });
-                            if (it == building.parts.end())
-                                in.fail(e[i][k], Reader::index(f, k), "no part named '" + name + "'");
-                            ends[k] = static_cast<std::size_t>(it - building.parts.begin());
-                        }
-                        if (ends[0] == ends[1])
-                            in.fail(e[i], f, "an edge joins two different parts");
-                        edges.emplace_back(ends[0], ends[1]);
-                    }
-                    building.edges = edges;
-                }
+                    building.edges = readEdges(in, node["edges"], building.parts);
             }
             if (generated)
             {
                 out.partMarks.assign(building.parts.size(), node.Mark());
                 out.partKeyMarks.assign(building.parts.size(), {});
             }
-            if (overrides.parts)
-            {
-                if (*overrides.parts < 1)
-                    throw SceneError("--parts", 0, 0, "", "must be >= 1");
-                first = first ? std::min<long>(*first, *overrides.parts) : *overrides.parts;
-            }
-            if (first && static_cast<std::size_t>(*first) < building.parts.size())
-            {
-                const std::size_t n = static_cast<std::size_t>(*first);
-                dropped = true;
-                building.parts.resize(n);
-                out.partMarks.resize(n);
-                out.partKeyMarks.resize(n);
-                if (building.edges)
-                {
-                    // Edges to dropped parts go; the rest keep their (unchanged) indices.
-                    auto &edges = *building.edges;
-                    edges.erase(std::remove_if(edges.begin(), edges.end(),
-                                               [n](const AssemblyEdge &e) { return e.first >= n || e.second >= n; }),
-                                edges.end());
-                }
-            }
+            dropped = keepFirstParts(first, overrides, out);
         }
 
         /** A robot group's type: a robot model name (searched in --robot-path, then

@@ -170,6 +170,12 @@ TEST(SceneFile, ErrorsNameFileLineColumnAndField)
     e = errorOf(replaced(kSmall, "base_radius: 2.4", "base_radius: 2.4, order: height"));
     EXPECT_EQ(e.field(), "supply.spiral.order");
     EXPECT_NE(e.reason().find("expected parts or assembly"), std::string::npos) << e.what();
+    e = errorOf(replaced(kSmall, "base_radius: 2.4", "base_radius: 2.4, orientation: sideways"));
+    EXPECT_EQ(e.field(), "supply.spiral.orientation");
+    EXPECT_EQ(e.reason(), "'sideways': expected flat or upright");
+    e = errorOf(replaced(kSmall, "ring: {radius: 1.4}", "ring: {radius: 1.4, facing: up}"));
+    EXPECT_EQ(e.field(), "robots[0].ring.facing");
+    EXPECT_EQ(e.reason(), "'up': expected centre, outward or tangent");
     e = errorOf(replaced(kSmall, "box: [0.4, 0.2, 0.07], goal: {xyz: [0, 0, 0.035]}",
                          "box: [0.4, 0.2], goal: {xyz: [0, 0, 0.035]}"));
     EXPECT_EQ(e.field(), "building.parts[0].box");

@@ -145,6 +145,18 @@ namespace stamp::tamp
                     fail(node, field, "expected a string");
                 return node.Scalar();
             }
+            /** A string that must be one of \a words ("'x': expected a, b or c" otherwise). */
+            std::string oneOf(const YAML::Node &node, const std::string &field,
+                              const std::vector<std::string> &words) const
+            {
+                const std::string s = string(node, field);
+                if (std::find(words.begin(), words.end(), s) != words.end())
+                    return s;
+                std::string expected;
+                for (std::size_t i = 0; i < words.size(); ++i)
+                    expected += (i == 0 ? "" : i + 1 == words.size() ? " or " : ", ") + words[i];
+                fail(node, field, "'" + s + "': expected " + expected);
+            }
             bool boolean(const YAML::Node &node, const std::string &field) const
             {
                 const std::string s = string(node, field);
@@ -267,41 +279,34 @@ namespace stamp::tamp
             in.checkMap(node, "supply", {"spiral"});
             if (!node["spiral"])
                 in.fail(node, "supply", "expected 'keep' or a mapping with 'spiral'");
-            const YAML::Node s = node["spiral"];
-            const std::string f = "supply.spiral";
-            in.checkMap(s, f, {"centre", "base_radius", "radial_step", "gap", "start_angle", "orientation", "order"});
+            const YAML::Node spiralNode = node["spiral"];
+            const std::string field = "supply.spiral";
+            in.checkMap(spiralNode, field,
+                        {"centre", "base_radius", "radial_step", "gap", "start_angle", "orientation", "order"});
             SupplySpiral spiral;
-            if (s["centre"])
-                spiral.centre = in.vector(s["centre"], Reader::sub(f, "centre"), 2);
-            if (s["base_radius"])
+            if (spiralNode["centre"])
+                spiral.centre = in.vector(spiralNode["centre"], Reader::sub(field, "centre"), 2);
+            if (spiralNode["base_radius"])
             {
                 spiral.baseRadius =
-                    in.number(s["base_radius"], Reader::sub(f, "base_radius"), 0.1, 100.0, "0.1 .. 100 m");
-                rule.baseRadiusMark = s["base_radius"].Mark();
+                    in.number(spiralNode["base_radius"], Reader::sub(field, "base_radius"), 0.1, 100.0, "0.1 .. 100 m");
+                rule.baseRadiusMark = spiralNode["base_radius"].Mark();
             }
             else
-                rule.baseRadiusMark = s.Mark();
-            if (s["radial_step"])
-                spiral.radialStepPerPart =
-                    in.number(s["radial_step"], Reader::sub(f, "radial_step"), 0.0, 1.0, "0 .. 1 m per part");
-            if (s["gap"])
-                spiral.gap = in.number(s["gap"], Reader::sub(f, "gap"), 0.0, 2.0, "0 .. 2 m");
-            if (s["start_angle"])
-                spiral.startAngle = in.number(s["start_angle"], Reader::sub(f, "start_angle"));
-            if (s["orientation"])
-            {
-                const std::string o = in.string(s["orientation"], Reader::sub(f, "orientation"));
-                if (o != "flat" && o != "upright")
-                    in.fail(s["orientation"], Reader::sub(f, "orientation"), "'" + o + "': expected flat or upright");
-                spiral.upright = o == "upright";
-            }
-            if (s["order"])
-            {
-                const std::string o = in.string(s["order"], Reader::sub(f, "order"));
-                if (o != "parts" && o != "assembly")
-                    in.fail(s["order"], Reader::sub(f, "order"), "'" + o + "': expected parts or assembly");
-                spiral.assemblyOrder = o == "assembly";
-            }
+                rule.baseRadiusMark = spiralNode.Mark();
+            if (spiralNode["radial_step"])
+                spiral.radialStepPerPart = in.number(spiralNode["radial_step"], Reader::sub(field, "radial_step"), 0.0,
+                                                     1.0, "0 .. 1 m per part");
+            if (spiralNode["gap"])
+                spiral.gap = in.number(spiralNode["gap"], Reader::sub(field, "gap"), 0.0, 2.0, "0 .. 2 m");
+            if (spiralNode["start_angle"])
+                spiral.startAngle = in.number(spiralNode["start_angle"], Reader::sub(field, "start_angle"));
+            if (spiralNode["orientation"])
+                spiral.upright = in.oneOf(spiralNode["orientation"], Reader::sub(field, "orientation"),
+                                          {"flat", "upright"}) == "upright";
+            if (spiralNode["order"])
+                spiral.assemblyOrder =
+                    in.oneOf(spiralNode["order"], Reader::sub(field, "order"), {"parts", "assembly"}) == "assembly";
             rule.spiral = spiral;
             return rule;
         }
@@ -674,14 +679,9 @@ namespace stamp::tamp
                 centre = in.vector(ring["centre"], Reader::sub(field, "centre"), 2);
             const double start =
                 ring["start_angle"] ? in.number(ring["start_angle"], Reader::sub(field, "start_angle")) : 0.0;
-            std::string facing = "centre";
-            if (ring["facing"])
-            {
-                facing = in.string(ring["facing"], Reader::sub(field, "facing"));
-                if (facing != "centre" && facing != "outward" && facing != "tangent")
-                    in.fail(ring["facing"], Reader::sub(field, "facing"),
-                            "'" + facing + "': expected centre, outward or tangent");
-            }
+            const std::string facing = ring["facing"] ? in.oneOf(ring["facing"], Reader::sub(field, "facing"),
+                                                                 {"centre", "outward", "tangent"})
+                                                      : "centre";
             std::vector<Placement> placements;
             for (long i = 0; i < count; ++i)
             {
@@ -814,34 +814,36 @@ namespace stamp::tamp
                 in.fail(node, "statics", "expected a list of static bodies");
             for (std::size_t s = 0; s < node.size(); ++s)
             {
-                const YAML::Node b = node[s];
-                const std::string f = Reader::index("statics", s);
-                in.checkMap(b, f, {"name", "pose", "shapes"});
+                const YAML::Node entry = node[s];
+                const std::string field = Reader::index("statics", s);
+                in.checkMap(entry, field, {"name", "pose", "shapes"});
                 StaticBody body;
-                body.name = b["name"] ? in.string(b["name"], Reader::sub(f, "name")) : "static_" + std::to_string(s);
+                body.name = entry["name"] ? in.string(entry["name"], Reader::sub(field, "name"))
+                                          : "static_" + std::to_string(s);
                 if (body.name == "ground" && out.problem.ground)
-                    in.fail(b["name"] ? b["name"] : b, Reader::sub(f, "name"),
+                    in.fail(entry["name"] ? entry["name"] : entry, Reader::sub(field, "name"),
                             "'ground' is the ground slab's name (set options.ground: false to model your own)");
                 for (const StaticBody &other : out.problem.statics)
                     if (other.name == body.name)
-                        in.fail(b["name"], Reader::sub(f, "name"), "duplicate static body name '" + body.name + "'");
-                if (b["pose"])
-                    body.X_world_body = in.pose(b["pose"], Reader::sub(f, "pose"));
-                const YAML::Node shapes = b["shapes"];
-                const std::string fs = Reader::sub(f, "shapes");
+                        in.fail(entry["name"], Reader::sub(field, "name"),
+                                "duplicate static body name '" + body.name + "'");
+                if (entry["pose"])
+                    body.X_world_body = in.pose(entry["pose"], Reader::sub(field, "pose"));
+                const YAML::Node shapes = entry["shapes"];
+                const std::string fieldShapes = Reader::sub(field, "shapes");
                 if (!shapes || !shapes.IsSequence() || shapes.size() == 0)
-                    in.fail(shapes ? shapes : b, fs, "expected a non-empty list of shapes");
+                    in.fail(shapes ? shapes : entry, fieldShapes, "expected a non-empty list of shapes");
                 for (std::size_t k = 0; k < shapes.size(); ++k)
                 {
-                    const std::string fk = Reader::index(fs, k);
-                    in.checkMap(shapes[k], fk, {"box", "cylinder", "sphere", "xyz", "rpy"});
+                    const std::string fieldShape = Reader::index(fieldShapes, k);
+                    in.checkMap(shapes[k], fieldShape, {"box", "cylinder", "sphere", "xyz", "rpy"});
                     scene::PlacedShape placed;
-                    placed.shape = in.shape(shapes[k], fk, false);
-                    placed.X_parent_shape = in.xyzRpy(shapes[k], fk);
+                    placed.shape = in.shape(shapes[k], fieldShape, false);
+                    placed.X_parent_shape = in.xyzRpy(shapes[k], fieldShape);
                     body.shapes.push_back(placed);
                 }
                 out.problem.statics.push_back(body);
-                out.staticMarks.push_back(b.Mark());
+                out.staticMarks.push_back(entry.Mark());
             }
         }
 

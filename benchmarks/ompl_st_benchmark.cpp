@@ -19,7 +19,7 @@
 // and by the goals' samplers, is seeded once with the base seed before anything else.
 //
 //   ompl_st_benchmark [--problem NAME[,NAME...]] [--planners P[,P...]] [--runs N] [--time S] [--seed N]
-//                     [--out DIR] [--quick]
+//                     [--out DIR] [--quick] [--param NAME=VALUE ...]
 #include <ompl/datastructures/NearestNeighborsLinear.h>
 #include <ompl/geometric/SimpleSetup.h>
 #include <ompl/geometric/planners/rrt/RRT.h>
@@ -64,6 +64,7 @@ namespace ompl_st::demo
             unsigned int seed{1};
             std::string out;
             bool quick{false};
+            std::vector<std::pair<std::string, std::string>> params;  // --param name=value, both STRRTs
         };
 
         [[noreturn]] void usage(const char *argv0, const std::string &error, int code = 2)
@@ -71,13 +72,14 @@ namespace ompl_st::demo
             std::fprintf(
                 code == 0 ? stdout : stderr,
                 "%s%s%susage: %s [--problem NAME[,NAME...]] [--planners P[,P...]] [--runs N] [--time S] [--seed N] "
-                "[--out DIR] [--quick]\n"
+                "[--out DIR] [--quick] [--param NAME=VALUE ...]\n"
                 "  --runs N     runs per planner (default 100; --quick: 10)\n"
                 "  --time S     seconds per run (default 1.0; --quick: 0.2)\n"
                 "  --seed N     base seed, run i uses N + i (default 1)\n"
                 "  --out DIR    write <problem>.log (OMPL format) and summary.md into DIR\n"
                 "  --problem    demo problems, comma-separated (default: all)\n"
-                "  --planners   of STRRT, STRRTanytime, RRTfixedT, comma-separated (default: all)\n",
+                "  --planners   of STRRT, STRRTanytime, RRTfixedT, comma-separated (default: all)\n"
+                "  --param N=V  set STRRT parameter N to V (both STRRT planners; repeatable)\n",
                 error.empty() ? "" : argv0, error.empty() ? "" : ": ", error.empty() ? "" : (error + "\n").c_str(),
                 argv0);
             std::exit(code);
@@ -124,6 +126,13 @@ namespace ompl_st::demo
                         o.planners = split(value);
                     else if (arg == "--out")
                         o.out = value;
+                    else if (arg == "--param")
+                    {
+                        const std::size_t eq = value.find('=');
+                        if (eq == std::string::npos || eq == 0)
+                            throw std::invalid_argument(value);
+                        o.params.emplace_back(value.substr(0, eq), value.substr(eq + 1));
+                    }
                     else if (arg == "--runs")
                     {
                         const unsigned long n = std::stoul(value, &used);
@@ -267,6 +276,10 @@ namespace ompl_st::demo
             auto anytime = std::make_shared<STRRT>(problem.si);
             anytime->setName(kAnytime);
             anytime->setOptimize(true);
+            for (const auto &[key, value] : o.params)
+                for (const auto &planner : {first, anytime})
+                    if (!planner->params().setParam(key, value))
+                        throw std::runtime_error("STRRT parameter " + key + " does not take '" + value + "'");
             auto baseline = std::make_shared<og::RRT>(problem.si);
             baseline->setName(kBaseline);
             baseline->setNearestNeighbors<ompl::NearestNeighborsLinear>();

@@ -93,28 +93,10 @@ namespace ompl_st
         }
         const double n =
             std::min(1e8, static_cast<double>(segmentCount(s1, s2)) * static_cast<double>(std::max(1u, factor)));
-        bool ok = checkInterpolated(s1, s2, static_cast<unsigned int>(n));
-        if (ok && timeClearance > 0.0)
-        {
-            const double t1 = SpaceTimeStateSpace::getStateTime(s1), t2 = SpaceTimeStateSpace::getStateTime(s2);
-            const bool bounded = stSpace_->isTimeBounded();
-            ob::State *a = si_->cloneState(s1);
-            ob::State *b = si_->cloneState(s2);
-            for (const double shift : {-timeClearance, timeClearance})
-            {
-                if (bounded && (t1 + shift < stSpace_->getMinTime() || t2 + shift > stSpace_->getMaxTime()))
-                    continue;
-                SpaceTimeStateSpace::setStateTime(a, t1 + shift);
-                SpaceTimeStateSpace::setStateTime(b, t2 + shift);
-                if (!si_->isValid(a) || !si_->isValid(b) || !checkInterpolated(a, b, segmentCount(a, b)))
-                {
-                    ok = false;
-                    break;
-                }
-            }
-            si_->freeState(a);
-            si_->freeState(b);
-        }
+        // The shifted checks first: at the validator's resolution they cost 1/factor of the fine
+        // grid each, and they are what fails near an event in time.
+        const bool ok = (!(timeClearance > 0.0) || shiftedPass(s1, s2, timeClearance)) &&
+                        checkInterpolated(s1, s2, static_cast<unsigned int>(n));
         if (ok)
             valid_++;
         else
@@ -122,8 +104,92 @@ namespace ompl_st
         return ok;
     }
 
+    bool SpaceTimeMotionValidator::checkMotionShifted(const ob::State *s1, const ob::State *s2,
+                                                      double timeClearance) const
+    {
+        const bool ok = !(timeClearance > 0.0) || shiftedPass(s1, s2, timeClearance);
+        if (ok)
+            valid_++;
+        else
+            invalid_++;
+        return ok;
+    }
+
+    bool SpaceTimeMotionValidator::shiftedPass(const ob::State *s1, const ob::State *s2, double timeClearance) const
+    {
+        const double t1 = SpaceTimeStateSpace::getStateTime(s1), t2 = SpaceTimeStateSpace::getStateTime(s2);
+        const bool bounded = stSpace_->isTimeBounded();
+        ob::State *a = si_->cloneState(s1);
+        ob::State *b = si_->cloneState(s2);
+        bool ok = true;
+        for (const double shift : {-timeClearance, timeClearance})
+        {
+            if (bounded && (t1 + shift < stSpace_->getMinTime() || t2 + shift > stSpace_->getMaxTime()))
+                continue;
+            SpaceTimeStateSpace::setStateTime(a, t1 + shift);
+            SpaceTimeStateSpace::setStateTime(b, t2 + shift);
+            if (!si_->isValid(a) || !si_->isValid(b) || !checkInterpolated(a, b, segmentCount(a, b)))
+            {
+                ok = false;
+                break;
+            }
+        }
+        si_->freeState(a);
+        si_->freeState(b);
+        return ok;
+    }
+
+    void SpaceTimeMotionValidator::setClearance(ClearanceFunction clearance)
+    {
+        clearance_ = std::move(clearance);
+    }
+
+    double SpaceTimeMotionValidator::getClearanceSpeed() const
+    {
+        return obstacleSpeed_ > 0.0 ? obstacleSpeed_ : stSpace_->getVMax();
+    }
+
+    bool SpaceTimeMotionValidator::checkWithClearance(const ob::State *s1, const ob::State *s2, unsigned int n) const
+    {
+        // Conservative advancement on the grid of checked states: state i of the motion is valid
+        // if it lies inside the clearance ball of a state checked before it. Along the motion,
+        // states at parameters a and b are |a - b| * L apart in d + u |dt|, L = d(q1, q2) + u |t2 - t1|.
+        const double length =
+            stSpace_->getSpaceComponentSpace()->distance(SpaceTimeStateSpace::getSpaceComponent(s1),
+                                                         SpaceTimeStateSpace::getSpaceComponent(s2)) +
+            getClearanceSpeed() *
+                std::abs(SpaceTimeStateSpace::getStateTime(s2) - SpaceTimeStateSpace::getStateTime(s1));
+        ob::State *test = si_->allocState();
+        bool ok = true;
+        unsigned int i = 1;
+        while (ok && i < n)
+        {
+            stSpace_->interpolate(s1, s2, static_cast<double>(i) / n, test);
+            // A small safety factor against rounding in the interpolation and the distance.
+            const double r = clearance_(test) * (1.0 - 1e-9);
+            if (r > 0.0 && std::isfinite(length) && length > 0.0)
+            {
+                // Covered: indices j with (j - i) / n * length < r.
+                const double reach = static_cast<double>(i) + r * static_cast<double>(n) / length;
+                i = reach >= static_cast<double>(n) ? n
+                                                    : std::max(i + 1u, static_cast<unsigned int>(std::ceil(reach)));
+            }
+            else if (r > 0.0)
+                i = n;  // a motion of zero length in space-time: every state is this one
+            else
+            {
+                ok = si_->isValid(test);
+                ++i;
+            }
+        }
+        si_->freeState(test);
+        return ok;
+    }
+
     bool SpaceTimeMotionValidator::checkInterpolated(const ob::State *s1, const ob::State *s2, unsigned int n) const
     {
+        if (clearance_)
+            return checkWithClearance(s1, s2, n);
         ob::State *test = si_->allocState();
         bool ok = true;
         // Check intermediate states by bisection (midpoints first): a collision is usually found

@@ -150,6 +150,18 @@ namespace ompl_st
         return si_->checkMotion(a, b);
     }
 
+    bool SpaceTimePathSimplifier::checkBeyondCoarse(const ob::State *a, const ob::State *b, unsigned int factor,
+                                                    double clearance) const
+    {
+        if (factor > 1u)
+            return checkRefined(a, b, factor, clearance);
+        if (!(clearance > 0.0))
+            return true;
+        if (const auto *mv = dynamic_cast<const SpaceTimeMotionValidator *>(si_->getMotionValidator().get()))
+            return mv->checkMotionShifted(a, b, clearance);
+        return true;
+    }
+
     void SpaceTimePathSimplifier::subdivide(std::vector<ob::State *> &states, std::size_t firstFree,
                                             double maxPieceLength) const
     {
@@ -323,7 +335,7 @@ namespace ompl_st
                 const bool refined = refine && refineOn;
                 useWait = false;
                 bool reached = si_->checkMotion(prev, candidate) &&
-                               (!refined || checkRefined(prev, candidate, options.certifyFactor, margin));
+                               (!refined || checkBeyondCoarse(prev, candidate, options.certifyFactor, margin));
                 if (!reached)
                 {
                     const double depart = t - travel;
@@ -332,8 +344,8 @@ namespace ompl_st
                     si_->copyState(wait, prev);
                     SpaceTimeStateSpace::setStateTime(wait, depart);
                     reached = si_->isValid(wait) && si_->checkMotion(wait, candidate) && si_->checkMotion(prev, wait) &&
-                              (!refined || (checkRefined(wait, candidate, options.certifyFactor, margin) &&
-                                            checkRefined(prev, wait, options.certifyFactor, margin)));
+                              (!refined || (checkBeyondCoarse(wait, candidate, options.certifyFactor, margin) &&
+                                            checkBeyondCoarse(prev, wait, options.certifyFactor, margin)));
                     if (!reached)
                         return false;
                     useWait = true;
@@ -381,7 +393,7 @@ namespace ompl_st
                 continue;
             }
             // State k keeps its time; the motion to it changed if its predecessor moved.
-            if (previousMoved && refineOn && !checkRefined(prev, states[k], options.certifyFactor, margin))
+            if (previousMoved && refineOn && !checkBeyondCoarse(prev, states[k], options.certifyFactor, margin))
                 failed = true;
             out.push_back(states[k]);
             previousMoved = false;

@@ -52,6 +52,22 @@ namespace ompl_st::demo
         // 0.0141 s; half of each, and the disc moves at 1 m/s: 0.0071 + 0.0071 < 0.02.
         constexpr double kDoorMargin = 0.02;
         constexpr double kDoorResolution = 0.001;
+        /** Space-time clearance of doorFree(q, t, t0, m) (0: none known): the wall slab is static
+            outside the door; inside the door the door's sides and its opening time bound it; the
+            disc moves at 1 m/s, so with u < 1 its distance counts u times. */
+        double doorClearance(const std::vector<double> &q, double t, double t0, double m, double u)
+        {
+            const double x = q[0], y = q[1], tr = t - t0;
+            double wall;
+            if (x < 2.9 - m)
+                wall = 2.9 - m - x;
+            else if (x > 3.1 + m)
+                wall = x - 3.1 - m;
+            else
+                wall = std::min({y - (4.5 + m), (5.5 - m) - y, u * (tr - (3.0 + m))});
+            const double disc = std::hypot(x - 6.0, y - (-1.0 + tr)) - (0.5 + m);
+            return std::max(0.0, std::min(wall, disc * std::min(1.0, u / 1.0)));
+        }
 
         // ---- 7d_ball --------------------------------------------------------------------------
         constexpr int kArmLinks = 7;
@@ -172,7 +188,11 @@ namespace ompl_st::demo
 
         /** Space information (checker on the planner's model, resolution, space-time motion
             validator) and problem definition (start + makeGoal()). */
-        void finish(DemoProblem &p, FreeSpacePredicate plannerFree, double resolution)
+        /** A lower bound on the space-time clearance of the planner's model at (q, t), in the
+            sense of SpaceTimeMotionValidator::setClearance (u: the validator's clearance speed). */
+        using ClearanceBound = std::function<double(const std::vector<double> &q, double t, double u)>;
+
+        void finish(DemoProblem &p, FreeSpacePredicate plannerFree, double resolution, ClearanceBound clearance = {})
         {
             p.si = std::make_shared<ob::SpaceInformation>(p.space);
             p.si->setStateValidityChecker(std::make_shared<PredicateValidityChecker>(p.si, std::move(plannerFree)));
@@ -180,7 +200,19 @@ namespace ompl_st::demo
             // Set up the space first so that the validator sees the final segment lengths, then
             // replace the default DiscreteMotionValidator (setMotionValidator needs a new setup()).
             p.si->setup();
-            p.si->setMotionValidator(std::make_shared<SpaceTimeMotionValidator>(p.si));
+            auto mv = std::make_shared<SpaceTimeMotionValidator>(p.si);
+            if (clearance)
+            {
+                const unsigned int dim = p.space->getSpaceComponentSpace()->getDimension();
+                const SpaceTimeMotionValidator *raw = mv.get();
+                mv->setClearance([clearance, dim, raw](const ob::State *state) {
+                    const auto *q =
+                        SpaceTimeStateSpace::getSpaceComponent(state)->as<ob::RealVectorStateSpace::StateType>();
+                    return clearance(std::vector<double>(q->values, q->values + dim),
+                                     SpaceTimeStateSpace::getStateTime(state), raw->getClearanceSpeed());
+                });
+            }
+            p.si->setMotionValidator(mv);
             p.si->setup();
 
             p.pdef = std::make_shared<ob::ProblemDefinition>(p.si);
@@ -211,7 +243,8 @@ namespace ompl_st::demo
             p.bestKnownArrival = 5.0;   // analytic: straight at full speed
             p.baselineArrival = 10.0;   // the end of the time bound
             p.isFree = [](const std::vector<double> &, double) { return true; };
-            finish(p, p.isFree, 0.01);
+            // No obstacles: every state within the bounds is free.
+            finish(p, p.isFree, 0.01, [](const std::vector<double> &, double, double) { return kInf; });
             return p;
         }
 
@@ -241,7 +274,8 @@ namespace ompl_st::demo
             p.isFree = [t0](const std::vector<double> &q, double t) { return doorFree(q, t, t0, 0.0); };
             finish(
                 p, [t0](const std::vector<double> &q, double t) { return doorFree(q, t, t0, kDoorMargin); },
-                kDoorResolution);
+                kDoorResolution,
+                [t0](const std::vector<double> &q, double t, double u) { return doorClearance(q, t, t0, kDoorMargin, u); });
             return p;
         }
 
@@ -274,7 +308,14 @@ namespace ompl_st::demo
                 [](const std::vector<double> &q, double t) {
                     return armBallDistance(q, t) >= kBallRadius + kArmMargin;
                 },
-                kArmResolution);
+                kArmResolution,
+                [](const std::vector<double> &q, double t, double u) {
+                    // A joint-space move of (Euclidean) length d moves no point of the arm more
+                    // than 0.2 sqrt(1 + 4 + ... + 49) d; the ball moves at 0.6 m/s.
+                    const double gap = armBallDistance(q, t) - (kBallRadius + kArmMargin);
+                    const double armLipschitz = kLinkLength * std::sqrt(140.0);
+                    return std::max(0.0, gap / std::max(armLipschitz, kBallSpeed / u));
+                });
             return p;
         }
 
@@ -323,7 +364,13 @@ namespace ompl_st::demo
             p.baselineArrival = 12.5;    // middle of the window
             p.isFree = [](const std::vector<double> &q, double) { return boxFree(q, 0.0); };
             finish(
-                p, [](const std::vector<double> &q, double) { return boxFree(q, kBoxMargin); }, 0.001);
+                p, [](const std::vector<double> &q, double) { return boxFree(q, kBoxMargin); }, 0.001,
+                [](const std::vector<double> &q, double, double) {
+                    // Distance to the static (inflated) box; 0 on or inside it.
+                    const double dx = std::max({4.0 - kBoxMargin - q[0], 0.0, q[0] - 6.0 - kBoxMargin});
+                    const double dy = std::max({3.0 - kBoxMargin - q[1], 0.0, q[1] - 7.0 - kBoxMargin});
+                    return std::hypot(dx, dy);
+                });
             return p;
         }
 

@@ -138,6 +138,16 @@ namespace ompl_st
             before retiming it: a tree path's detours cost arrival time once it is retimed. */
         void setShortcutSolutions(bool shortcut);
         bool getShortcutSolutions() const;
+        /** \brief With sample_early_times: a probe batch of batch_size iterations before the first
+            one, with goal times up to t_lo + (probe - 1) * (t_lo - t_start); batch k >= 1 is then
+            the batch k - 1 of the schedule above. 1: no probe batch. */
+        void setTimeBoundProbe(double factor);
+        double getTimeBoundProbe() const;
+        /** \brief Rounds of shortcut-then-retime per solution while the arrival improves (at least 1;
+            only with shortcut_solutions). A retimed path moves at full speed wherever it can, so a
+            further round's shortcuts are slower than what they replace and retiming gains again. */
+        void setShortcutRounds(unsigned int rounds);
+        unsigned int getShortcutRounds() const;
         /** \brief Connections the certification rejected in the last solve(). */
         std::uint64_t getCertificationRejections() const;
         /** \brief Seed of this planner's random numbers; 0 draws from OMPL's global RNG. */

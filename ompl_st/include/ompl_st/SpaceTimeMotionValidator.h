@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 
+#include <functional>
+
 #include <ompl/base/MotionValidator.h>
 #include <ompl/base/SpaceInformation.h>
 
@@ -70,14 +72,41 @@ namespace ompl_st
         bool checkMotionRefined(const ompl::base::State *s1, const ompl::base::State *s2, unsigned int factor,
                                 double timeClearance = 0.0) const;
 
+        /** \brief Only the temporal-clearance part of checkMotionRefined(): the motion shifted
+            \a timeClearance seconds earlier and later, each at the validator's resolution (a
+            direction whose shifted states leave the space's time bounds is skipped). The motion
+            itself is not checked: for a motion that already passed checkMotion(). */
+        bool checkMotionShifted(const ompl::base::State *s1, const ompl::base::State *s2, double timeClearance) const;
+
+        /** \brief A lower bound on a state's space-time clearance: r such that every state (q', t')
+            within the space's bounds with d(q, q') + u |t' - t| < r is valid, d the configuration
+            space's distance and u = getClearanceSpeed(); r <= 0: unknown (the state is then checked
+            with the validity checker). A correct bound makes the motion checks cheaper, never
+            different: a checked state that lies inside the ball of an earlier checked state on
+            the same motion is known to be valid and skipped, every other one goes to the validity
+            checker, so every check (checkMotion, the refined and the shifted ones) accepts exactly
+            the motions whose checked states are all valid. An overestimate breaks that. */
+        using ClearanceFunction = std::function<double(const ompl::base::State *)>;
+        /** \brief Installs the clearance bound (an empty function removes it). It assumes that the
+            space's interpolation moves at a uniform rate in its distance (straight lines in
+            real vector spaces). */
+        void setClearance(ClearanceFunction clearance);
+        bool hasClearance() const { return static_cast<bool>(clearance_); }
+        /** \brief The u of the clearance bound: the declared obstacle speed
+            (setMaxObstacleSpeed), else the robot's smallest velocity limit. */
+        double getClearanceSpeed() const;
+
         /** \brief Number of interpolation segments used to check the motion a -> b. */
         unsigned int segmentCount(const ompl::base::State *a, const ompl::base::State *b) const;
 
     private:
         void init();
         bool checkInterpolated(const ompl::base::State *s1, const ompl::base::State *s2, unsigned int n) const;
+        bool checkWithClearance(const ompl::base::State *s1, const ompl::base::State *s2, unsigned int n) const;
+        bool shiftedPass(const ompl::base::State *s1, const ompl::base::State *s2, double timeClearance) const;
         const SpaceTimeStateSpace *stSpace_{nullptr};
         double timeResolution_{0.0};  // 0: default
         double obstacleSpeed_{0.0};   // 0: default
+        ClearanceFunction clearance_;
     };
 }  // namespace ompl_st

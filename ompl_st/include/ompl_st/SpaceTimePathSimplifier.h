@@ -105,6 +105,10 @@ namespace ompl_st
     private:
         bool checkRefined(const ompl::base::State *a, const ompl::base::State *b, unsigned int factor,
                           double clearance = 0.0) const;
+        /** The part of checkRefined() beyond checkMotion(), for a motion that already passed it:
+            the fine grid (factor > 1, with the shifts) or only the shifts (factor <= 1). */
+        bool checkBeyondCoarse(const ompl::base::State *a, const ompl::base::State *b, unsigned int factor,
+                               double clearance) const;
         double timeStep() const;
         bool retimeWithWaits(ompl::geometric::PathGeometric &path, std::size_t fixedPrefix, const GoalCheck &isGoal,
                              const RetimeOptions &options) const;

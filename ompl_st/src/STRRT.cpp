@@ -106,6 +106,7 @@ namespace ompl_st
         double timeBoundFactor{2.0};
         double timeBoundGrowth{2.0};
         double timeBoundProbe{1.0};
+        unsigned int shortcutCandidates{4};
         unsigned int batchSize{64};
         double batchTreeFactor{1.0};
         bool sampleEarlyTimes{true};
@@ -114,7 +115,6 @@ namespace ompl_st
         double timeClearanceSteps{1.0};
         bool shortcutSolutions{true};
         bool refinedRetiming{true};
-        unsigned int shortcutRounds{1};
         std::uint64_t certificationRejections{0};
         bool optimize{false};
         double rewireFactor{1.5};
@@ -827,8 +827,9 @@ namespace ompl_st
             {
                 SpaceTimePathSimplifier::RetimeOptions options;
                 options.marginSteps = timeClearanceSteps;
-                // Moved motions pass the temporal clearance here; the fine grid comes at the end.
-                options.certifyFactor = certify && fineChecksCheap() ? 1u : certificationFactor;
+                // Certified: moved motions pass the temporal clearance while retiming, the fine
+                // grid once on the path to be reported (below).
+                options.certifyFactor = certify ? 1u : certificationFactor;
                 // Pieces of 0.5 % of the extent (a robot may wait right before a door that opens
                 // late), waits and bisection. They find the boundaries of what the check sees; only
                 // the certification's clearance keeps paths at a distance from them (without it,
@@ -838,44 +839,60 @@ namespace ompl_st
                 options.bisectionSteps = refine ? 6u : 0u;
                 options.waits = refine;
                 const auto isGoal = [this](const ob::State *s) { return isGoalAtTime(s); };
+                const auto retime = [&](og::PathGeometric &p) {
+                    if (!refine)
+                    {
+                        simplifier.retimeToEarliestArrival(p, 1, isGoal, options);
+                        return;
+                    }
+                    // Two stages: the path's own states first (4 candidate times each, no
+                    // bisection: few states, cheap), then pieces only where the result still
+                    // crawls. A path that is at full speed after the first stage (no obstacle in
+                    // the way of its timing) is not cut at all. Measured 2026-12-24 against pieces
+                    // everywhere: 1d 0.46 -> 0.12 ms, 2d_door 0.72 -> 0.42 ms, door7d median first
+                    // arrival 1.120 -> 1.113, the others within +-0.005.
+                    SpaceTimePathSimplifier::RetimeOptions own = options;
+                    own.maxPieceLength = 0.0;
+                    own.candidatesPerState = 4;
+                    own.bisectionSteps = 0;
+                    simplifier.retimeToEarliestArrival(p, 1, isGoal, own);
+                    SpaceTimePathSimplifier::RetimeOptions slow = options;
+                    slow.piecesOnlyWhereSlow = true;
+                    simplifier.retimeToEarliestArrival(p, 1, isGoal, slow);
+                };
                 auto retimed = std::make_shared<og::PathGeometric>(*raw);
-                simplifier.retimeToEarliestArrival(*retimed, 1, isGoal, options);
+                retime(*retimed);
                 candidates.push_back(retimed);
                 // A tree path's detours cost arrival time once it is retimed (on a 7-D door open
-                // for 8 <= t <= 14 the part after the door decides the arrival): also try the
-                // shortcut path, retimed. Shortcuts are checked at the validator's resolution while
-                // they are made, the result once with the temporal clearance; if that fails, it is
-                // not used. Shortcuts can also make the arrival later (a shortcut may run into a
-                // moving obstacle's time), hence the comparison by arrival below.
-                // The tree's own path shortcut before it is retimed: its slack in time lets
-                // shortcuts cross an obstacle that is there only for a while (a door) at another
-                // place than the tree did (door7d: median first arrival 1.146 -> 1.120 x the
-                // optimum, 2026-12-24). Certified paths only: it is one more retiming.
-                if (shortcutSolutions && certify)
+                // for 8 <= t <= 14 the part after the door decides the arrival): also try shortcut
+                // paths, retimed. Certified: the tree's own path is shortcut before it is retimed
+                // (its slack in time lets a shortcut cross an obstacle that is there only for a
+                // while, a door, at another place than the tree did), shortcut_candidates times
+                // with as many attempts as the path has states, each retimed on its own; the
+                // earliest arrival is kept. Measured 2026-12-24 (100 seeds) against one shortcut
+                // of the retimed path with 10 attempts per state (as before): door7d median first
+                // arrival 1.120 -> 1.090, moving_discs 1.106 -> 1.092, per_joint_limits
+                // 1.108 -> 1.099, door2d 1.011 -> 1.006, 7d_ball unchanged at 1.029. Shortcuts are
+                // checked at the validator's resolution while they are made and the result once
+                // with the temporal clearance; one that fails is not used. Shortcuts can also make
+                // the arrival later (a shortcut may run into a moving obstacle's time), hence the
+                // comparison by arrival below. Without the certification (tamp's settings): one
+                // shortcut of the retimed path, as before.
+                const bool retimedOptimal = SpaceTimePathSimplifier::arrivalTime(*retimed) <=
+                                            timeLowest + 1e-9 * std::max(1.0, std::abs(timeLowest));
+                const unsigned int shortcuts = !shortcutSolutions || (certify && retimedOptimal) ? 0u
+                                               : certify                                          ? shortcutCandidates
+                                                                                                  : 1u;
+                for (unsigned int k = 0; k < shortcuts; ++k)
                 {
-                    auto rs = std::make_shared<og::PathGeometric>(*raw);
-                    if (simplifier.shortcut(*rs, 1) > 0 && simplifier.isValidRefined(*rs, 1u, clearanceSeconds()))
+                    auto shortcut = std::make_shared<og::PathGeometric>(certify ? *raw : *retimed);
+                    const unsigned int attempts = certify ? static_cast<unsigned int>(raw->getStateCount()) : 0u;
+                    if (simplifier.shortcut(*shortcut, 1, attempts) > 0 &&
+                        (!certify || simplifier.isValidRefined(*shortcut, 1u, clearanceSeconds())))
                     {
-                        simplifier.retimeToEarliestArrival(*rs, 1, isGoal, options);
-                        candidates.push_back(rs);
+                        retime(*shortcut);
+                        candidates.push_back(shortcut);
                     }
-                }
-                // Rounds: a retimed path moves at full speed where it can, so the next round's
-                // shortcuts are slower than the motions they replace and retiming gains again.
-                og::PathGeometricPtr current = retimed;
-                for (unsigned int round = 0; shortcutSolutions && round < shortcutRounds; ++round)
-                {
-                    auto shortcut = std::make_shared<og::PathGeometric>(*current);
-                    if (simplifier.shortcut(*shortcut, 1) == 0 ||
-                        (certify && !simplifier.isValidRefined(*shortcut, 1u, clearanceSeconds())))
-                        break;
-                    simplifier.retimeToEarliestArrival(*shortcut, 1, isGoal, options);
-                    const double gain =
-                        SpaceTimePathSimplifier::arrivalTime(*current) - SpaceTimePathSimplifier::arrivalTime(*shortcut);
-                    if (!(gain > 0.0))
-                        break;
-                    candidates.push_back(shortcut);
-                    current = shortcut;
                 }
             }
             // Earliest arrival first; on a tie the retimed path, then the shortcut one, then the
@@ -971,8 +988,8 @@ namespace ompl_st
                            "0,1");
         declareParam<double>("time_bound_probe", this, &STRRT::setTimeBoundProbe, &STRRT::getTimeBoundProbe,
                              "1.:.05:10.");
-        declareParam<unsigned int>("shortcut_rounds", this, &STRRT::setShortcutRounds, &STRRT::getShortcutRounds,
-                                   "1:1:100");
+        declareParam<unsigned int>("shortcut_candidates", this, &STRRT::setShortcutCandidates,
+                                   &STRRT::getShortcutCandidates, "1:1:64");
         declareParam<double>("time_clearance", this, &STRRT::setTimeClearance, &STRRT::getTimeClearance, "0.:.5:10.");
 
         addPlannerProgressProperty("best cost REAL", [this] {
@@ -1317,13 +1334,13 @@ namespace ompl_st
     {
         return impl_->timeBoundProbe;
     }
-    void STRRT::setShortcutRounds(unsigned int rounds)
+    void STRRT::setShortcutCandidates(unsigned int candidates)
     {
-        impl_->shortcutRounds = std::max(1u, rounds);
+        impl_->shortcutCandidates = std::max(1u, candidates);
     }
-    unsigned int STRRT::getShortcutRounds() const
+    unsigned int STRRT::getShortcutCandidates() const
     {
-        return impl_->shortcutRounds;
+        return impl_->shortcutCandidates;
     }
     std::uint64_t STRRT::getCertificationRejections() const
     {

@@ -163,7 +163,7 @@ namespace ompl_st
     }
 
     void SpaceTimePathSimplifier::subdivide(std::vector<ob::State *> &states, std::size_t firstFree,
-                                            double maxPieceLength) const
+                                            double maxPieceLength, bool onlyWhereSlow) const
     {
         std::vector<ob::State *> cut;
         cut.reserve(states.size());
@@ -172,7 +172,10 @@ namespace ompl_st
             if (k >= firstFree)
             {
                 const double d = space_->spaceDistance(states[k - 1], states[k]);
-                const double pieces = std::min(1e4, std::ceil(d / maxPieceLength));
+                const double duration =
+                    SpaceTimeStateSpace::getStateTime(states[k]) - SpaceTimeStateSpace::getStateTime(states[k - 1]);
+                const bool slow = duration > space_->minTravelTime(states[k - 1], states[k]) * (1.0 + 1e-6) + 1e-12;
+                const double pieces = onlyWhereSlow && !slow ? 1.0 : std::min(1e4, std::ceil(d / maxPieceLength));
                 for (double j = 1.0; j < pieces; j += 1.0)
                 {
                     ob::State *mid = si_->allocState();
@@ -298,7 +301,7 @@ namespace ompl_st
         const unsigned int candidatesPerState = std::max(1u, options.candidatesPerState);
         const std::size_t firstFree = std::min(std::max<std::size_t>(fixedPrefix, 1), states.size());
         if (options.maxPieceLength > 0.0)
-            subdivide(states, firstFree, options.maxPieceLength);
+            subdivide(states, firstFree, options.maxPieceLength, options.piecesOnlyWhereSlow);
         // The margin is a temporal clearance here: every motion that changes must also pass with
         // all its times shifted by +-margin (SpaceTimeMotionValidator::checkMotionRefined).
         const double margin = options.marginSteps > 0.0 ? options.marginSteps * timeStep() : 0.0;

@@ -143,11 +143,10 @@ namespace ompl_st
             the batch k - 1 of the schedule above. 1: no probe batch. */
         void setTimeBoundProbe(double factor);
         double getTimeBoundProbe() const;
-        /** \brief Rounds of shortcut-then-retime per solution while the arrival improves (at least 1;
-            only with shortcut_solutions). A retimed path moves at full speed wherever it can, so a
-            further round's shortcuts are slower than what they replace and retiming gains again. */
-        void setShortcutRounds(unsigned int rounds);
-        unsigned int getShortcutRounds() const;
+        /** \brief With the certification: how many shortcut paths of each solution's tree path
+            (as many attempts as it has states each) are retimed and compared (default 4). */
+        void setShortcutCandidates(unsigned int candidates);
+        unsigned int getShortcutCandidates() const;
         /** \brief Connections the certification rejected in the last solve(). */
         std::uint64_t getCertificationRejections() const;
         /** \brief Seed of this planner's random numbers; 0 draws from OMPL's global RNG. */

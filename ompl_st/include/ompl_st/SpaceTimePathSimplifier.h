@@ -62,6 +62,11 @@ namespace ompl_st
                 late (a door), and go on at full speed after it instead of crawling all the way.
                 Redundant states are removed again at the end. */
             double maxPieceLength{0.0};
+            /** With maxPieceLength: cut only motions slower than full speed (a motion at full speed
+                cannot gain from a wait inside it; its states move earlier with its predecessor's).
+                On a path that was retimed without pieces first, that leaves the pieces where the
+                robot still crawls (towards an obstacle that opens late). */
+            bool piecesOnlyWhereSlow{false};
             /** Bisection steps between the last failing and the first passing candidate (only when
                 earlier candidates failed), to find the earliest passing time more closely than the
                 candidate spacing. 0: the first passing candidate. */
@@ -115,7 +120,8 @@ namespace ompl_st
         /** Splits every motion into the state at index k >= \a firstFree into pieces at most
             \a maxPieceLength long in space (at most 1e4 per motion), so that retiming can move
             each piece on its own. */
-        void subdivide(std::vector<ompl::base::State *> &states, std::size_t firstFree, double maxPieceLength) const;
+        void subdivide(std::vector<ompl::base::State *> &states, std::size_t firstFree, double maxPieceLength,
+                       bool onlyWhereSlow = false) const;
         ompl::base::SpaceInformationPtr si_;
         const SpaceTimeStateSpace *space_;
         mutable ompl::RNG rng_;

@@ -883,6 +883,9 @@ namespace ompl_st
                 const unsigned int shortcuts = !shortcutSolutions || (certify && retimedOptimal) ? 0u
                                                : certify                                          ? shortcutCandidates
                                                                                                   : 1u;
+                // All of them: stopping at the first that does not gain was measured
+                // (2026-12-24) to give back door7d 1.090 -> 1.102 and per_joint_limits
+                // 1.099 -> 1.118 for 7d_ball 12 -> 5 ms.
                 for (unsigned int k = 0; k < shortcuts; ++k)
                 {
                     auto shortcut = std::make_shared<og::PathGeometric>(certify ? *raw : *retimed);

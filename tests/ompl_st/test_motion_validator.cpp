@@ -301,3 +301,107 @@ TEST(SpaceTimeMotionValidatorConstruction, NeedsASpaceTimeStateSpace)
     EXPECT_ANY_THROW(SpaceTimeMotionValidator mv(si));
     EXPECT_ANY_THROW(SpaceTimeMotionValidator mv(si.get()));
 }
+
+namespace
+{
+    // The moving obstacle of SpaceTimeMotionValidatorTest (|q - t| < 0.5 is in collision, robot
+    // and obstacle at speed 1), with a validity checker that counts its calls, and its exact
+    // space-time clearance: |q - t| - 0.5 >= d + 1 |dt| keeps a state free (u = 1).
+    struct CountedObstacle
+    {
+        CountedObstacle()
+        {
+            space = std::make_shared<SpaceTimeStateSpace>(st_test::realSpace(1, 0.0, 10.0), 1.0);
+            si = std::make_shared<ob::SpaceInformation>(space);
+            si->setStateValidityChecker([this](const ob::State *s) {
+                ++calls;
+                return std::abs(q(s) - SpaceTimeStateSpace::getStateTime(s)) >= 0.5;
+            });
+            mv = std::make_shared<SpaceTimeMotionValidator>(si);
+            si->setMotionValidator(mv);
+            si->setup();
+        }
+        static double q(const ob::State *s)
+        {
+            return SpaceTimeStateSpace::getSpaceComponent(s)->as<ob::RealVectorStateSpace::StateType>()->values[0];
+        }
+        /** A lower bound on the clearance: half the exact one (the speeds add up to at most 2). */
+        double clearance(const ob::State *s) const
+        {
+            return 0.5 * (std::abs(q(s) - SpaceTimeStateSpace::getStateTime(s)) - 0.5);
+        }
+        ob::ScopedState<> st(double qv, double t) const
+        {
+            ob::ScopedState<> s(space);
+            s[0] = qv;
+            s[1] = t;
+            return s;
+        }
+        std::shared_ptr<SpaceTimeStateSpace> space;
+        ob::SpaceInformationPtr si;
+        std::shared_ptr<SpaceTimeMotionValidator> mv;
+        unsigned long calls{0};
+    };
+}  // namespace
+
+TEST(SpaceTimeMotionValidatorClearance, SameAnswersWithFarFewerChecks)
+{
+    // Random motions: with a correct clearance bound every check (plain, 100x refined, shifted)
+    // gives the same answer as without it; the bound only skips states that are known to be free.
+    CountedObstacle plain, bounded;
+    bounded.mv->setClearance([&bounded](const ob::State *s) { return bounded.clearance(s); });
+    EXPECT_TRUE(bounded.mv->hasClearance());
+    EXPECT_FALSE(plain.mv->hasClearance());
+    EXPECT_DOUBLE_EQ(bounded.mv->getClearanceSpeed(), 1.0);
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> q(0.0, 10.0), dt(0.0, 3.0);
+    unsigned int accepted = 0, rejected = 0;
+    for (int i = 0; i < 300; ++i)
+    {
+        const double q0 = q(rng), t0 = q(rng), span = dt(rng);
+        std::uniform_real_distribution<double> q1(std::max(0.0, q0 - span), std::min(10.0, q0 + span));
+        const auto a0 = plain.st(q0, t0), b0 = plain.st(q1(rng), t0 + span);
+        const auto a1 = bounded.st(a0[0], t0), b1 = bounded.st(b0[0], t0 + span);
+        const bool motion = plain.mv->checkMotion(a0.get(), b0.get());
+        EXPECT_EQ(motion, bounded.mv->checkMotion(a1.get(), b1.get())) << "motion " << i;
+        EXPECT_EQ(plain.mv->checkMotionRefined(a0.get(), b0.get(), 100, 0.1),
+                  bounded.mv->checkMotionRefined(a1.get(), b1.get(), 100, 0.1))
+            << "motion " << i;
+        EXPECT_EQ(plain.mv->checkMotionShifted(a0.get(), b0.get(), 0.1),
+                  bounded.mv->checkMotionShifted(a1.get(), b1.get(), 0.1))
+            << "motion " << i;
+        (motion ? accepted : rejected) += 1;
+    }
+    EXPECT_GT(accepted, 30u);
+    EXPECT_GT(rejected, 30u);
+    EXPECT_LT(bounded.calls * 5, plain.calls) << bounded.calls << " vs " << plain.calls << " validity checks";
+}
+
+TEST(SpaceTimeMotionValidatorClearance, AnOverestimateIsTrusted)
+{
+    // The bound is trusted: one that claims the obstacle's states are free lets a crossing pass.
+    // (What the contract means: a wrong bound is the user's error, not a check the validator
+    // repeats; the demo problems' bounds are tested in test_strrt.cpp.)
+    CountedObstacle f;
+    const auto a = f.st(5.0, 0.0), b = f.st(5.0, 10.0);  // waits while the obstacle passes
+    EXPECT_FALSE(f.mv->checkMotion(a.get(), b.get()));
+    f.mv->setClearance([](const ob::State *) { return std::numeric_limits<double>::infinity(); });
+    EXPECT_TRUE(f.mv->checkMotion(a.get(), b.get()));
+    f.mv->setClearance({});  // removed again
+    EXPECT_FALSE(f.mv->hasClearance());
+    EXPECT_FALSE(f.mv->checkMotion(a.get(), b.get()));
+}
+
+TEST(SpaceTimeMotionValidatorClearance, ShiftedCheckSeesWhatTheMotionPassesCloseBy)
+{
+    // A robot at q = 2 from t = 2.6 to 2.9: the obstacle's trailing edge left q = 2 at t = 2.5, so
+    // the motion is valid; shifted 0.2 s earlier (t = 2.4) it is not, shifted 0.05 s it still is.
+    CountedObstacle f;
+    const auto a = f.st(2.0, 2.6), b = f.st(2.0, 2.9);
+    EXPECT_TRUE(f.mv->checkMotion(a.get(), b.get()));
+    EXPECT_FALSE(f.mv->checkMotionShifted(a.get(), b.get(), 0.2));
+    EXPECT_TRUE(f.mv->checkMotionShifted(a.get(), b.get(), 0.05));
+    EXPECT_TRUE(f.mv->checkMotionShifted(a.get(), b.get(), 0.0));  // no clearance: nothing to check
+    EXPECT_EQ(f.mv->checkMotionRefined(a.get(), b.get(), 10, 0.2), false);
+    EXPECT_EQ(f.mv->checkMotionRefined(a.get(), b.get(), 10, 0.05), true);
+}

@@ -401,3 +401,40 @@ TEST(SpaceTimePathSimplifierRetime, AFixedPrefixLongerThanThePathChangesNothing)
     for (std::size_t i = 0; i < path.getStateCount(); ++i)
         EXPECT_TRUE(st_test::bitIdentical(*p.space, path.getState(i), original.getState(i)));
 }
+
+TEST(SpaceTimePathSimplifierRetime, PiecesOnlyWhereThePathCrawls)
+{
+    // door2d: 0.3 m at full speed, then a crawl to the goal (at the wall at t = 3.28). Only the crawl gains from pieces (a
+    // wait right before the wall); cutting the full-speed motion too changes nothing but the work.
+    const DemoProblem p = ompl_st::demo::makeProblem("door2d");
+    SpaceTimePathSimplifier simplifier(p.si, 1);
+    const auto *mv = p.si->getMotionValidator().get();
+    SpaceTimePathSimplifier::RetimeOptions everywhere;
+    everywhere.maxPieceLength = 0.005 * p.space->getSpaceComponentSpace()->getMaximumExtent();
+    SpaceTimePathSimplifier::RetimeOptions slowOnly = everywhere;
+    slowOnly.piecesOnlyWhereSlow = true;
+    double arrival[2];
+    unsigned int checks[2];
+    int i = 0;
+    for (const auto &o : {everywhere, slowOnly})
+    {
+        og::PathGeometric path = makePath(p.si, {{-0.8, 0.0, 0.0}, {-0.5, 0.0, 0.3}, {0.8, 0.0, 10.0}});
+        ASSERT_TRUE(ompl_st::demo::checkFiner(p, path, 100.0).valid);
+        const unsigned int before = mv->getValidMotionCount() + mv->getInvalidMotionCount();
+        EXPECT_TRUE(simplifier.retimeToEarliestArrival(path, 1, {}, o));
+        checks[i] = mv->getValidMotionCount() + mv->getInvalidMotionCount() - before;
+        arrival[i] = SpaceTimePathSimplifier::arrivalTime(path);
+        const auto finer = ompl_st::demo::checkFiner(p, path, 100.0);
+        EXPECT_TRUE(finer.valid) << finer.reason << "\n" << st_test::describe(*p.space, path);
+        ++i;
+    }
+    EXPECT_LE(arrival[0], 4.0);
+    EXPECT_NEAR(arrival[1], arrival[0], 1e-9);
+    EXPECT_LT(checks[1], checks[0]);
+    // A path at full speed all the way is not cut at all.
+    og::PathGeometric fast = makePath(p.si, {{-0.8, 0.0, 0.0}, {-0.5, 0.0, 0.3}});
+    const unsigned int before = mv->getValidMotionCount() + mv->getInvalidMotionCount();
+    EXPECT_FALSE(simplifier.retimeToEarliestArrival(fast, 1, {}, slowOnly));
+    EXPECT_EQ(fast.getStateCount(), 2u);
+    EXPECT_LE(mv->getValidMotionCount() + mv->getInvalidMotionCount() - before, 3u);
+}

@@ -15,6 +15,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <future>
+#include <random>
 #include <iostream>
 #include <cmath>
 #include <string>
@@ -130,6 +131,93 @@ TEST(STRRTProblems, AllDemoProblemsExist)
         EXPECT_NO_THROW(makeProblem(n)) << n;
     }
     EXPECT_THROW(makeProblem("no_such_problem"), std::invalid_argument);
+}
+
+TEST(STRRTProblems, DemoClearanceBoundsHold)
+{
+    // The inflated-model demo problems give their motion validator a space-time clearance bound
+    // (SpaceTimeMotionValidator::setClearance); the held-out ones, written as another project
+    // would, do not. A bound must never claim a state free that the checker rejects: random states,
+    // and for each with a positive bound r random states at up to 0.999 r (in d + u |dt|), all of
+    // them valid where they are inside the space's bounds.
+    const std::vector<std::string> bounded = {"1d", "2d_door", "7d_ball", "goal_window", "start_100"};
+    std::mt19937 rng(5);
+    for (const std::string &name : ompl_st::demo::problemNames())
+    {
+        DemoProblem p = makeProblem(name);
+        const auto *mv = dynamic_cast<const ompl_st::SpaceTimeMotionValidator *>(p.si->getMotionValidator().get());
+        ASSERT_NE(mv, nullptr) << name;
+        const bool expected = std::find(bounded.begin(), bounded.end(), name) != bounded.end();
+        EXPECT_EQ(mv->hasClearance(), expected) << name;
+        if (!mv->hasClearance())
+            continue;
+        const double u = mv->getClearanceSpeed();
+        const unsigned int dim = p.space->getSpaceComponentSpace()->getDimension();
+        const double tLo = p.startTime, tHi = p.startTime + 2.0 * (p.bestKnownArrival - p.startTime);
+        auto sampler = p.space->getSpaceComponentSpace()->allocStateSampler();
+        ob::ScopedState<> s(p.space), near(p.space);
+        std::uniform_real_distribution<double> unit(0.0, 1.0), time(tLo, tHi);
+        std::normal_distribution<double> gauss(0.0, 1.0);
+        unsigned int positive = 0, small = 0, checked = 0;
+        // Half the states uniform, half near the witness path of the best known arrival, which
+        // passes the obstacles closely (the door as it opens, behind the ball).
+        const og::PathGeometric witness = ompl_st::demo::makeWitnessPath(p);
+        const double extent = p.space->getSpaceComponentSpace()->getMaximumExtent();
+        for (int i = 0; i < 6000; ++i)
+        {
+            if (i % 2 == 0 || witness.getStateCount() < 2)
+            {
+                sampler->sampleUniform(ompl_st::SpaceTimeStateSpace::getSpaceComponent(s.get()));
+                ompl_st::SpaceTimeStateSpace::setStateTime(s.get(), time(rng));
+            }
+            else
+            {
+                std::uniform_int_distribution<std::size_t> seg(0, witness.getStateCount() - 2);
+                const std::size_t k = seg(rng);
+                p.space->interpolate(witness.getState(k), witness.getState(k + 1), unit(rng), s.get());
+                for (unsigned int j = 0; j < dim; ++j)
+                    s[j] = s[j] + 0.01 * extent * gauss(rng);
+                s[dim] = s[dim] + 0.05 * gauss(rng);
+                if (!p.si->satisfiesBounds(s.get()))
+                    continue;
+            }
+            const double r = mv->getClearance()(s.get());
+            if (!(r > 0.0))
+                continue;
+            ++positive;
+            small += r < 0.05 * p.space->getSpaceComponentSpace()->getMaximumExtent() ? 1u : 0u;
+            ASSERT_TRUE(p.si->isValid(s.get())) << name << ": a state with clearance " << r << " is invalid";
+            for (int k = 0; k < 10; ++k)
+            {
+                // A random direction in q, a random split of 0.999 r between space and time.
+                std::vector<double> dir(dim);
+                double len = 0.0;
+                for (double &x : dir)
+                {
+                    x = gauss(rng);
+                    len += x * x;
+                }
+                len = std::sqrt(len);
+                const double reach =
+                    std::isfinite(r) ? 0.999 * r : 0.5 * p.space->getSpaceComponentSpace()->getMaximumExtent();
+                const double split = unit(rng);
+                const double dq = reach * split, dt = (unit(rng) < 0.5 ? -1.0 : 1.0) * reach * (1.0 - split) / u;
+                for (unsigned int j = 0; j < dim; ++j)
+                    near[j] = s[j] + dq * dir[j] / len;
+                near[dim] = s[dim] + dt;
+                if (!p.si->satisfiesBounds(near.get()))
+                    continue;
+                ++checked;
+                ASSERT_TRUE(p.si->isValid(near.get()))
+                    << name << ": a state " << dq << " + u * " << std::abs(dt) << " from one with clearance " << r
+                    << " is invalid";
+            }
+        }
+        EXPECT_GT(positive, 300u) << name;
+        EXPECT_GT(checked, 1000u) << name;
+        if (name != "1d")
+            EXPECT_GT(small, 10u) << name << ": too few states near an obstacle to test the bound";
+    }
 }
 
 TEST_P(STRRTOnProblem, FirstSolutionWithinOneSecond)
@@ -704,6 +792,14 @@ TEST(STRRT, CertificationParametersAreDeclaredWithTheirDefaults)
     EXPECT_DOUBLE_EQ(planner.getTimeClearance(), 1.0);
     EXPECT_TRUE(planner.getRefinedRetiming());
     EXPECT_TRUE(planner.getShortcutSolutions());
+    EXPECT_EQ(planner.getShortcutCandidates(), 4u);
+    EXPECT_DOUBLE_EQ(planner.getTimeBoundProbe(), 1.0);
+    EXPECT_TRUE(planner.params().setParam("shortcut_candidates", "2"));
+    EXPECT_EQ(planner.getShortcutCandidates(), 2u);
+    EXPECT_TRUE(planner.params().setParam("time_bound_probe", "1.2"));
+    EXPECT_DOUBLE_EQ(planner.getTimeBoundProbe(), 1.2);
+    EXPECT_ANY_THROW(planner.setTimeBoundProbe(0.5));
+    EXPECT_DOUBLE_EQ(planner.getTimeBoundProbe(), 1.2);
     EXPECT_TRUE(planner.params().setParam("certification_factor", "10"));
     EXPECT_EQ(planner.getCertificationFactor(), 10u);
     EXPECT_TRUE(planner.params().setParam("certification_factor", "0"));
@@ -851,5 +947,23 @@ TEST(STRRT, EarlyTimesKeepTheirWeightWhileTheHorizonGrows)
             EXPECT_GT(share, 0.2) << roots << " roots";
         else
             EXPECT_LT(share, 0.1) << roots << " roots";
+    }
+}
+
+TEST(STRRT, ProbeBatchComesBeforeTheFirstBatch)
+{
+    // 2d_door: earliest arrival t_lo = 9 (9 m at 1 m/s), duration scale D = 9. The first batch
+    // reaches t_lo + (2 - 1) D = 18; a probe batch of factor 1.2 comes first with t_lo + 0.2 D.
+    for (const double probe : {1.0, 1.2})
+    {
+        DemoProblem p = makeProblem("2d_door");
+        STRRT planner(p.si);
+        planner.setProblemDefinition(p.pdef);
+        planner.setTimeBoundProbe(probe);
+        planner.setup();
+        // One iteration: the first goal root makes the earliest arrival known and sets batch 0.
+        int calls = 0;
+        planner.solve(ob::PlannerTerminationCondition([&calls] { return calls++ >= 1; }));
+        EXPECT_NEAR(planner.getCurrentTimeBound(), probe > 1.0 ? 10.8 : 18.0, 1e-9) << probe;
     }
 }

@@ -92,6 +92,7 @@ namespace ompl_st
             real vector spaces). */
         void setClearance(ClearanceFunction clearance);
         bool hasClearance() const { return static_cast<bool>(clearance_); }
+        const ClearanceFunction &getClearance() const { return clearance_; }
         /** \brief The u of the clearance bound: the declared obstacle speed
             (setMaxObstacleSpeed), else the robot's smallest velocity limit. */
         double getClearanceSpeed() const;

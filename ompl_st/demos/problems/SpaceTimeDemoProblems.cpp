@@ -109,6 +109,29 @@ namespace ompl_st::demo
             }
             return best;
         }
+        /** Space-time clearance of the planner's model (armBallDistance >= kBallRadius + margin),
+            link by link: a point of link i (0-based) is at most 0.2 (i - j + 1) m from joint j <= i,
+            so a joint-space move of (Euclidean) length d moves it at most
+            L_i d = 0.2 sqrt(1 + 4 + ... + (i + 1)^2) d; the ball moves at 0.6 m/s. The links near
+            the base, which the ball passes closest, move least. */
+        double armBallClearance(const std::vector<double> &q, double t, double margin, double u)
+        {
+            const auto c = ballCentre(t);
+            double x = 0.0, y = 0.0, phi = 0.0, squares = 0.0, best = kInf;
+            for (int i = 0; i < kArmLinks; ++i)
+            {
+                phi += q[i];
+                const double nx = x + kLinkLength * std::cos(phi), ny = y + kLinkLength * std::sin(phi);
+                squares += static_cast<double>((i + 1) * (i + 1));
+                const double gap = segmentPointDistance(x, y, nx, ny, c[0], c[1]) - (kBallRadius + margin);
+                if (!(gap > 0.0))
+                    return 0.0;
+                best = std::min(best, gap / std::max(kLinkLength * std::sqrt(squares), kBallSpeed / u));
+                x = nx;
+                y = ny;
+            }
+            return best;
+        }
         // Spatial segment 0.0006 * 2 pi sqrt(7) = 0.00997 rad (Euclidean in joint space); a point of
         // the arm moves at most 0.00997 * 0.2 * sqrt(1 + 4 + ... + 49) = 0.0236 m per segment, the
         // ball 0.6 m/s * 0.00997 s per time step; half of both is 0.0148 < 0.02.
@@ -309,13 +332,7 @@ namespace ompl_st::demo
                     return armBallDistance(q, t) >= kBallRadius + kArmMargin;
                 },
                 kArmResolution,
-                [](const std::vector<double> &q, double t, double u) {
-                    // A joint-space move of (Euclidean) length d moves no point of the arm more
-                    // than 0.2 sqrt(1 + 4 + ... + 49) d; the ball moves at 0.6 m/s.
-                    const double gap = armBallDistance(q, t) - (kBallRadius + kArmMargin);
-                    const double armLipschitz = kLinkLength * std::sqrt(140.0);
-                    return std::max(0.0, gap / std::max(armLipschitz, kBallSpeed / u));
-                });
+                [](const std::vector<double> &q, double t, double u) { return armBallClearance(q, t, kArmMargin, u); });
             return p;
         }
 

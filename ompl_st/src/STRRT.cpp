@@ -914,8 +914,7 @@ namespace ompl_st
                 if (!(SpaceTimePathSimplifier::arrivalTime(*candidates[i]) < bestArrival))
                     break;
                 // No path leaves the planner that a finer check would reject.
-                if (!certify || certificationFactor <= 1u ||
-                    simplifier.isValidRefined(*candidates[i], certificationFactor, clearanceSeconds()))
+                if (!certify || simplifier.isValidRefined(*candidates[i], certificationFactor, clearanceSeconds()))
                 {
                     path = candidates[i];
                     break;

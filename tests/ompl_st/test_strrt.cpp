@@ -216,7 +216,9 @@ TEST(STRRTProblems, DemoClearanceBoundsHold)
         EXPECT_GT(positive, 300u) << name;
         EXPECT_GT(checked, 1000u) << name;
         if (name != "1d")
+        {
             EXPECT_GT(small, 10u) << name << ": too few states near an obstacle to test the bound";
+        }
     }
 }
 

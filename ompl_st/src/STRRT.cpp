@@ -839,7 +839,13 @@ namespace ompl_st
                 options.bisectionSteps = refine ? 6u : 0u;
                 options.waits = refine;
                 const auto isGoal = [this](const ob::State *s) { return isGoalAtTime(s); };
-                const auto retime = [&](og::PathGeometric &p) {
+                SpaceTimePathSimplifier::RetimeOptions own = options;
+                own.maxPieceLength = 0.0;
+                own.candidatesPerState = 4;
+                own.bisectionSteps = 0;
+                SpaceTimePathSimplifier::RetimeOptions slow = options;
+                slow.piecesOnlyWhereSlow = true;
+                const auto retime = [&](og::PathGeometric &p, bool secondStage) {
                     if (!refine)
                     {
                         simplifier.retimeToEarliestArrival(p, 1, isGoal, options);
@@ -851,17 +857,12 @@ namespace ompl_st
                     // the way of its timing) is not cut at all. Measured 2026-12-24 against pieces
                     // everywhere: 1d 0.46 -> 0.12 ms, 2d_door 0.72 -> 0.42 ms, door7d median first
                     // arrival 1.120 -> 1.113, the others within +-0.005.
-                    SpaceTimePathSimplifier::RetimeOptions own = options;
-                    own.maxPieceLength = 0.0;
-                    own.candidatesPerState = 4;
-                    own.bisectionSteps = 0;
                     simplifier.retimeToEarliestArrival(p, 1, isGoal, own);
-                    SpaceTimePathSimplifier::RetimeOptions slow = options;
-                    slow.piecesOnlyWhereSlow = true;
-                    simplifier.retimeToEarliestArrival(p, 1, isGoal, slow);
+                    if (secondStage)
+                        simplifier.retimeToEarliestArrival(p, 1, isGoal, slow);
                 };
                 auto retimed = std::make_shared<og::PathGeometric>(*raw);
-                retime(*retimed);
+                retime(*retimed, true);
                 candidates.push_back(retimed);
                 // A tree path's detours cost arrival time once it is retimed (on a 7-D door open
                 // for 8 <= t <= 14 the part after the door decides the arrival): also try shortcut
@@ -869,15 +870,18 @@ namespace ompl_st
                 // (its slack in time lets a shortcut cross an obstacle that is there only for a
                 // while, a door, at another place than the tree did), shortcut_candidates times
                 // with as many attempts as the path has states, each retimed on its own; the
-                // earliest arrival is kept. Measured 2026-12-24 (100 seeds) against one shortcut
+                // earliest arrival is kept; the pieces stage only for the two earliest of them after
+                // the first stage. Measured 2026-12-24 (100 seeds) against one shortcut
                 // of the retimed path with 10 attempts per state (as before): door7d median first
                 // arrival 1.120 -> 1.090, moving_discs 1.106 -> 1.092, per_joint_limits
                 // 1.108 -> 1.099, door2d 1.011 -> 1.006, 7d_ball unchanged at 1.029. Shortcuts are
                 // checked at the validator's resolution while they are made and the result once
                 // with the temporal clearance; one that fails is not used. Shortcuts can also make
                 // the arrival later (a shortcut may run into a moving obstacle's time), hence the
-                // comparison by arrival below. Without the certification (tamp's settings): one
-                // shortcut of the retimed path, as before.
+                // comparison by arrival below. Both stages on every shortcut candidate instead of
+                // the two earliest: door7d 1.091 -> 1.090, 7d_ball 2.5 -> 8 ms, late_goal_region
+                // 2.5 -> 7.4 ms. Without the certification (tamp's settings): one shortcut of the
+                // retimed path, as before.
                 const bool retimedOptimal = SpaceTimePathSimplifier::arrivalTime(*retimed) <=
                                             timeLowest + 1e-9 * std::max(1.0, std::abs(timeLowest));
                 const unsigned int shortcuts = !shortcutSolutions || (certify && retimedOptimal) ? 0u
@@ -893,9 +897,21 @@ namespace ompl_st
                     if (simplifier.shortcut(*shortcut, 1, attempts) > 0 &&
                         (!certify || simplifier.isValidRefined(*shortcut, 1u, clearanceSeconds())))
                     {
-                        retime(*shortcut);
+                        retime(*shortcut, !certify);
                         candidates.push_back(shortcut);
                     }
+                }
+                if (refine && candidates.size() > 2)
+                {
+                    std::vector<std::size_t> first(candidates.size() - 2);
+                    for (std::size_t k = 0; k < first.size(); ++k)
+                        first[k] = k + 2;
+                    std::stable_sort(first.begin(), first.end(), [&](std::size_t a, std::size_t b) {
+                        return SpaceTimePathSimplifier::arrivalTime(*candidates[a]) <
+                               SpaceTimePathSimplifier::arrivalTime(*candidates[b]);
+                    });
+                    for (std::size_t j = 0; j < std::min<std::size_t>(2, first.size()); ++j)
+                        simplifier.retimeToEarliestArrival(*candidates[first[j]], 1, isGoal, slow);
                 }
             }
             // Earliest arrival first; on a tie the retimed path, then the shortcut one, then the

@@ -293,17 +293,14 @@ namespace ompl_st
             timeUpper = batchUpper(batch);
         }
 
+        /** With a probe batch, batch k >= 1 is what batch k - 1 would be without it. */
+        bool probing() const { return sampleEarlyTimes && timeBoundProbe > 1.0; }
+        double growthExponent(unsigned int j) const { return static_cast<double>(probing() ? (j > 0 ? j - 1 : 0) : j); }
+
         /** Iterations of the current batch: batch_size * growth^k. The time range grows by the same
             factor, so the density of samples per unit of time stays constant instead of thinning
             out geometrically while nothing is found (which would bury e.g. a door that opens only
             for a while under samples at ever later times). */
-        /** With a probe batch, batch k >= 1 is what batch k - 1 would be without it. */
-        bool probing() const { return sampleEarlyTimes && timeBoundProbe > 1.0; }
-        double growthExponent(unsigned int j) const
-        {
-            return static_cast<double>(probing() ? (j > 0 ? j - 1 : 0) : j);
-        }
-
         double batchLength() const
         {
             const double scheduled = static_cast<double>(batchSize) * std::pow(timeBoundGrowth, growthExponent(batch));
@@ -336,12 +333,13 @@ namespace ompl_st
             const double windowHi = goalWindowHi();
             // The probe batch first (off by default): a narrow range right above the earliest
             // arrival, where a path that only needs a small detour is found before the wider
-            // first batch offers the easy connections at late times. Measured 2026-12-24:
-            // per_joint_limits median first arrival 1.124 -> 1.013 x the optimum, door7d
-            // unchanged, but door2d seed 94 then returned a path that grazes the door's corner
-            // between the fine checks (checkFiner's 100x grid caught it), so not the default.
-            const double factor = probing() && j == 0 ? timeBoundProbe
-                                                      : timeBoundFactor * std::pow(timeBoundGrowth, growthExponent(j));
+            // first batch offers the easy connections at late times. Measured 2026-12-24 with
+            // probe 1.2: per_joint_limits median first arrival 1.099 -> 1.001 x the optimum, but
+            // door7d 1.090 -> 1.101, and one door2d path of 100 failed the dense check after
+            // passing the 100x one (an earlier version: door2d seed 94 grazed the door's corner
+            // between the fine checks), so not the default.
+            const double factor =
+                probing() && j == 0 ? timeBoundProbe : timeBoundFactor * std::pow(timeBoundGrowth, growthExponent(j));
             const double upper = std::min(windowHi, timeLowest + (factor - 1.0) * durationScale);
             return std::max(upper, std::min(windowHi, timeLowest));
         }
@@ -885,8 +883,8 @@ namespace ompl_st
                 const bool retimedOptimal = SpaceTimePathSimplifier::arrivalTime(*retimed) <=
                                             timeLowest + 1e-9 * std::max(1.0, std::abs(timeLowest));
                 const unsigned int shortcuts = !shortcutSolutions || (certify && retimedOptimal) ? 0u
-                                               : certify                                          ? shortcutCandidates
-                                                                                                  : 1u;
+                                               : certify                                         ? shortcutCandidates
+                                                                                                 : 1u;
                 // All of them: stopping at the first that does not gain was measured
                 // (2026-12-24) to give back door7d 1.090 -> 1.102 and per_joint_limits
                 // 1.099 -> 1.118 for 7d_ball 12 -> 5 ms.

@@ -154,11 +154,10 @@ namespace ompl_st
         // Conservative advancement on the grid of checked states: state i of the motion is valid
         // if it lies inside the clearance ball of a state checked before it. Along the motion,
         // states at parameters a and b are |a - b| * L apart in d + u |dt|, L = d(q1, q2) + u |t2 - t1|.
-        const double length =
-            stSpace_->getSpaceComponentSpace()->distance(SpaceTimeStateSpace::getSpaceComponent(s1),
-                                                         SpaceTimeStateSpace::getSpaceComponent(s2)) +
-            getClearanceSpeed() *
-                std::abs(SpaceTimeStateSpace::getStateTime(s2) - SpaceTimeStateSpace::getStateTime(s1));
+        const double length = stSpace_->getSpaceComponentSpace()->distance(SpaceTimeStateSpace::getSpaceComponent(s1),
+                                                                           SpaceTimeStateSpace::getSpaceComponent(s2)) +
+                              getClearanceSpeed() * std::abs(SpaceTimeStateSpace::getStateTime(s2) -
+                                                             SpaceTimeStateSpace::getStateTime(s1));
         ob::State *test = si_->allocState();
         bool ok = true;
         unsigned int i = 1;
@@ -171,8 +170,7 @@ namespace ompl_st
             {
                 // Covered: indices j with (j - i) / n * length < r.
                 const double reach = static_cast<double>(i) + r * static_cast<double>(n) / length;
-                i = reach >= static_cast<double>(n) ? n
-                                                    : std::max(i + 1u, static_cast<unsigned int>(std::ceil(reach)));
+                i = reach >= static_cast<double>(n) ? n : std::max(i + 1u, static_cast<unsigned int>(std::ceil(reach)));
             }
             else if (r > 0.0)
                 i = n;  // a motion of zero length in space-time: every state is this one

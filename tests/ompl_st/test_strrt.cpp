@@ -208,9 +208,8 @@ TEST(STRRTProblems, DemoClearanceBoundsHold)
                 if (!p.si->satisfiesBounds(near.get()))
                     continue;
                 ++checked;
-                ASSERT_TRUE(p.si->isValid(near.get()))
-                    << name << ": a state " << dq << " + u * " << std::abs(dt) << " from one with clearance " << r
-                    << " is invalid";
+                ASSERT_TRUE(p.si->isValid(near.get())) << name << ": a state " << dq << " + u * " << std::abs(dt)
+                                                       << " from one with clearance " << r << " is invalid";
             }
         }
         EXPECT_GT(positive, 300u) << name;

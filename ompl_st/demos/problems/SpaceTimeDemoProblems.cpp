@@ -298,7 +298,9 @@ namespace ompl_st::demo
             finish(
                 p, [t0](const std::vector<double> &q, double t) { return doorFree(q, t, t0, kDoorMargin); },
                 kDoorResolution,
-                [t0](const std::vector<double> &q, double t, double u) { return doorClearance(q, t, t0, kDoorMargin, u); });
+                [t0](const std::vector<double> &q, double t, double u) {
+                    return doorClearance(q, t, t0, kDoorMargin, u);
+                });
             return p;
         }
 

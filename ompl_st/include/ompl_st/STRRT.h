@@ -140,7 +140,8 @@ namespace ompl_st
         bool getShortcutSolutions() const;
         /** \brief With sample_early_times: a probe batch of batch_size iterations before the first
             one, with goal times up to t_lo + (probe - 1) * (t_lo - t_start); batch k >= 1 is then
-            the batch k - 1 of the schedule above. 1: no probe batch. */
+            the batch k - 1 of the schedule above. 1: no probe batch.
+            \throws ompl::Exception when \a factor < 1. */
         void setTimeBoundProbe(double factor);
         double getTimeBoundProbe() const;
         /** \brief With the certification: how many shortcut paths of each solution's tree path

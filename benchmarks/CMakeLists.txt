@@ -16,3 +16,6 @@ endif()
 
 # the paper's assembly sweep (Tables I-II, Figs. 8, 9, 11, 12): stamp against fixed-time sampling.
 include(${CMAKE_CURRENT_SOURCE_DIR}/assembly.cmake)
+
+# one space-time collision query's cost against M planned robots (issue 25).
+include(${CMAKE_CURRENT_SOURCE_DIR}/scene_query.cmake)

@@ -272,3 +272,45 @@ TEST(Timeline, UndoRestoresExactlyThePreviousState)
     EXPECT_EQ(timeline.plannedUntil(r0), 0.0);
     EXPECT_EQ(timeline.partPhases(p0).size(), 1u);
 }
+
+TEST(Timeline, RobotRevisionChangesWithWhatTheRobotSweeps)
+{
+    // Per-robot caches (the swept bounds) rely on it: a robot's revision changes with its own
+    // trajectory and with the phases of the parts it carries, and with nothing else.
+    Timeline timeline(planarEe);
+    const std::size_t a = timeline.addRobot("a", vec({0, 0, 0}));
+    const std::size_t b = timeline.addRobot("b", vec({0, 0, 0}));
+    const std::size_t c = timeline.addRobot("c", vec({0, 0, 0}));
+    const std::size_t part = timeline.addPart("p", at(1, 0, 0));
+    const auto revisions = [&] {
+        return std::vector<std::uint64_t>{timeline.robotRevision(a), timeline.robotRevision(b),
+                                          timeline.robotRevision(c)};
+    };
+    const auto changed = [&](const std::vector<std::uint64_t> &before) {
+        const std::vector<std::uint64_t> now = revisions();
+        return std::vector<bool>{now[0] != before[0], now[1] != before[1], now[2] != before[2]};
+    };
+    using Changes = std::vector<bool>;
+    auto before = revisions();
+    timeline.appendTrajectory(a, {0.0, 1.0}, {vec({0, 0, 0}), vec({1, 0, 0})});
+    EXPECT_EQ(changed(before), (Changes{true, false, false}));
+    const TimelineCheckpoint checkpoint = timeline.checkpoint();
+    before = revisions();
+    timeline.appendWait(b, 2.0);
+    EXPECT_EQ(changed(before), (Changes{false, true, false}));
+    before = revisions();
+    timeline.attachPart(part, 1.0, a, Eigen::Isometry3d::Identity());  // a picks
+    EXPECT_EQ(changed(before), (Changes{true, false, false}));
+    before = revisions();
+    timeline.attachPart(part, 1.5, c, Eigen::Isometry3d::Identity());  // handover a -> c
+    EXPECT_EQ(changed(before), (Changes{true, false, true}));
+    before = revisions();
+    timeline.placePart(part, 2.5, at(3, 0, 0));  // c places
+    EXPECT_EQ(changed(before), (Changes{false, false, true}));
+    before = revisions();
+    timeline.rollback(checkpoint);  // undoes b's wait and every phase
+    EXPECT_EQ(changed(before), (Changes{true, true, true}));
+    before = revisions();
+    timeline.rollback(checkpoint);  // nothing left to undo
+    EXPECT_EQ(changed(before), (Changes{false, false, false}));
+}

@@ -37,65 +37,6 @@ namespace stamp::scene
             return placed.X_parent_shape.translation().norm() + r;
         }
 
-        /** Per joint j of the model: a bound on the distance from j's axis of any point of the
-            links downstream of it (linkReach) and of the tool point (toolReach), from the
-            kinematic chain whatever the joint values (triangle inequality); 1 for prismatic
-            joints, whose motion moves every point downstream by |dq|; 0 for fixed joints. */
-        void jointReaches(const RobotModel &model, const EndEffector &ee, std::vector<double> &linkReach,
-                          std::vector<double> &toolReach)
-        {
-            const std::vector<Joint> &joints = model.joints();
-            const std::vector<Link> &links = model.links();
-            linkReach.assign(joints.size(), 0.0);
-            toolReach.assign(joints.size(), 0.0);
-            std::vector<double> distance(links.size());
-            for (std::size_t j = 0; j < joints.size(); ++j)
-            {
-                const Joint &joint = joints[j];
-                if (!joint.isActive())
-                    continue;
-                if (joint.type == JointType::Prismatic)
-                {
-                    linkReach[j] = toolReach[j] = 1.0;
-                    continue;
-                }
-                // The child frame's origin lies on the axis; joints are in topological order,
-                // so the subtree's joints all come after j.
-                std::fill(distance.begin(), distance.end(), -1.0);
-                distance[static_cast<std::size_t>(joint.childLink)] = 0.0;
-                for (std::size_t k = j + 1; k < joints.size(); ++k)
-                {
-                    const Joint &next = joints[k];
-                    const double parent = distance[static_cast<std::size_t>(next.parentLink)];
-                    if (parent < 0.0)
-                        continue;
-                    const double travel =
-                        next.type == JointType::Prismatic ? std::max(std::abs(next.lower), std::abs(next.upper)) : 0.0;
-                    distance[static_cast<std::size_t>(next.childLink)] =
-                        parent + next.X_parent_joint.translation().norm() + travel;
-                }
-                double reach = 0.0;
-                for (std::size_t l = 0; l < links.size(); ++l)
-                    if (links[l].hasGeometry() && distance[l] >= 0.0)
-                        reach = std::max(reach, distance[l] + links[l].boundCenter.norm() + links[l].boundRadius);
-                linkReach[j] = reach;
-                const double toTool = distance[static_cast<std::size_t>(ee.link)];
-                toolReach[j] = toTool >= 0.0 ? toTool + ee.X_link_tool.translation().norm() : 0.0;
-            }
-        }
-
-        /** A box that intersects everything (no bound). */
-        Eigen::AlignedBox3d unbounded()
-        {
-            return Eigen::AlignedBox3d(Eigen::Vector3d::Constant(-kInf), Eigen::Vector3d::Constant(kInf));
-        }
-
-        /** Adds a sphere to a box. */
-        void addSphere(const Eigen::Vector3d &centre, double radius, Eigen::AlignedBox3d &box)
-        {
-            box.extend(centre - Eigen::Vector3d::Constant(radius));
-            box.extend(centre + Eigen::Vector3d::Constant(radius));
-        }
     }  // namespace
 
     Scene::Scene()
@@ -133,7 +74,6 @@ namespace stamp::scene
         auto entry = std::make_unique<RobotEntry>(world_, robot);
         entry->endEffector = ee;
         entry->toolBody = entry->group.linkBody(ee->link);
-        jointReaches(robot.model(), *ee, entry->linkReach, entry->toolReach);
         entry->toolBelow.assign(robot.model().joints().size(), 0);
         for (int link = ee->link; link >= 0;)
         {
@@ -144,6 +84,7 @@ namespace stamp::scene
             link = robot.model().joints()[static_cast<std::size_t>(joint)].parentLink;
         }
         entry->group.update(world_, entry->kinematics, q_initial);
+        broadPhase_.addRobot(entry->instance, *ee);
         robots_.push_back(std::move(entry));
         worldConfigurations_.push_back(q_initial);
         const std::size_t index = timeline_.addRobot(robot.name(), q_initial);
@@ -159,6 +100,7 @@ namespace stamp::scene
         for (const PlacedShape &shape : shapes)
             part.radius = std::max(part.radius, placedShapeRadius(shape));
         parts_.push_back(part);
+        broadPhase_.addPart(part.radius);
         allowedCarrier_.push_back(-1);
         worldPartPoses_.push_back(X_world_part_start);
         worldPartPoseKnown_.push_back(true);
@@ -215,117 +157,11 @@ namespace stamp::scene
         phasesCurrent_ = false;
     }
 
-    void Scene::addSpheres(const RobotEntry &robot, const Kinematics &kinematics,
-                           const std::vector<std::pair<std::size_t, Eigen::Isometry3d>> &held, double grow,
-                           Eigen::AlignedBox3d &box) const
-    {
-        const std::vector<Link> &links = robot.instance.model().links();
-        for (std::size_t l = 0; l < links.size(); ++l)
-            if (links[l].hasGeometry())
-                addSphere(kinematics.linkPose(static_cast<int>(l)) * links[l].boundCenter, links[l].boundRadius + grow,
-                          box);
-        if (held.empty())
-            return;
-        const Eigen::Isometry3d X_world_tool = kinematics.toolPose(*robot.endEffector);
-        for (const auto &[part, X_ee_part] : held)
-            addSphere((X_world_tool * X_ee_part).translation(), parts_[part].radius + grow, box);
-    }
-
-    Eigen::AlignedBox3d Scene::computeBucket(std::size_t r, long k)
-    {
-        RobotEntry &robot = *robots_[r];
-        const RobotModel &model = robot.instance.model();
-        const double a = static_cast<double>(k) * kSweptBucket;
-        const double b = static_cast<double>(k + 1) * kSweptBucket;
-        // Sample times: the bucket's ends and the timeline's points inside it (the motion is
-        // linear in q between them).
-        std::vector<double> samples{a};
-        const std::vector<double> &times = timeline_.robotTimes(r);
-        for (auto it = std::upper_bound(times.begin(), times.end(), a); it != times.end() && *it < b; ++it)
-            samples.push_back(*it);
-        samples.push_back(b);
-        // The parts the robot holds at some time of the bucket, each at its grasp (held at every
-        // sample: a larger box, never a smaller one).
-        std::vector<std::pair<std::size_t, Eigen::Isometry3d>> held;
-        for (std::size_t p = 0; p < parts_.size(); ++p)
-        {
-            const std::vector<PartPhase> &phases = timeline_.partPhases(p);
-            for (std::size_t i = 0; i < phases.size(); ++i)
-            {
-                const double end = i + 1 < phases.size() ? phases[i + 1].start : kInf;
-                if (phases[i].mode == PartPhase::Mode::Carried && phases[i].robot == r && phases[i].start <= b &&
-                    end >= a)
-                    held.emplace_back(p, phases[i].X_ee_part);
-            }
-        }
-        // rho_j: the reach from joint j's axis of the links and of every held part.
-        const std::vector<Joint> &joints = model.joints();
-        std::vector<double> rho(joints.size(), 0.0);
-        for (std::size_t j = 0; j < joints.size(); ++j)
-        {
-            rho[j] = robot.linkReach[j];
-            for (const auto &[part, X_ee_part] : held)
-                rho[j] =
-                    std::max(rho[j], joints[j].type == JointType::Prismatic
-                                         ? 1.0
-                                         : robot.toolReach[j] + X_ee_part.translation().norm() + parts_[part].radius);
-        }
-        std::vector<Eigen::VectorXd> q(samples.size());
-        for (std::size_t s = 0; s < samples.size(); ++s)
-            timeline_.robotConfigurationAt(r, samples[s], q[s]);
-        // D_s: how far any point moves between samples s and s + 1.
-        std::vector<double> displacement(samples.size(), 0.0);
-        for (std::size_t s = 0; s + 1 < samples.size(); ++s)
-            for (std::size_t j = 0; j < joints.size(); ++j)
-                if (joints[j].isActive())
-                {
-                    const double dq = std::abs(q[s + 1][joints[j].index] - q[s][joints[j].index]);
-                    if (dq > 0.0)
-                        displacement[s] += rho[j] * dq;
-                }
-        Eigen::AlignedBox3d box;
-        for (std::size_t s = 0; s < samples.size(); ++s)
-        {
-            const double before = s > 0 ? displacement[s - 1] : 0.0;
-            const double grow = 0.5 * std::max(before, displacement[s]);
-            if (!std::isfinite(grow))
-                return unbounded();
-            robot.boundKinematics.update(q[s]);
-            addSpheres(robot, robot.boundKinematics, held, grow, box);
-        }
-        for (int axis = 0; axis < 3; ++axis)
-            if (!std::isfinite(box.min()[axis]) || !std::isfinite(box.max()[axis]))
-                return unbounded();  // a sphere without a bound (a part of unknown size)
-        return box;
-    }
-
     Eigen::AlignedBox3d Scene::sweptBounds(std::size_t r, double t)
     {
         if (r >= robots_.size())
             throw std::out_of_range("Scene::sweptBounds: no robot " + std::to_string(r));
-        if (timeline_.revision() != bucketsRevision_)
-        {
-            for (auto &robot : robots_)
-                std::fill(robot->bucketKnown.begin(), robot->bucketKnown.end(), 0);
-            bucketsRevision_ = timeline_.revision();
-        }
-        constexpr double kMaxBuckets = 1e7;  // beyond any plan: no cache that large
-        if (!(t >= 0.0) || t / kSweptBucket >= kMaxBuckets)
-            return unbounded();
-        const auto k = static_cast<long>(std::floor(t / kSweptBucket));
-        RobotEntry &robot = *robots_[r];
-        const auto index = static_cast<std::size_t>(k);
-        if (index >= robot.buckets.size())
-        {
-            robot.buckets.resize(index + 1);
-            robot.bucketKnown.resize(index + 1, 0);
-        }
-        if (!robot.bucketKnown[index])
-        {
-            robot.buckets[index] = computeBucket(r, k);
-            robot.bucketKnown[index] = 1;
-        }
-        return robot.buckets[index];
+        return broadPhase_.bounds(timeline_, r, SweptBroadPhase::bucketOf(t));
     }
 
     void Scene::applyTime(double t, std::size_t skip, const Eigen::VectorXd *q_skip, double margin)
@@ -363,11 +199,13 @@ namespace stamp::scene
             for (std::size_t p : carriedParts_)
                 if (state_.carrier[p] == static_cast<int>(skip))
                     held.emplace_back(p, queryPhases_[p]->X_ee_part);
-            Eigen::AlignedBox3d queryBox;
-            addSpheres(queried, queried.kinematics, held, margin + 1e-6, queryBox);
+            queryBounds_.clear();
+            broadPhase_.addSpheres(skip, queried.kinematics, held, margin + 1e-6, queryBounds_);
+            std::vector<char> &keep = keepScratch_;
+            broadPhase_.reaching(timeline_, t, skip, queryBounds_, keep);
             for (std::size_t r = 0; r < robots_.size(); ++r)
             {
-                if (r == skip || sweptBounds(r, t).intersects(queryBox))
+                if (r == skip || keep[r])
                     continue;
                 const std::vector<BodyId> &bodies = world_.groupBodies(robots_[r]->group.group());
                 if (bodies.empty() || !world_.bodyEnabled(bodies.front()))
@@ -560,11 +398,11 @@ namespace stamp::scene
             const double dq = std::abs(b[joints[j].index] - a[joints[j].index]);
             if (dq == 0.0)
                 continue;
-            double rho = robot.linkReach[j];
+            double rho = broadPhase_.linkReach(r)[j];
             // A part held at the tool: its points lie within twice its radius of the tool
             // point (the grasp is on or in the part).
             if (joints[j].type != JointType::Prismatic && robot.toolBelow[j])
-                rho = std::max(rho, robot.toolReach[j] + 2.0 * heldRadius);
+                rho = std::max(rho, broadPhase_.toolReach(r)[j] + 2.0 * heldRadius);
             motion += rho * dq;
         }
         return motion;

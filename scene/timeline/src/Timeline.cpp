@@ -65,6 +65,7 @@ namespace stamp::scene
         track.positions.assign(q_initial.data(), q_initial.data() + q_initial.size());
         robots_.push_back(std::move(track));
         ++revision_;
+        robots_.back().revision = revision_;
         return robots_.size() - 1;
     }
 
@@ -150,6 +151,17 @@ namespace stamp::scene
     {
         log_.push_back({kind, index, previousSize, nextSerial_++});
         ++revision_;
+        if (kind == LogEntry::Kind::Robot)
+            robots_[index].revision = revision_;
+    }
+
+    void Timeline::touchCarriers(std::size_t p, std::size_t from)
+    {
+        // The carrier of phase from - 1 too: its phase's end is phase from's start.
+        const std::vector<PartPhase> &phases = parts_[p].phases;
+        for (std::size_t i = from > 0 ? from - 1 : 0; i < phases.size(); ++i)
+            if (phases[i].mode == PartPhase::Mode::Carried && phases[i].robot < robots_.size())
+                robots_[phases[i].robot].revision = revision_;
     }
 
     void Timeline::appendTrajectory(std::size_t r, const std::vector<double> &times,
@@ -234,6 +246,7 @@ namespace stamp::scene
                                         " s is before the part's planned-until time T_o = " + num(T_o) + " s");
         log(LogEntry::Kind::Part, p, track.phases.size());
         parts_[p].phases.push_back(phase);
+        touchCarriers(p, parts_[p].phases.size() - 1);
     }
 
     void Timeline::attachPart(std::size_t p, double t, std::size_t r, const Eigen::Isometry3d &X_ee_part)
@@ -396,18 +409,20 @@ namespace stamp::scene
         while (log_.size() > checkpoint.logSize)
         {
             const LogEntry &entry = log_.back();
+            ++revision_;
             if (entry.kind == LogEntry::Kind::Robot)
             {
                 RobotTrack &track = robots_[entry.index];
                 track.times.resize(entry.previousSize);
                 track.positions.resize(entry.previousSize * track.dof);
+                track.revision = revision_;
             }
             else
             {
+                touchCarriers(entry.index, entry.previousSize);
                 parts_[entry.index].phases.resize(entry.previousSize);
             }
             log_.pop_back();
-            ++revision_;
         }
     }
 }  // namespace stamp::scene

@@ -7,6 +7,7 @@
 #include <stamp/scene/Kinematics.h>
 #include <stamp/scene/RobotCollisionGroup.h>
 #include <stamp/scene/RobotInstance.h>
+#include <stamp/scene/SweptBroadPhase.h>
 #include <stamp/scene/Timeline.h>
 
 #include <Eigen/Core>
@@ -90,7 +91,7 @@ namespace stamp::scene
         void setProximityCulling(bool enabled) { culling_ = enabled; }
         bool proximityCulling() const { return culling_; }
         /** \brief Length of the time buckets of the swept bounds. */
-        static constexpr double kSweptBucket = 0.1;  // s
+        static constexpr double kSweptBucket = SweptBroadPhase::kBucket;  // s
         /** \brief A box (world frame) holding robot r and the parts it carries at every time of
             the bucket [k h, (k + 1) h] (h = kSweptBucket) that holds t, as the timeline says.
             Robot motion is linear in q between the timeline's points, so a point of the robot
@@ -144,22 +145,13 @@ namespace stamp::scene
               : instance(robot)
               , kinematics(robot.makeKinematics())
               , group(world, robot)
-              , boundKinematics(robot.makeKinematics())
             {}
             RobotInstance instance;
             mutable Kinematics kinematics;
             RobotCollisionGroup group;
             const EndEffector *endEffector{nullptr};
             BodyId toolBody;
-            // Swept bounds: per joint of the model, a bound on the distance of any link point
-            // downstream of it (linkReach) and of the tool point (toolReach) from its axis
-            // (+inf: no bound, e.g. meshes); a kinematics of its own; the boxes per bucket.
-            std::vector<double> linkReach;
-            std::vector<double> toolReach;
             std::vector<char> toolBelow;  // per joint of the model: the tool's link is in its subtree
-            Kinematics boundKinematics;
-            std::vector<Eigen::AlignedBox3d> buckets;
-            std::vector<char> bucketKnown;
         };
         struct PartEntry
         {
@@ -177,13 +169,6 @@ namespace stamp::scene
             that cannot reach it there, and what they carry, are disabled instead of posed (see
             culled_; restoreCulled() undoes that). */
         void applyTime(double t, std::size_t skip, const Eigen::VectorXd *q_skip = nullptr, double margin = 0.0);
-        /** Adds to \a box the link spheres of the robot whose kinematics holds its pose, and
-            the spheres of the parts it holds at the given grasps, grown by \a grow. */
-        void addSpheres(const RobotEntry &robot, const Kinematics &kinematics,
-                        const std::vector<std::pair<std::size_t, Eigen::Isometry3d>> &held, double grow,
-                        Eigen::AlignedBox3d &box) const;
-        /** The swept box of robot r over bucket k (computed, not cached). */
-        Eigen::AlignedBox3d computeBucket(std::size_t r, long k);
         /** Re-enables the robots and parts the last culled query disabled. */
         void restoreCulled();
         /** Puts robot r at state_'s configuration unless the world has it there; true if it
@@ -228,7 +213,11 @@ namespace stamp::scene
         /** Fills queryPhases_, state_.carrier and carriedParts_ for time t, and puts the resting
             parts where they rest, unless the last query's phases still hold at t. */
         void applyPhases(double t);
-        std::uint64_t bucketsRevision_{~std::uint64_t{0}};  // timeline revision the boxes are of
+        // The space-time broad phase (swept boxes per robot and time bucket) and a query's
+        // bounds and kept robots.
+        SweptBroadPhase broadPhase_;
+        QueryBounds queryBounds_;
+        std::vector<char> keepScratch_;
         std::size_t lastCulled_{0};
     };
 }  // namespace stamp::scene

@@ -172,6 +172,10 @@ namespace stamp::scene
             (appends, attach / place, rollback, new robots or parts): caches of what the timeline
             says (Scene's swept bounds) compare it to know they are stale. */
         std::uint64_t revision() const { return revision_; }
+        /** \brief A counter that changes whenever what robot r sweeps may change: its own
+            trajectory (appends, rollback) or a phase of a part it carries (attach, place,
+            handover, rollback). Per-robot caches (Scene's swept bounds) compare it. */
+        std::uint64_t robotRevision(std::size_t robot) const { return this->robot(robot).revision; }
 
         // ---- undo -------------------------------------------------------------------------------
 
@@ -192,6 +196,7 @@ namespace stamp::scene
             // initial configuration at t = 0 (held for earlier times too).
             std::vector<double> times;
             std::vector<double> positions;
+            std::uint64_t revision{0};  // robotRevision()
         };
         struct PartTrack
         {
@@ -217,6 +222,8 @@ namespace stamp::scene
         void interpolate(const RobotTrack &track, double t, Eigen::VectorXd &q) const;
         Eigen::Isometry3d carriedPose(const PartPhase &phase, const Eigen::VectorXd &q) const;
         void appendPhase(std::size_t part, const PartPhase &phase);
+        /** Marks the carriers of part p's phases from - 1 on as changed (robotRevision). */
+        void touchCarriers(std::size_t part, std::size_t from);
 
         EndEffectorPoseFn X_world_ee_;
         double continuityTolerance_{1e-6};

@@ -405,6 +405,42 @@ TEST(CollisionWorld, AllowedContacts)
     EXPECT_FALSE(world.isContactAllowed(gripper, p));
 }
 
+TEST(CollisionWorld, IgnoredGroupsAreLeftOutAndTakenBackWithTheirOwnFlags)
+{
+    // Two robots and a part around a probe: an ignored group is left out of every query kind
+    // (robot groups go through the per-robot boxes, parts through the tree), taking it back
+    // restores the answers, and a body the caller disabled stays disabled through it.
+    CollisionWorld world;
+    const GroupId probe = world.addGroup("probe", BodyKind::RobotLink);
+    const GroupId other = world.addGroup("other", BodyKind::RobotLink);
+    const GroupId part = world.addGroup("part", BodyKind::Part);
+    world.addBody(probe, "tip", {sphere(0.1)}, at(0, 0, 1));
+    const BodyId arm = world.addBody(other, "arm", {capsule(0.05, 0.4)}, at(0.12, 0, 1));
+    world.addBody(other, "base", {box(0.3, 0.3, 0.3)}, at(3, 0, 0.15));
+    const BodyId brick = world.addBody(part, "brick", {box(0.2, 0.1, 0.1)}, at(-0.14, 0, 1));
+    EXPECT_FALSE(world.groupIgnored(other));
+    ASSERT_EQ(world.collidingPairs(probe).size(), 2u);
+    world.setGroupIgnored(other, true);
+    EXPECT_TRUE(world.groupIgnored(other));
+    ASSERT_EQ(world.collidingPairs(probe).size(), 1u);
+    EXPECT_EQ(world.collidingPairs(probe).front().b, brick);
+    EXPECT_EQ(world.distancesBelow(probe, 0.5).size(), 1u);
+    EXPECT_EQ(world.minDistance(probe, 1.0).bodyB, brick);
+    world.setGroupIgnored(part, true);
+    EXPECT_FALSE(world.inCollision(probe, 0.05));
+    EXPECT_FALSE(world.minDistance(probe, 1.0).found());
+    EXPECT_TRUE(world.bodyEnabled(arm));  // the bodies' own flags are untouched
+    world.setGroupIgnored(other, false);
+    world.setGroupIgnored(part, false);
+    EXPECT_EQ(world.collidingPairs(probe).size(), 2u);
+    world.setBodyEnabled(arm, false);
+    world.setGroupIgnored(other, true);
+    world.setGroupIgnored(other, false);
+    EXPECT_FALSE(world.bodyEnabled(arm));
+    ASSERT_EQ(world.collidingPairs(probe).size(), 1u);
+    EXPECT_EQ(world.collidingPairs(probe).front().b, brick);
+}
+
 TEST(CollisionWorld, SelfCollisionWithExcludedLinkPairs)
 {
     CollisionWorld world;

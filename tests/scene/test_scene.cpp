@@ -277,3 +277,35 @@ TEST(SceneCulling, LeavesOutOnlyRobotsThatCannotTouchAndGivesTheSameAnswers)
     EXPECT_LT(hits, 2900);
     EXPECT_GT(culledQueries, 1000);
 }
+
+TEST(SceneCulling, CountsTheRobotsAQueryKeepsAndPoses)
+{
+    // mm0 queries; mm1 drives near it, mm2 waits 20 m away. With the culling a query keeps and
+    // poses mm1 only, and not again at the same time (the world holds it there); without it
+    // both are kept.
+    auto model = mobileManipulator();
+    const int baseX = model->variableIndex("base_x");
+    ASSERT_GE(baseX, 0);
+    Scene scene;
+    const std::size_t r0 = scene.addRobot(RobotInstance("mm0", model, at(0, 0, 0)), model->home());
+    const std::size_t r1 = scene.addRobot(RobotInstance("mm1", model, at(1.5, 0, 0)), model->home());
+    scene.addRobot(RobotInstance("mm2", model, at(20, 0, 0)), model->home());
+    Eigen::VectorXd q1 = model->home();
+    q1[baseX] = -1.4;
+    scene.timeline().appendTrajectory(r1, {0.0, 2.0}, {model->home(), q1});
+    scene.resetQueryCounters();
+    scene.robotInCollisionAt(r0, model->home(), 1.0);
+    scene.robotInCollisionAt(r0, model->home(), 1.0);
+    Scene::QueryCounters c = scene.queryCounters();
+    EXPECT_EQ(c.queries, 2u);
+    EXPECT_EQ(c.keptRobots, 2u);
+    EXPECT_EQ(c.posedRobots, 1u);
+    EXPECT_GT(c.boxesComputed, 0u);
+    scene.setProximityCulling(false);
+    scene.resetQueryCounters();
+    scene.robotInCollisionAt(r0, model->home(), 1.5);
+    c = scene.queryCounters();
+    EXPECT_EQ(c.keptRobots, 2u);
+    EXPECT_EQ(c.posedRobots, 1u);  // mm2 waits where the world has it
+    EXPECT_EQ(c.boxesComputed, 0u);
+}

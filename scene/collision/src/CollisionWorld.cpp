@@ -211,6 +211,7 @@ namespace stamp::scene
             BodyKind kind{BodyKind::Static};
             std::vector<BodyId> bodies;
             bool selfCollision{false};
+            bool ignored{false};  // setGroupIgnored: left out of queries as if disabled
             // RobotLink groups: all shapes and the union of their AABBs (refreshed lazily).
             std::vector<std::uint32_t> shapeIndices;
             mutable fcl::AABBd aabb;
@@ -734,11 +735,14 @@ namespace stamp::scene
             }
         };
 
+        /** Enabled and not in an ignored group. */
+        bool active(const Body &b) const { return b.enabled && !groups[b.group.value].ignored; }
+
         bool internalPairNeeded(BodyId a, BodyId b) const
         {
             const Body &ba = bodies[a.value];
             const Body &bb = bodies[b.value];
-            if (!ba.enabled || !bb.enabled)
+            if (!active(ba) || !active(bb))
                 return false;
             if (ba.group == bb.group && !groups[ba.group.value].selfCollision)
                 return false;
@@ -754,7 +758,7 @@ namespace stamp::scene
             out.clear();
             auto keep = [&](std::uint32_t index) {
                 const Body &ob = bodies[shapes[index].body.value];
-                if (ob.enabled && !query.contains(ob.group))
+                if (active(ob) && !query.contains(ob.group))
                     out.push_back(index);
             };
             if (!broadPhase)
@@ -768,7 +772,7 @@ namespace stamp::scene
             for (BodyId bid : query.bodies)
             {
                 const Body &qb = bodies[bid.value];
-                if (!qb.enabled)
+                if (!active(qb))
                     continue;
                 for (std::uint32_t si : qb.shapeIndices)
                 {
@@ -805,7 +809,7 @@ namespace stamp::scene
                 if (query.contains(gid))
                     continue;
                 const Group &g = groups[gid.value];
-                if (g.shapeIndices.empty())
+                if (g.shapeIndices.empty() || g.ignored)
                     continue;
                 if (g.aabbDirty)
                 {
@@ -847,7 +851,7 @@ namespace stamp::scene
             for (BodyId bid : query.bodies)
             {
                 const Body &qb = bodies[bid.value];
-                if (!qb.enabled)
+                if (!active(qb))
                     continue;
                 for (std::uint32_t si : qb.shapeIndices)
                 {
@@ -1237,6 +1241,14 @@ namespace stamp::scene
     {
         for (BodyId b : impl_->group(group).bodies)
             impl_->bodies[b.value].enabled = enabled;
+    }
+    void CollisionWorld::setGroupIgnored(GroupId group, bool ignored)
+    {
+        impl_->group(group).ignored = ignored;
+    }
+    bool CollisionWorld::groupIgnored(GroupId group) const
+    {
+        return impl_->group(group).ignored;
     }
     void CollisionWorld::setSelfCollision(GroupId group, bool enabled)
     {

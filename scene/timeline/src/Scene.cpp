@@ -207,22 +207,23 @@ namespace stamp::scene
             {
                 if (r == skip || keep[r])
                     continue;
-                const std::vector<BodyId> &bodies = world_.groupBodies(robots_[r]->group.group());
-                if (bodies.empty() || !world_.bodyEnabled(bodies.front()))
-                    continue;  // disabled by the caller: leave it so
-                world_.setGroupEnabled(robots_[r]->group.group(), false);
+                // Ignored, not disabled: O(1), and a group the caller disabled stays so.
+                world_.setGroupIgnored(robots_[r]->group.group(), true);
                 culled_.push_back(r);
                 culledRobot_[r] = 1;
             }
         }
         std::vector<char> &fresh = freshKinematics_;
         fresh.assign(robots_.size(), 0);
+        ++counters_.queries;
         for (std::size_t r = 0; r < robots_.size(); ++r)
         {
             if (r == skip || culledRobot_[r])
                 continue;
             timeline_.robotConfigurationAt(r, t, state_.robotConfigurations[r]);
             fresh[r] = poseRobot(r) ? 1 : 0;
+            ++counters_.keptRobots;
+            counters_.posedRobots += fresh[r];
         }
         for (std::size_t p : carriedParts_)
         {
@@ -231,17 +232,14 @@ namespace stamp::scene
                 continue;  // moves with robot skip: placed above
             if (culledRobot_[c])
             {
-                const std::vector<BodyId> &bodies = world_.groupBodies(parts_[p].group);
-                if (!bodies.empty() && world_.bodyEnabled(bodies.front()))
-                {
-                    world_.setGroupEnabled(parts_[p].group, false);
-                    culledParts_.push_back(p);
-                }
+                world_.setGroupIgnored(parts_[p].group, true);
+                culledParts_.push_back(p);
                 continue;
             }
             // The carrier's kinematics holds its configuration if it was just posed; else (it
             // waits) compute its tool pose.
             const RobotEntry &robot = *robots_[c];
+            counters_.toolPoses += fresh[c] ? 0 : 1;
             const Eigen::Isometry3d X_world_tool =
                 fresh[c] ? robot.kinematics.toolPose(*robot.endEffector) : toolPose(c, state_.robotConfigurations[c]);
             state_.partPoses[p] = X_world_tool * queryPhases_[p]->X_ee_part;
@@ -318,9 +316,9 @@ namespace stamp::scene
     {
         lastCulled_ = culled_.size();
         for (std::size_t r : culled_)
-            world_.setGroupEnabled(robots_[r]->group.group(), true);
+            world_.setGroupIgnored(robots_[r]->group.group(), false);
         for (std::size_t p : culledParts_)
-            world_.setGroupEnabled(parts_[p].group, true);
+            world_.setGroupIgnored(parts_[p].group, false);
         culled_.clear();
         culledParts_.clear();
     }

@@ -143,6 +143,7 @@ namespace stamp::scene
         {
             s.box = compute(timeline, r, k);
             s.revision = revision;
+            ++computed_;
         }
         return s.box;
     }

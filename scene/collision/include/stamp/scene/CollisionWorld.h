@@ -125,8 +125,8 @@ namespace stamp::scene
 
         Allowed contacts (pairs ignored by collision and distance queries, but not by the explicit
         two-body `distance`): body-body (e.g. adjacent links of a robot), body-group (a gripper
-        link and the part it holds), group-group (a placed part and its support). Disabled bodies
-        are ignored entirely by group queries.
+        link and the part it holds), group-group (a placed part and its support). Disabled bodies,
+        and the bodies of ignored groups, are left out entirely by group queries.
 
         Self-collision: a group with self-collision enabled (the default for RobotLink groups)
         checks all non-allowed pairs of its own bodies in group queries. Other groups' bodies are
@@ -183,6 +183,12 @@ namespace stamp::scene
         void setBodyEnabled(BodyId body, bool enabled);
         bool bodyEnabled(BodyId body) const;
         void setGroupEnabled(GroupId group, bool enabled);
+        /** \brief Leaves a whole group out of every query, as if all its bodies were disabled
+            (true), or takes it back (false), in O(1) whatever the group's size and without
+            touching the bodies' own enabled flags: for callers that leave groups out query by
+            query (the scene's proximity culling). Not ignored by default. */
+        void setGroupIgnored(GroupId group, bool ignored);
+        bool groupIgnored(GroupId group) const;
 
         void setSelfCollision(GroupId group, bool enabled);
         bool selfCollision(GroupId group) const;

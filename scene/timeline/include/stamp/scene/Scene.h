@@ -37,11 +37,14 @@ namespace stamp::scene
         default): the timeline is cut into short time buckets, and for each other robot and
         bucket a box holds everything the robot (with what it carries) sweeps in that bucket
         (its link spheres at the bucket's ends and waypoints, grown by half the largest point
-        displacement between them: see sweptBounds). A robot whose box is apart from robot r's
-        own (at q, with its part) by more than the margin is neither moved nor checked. The
-        boxes are computed when first needed and kept until the timeline changes. The answer is
-        the same as without culling (tested); only the forward kinematics and broad-phase
-        updates of far robots are saved.
+        displacement between them: see sweptBounds and SweptBroadPhase). A robot whose box
+        meets none of robot r's link (and part) spheres at q, grown by the margin, is neither
+        moved nor checked: its group, and those of the parts it carries, are ignored by the
+        world for that query (CollisionWorld::setGroupIgnored, O(1)). A robot's boxes are
+        computed when first needed and kept until its own timeline changes
+        (Timeline::robotRevision). The answer is the same as without culling (tested); only
+        the forward kinematics and broad-phase updates of far robots are saved, so that a
+        query's cost follows the robots near it, not all planned ones (queryCounters()).
         Not thread-safe: one Scene per planning thread. */
     class Scene
     {
@@ -103,6 +106,32 @@ namespace stamp::scene
         Eigen::AlignedBox3d sweptBounds(std::size_t r, double t);
         /** \brief How many robots the last robotInCollisionAt / robotCollisionsAt left out. */
         std::size_t lastCulledCount() const { return lastCulled_; }
+        /** \brief What the queries (robotInCollisionAt, robotDistancesAt, robotCollisionsAt) cost
+            in forward kinematics, summed since construction or resetQueryCounters(): per query
+            the queried robot is posed once, plus `posedRobots` (other robots kept by the culling
+            whose configuration changed since the world last held them) and `toolPoses` (the tool
+            pose of a kept, unmoved robot that carries a part); `keptRobots` counts the other
+            robots the culling kept, `boxesComputed` the swept boxes computed (see
+            SweptBroadPhase). */
+        struct QueryCounters
+        {
+            std::uint64_t queries{0};
+            std::uint64_t keptRobots{0};
+            std::uint64_t posedRobots{0};
+            std::uint64_t toolPoses{0};
+            std::uint64_t boxesComputed{0};
+        };
+        QueryCounters queryCounters() const
+        {
+            QueryCounters counters = counters_;
+            counters.boxesComputed = broadPhase_.computedBoxes() - boxesBefore_;
+            return counters;
+        }
+        void resetQueryCounters()
+        {
+            counters_ = QueryCounters{};
+            boxesBefore_ = broadPhase_.computedBoxes();
+        }
 
         /** \brief Forget which poses the world holds: the next query sets every robot and part.
             Call it after moving robots or parts in world() directly (an optimizer posing its own
@@ -166,10 +195,10 @@ namespace stamp::scene
         void updateCarriedContacts();
         /** setTime(t) (skip = numRobots()), or the world of a query: robot \a skip at \a q_skip
             (its groups in queryGroups_), everything else at time t; with culling on, the robots
-            that cannot reach it there, and what they carry, are disabled instead of posed (see
+            that cannot reach it there, and what they carry, are ignored instead of posed (see
             culled_; restoreCulled() undoes that). */
         void applyTime(double t, std::size_t skip, const Eigen::VectorXd *q_skip = nullptr, double margin = 0.0);
-        /** Re-enables the robots and parts the last culled query disabled. */
+        /** Takes back the robots and parts the last culled query ignored. */
         void restoreCulled();
         /** Puts robot r at state_'s configuration unless the world has it there; true if it
             moved it (its kinematics then hold that configuration). */
@@ -191,8 +220,8 @@ namespace stamp::scene
         std::vector<Eigen::Isometry3d> worldPartPoses_;
         std::vector<bool> worldPartPoseKnown_;
         bool culling_{true};
-        std::vector<std::size_t> culled_;             // robots disabled for the current query
-        std::vector<std::size_t> culledParts_;        // parts (carried by culled robots) disabled for it
+        std::vector<std::size_t> culled_;             // robots ignored for the current query
+        std::vector<std::size_t> culledParts_;        // parts (carried by culled robots) ignored for it
         std::vector<char> culledRobot_;               // per robot: culled in the current query
         std::vector<char> freshKinematics_;           // per robot: its kinematics hold this query's pose
         std::vector<GroupId> queryGroups_;            // the queried robot's group and its carried parts'
@@ -219,5 +248,7 @@ namespace stamp::scene
         QueryBounds queryBounds_;
         std::vector<char> keepScratch_;
         std::size_t lastCulled_{0};
+        QueryCounters counters_;
+        std::uint64_t boxesBefore_{0};
     };
 }  // namespace stamp::scene

@@ -82,6 +82,9 @@ namespace stamp::scene
                         const std::vector<std::pair<std::size_t, Eigen::Isometry3d>> &held, double grow,
                         QueryBounds &query) const;
 
+        /** \brief How many boxes were computed (not found in the cache) so far. */
+        std::uint64_t computedBoxes() const { return computed_; }
+
         /** \brief The robots that can reach \a query at time t: keep[k] = 1 for every robot k other
             than \a skip whose swept box over t's bucket meets one of the query's sphere boxes
             (every robot when t has no bucket), 0 for the others (keep[skip] = 0). */
@@ -110,6 +113,7 @@ namespace stamp::scene
         std::vector<double> partRadius_;
         std::vector<Slot> slots_;  // bucket k, robot r at k * numRobots() + r
         std::size_t slotRobots_{0};
+        std::uint64_t computed_{0};
         // Scratch of compute().
         std::vector<double> samples_;
         std::vector<Eigen::VectorXd> q_;

@@ -127,7 +127,7 @@ namespace stamp::scene
         }
         const std::size_t index = static_cast<std::size_t>(k) * m + r;
         if (index >= slots_.size())
-            slots_.resize((static_cast<std::size_t>(k) + 1) * m);
+            slots_.resize((static_cast<std::size_t>(k) + 1) * m);  // the whole bucket k
         return slots_[index];
     }
 
@@ -171,12 +171,24 @@ namespace stamp::scene
         const long k = bucketOf(t);
         if (k < 0)
             return;
-        // A box that is not finite (no bound) keeps its robot: intersects() is true for it.
+        // The bucket's boxes lie side by side: one sweep over them. A box that is not finite
+        // (no bound) keeps its robot: intersects() is true for it.
+        if (m == 0)
+            return;
+        Slot *const bucket = &slot(0, k);
         for (std::size_t r = 0; r < m; ++r)
         {
             if (r == skip)
                 continue;
-            const Eigen::AlignedBox3d &box = bounds(timeline, r, k);
+            Slot &s = bucket[r];
+            const std::uint64_t revision = timeline.robotRevision(r);
+            if (s.revision != revision)
+            {
+                s.box = compute(timeline, r, k);
+                s.revision = revision;
+                ++computed_;
+            }
+            const Eigen::AlignedBox3d &box = s.box;
             if (!box.intersects(query.all))
             {
                 keep[r] = 0;

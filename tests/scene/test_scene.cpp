@@ -309,3 +309,38 @@ TEST(SceneCulling, CountsTheRobotsAQueryKeepsAndPoses)
     EXPECT_EQ(c.posedRobots, 1u);  // mm2 waits where the world has it
     EXPECT_EQ(c.boxesComputed, 0u);
 }
+
+TEST(Scene, InvalidatingTheMovedRobotsOnlyPosesThemAgain)
+{
+    // A caller (a keyframe solver) moves mm0 in the world directly; after invalidatePoses({mm0})
+    // the next query sees mm0 where the timeline has it again, as after invalidatePoses(), and
+    // poses no other robot.
+    auto model = mobileManipulator();
+    const int baseX = model->variableIndex("base_x");
+    ASSERT_GE(baseX, 0);
+    Scene scene;
+    const std::size_t r0 = scene.addRobot(RobotInstance("mm0", model, at(0, 0, 0)), model->home());
+    const std::size_t r1 = scene.addRobot(RobotInstance("mm1", model, at(6, 0, 0)), model->home());
+    const std::size_t r2 = scene.addRobot(RobotInstance("mm2", model, at(2, 0, 0)), model->home());
+    Eigen::VectorXd q1 = model->home();
+    q1[baseX] = 0.5;
+    scene.timeline().appendTrajectory(r1, {0.0, 2.0}, {model->home(), q1});
+    scene.setProximityCulling(false);
+    ASSERT_FALSE(scene.robotInCollisionAt(r2, model->home(), 1.0));
+    // mm0 driven into mm2 behind the scene's back.
+    Eigen::VectorXd q0 = model->home();
+    q0[baseX] = 1.9;
+    Kinematics kinematics = scene.robot(r0).makeKinematics();
+    scene.robotGroup(r0).update(scene.world(), kinematics, q0);
+    EXPECT_TRUE(scene.robotInCollisionAt(r2, model->home(), 1.0));  // the scene trusts its cache
+    scene.robotGroup(r0).update(scene.world(), kinematics, q0);
+    scene.invalidatePoses({r0});
+    scene.resetQueryCounters();
+    EXPECT_FALSE(scene.robotInCollisionAt(r2, model->home(), 1.0));
+    EXPECT_EQ(scene.queryCounters().posedRobots, 1u);  // mm0 only: mm1 is where the world has it
+    scene.robotGroup(r0).update(scene.world(), kinematics, q0);
+    scene.invalidatePoses();
+    scene.resetQueryCounters();
+    EXPECT_FALSE(scene.robotInCollisionAt(r2, model->home(), 1.0));
+    EXPECT_EQ(scene.queryCounters().posedRobots, 2u);
+}

@@ -157,6 +157,14 @@ namespace stamp::scene
         phasesCurrent_ = false;
     }
 
+    void Scene::invalidatePoses(const std::vector<std::size_t> &moved)
+    {
+        for (std::size_t r : moved)
+            worldConfigurations_.at(r).resize(0);
+        std::fill(worldPartPoseKnown_.begin(), worldPartPoseKnown_.end(), false);
+        phasesCurrent_ = false;
+    }
+
     Eigen::AlignedBox3d Scene::sweptBounds(std::size_t r, double t)
     {
         if (r >= robots_.size())

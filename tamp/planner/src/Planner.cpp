@@ -346,10 +346,13 @@ namespace stamp::tamp
             sp.world.partBody = scene->partBody(part);
             scene::Scene *s = scene.get();
             // The solver poses its own robots and the part in the world after this: the scene must not
-            // trust what it last put there.
-            sp.world.prepareAt = [s](double t) {
+            // trust what it last put there for them (the other robots it leaves alone).
+            std::vector<std::size_t> moved;
+            for (const RobotTasks &rt : sequence.robots)
+                moved.push_back(rt.robot);
+            sp.world.prepareAt = [s, moved](double t) {
                 s->setTime(t);
-                s->invalidatePoses();
+                s->invalidatePoses(moved);
             };
             return sp;
         }

@@ -137,6 +137,13 @@ namespace stamp::scene
             Call it after moving robots or parts in world() directly (an optimizer posing its own
             robots); queries only update what changed since the last one otherwise. */
         void invalidatePoses();
+        /** \brief The same for a caller that moved only the robots \a moved (and any parts)
+            directly, e.g. a keyframe solver posing its subproblem's robots and part: forgets their
+            poses and those of every part, and keeps what the world holds for the other robots, so
+            that the next setTime() or query poses only those of them whose configuration
+            changed (with many robots, most wait). Every part is set again as after
+            invalidatePoses(), so the world's part tree sees the same updates. */
+        void invalidatePoses(const std::vector<std::size_t> &moved);
 
         /** \brief Robot r at configuration q at time t (with the part it carries then) in
             collision with, or closer than `margin` to, anything else as it is at t, or in

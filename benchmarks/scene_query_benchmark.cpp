@@ -53,8 +53,8 @@ namespace
         auto s = std::make_unique<scene::Scene>();
         scene::BodyId ground;
         for (const tamp::RobotSetup &robot : problem.robots)
-            s->addRobot(scene::RobotInstance(robot.name, robot.model, robot.X_world_base),
-                        robot.initialConfiguration(), robot.endEffectorName());
+            s->addRobot(scene::RobotInstance(robot.name, robot.model, robot.X_world_base), robot.initialConfiguration(),
+                        robot.endEffectorName());
         if (problem.ground)
         {
             scene::PlacedShape slab;
@@ -194,7 +194,8 @@ int main(int argc, char **argv)
     }
     if (plans.empty() || queriesPerPlan < 1 || repeat < 1)
     {
-        std::fprintf(stderr, "usage: scene_query_benchmark PLAN.json... [--queries N] [--repeat K] [--seed S] [--no-off]\n");
+        std::fprintf(stderr,
+                     "usage: scene_query_benchmark PLAN.json... [--queries N] [--repeat K] [--seed S] [--no-off]\n");
         return 2;
     }
     constexpr double kClearance = 0.0005;  // PlannerOptions::clearance's default

@@ -58,8 +58,8 @@ namespace
     }
 
     /** Appends a random motion of \a points points \a step s apart to robot r from its T_r. */
-    void appendRandomMotion(Timeline &timeline, std::size_t r, const RobotModel &model, std::mt19937 &rng,
-                            int points, double step, double spread)
+    void appendRandomMotion(Timeline &timeline, std::size_t r, const RobotModel &model, std::mt19937 &rng, int points,
+                            double step, double spread)
     {
         const double from = timeline.plannedUntil(r);
         const Eigen::VectorXd home = model.home();
@@ -133,8 +133,7 @@ TEST(SweptBroadPhase, NeverCullsARobotSweptIntoTheQuery)
         if (phase.mode == PartPhase::Mode::Carried && phase.robot == k)
             spheres.emplace_back((kinematics[k].toolPose(model.endEffectors().front()) * X_ee_bar).translation(),
                                  barRadius);
-        const auto &[centre, radius] =
-            spheres[std::uniform_int_distribution<std::size_t>(0, spheres.size() - 1)(rng)];
+        const auto &[centre, radius] = spheres[std::uniform_int_distribution<std::size_t>(0, spheres.size() - 1)(rng)];
         const Eigen::Vector3d point = insideSphere(centre, radius);
         query.clear();
         query.spheres.emplace_back(point - Eigen::Vector3d::Constant(1e-4), point + Eigen::Vector3d::Constant(1e-4));

@@ -92,9 +92,7 @@ namespace stamp::scene
     }  // namespace
 
     SweptBroadPhase::RobotBounds::RobotBounds(const RobotInstance &robot, const EndEffector &ee)
-      : instance(&robot)
-      , endEffector(&ee)
-      , kinematics(robot.makeKinematics())
+      : instance(&robot), endEffector(&ee), kinematics(robot.makeKinematics())
     {
         jointReaches(robot.model(), ee, linkReach, toolReach);
     }
@@ -244,9 +242,10 @@ namespace stamp::scene
         {
             rho[j] = robot.linkReach[j];
             for (const auto &[part, X_ee_part] : held)
-                rho[j] = std::max(rho[j], joints[j].type == JointType::Prismatic
-                                              ? 1.0
-                                              : robot.toolReach[j] + X_ee_part.translation().norm() + partRadius_[part]);
+                rho[j] =
+                    std::max(rho[j], joints[j].type == JointType::Prismatic
+                                         ? 1.0
+                                         : robot.toolReach[j] + X_ee_part.translation().norm() + partRadius_[part]);
         }
         std::vector<Eigen::VectorXd> &q = q_;
         if (q.size() < samples.size())
@@ -272,10 +271,9 @@ namespace stamp::scene
             if (!std::isfinite(grow))
                 return unbounded();
             robot.kinematics.update(q[s]);
-            forEachSphere(model, *robot.endEffector, robot.kinematics, held, partRadius_,
-                          [&](const Eigen::Vector3d &centre, double radius) {
-                              box.extend(sphereBox(centre, radius + grow));
-                          });
+            forEachSphere(
+                model, *robot.endEffector, robot.kinematics, held, partRadius_,
+                [&](const Eigen::Vector3d &centre, double radius) { box.extend(sphereBox(centre, radius + grow)); });
         }
         for (int axis = 0; axis < 3; ++axis)
             if (!std::isfinite(box.min()[axis]) || !std::isfinite(box.max()[axis]))

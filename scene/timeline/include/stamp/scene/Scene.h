@@ -178,9 +178,7 @@ namespace stamp::scene
         struct RobotEntry
         {
             RobotEntry(CollisionWorld &world, const RobotInstance &robot)
-              : instance(robot)
-              , kinematics(robot.makeKinematics())
-              , group(world, robot)
+              : instance(robot), kinematics(robot.makeKinematics()), group(world, robot)
             {}
             RobotInstance instance;
             mutable Kinematics kinematics;

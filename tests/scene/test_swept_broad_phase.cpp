@@ -231,7 +231,9 @@ TEST(SweptBroadPhase, CulledQueriesAnswerAsUnculledOnesThroughTimelineEdits)
                 // Whatever comes within the threshold moves with a kept robot or not at all.
                 const int mover = scene.bodyMover(fullDistances[i].bodyB);
                 if (mover >= 0 && mover != static_cast<int>(r))
+                {
                     ASSERT_NE(std::find(near.begin(), near.end(), static_cast<std::size_t>(mover)), near.end());
+                }
             }
             hits += full ? 1 : 0;
         }

@@ -422,6 +422,26 @@ namespace stamp::tamp
             return t;
         }
 
+        /** When the slot of \a part closes for good: the first time its placed side neighbours,
+            each resting at its goal from its place on, leave it no side to come in from
+            (AssemblyGraph::hasOpenSide); infinity when they do not. Its place must come before. */
+        double slotClosesAt(std::size_t part) const
+        {
+            std::vector<std::pair<double, std::size_t>> placedSides;
+            for (std::size_t n : graph->sideContacts(part))
+                if (std::isfinite(placeTime[n]))
+                    placedSides.emplace_back(placeTime[n], n);
+            std::sort(placedSides.begin(), placedSides.end());
+            std::vector<std::size_t> inPlace;
+            for (const auto &[t, n] : placedSides)
+            {
+                inPlace.push_back(n);
+                if (!graph->hasOpenSide(part, inPlace))
+                    return t;
+            }
+            return kInf;
+        }
+
         std::vector<Eigen::Vector3d> workPoints(std::size_t part) const
         {
             const Part &p = problem.building.parts[part];
@@ -497,6 +517,7 @@ namespace stamp::tamp
             /** The robots whose floor maps have the part standing (shutIn). */
             std::map<std::size_t, detail::FloorMap> mapsWithPart;
             double placeFrom{0.0};         ///< s, the goal is free for good from then on
+            double placeBefore{kInf};      ///< s, the slot closes then (slotClosesAt)
             keyframes::SwitchTimes times;  ///< nominal switch times, moved as switches are reached
             keyframes::FixedKeyframes fixed;
             std::optional<keyframes::Keyframes> handoverKeyframes;  // the solution the give was reached with
@@ -632,6 +653,16 @@ namespace stamp::tamp
             if (!placeFrom)
                 return attempt;
             solve.placeFrom = *placeFrom;
+            solve.placeBefore = slotClosesAt(part);
+            if (solve.placeFrom >= solve.placeBefore)
+            {
+                // No search can help: the part would have to pass through a laid neighbour.
+                attempt.stage = "placement";
+                attempt.reason = "the slot of " + partName(part) + " is closed by its neighbours from t = " +
+                                 std::to_string(solve.placeBefore) + ", before its goal is free (t = " +
+                                 std::to_string(solve.placeFrom) + ")";
+                return attempt;
+            }
             solve.mapsWithPart = floorMapsWith(part, movers);
             solve.times = nominalSwitchTimes(sequence, solve.placeFrom);
             const std::vector<std::pair<std::size_t, std::size_t>> order = switchOrder(sequence, solve.times);
@@ -692,7 +723,10 @@ namespace stamp::tamp
             const scene::Timeline &timeline = scene->timeline();
             const TaskKind kind = sequence.robots[i].tasks[j];
             if (kind == TaskKind::Place)
+            {
                 goal.tLo = std::max(goal.tLo, solve.placeFrom + 1e-3);
+                goal.tHi = std::min(goal.tHi, solve.placeBefore - 1e-3);
+            }
             // A part whose place must wait is not picked long before: a robot carrying it about
             // is a bigger obstacle, and waiting (SegmentPlanner) is easier where the robot stands
             // idle than at the supply among other picks.
@@ -957,6 +991,14 @@ namespace stamp::tamp
             }
             else
                 sampledGoal(sequence, i, j, tStart, solve, goal, recorder);
+            if (goal.tHi < goal.tLo)
+            {
+                attempt.stage = "placement";
+                attempt.reason = robotName(r) + " to " + keyframes::toString(kind) + ": the slot of " +
+                                 partName(part) + " closes at t = " + std::to_string(solve.placeBefore) +
+                                 ", before the robot can be there";
+                return false;
+            }
             // A place is approached from above, as bricks are laid: the search goes to the
             // solution's retract configuration (the tool kDownMove s of travel above the place,
             // the same grasp), then a straight move down ends at the place. Carried parts then
@@ -1359,6 +1401,32 @@ namespace stamp::tamp
             return false;
         }
 
+        /** Eq. 6's order (AssemblyGraph::nextParts), except that a part whose place would close
+            the slot of an unplaced part beside it (leave it no side to come in from) goes after
+            the others: that part then has to be placed before it in time, and when it cannot, the
+            search must back up (measured at wall m = 10 seed 1: 12 backtracks, 3.7x the
+            iterations). */
+        std::vector<std::size_t> partsInOrder(const PlacedSet &placed) const
+        {
+            std::vector<std::size_t> parts = graph->nextParts(placed);
+            const auto closesASlot = [&](std::size_t part) {
+                for (std::size_t other : graph->sideContacts(part))
+                {
+                    if (placed[other])
+                        continue;
+                    std::vector<std::size_t> inPlace{part};
+                    for (std::size_t n : graph->sideContacts(other))
+                        if (placed[n])
+                            inPlace.push_back(n);
+                    if (!graph->hasOpenSide(other, inPlace))
+                        return true;
+                }
+                return false;
+            };
+            std::stable_partition(parts.begin(), parts.end(), [&](std::size_t part) { return !closesASlot(part); });
+            return parts;
+        }
+
         /** Alg. 1's choose_subproblem + solve_subproblem at the current node: the admissible parts
             in the heuristic's order (Eq. 6), each with its choices (Eq. 7), until one is solved.
             Two passes: fresh choices first, then (deprioritized) the ones marked infeasible at
@@ -1382,7 +1450,7 @@ namespace stamp::tamp
                         break;
                     ++search.revisitsAt[search.node];
                 }
-                for (std::size_t part : graph->nextParts(search.placed))
+                for (std::size_t part : partsInOrder(search.placed))
                 {
                     // phi of Eq. 6 admits a part held only by a neighbour beside it; the plan
                     // would fail the validator's support check, so wait until one below it is there.

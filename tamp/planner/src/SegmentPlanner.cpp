@@ -35,6 +35,9 @@ namespace stamp::tamp::detail
             planFrom's termination condition). A free start grows in the first few iterations:
             every iteration tries to extend one of the trees, half of them the start tree. */
         constexpr unsigned long kHemmedInIterations = 300;
+        /** How many times finer than the search's motion checks a second simplification re-checks
+            its shortcuts and moved states, when the first one failed the dense re-check. */
+        constexpr unsigned int kCertifyFactor = 10;
         /** s: a start whose hold is run into within this is hemmed in when it does not grow (a
             start that stays clear longer may just need more samples to find its way out). */
         constexpr double kRunIntoWithin = 2.0;
@@ -887,19 +890,43 @@ namespace stamp::tamp::detail
         if (!trajectoryValid(r, result.trajectory, &result.failure, goal.checkHold))
         {
             // The planner's motion checks sample each motion (collisionResolution,
-            // timeResolution); the dense re-check samples finer. A shortcut or a retiming may
-            // have cut through a gap between samples that the search's own path keeps clear of:
-            // that path, when it passes, is a solution too, and far cheaper than a new search.
-            scene::Trajectory unsimplified = pinned(found);
-            if (!trajectoryValid(r, unsimplified, nullptr, goal.checkHold))
+            // timeResolution); the dense re-check certifies the motion between its samples. A
+            // shortcut or a retiming may have cut through a gap between samples that the search's
+            // own path keeps clear of. Simplify again with every shortcut and moved state
+            // re-checked kCertifyFactor times finer, and retimed states kept a time step clear of
+            // the earliest passing time (ompl_st's certified retiming); only then fall back to the
+            // search's own path, whose arrival is often far later (measured at wall m = 10 seed 1:
+            // 54 of 224 segments fell back, 43 s of arrival given away in sum).
+            og::PathGeometric certified(found);
+            ompl_st::SpaceTimePathSimplifier careful(si, seed ^ 0x7f4a7c15u);
+            if (options_.shortcut)
+                careful.shortcut(certified, 1, 0, kCertifyFactor);
+            if (options_.retime && goal.retimable && goal.tHi > goal.tLo)
             {
-                result.stats.postSeconds = secondsSince(t1);
-                result.failure = "the path failed its dense re-check: " + result.failure;
-                result.trajectory = {};
-                return;
+                ompl_st::SpaceTimePathSimplifier::RetimeOptions retime;
+                retime.certifyFactor = kCertifyFactor;
+                careful.retimeToEarliestArrival(certified, 1, inWindow, retime);
             }
-            result.failure.clear();
-            result.trajectory = std::move(unsimplified);
+            careful.removeRedundantStates(certified, 1);
+            scene::Trajectory candidate = pinned(certified);
+            if (trajectoryValid(r, candidate, nullptr, goal.checkHold))
+            {
+                result.failure.clear();
+                result.trajectory = std::move(candidate);
+            }
+            else
+            {
+                scene::Trajectory unsimplified = pinned(found);
+                if (!trajectoryValid(r, unsimplified, nullptr, goal.checkHold))
+                {
+                    result.stats.postSeconds = secondsSince(t1);
+                    result.failure = "the path failed its dense re-check: " + result.failure;
+                    result.trajectory = {};
+                    return;
+                }
+                result.failure.clear();
+                result.trajectory = std::move(unsimplified);
+            }
         }
         if (options_.postProcessing.smooth && result.trajectory.times.size() >= 3)
         {

@@ -158,6 +158,34 @@ namespace stamp::tamp
         return std::abs(ga.minZ() - gb.minZ()) <= tol && std::abs(ga.maxZ() - gb.maxZ()) <= tol;
     }
 
+    std::vector<std::size_t> AssemblyGraph::sideContacts(std::size_t part) const
+    {
+        std::vector<std::size_t> out;
+        for (std::size_t n : neighbours(part))
+            if (isBeside(part, n) && goalDistance(part, n) <= options_.supportTolerance)
+                out.push_back(n);
+        return out;
+    }
+
+    bool AssemblyGraph::hasOpenSide(std::size_t part, const std::vector<std::size_t> &inPlace) const
+    {
+        const Eigen::Vector3d centre = goals_.at(part).X_world_box.translation();
+        std::vector<double> angles;
+        for (std::size_t n : inPlace)
+        {
+            const Eigen::Vector3d d = goals_.at(n).X_world_box.translation() - centre;
+            if (d.head<2>().norm() > 1e-9)
+                angles.push_back(std::atan2(d.y(), d.x()));
+        }
+        if (angles.size() < 2)
+            return true;
+        std::sort(angles.begin(), angles.end());
+        double largestGap = angles.front() + 2.0 * M_PI - angles.back();
+        for (std::size_t k = 1; k < angles.size(); ++k)
+            largestGap = std::max(largestGap, angles[k] - angles[k - 1]);
+        return largestGap > M_PI + kOpenSideMargin;
+    }
+
     double AssemblyGraph::goalDistance(std::size_t a, std::size_t b) const
     {
         return signedDistance(goals_.at(a), goals_.at(b));

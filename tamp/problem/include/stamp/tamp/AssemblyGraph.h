@@ -81,6 +81,20 @@ namespace stamp::tamp
             up, so they may be placed in either order or at once. */
         bool isBeside(std::size_t a, std::size_t b) const;
 
+        /** The parts beside \a part (isBeside) whose goal boxes touch its own (within
+            supportTolerance): the ones it is set between in its course. Sorted by id. */
+        std::vector<std::size_t> sideContacts(std::size_t part) const;
+        /** Whether \a part can still be set into its goal with the parts \a inPlace (a subset of
+            sideContacts) already there. Parts of a course abut, and only designed contacts may
+            touch, and only in the last centimetres of a place (Problem::designedContactReach):
+            so the part must come in from a side no placed neighbour is on, i.e. the horizontal
+            directions from its goal centre to theirs must all lie within less than a half-turn
+            (their largest angular gap exceeds pi + kOpenSideMargin). Two neighbours on opposite
+            sides (a brick between two laid ones) close the slot for good. */
+        bool hasOpenSide(std::size_t part, const std::vector<std::size_t> &inPlace) const;
+        /** rad: how much more than a half-turn the free directions of hasOpenSide must span, so
+            that a part between two neighbours that are almost opposite is not called open. */
+        static constexpr double kOpenSideMargin = 0.05;
         /** Exact signed distance between two parts' goal boxes (computed on demand). */
         double goalDistance(std::size_t a, std::size_t b) const;
 

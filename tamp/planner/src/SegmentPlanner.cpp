@@ -899,9 +899,9 @@ namespace stamp::tamp::detail
             // 54 of 224 segments fell back, 43 s of arrival given away in sum).
             og::PathGeometric certified(found);
             ompl_st::SpaceTimePathSimplifier careful(si, seed ^ 0x7f4a7c15u);
-            if (options_.shortcut)
+            if (options_.postProcessing.shortcut)
                 careful.shortcut(certified, 1, 0, kCertifyFactor);
-            if (options_.retime && goal.retimable && goal.tHi > goal.tLo)
+            if (options_.postProcessing.retime && goal.retimable && goal.tHi > goal.tLo)
             {
                 ompl_st::SpaceTimePathSimplifier::RetimeOptions retime;
                 retime.certifyFactor = kCertifyFactor;

@@ -130,3 +130,40 @@ TEST(AssemblyGraph, BricksOfOneCourseAreBesideEachOtherNotAboveOrBelow)
     const AssemblyGraph tower(makeTower());
     EXPECT_FALSE(tower.isBeside(0, 1));
 }
+
+TEST(AssemblyGraph, SideContactsAreTheAbuttingBricksOfTheCourse)
+{
+    const AssemblyGraph g(makeWall());
+    EXPECT_EQ(g.sideContacts(wallBrick(2, 2)), (std::vector<std::size_t>{wallBrick(2, 1), wallBrick(2, 3)}));
+    EXPECT_EQ(g.sideContacts(wallBrick(0, 0)), (std::vector<std::size_t>{wallBrick(0, 1)}));
+}
+
+TEST(AssemblyGraph, ABrickBetweenTwoLaidNeighboursHasNoOpenSide)
+{
+    const AssemblyGraph g(makeWall());
+    const std::size_t middle = wallBrick(3, 2);
+    EXPECT_TRUE(g.hasOpenSide(middle, {}));
+    EXPECT_TRUE(g.hasOpenSide(middle, {wallBrick(3, 1)}));
+    EXPECT_TRUE(g.hasOpenSide(middle, {wallBrick(3, 3)}));
+    EXPECT_FALSE(g.hasOpenSide(middle, {wallBrick(3, 1), wallBrick(3, 3)}));
+    // An end brick has only one neighbour in its course: it can always come in from the end.
+    EXPECT_TRUE(g.hasOpenSide(wallBrick(3, 5), g.sideContacts(wallBrick(3, 5))));
+}
+
+TEST(AssemblyGraph, TheLastBlockOfARingCanComeInFromOutside)
+{
+    // The well's rings: a block's two ring neighbours lie well within a half-turn of each other
+    // as seen from its centre (the ring bends), so the last block of a ring is not shut in.
+    const Building well = makeBuilding("well");
+    const AssemblyGraph g(well);
+    std::size_t withTwo = 0;
+    for (std::size_t p = 0; p < g.size(); ++p)
+    {
+        const std::vector<std::size_t> sides = g.sideContacts(p);
+        if (sides.size() < 2)
+            continue;
+        ++withTwo;
+        EXPECT_TRUE(g.hasOpenSide(p, sides)) << well.parts[p].name;
+    }
+    EXPECT_GT(withTwo, 0u);
+}

@@ -658,9 +658,9 @@ namespace stamp::tamp
             {
                 // No search can help: the part would have to pass through a laid neighbour.
                 attempt.stage = "placement";
-                attempt.reason = "the slot of " + partName(part) + " is closed by its neighbours from t = " +
-                                 std::to_string(solve.placeBefore) + ", before its goal is free (t = " +
-                                 std::to_string(solve.placeFrom) + ")";
+                attempt.reason = "the slot of " + partName(part) +
+                                 " is closed by its neighbours from t = " + std::to_string(solve.placeBefore) +
+                                 ", before its goal is free (t = " + std::to_string(solve.placeFrom) + ")";
                 return attempt;
             }
             solve.mapsWithPart = floorMapsWith(part, movers);
@@ -994,8 +994,8 @@ namespace stamp::tamp
             if (goal.tHi < goal.tLo)
             {
                 attempt.stage = "placement";
-                attempt.reason = robotName(r) + " to " + keyframes::toString(kind) + ": the slot of " +
-                                 partName(part) + " closes at t = " + std::to_string(solve.placeBefore) +
+                attempt.reason = robotName(r) + " to " + keyframes::toString(kind) + ": the slot of " + partName(part) +
+                                 " closes at t = " + std::to_string(solve.placeBefore) +
                                  ", before the robot can be there";
                 return false;
             }

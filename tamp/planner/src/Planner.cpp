@@ -479,7 +479,7 @@ namespace stamp::tamp
         {
         public:
             ToolContacts(scene::Scene &scene, std::size_t part, const TaskSequence &sequence, double tolerance)
-              : scene_(scene), part_(scene.partBody(part))
+              : scene_(scene), part_(scene.partBody(part)), part_index_(part)
             {
                 for (const RobotTasks &rt : sequence.robots)
                 {
@@ -488,6 +488,7 @@ namespace stamp::tamp
                     {
                         scene.world().setContactTolerance(tool, part_, tolerance);
                         tools_.push_back(tool);
+                        robots_.push_back(rt.robot);
                     }
                 }
             }
@@ -497,16 +498,43 @@ namespace stamp::tamp
                     for (scene::BodyId tool : tools_)
                         scene_.world().setContactTolerance(tool, part_, 0.0);
             }
-            /** The subproblem is committed: its tools touch the part at its picks, gives, takes
-                and places for good (later checks sample those times too). */
-            void keep() { keep_ = true; }
+            /** The subproblem is committed: from now on each tool may touch the part only near
+                where the two were at its grasps and releases (\a tasks: this subproblem's
+                switches; within half the designed-contact reach and angle, so that their
+                relative pose stays within the validator's "tool on the face it grasps"), not
+                anywhere: later searches of the same robot pass the placed part in its true shape.
+                Contact stays allowed at the switch times themselves, which later checks sample. */
+            void keep(const std::vector<TaskRecord> &tasks, double tolerance, double reach, double reachAngle)
+            {
+                keep_ = true;
+                for (std::size_t k = 0; k < tools_.size(); ++k)
+                {
+                    std::vector<scene::ContactPose> where;
+                    for (const TaskRecord &task : tasks)
+                    {
+                        if (task.robot != robots_[k] || task.kind == TaskKind::Retract)
+                            continue;
+                        scene::ContactPose at;
+                        const Eigen::VectorXd q = scene_.timeline().robotConfigurationAt(task.robot, task.end);
+                        at.X_world_a =
+                            scene_.toolPose(task.robot, q) * scene_.endEffector(task.robot).X_link_tool.inverse();
+                        at.withB = true;
+                        at.X_world_b = scene_.timeline().partPoseAt(part_index_, task.end);
+                        where.push_back(at);
+                    }
+                    scene_.world().setContactTolerance(tools_[k], part_, tolerance, std::move(where), 0.5 * reach,
+                                                       0.5 * reachAngle);
+                }
+            }
             ToolContacts(const ToolContacts &) = delete;
             ToolContacts &operator=(const ToolContacts &) = delete;
 
         private:
             scene::Scene &scene_;
             scene::BodyId part_;
+            std::size_t part_index_;
             std::vector<scene::BodyId> tools_;
+            std::vector<std::size_t> robots_;  // per tool
             bool keep_{false};
         };
 
@@ -641,6 +669,7 @@ namespace stamp::tamp
         Attempt solveSubproblem(std::size_t part, const TaskSequence &sequence)
         {
             Attempt attempt;
+            const std::size_t tasksBefore = tasks.size();
             ToolContacts toolContacts(*scene, part, sequence, problem.contactTolerance);
             SubproblemSolve solve;
             solve.subproblem = makeSubproblem(part, sequence);
@@ -680,7 +709,9 @@ namespace stamp::tamp
                     return attempt;
             }
             attempt.ok = true;
-            toolContacts.keep();
+            toolContacts.keep(
+                std::vector<TaskRecord>(tasks.begin() + static_cast<std::ptrdiff_t>(tasksBefore), tasks.end()),
+                problem.contactTolerance, problem.designedContactReach, problem.designedContactAngle);
             return attempt;
         }
 
@@ -991,6 +1022,9 @@ namespace stamp::tamp
             }
             else
                 sampledGoal(sequence, i, j, tStart, solve, goal, recorder);
+            if (kind == TaskKind::Pick || kind == TaskKind::HandoverTake || kind == TaskKind::Retract)
+                goal.freeTool = detail::FreeTool{part, kind != TaskKind::Retract, problem.contactTolerance,
+                                                 problem.designedContactReach, problem.designedContactAngle};
             if (goal.tHi < goal.tLo)
             {
                 attempt.stage = "placement";
@@ -1401,29 +1435,23 @@ namespace stamp::tamp
             return false;
         }
 
-        /** Eq. 6's order (AssemblyGraph::nextParts), except that a part whose place would close
-            the slot of an unplaced part beside it (leave it no side to come in from) goes after
-            the others: that part then has to be placed before it in time, and when it cannot, the
-            search must back up (measured at wall m = 10 seed 1: 12 backtracks, 3.7x the
-            iterations). */
+        /** Eq. 6's order (AssemblyGraph::nextParts) without the parts whose place would leave a
+            part of their course shut in between laid neighbours (AssemblyGraph::
+            courseStaysFillable): the laid part's own approach passes through that slot, so the
+            shut-in part could only come after, and cannot (measured at wall m = 10 seeds 1 and
+            9: 12 and 20 backtracks, seed 9 infeasible when such parts were only tried last). */
         std::vector<std::size_t> partsInOrder(const PlacedSet &placed) const
         {
             std::vector<std::size_t> parts = graph->nextParts(placed);
-            const auto closesASlot = [&](std::size_t part) {
-                for (std::size_t other : graph->sideContacts(part))
-                {
-                    if (placed[other])
-                        continue;
-                    std::vector<std::size_t> inPlace{part};
-                    for (std::size_t n : graph->sideContacts(other))
-                        if (placed[n])
-                            inPlace.push_back(n);
-                    if (!graph->hasOpenSide(other, inPlace))
-                        return true;
-                }
-                return false;
-            };
-            std::stable_partition(parts.begin(), parts.end(), [&](std::size_t part) { return !closesASlot(part); });
+            PlacedSet after = placed;
+            parts.erase(std::remove_if(parts.begin(), parts.end(),
+                                       [&](std::size_t part) {
+                                           after[part] = true;
+                                           const bool fillable = graph->courseStaysFillable(part, after);
+                                           after[part] = false;
+                                           return !fillable;
+                                       }),
+                        parts.end());
             return parts;
         }
 

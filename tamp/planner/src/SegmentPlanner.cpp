@@ -847,6 +847,45 @@ namespace stamp::tamp::detail
         return result;
     }
 
+    namespace
+    {
+        /** For the life of a dense re-check: the tool-part tolerance of a FreeTool only near the
+            grasp (scene::CollisionWorld's posed contact tolerance), then back to anywhere. */
+        class GraspWindow
+        {
+        public:
+            GraspWindow(scene::Scene &scene, std::size_t r, const FreeTool &free, const Eigen::VectorXd &qGrasp,
+                        double tGrasp)
+              : world_(scene.world())
+              , tool_(scene.robotGroup(r).linkBody(scene.endEffector(r).link))
+              , part_(scene.partBody(free.part))
+              , tolerance_(free.tolerance)
+            {
+                if (!tool_.valid() || !part_.valid())
+                    return;
+                scene::ContactPose at;
+                at.X_world_a = scene.toolPose(r, qGrasp) * scene.endEffector(r).X_link_tool.inverse();
+                at.withB = true;
+                at.X_world_b = scene.timeline().partPoseAt(free.part, tGrasp);
+                world_.setContactTolerance(tool_, part_, tolerance_, {at}, 0.5 * free.reach, 0.5 * free.reachAngle);
+                active_ = true;
+            }
+            ~GraspWindow()
+            {
+                if (active_)
+                    world_.setContactTolerance(tool_, part_, tolerance_);
+            }
+            GraspWindow(const GraspWindow &) = delete;
+            GraspWindow &operator=(const GraspWindow &) = delete;
+
+        private:
+            scene::CollisionWorld &world_;
+            scene::BodyId tool_, part_;
+            double tolerance_;
+            bool active_{false};
+        };
+    }  // namespace
+
     void SegmentPlanner::postProcess(std::size_t r, const ob::SpaceInformationPtr &si, const og::PathGeometric &found,
                                      const Eigen::VectorXd &q_start, double t_start, const SegmentGoal &goal,
                                      const std::function<bool(const ob::State *)> &inWindow, std::uint32_t seed,
@@ -886,6 +925,10 @@ namespace stamp::tamp::detail
             return trajectory;
         };
         result.trajectory = pinned(path);
+        std::optional<GraspWindow> graspWindow;
+        if (goal.freeTool)
+            graspWindow.emplace(scene_, r, *goal.freeTool, goal.freeTool->graspAtEnd ? qGoal : q_start,
+                                goal.freeTool->graspAtEnd ? result.trajectory.times.back() : t_start);
 
         if (!trajectoryValid(r, result.trajectory, &result.failure, goal.checkHold))
         {

@@ -37,8 +37,25 @@ namespace stamp::tamp::detail
 {
     /** \brief Where a segment must end: a time window and either a fixed configuration (a
         handover take, a leave move) or a lazy, time-conditioned sampler (the keyframes, Sec. IV-C). */
+    /** A tool on its way to the part it will grasp (a pick, a take) or back from the part it
+        let go of (after a place or a give). The search lets the two touch by the contact
+        tolerance anywhere (ToolContacts in Planner.cpp); the segment's dense re-check only near
+        the grasp, as the validator does ("a tool on the face it grasps"): within half the
+        designed-contact reach and angle of where tool and part are at the grasp, so that the
+        pair's relative pose stays within the validator's window. */
+    struct FreeTool
+    {
+        std::size_t part{0};
+        bool graspAtEnd{true};  ///< the grasp is the segment's last configuration (else its first)
+        double tolerance{0.0};
+        double reach{0.0};
+        double reachAngle{0.0};
+    };
+
     struct SegmentGoal
     {
+        /** Set for segments whose tool does not hold the part it is near (FreeTool). */
+        std::optional<FreeTool> freeTool;
         double tLo{0.0};
         double tHi{0.0};  ///< == tLo: arrival at exactly that time (a handover, the fixed-time baseline)
         std::optional<Eigen::VectorXd> configuration;

@@ -186,6 +186,49 @@ namespace stamp::tamp
         return largestGap > M_PI + kOpenSideMargin;
     }
 
+    bool AssemblyGraph::courseStaysFillable(std::size_t part, const PlacedSet &placed) const
+    {
+        checkPlacedSet(placed);
+        // The course: everything reached from the part through side contacts.
+        std::vector<std::size_t> course{part};
+        std::vector<bool> inCourse(size(), false);
+        inCourse[part] = true;
+        for (std::size_t k = 0; k < course.size(); ++k)
+            for (std::size_t n : sideContacts(course[k]))
+                if (!inCourse[n])
+                {
+                    inCourse[n] = true;
+                    course.push_back(n);
+                }
+        PlacedSet filled = placed;
+        const auto placedSides = [&](std::size_t p, int extra) {
+            std::vector<std::size_t> sides;
+            for (std::size_t n : sideContacts(p))
+                if (filled[n] || static_cast<int>(n) == extra)
+                    sides.push_back(n);
+            return sides;
+        };
+        const auto canSetIn = [&](std::size_t p) {
+            if (!hasOpenSide(p, placedSides(p, -1)))
+                return false;
+            for (std::size_t n : sideContacts(p))
+                if (!filled[n] && !hasOpenSide(n, placedSides(n, static_cast<int>(p))))
+                    return false;
+            return true;
+        };
+        for (bool progress = true; progress;)
+        {
+            progress = false;
+            for (std::size_t p : course)
+                if (!filled[p] && canSetIn(p))
+                {
+                    filled[p] = true;
+                    progress = true;
+                }
+        }
+        return std::all_of(course.begin(), course.end(), [&](std::size_t p) { return filled[p]; });
+    }
+
     double AssemblyGraph::goalDistance(std::size_t a, std::size_t b) const
     {
         return signedDistance(goals_.at(a), goals_.at(b));

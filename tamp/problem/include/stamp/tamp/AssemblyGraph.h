@@ -92,6 +92,12 @@ namespace stamp::tamp
             (their largest angular gap exceeds pi + kOpenSideMargin). Two neighbours on opposite
             sides (a brick between two laid ones) close the slot for good. */
         bool hasOpenSide(std::size_t part, const std::vector<std::size_t> &inPlace) const;
+        /** Whether the unplaced parts beside one another around \a part (its course: the parts
+            reached from it through sideContacts) can all still be set in, one after another,
+            with \a placed in place: repeatedly sets in a part that has an open side and leaves
+            one to every unplaced part beside it (hasOpenSide). A run of a course between two laid
+            parts cannot be: its last part is shut in, whatever the order. */
+        bool courseStaysFillable(std::size_t part, const PlacedSet &placed) const;
         /** rad: how much more than a half-turn the free directions of hasOpenSide must span, so
             that a part between two neighbours that are almost opposite is not called open. */
         static constexpr double kOpenSideMargin = 0.05;

@@ -7,6 +7,7 @@
 #include <stamp/tamp/PlanResultIO.h>
 #include <stamp/tools/PlanCommand.h>
 
+#include "../tools/parse_stamp_plan.h"
 #include <CLI/CLI.hpp>
 
 #include <gtest/gtest.h>
@@ -31,14 +32,7 @@ namespace
     /** `stamp plan tower ARGS...` as the stamp command parses it. */
     tamp::PlannerOptions parseStampPlan(const std::vector<std::string> &args)
     {
-        CLI::App app{"stamp"};
-        tools::PlanArgs planArgs;
-        tools::addPlanCommand(app, planArgs);
-        std::vector<const char *> argv{"stamp", "plan", "tower"};
-        for (const std::string &arg : args)
-            argv.push_back(arg.c_str());
-        app.parse(static_cast<int>(argv.size()), argv.data());
-        return tools::plannerOptionsOf(planArgs);
+        return test::parseStampPlan(args);
     }
 
     template <typename Parse>

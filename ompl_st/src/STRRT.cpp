@@ -814,10 +814,33 @@ namespace ompl_st
                 return false;
             }
             og::PathGeometricPtr raw = extractPath(startSide, goalSide);
-            // Candidates, each with every motion through the validator and its temporal clearance;
-            // the earliest arrival that also passes the fine grid is reported.
-            std::vector<og::PathGeometricPtr> candidates{raw};
             SpaceTimePathSimplifier simplifier(planner->si_, seed != 0 ? seed + 7919u : 0u);
+            const std::vector<og::PathGeometricPtr> candidates = solutionCandidates(raw, certify, simplifier);
+            bool rawRejected = false;
+            const og::PathGeometricPtr path = earliestCertified(candidates, certify, simplifier, rawRejected);
+            if (rawRejected)
+            {
+                // Cut the tree path's failing motion; the search goes on.
+                certifyConnection(startSide, goalSide, certificationFactor);
+                ++certificationRejections;
+                return false;
+            }
+            if (!path)
+                return false;
+            const double arrival = SpaceTimePathSimplifier::arrivalTime(*path);
+            if (!(arrival < bestArrival))
+                return false;
+            publishSolution(path, arrival);
+            return true;
+        }
+
+        /** Candidates for reporting a connection's tree path \a raw (first), each with every motion through the
+            validator and its temporal clearance;
+            the earliest arrival that also passes the fine grid is reported (earliestCertified). */
+        std::vector<og::PathGeometricPtr> solutionCandidates(const og::PathGeometricPtr &raw, bool certify,
+                                                             SpaceTimePathSimplifier &simplifier)
+        {
+            std::vector<og::PathGeometricPtr> candidates{raw};
             // A tree path that already arrives at the earliest possible time cannot be improved.
             const double rawArrival = SpaceTimePathSimplifier::arrivalTime(*raw);
             const bool rawOptimal = rawArrival <= timeLowest + 1e-9 * std::max(1.0, std::abs(timeLowest));
@@ -912,6 +935,15 @@ namespace ompl_st
                         simplifier.retimeToEarliestArrival(*candidates[first[j]], 1, isGoal, slow);
                 }
             }
+            return candidates;
+        }
+
+        /** The earliest-arriving candidate, earlier than the best so far, that passes the fine grid
+            (when certifying); nothing when none does, with \a rawRejected set when the tree's own
+            path (candidates[0]) was reached and failed. */
+        og::PathGeometricPtr earliestCertified(const std::vector<og::PathGeometricPtr> &candidates, bool certify,
+                                               const SpaceTimePathSimplifier &simplifier, bool &rawRejected) const
+        {
             // Earliest arrival first; on a tie the retimed path, then the shortcut one, then the
             // tree's own (as before the candidates were compared: a shortcut only when earlier).
             std::vector<std::size_t> order;
@@ -922,7 +954,6 @@ namespace ompl_st
                 return SpaceTimePathSimplifier::arrivalTime(*candidates[a]) <
                        SpaceTimePathSimplifier::arrivalTime(*candidates[b]);
             });
-            og::PathGeometricPtr path;
             for (std::size_t i : order)
             {
                 if (!(SpaceTimePathSimplifier::arrivalTime(*candidates[i]) < bestArrival))
@@ -930,22 +961,21 @@ namespace ompl_st
                 // No path leaves the planner that a finer check would reject.
                 if (!certify || simplifier.isValidRefined(*candidates[i], certificationFactor, clearanceSeconds()))
                 {
-                    path = candidates[i];
-                    break;
+                    return candidates[i];
                 }
-                if (candidates[i] == raw)
+                if (i == 0)
                 {
-                    // The tree's own path fails the fine grid: cut its failing motion.
-                    certifyConnection(startSide, goalSide, certificationFactor);
-                    ++certificationRejections;
-                    return false;
+                    // The tree's own path fails the fine grid.
+                    rawRejected = true;
+                    return nullptr;
                 }
             }
-            if (!path)
-                return false;
-            const double arrival = SpaceTimePathSimplifier::arrivalTime(*path);
-            if (!(arrival < bestArrival))
-                return false;
+            return nullptr;
+        }
+
+        /** Records a certified path as the best solution and hands it to the problem definition. */
+        void publishSolution(const og::PathGeometricPtr &path, double arrival)
+        {
             bestArrival = arrival;
             bestPath = path;
             const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - solveStart).count();
@@ -969,7 +999,6 @@ namespace ompl_st
                 updateBounds();
                 prune();
             }
-            return true;
         }
     };
 

@@ -167,3 +167,34 @@ TEST(AssemblyGraph, TheLastBlockOfARingCanComeInFromOutside)
     }
     EXPECT_GT(withTwo, 0u);
 }
+
+TEST(AssemblyGraph, EveryBuiltInBuildingCanBeLaidWithoutShuttingAPartIn)
+{
+    // Alg. 1 offers only parts whose place leaves their course fillable (Planner.cpp,
+    // partsInOrder): following that rule greedily must still lay every part of every built-in
+    // building, or the planner would be stuck on it whatever the robots do.
+    for (const std::string &name : buildingNames())
+    {
+        const AssemblyGraph g(makeBuilding(name));
+        PlacedSet placed = g.nothingPlaced();
+        std::size_t laid = 0;
+        for (bool progress = true; progress;)
+        {
+            progress = false;
+            for (std::size_t part : g.nextParts(placed))
+            {
+                if (!g.isSupported(part, placed))
+                    continue;
+                placed[part] = true;
+                if (g.courseStaysFillable(part, placed))
+                {
+                    ++laid;
+                    progress = true;
+                    break;
+                }
+                placed[part] = false;
+            }
+        }
+        EXPECT_EQ(laid, g.size()) << name;
+    }
+}

@@ -253,9 +253,13 @@ namespace
         std::string line;
         if (!std::getline(in, line) || (line != kCsvHeader && line != kCsvHeaderOrderFree))
             throw std::runtime_error(file.string() + ": not a runs CSV of this version (header differs)");
-        // Files written before the order-free columns: their bound is the order-free one.
+        // Files written before the order-free columns: their bound is the order-free one. Fields
+        // are found by their column names, so both layouts read with the same code.
         const bool orderFreeOnly = line == kCsvHeaderOrderFree;
-        const std::size_t fields = orderFreeOnly ? 28 : 30, shift = orderFreeOnly ? 0 : 2;
+        const std::vector<std::string> columns = csvFields(line);
+        const auto column = [&columns](const std::string &name) {
+            return static_cast<std::size_t>(std::find(columns.begin(), columns.end(), name) - columns.begin());
+        };
         std::vector<RunRecord> runs;
         int lineNo = 1;
         while (std::getline(in, line))
@@ -264,42 +268,45 @@ namespace
             if (line.empty())
                 continue;
             const std::vector<std::string> f = csvFields(line);
-            if (f.size() != fields)
+            if (f.size() != columns.size())
                 throw std::runtime_error(file.string() + ":" + std::to_string(lineNo) + ": expected " +
-                                         std::to_string(fields) + " fields");
+                                         std::to_string(columns.size()) + " fields");
+            const auto text = [&](const char *name) -> const std::string & { return f[column(name)]; };
+            const auto number = [&](const char *name) { return toDouble(text(name)); };
+            const auto count = [&](const char *name) { return std::stol(text(name)); };
             RunRecord r;
             try
             {
-                r.scenario = f[0];
-                r.parts = std::stoi(f[1]);
-                r.robots = std::stoi(f[2]);
-                r.method = f[3];
-                r.seed = std::stoull(f[4]);
-                r.status = f[5];
-                r.solved = f[6] == "1";
-                r.validated = f[7] == "1";
-                r.total = toDouble(f[8]);
-                r.keyframes = toDouble(f[9]);
-                r.pathPlanning = toDouble(f[10]);
-                r.postprocess = toDouble(f[11]);
-                r.validation = toDouble(f[12]);
-                r.makespan = toDouble(f[13]);
-                r.lowerBound = toDouble(f[14]);
-                r.ratio = toDouble(f[15]);
-                r.orderFreeBound = orderFreeOnly ? r.lowerBound : toDouble(f[16]);
-                r.orderFreeRatio = orderFreeOnly ? r.ratio : toDouble(f[17]);
-                r.busy = toDouble(f[16 + shift]);
-                r.partsPlaced = std::stol(f[17 + shift]);
-                r.tasks = std::stol(f[18 + shift]);
-                r.handovers = std::stol(f[19 + shift]);
-                r.tried = std::stol(f[20 + shift]);
-                r.infeasible = std::stol(f[21 + shift]);
-                r.revisited = std::stol(f[22 + shift]);
-                r.backtracks = std::stol(f[23 + shift]);
-                r.keyframeSolves = std::stol(f[24 + shift]);
-                r.iterations = std::stol(f[25 + shift]);
-                r.timeLimit = toDouble(f[26 + shift]);
-                r.message = f[27 + shift];
+                r.scenario = text("scenario");
+                r.parts = std::stoi(text("parts"));
+                r.robots = std::stoi(text("robots"));
+                r.method = text("method");
+                r.seed = std::stoull(text("seed"));
+                r.status = text("status");
+                r.solved = text("solved") == "1";
+                r.validated = text("validated") == "1";
+                r.total = number("total_s");
+                r.keyframes = number("keyframes_s");
+                r.pathPlanning = number("path_planning_s");
+                r.postprocess = number("postprocess_s");
+                r.validation = number("validation_s");
+                r.makespan = number("makespan_s");
+                r.lowerBound = number("lower_bound_s");
+                r.ratio = number("makespan_ratio");
+                r.orderFreeBound = orderFreeOnly ? r.lowerBound : number("order_free_bound_s");
+                r.orderFreeRatio = orderFreeOnly ? r.ratio : number("order_free_ratio");
+                r.busy = number("busy_mean");
+                r.partsPlaced = count("parts_placed");
+                r.tasks = count("tasks");
+                r.handovers = count("handovers");
+                r.tried = count("subproblems_tried");
+                r.infeasible = count("subproblems_infeasible");
+                r.revisited = count("subproblems_revisited");
+                r.backtracks = count("backtracks");
+                r.keyframeSolves = count("keyframe_solves");
+                r.iterations = count("planner_iterations");
+                r.timeLimit = number("time_limit_s");
+                r.message = text("message");
             }
             catch (const std::logic_error &)
             {

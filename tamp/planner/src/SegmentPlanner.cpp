@@ -100,8 +100,8 @@ namespace stamp::tamp::detail
         return trajectoryValid(r, held, why, true);
     }
 
-    bool SegmentPlanner::trajectoryValid(std::size_t r, const scene::Trajectory &trajectory, std::string *why,
-                                         bool checkHold)
+    std::vector<double> SegmentPlanner::checkedTimes(std::size_t r, const scene::Trajectory &trajectory,
+                                                     bool checkHold) const
     {
         // The times checked: a fine sampling of every piece (half the planner's resolutions) and
         // every point of the validator's time grid, so the independent validator (same geometry,
@@ -135,6 +135,13 @@ namespace stamp::tamp::detail
             addCommittedKnots(trajectory.times.front(), *std::max_element(times.begin(), times.end()), r, times);
         std::sort(times.begin(), times.end());
         times.erase(std::unique(times.begin(), times.end()), times.end());
+        return times;
+    }
+
+    bool SegmentPlanner::trajectoryValid(std::size_t r, const scene::Trajectory &trajectory, std::string *why,
+                                         bool checkHold)
+    {
+        const std::vector<double> times = checkedTimes(r, trajectory, checkHold);
         // Between the checked times nothing may be stepped over (tracker issue 29): at each
         // checked time a, every body pair of robot r (with its part) closer than what could
         // move until the next checked time is measured, and the check moves on to the largest

@@ -212,6 +212,10 @@ namespace stamp::tamp::detail
         /** Appends the hold check's grid times from \a tFrom to just past committedHorizon()
             (trajectoryValid() and holdClearFrom() add the committed knots themselves). */
         void addHoldTimes(double tFrom, std::vector<double> &times) const;
+        /** The times trajectoryValid() checks, sorted and unique: every piece sampled at half the
+            search's resolutions, the validator's grid, the hold times (\a checkHold) and the
+            committed knots. */
+        std::vector<double> checkedTimes(std::size_t r, const scene::Trajectory &trajectory, bool checkHold) const;
         /** "'link' touches 'body'": the first pair of a collision query, for messages. */
         std::string describeContact(const scene::CollisionPair &pair) const;
         SearchSpace makeSearchSpace(std::size_t r, const Eigen::VectorXd &q_start, double t_start,

@@ -100,6 +100,7 @@ namespace stamp::scene
         for (const PlacedShape &shape : shapes)
             part.radius = std::max(part.radius, placedShapeRadius(shape));
         parts_.push_back(part);
+        largestPartRadius_ = std::max(largestPartRadius_, part.radius);
         broadPhase_.addPart(part.radius);
         allowedCarrier_.push_back(-1);
         worldPartPoses_.push_back(X_world_part_start);
@@ -393,9 +394,7 @@ namespace stamp::scene
     {
         const RobotEntry &robot = *robots_.at(r);
         const std::vector<Joint> &joints = robot.instance.model().joints();
-        double heldRadius = 0.0;
-        for (const PartEntry &part : parts_)
-            heldRadius = std::max(heldRadius, part.radius);
+        const double heldRadius = largestPartRadius_;
         double motion = 0.0;
         for (std::size_t j = 0; j < joints.size(); ++j)
         {
@@ -421,7 +420,8 @@ namespace stamp::scene
         const std::vector<double> &times = timeline_.robotTimes(r);
         if (times.empty() || t1 <= times.front() || t0 >= times.back())
             return 0.0;
-        Eigen::VectorXd a, b;
+        // Called for every other robot at each step of a dense re-check: no allocation.
+        Eigen::VectorXd &a = motionScratchA_, &b = motionScratchB_;
         timeline_.robotConfigurationAt(r, t0, a);
         double motion = 0.0;
         for (auto it = std::upper_bound(times.begin(), times.end(), t0); it != times.end() && *it < t1; ++it)

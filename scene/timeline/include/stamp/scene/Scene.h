@@ -215,6 +215,8 @@ namespace stamp::scene
         Timeline timeline_;
         std::vector<std::unique_ptr<RobotEntry>> robots_;
         std::vector<PartEntry> parts_;
+        double largestPartRadius_{0.0};  // of parts_: a held part's reach in motionBound
+        mutable Eigen::VectorXd motionScratchA_, motionScratchB_;  // timelineMotion's configurations
         GroupId staticGroup_;
         SceneState state_;
         std::vector<int> allowedCarrier_;  // per part: robot whose tool contact is allowed, or -1

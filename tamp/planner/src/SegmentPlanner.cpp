@@ -38,6 +38,9 @@ namespace stamp::tamp::detail
         /** How many times finer than the search's motion checks a second simplification re-checks
             its shortcuts and moved states, when the first one failed the dense re-check. */
         constexpr unsigned int kCertifyFactor = 10;
+        /** Time steps of the search's motion checks by which the first simplification's retiming
+            keeps a moved state later than the earliest time that passes (see postProcess). */
+        constexpr double kRetimeMarginSteps = 1.0;
         /** s: a start whose hold is run into within this is hemmed in when it does not grow (a
             start that stays clear longer may just need more samples to find its way out). */
         constexpr double kRunIntoWithin = 2.0;
@@ -912,10 +915,15 @@ namespace stamp::tamp::detail
             simplifier.shortcut(path, 1);
         if (options_.postProcessing.retime && goal.retimable && goal.tHi > goal.tLo)
         {
-            // No margin and no refined re-check (unlike ompl_st's defaults since its issue 28): the dense
-            // re-check below decides, as before.
+            // No refined re-check (unlike ompl_st's defaults since its issue 28): the dense re-check
+            // below decides. But a state is moved one time step later than the earliest time that
+            // passes the search's check: that time is, by construction, just past where the
+            // discrete check stops seeing another robot go by, and the dense re-check then finds the
+            // two bases touching between the samples (measured 2026-12-24, 7fe2156, wall m = 10
+            // seeds 1 and 2: 25 % and 29 % of the segments failed it without the margin, 21 % and
+            // 18 % with it; each failure costs the certified re-simplification below).
             ompl_st::SpaceTimePathSimplifier::RetimeOptions retime;
-            retime.marginSteps = 0.0;
+            retime.marginSteps = kRetimeMarginSteps;
             retime.certifyFactor = 1;
             retime.bisectionSteps = 0;
             retime.waits = false;

@@ -15,7 +15,6 @@
 #include <cstdio>
 #include <iterator>
 #include <limits>
-#include <map>
 #include <memory>
 #include <set>
 #include <stdexcept>
@@ -328,6 +327,7 @@ namespace stamp::tamp
             int robot{-1};                   // a tool contact: robot and its grasps
             std::vector<Eigen::Isometry3d> X_ee_part;
             bool active{false};
+            std::size_t pair{0};  // index of (a, b) in CollisionSweep::contactPairs_
         };
 
         /** A pair closer than the query margin at a checked time, with its effective distance
@@ -632,6 +632,20 @@ namespace stamp::tamp
                         }
                         it->X_ee_part.push_back(phase.X_ee_part);
                     }
+                // The body pairs, once: updateContacts runs at every checked time.
+                for (const Contact &c : contacts_)
+                    contactPairs_.emplace_back(c.a.value, c.b.value);
+                std::sort(contactPairs_.begin(), contactPairs_.end());
+                contactPairs_.erase(std::unique(contactPairs_.begin(), contactPairs_.end()), contactPairs_.end());
+                for (Contact &c : contacts_)
+                    c.pair = static_cast<std::size_t>(
+                        std::lower_bound(contactPairs_.begin(), contactPairs_.end(), std::make_pair(c.a.value, c.b.value)) -
+                        contactPairs_.begin());
+                pairTolerant_.assign(contactPairs_.size(), 0);
+                for (std::size_t i = 0; i < contactPairs_.size(); ++i)
+                    pairTolerant_[i] = world_.contactTolerance(scene::BodyId{contactPairs_[i].first},
+                                                               scene::BodyId{contactPairs_[i].second}) > 0.0;
+                pairActive_.assign(contactPairs_.size(), 0);
             }
 
             // ---- the sweep's times ----
@@ -792,16 +806,17 @@ namespace stamp::tamp
                     c.active = isActive(c);
                 // One body pair may have several designed contacts (a part on the ground at its
                 // start and at its goal): it has the tolerance while any of them is near.
-                for (Contact &c : contacts_)
-                    pairActive_[{c.a.value, c.b.value}] = 0;
-                for (Contact &c : contacts_)
-                    pairActive_[{c.a.value, c.b.value}] |= c.active ? 1 : 0;
-                for (auto &[pair, active] : pairActive_)
+                std::fill(pairActive_.begin(), pairActive_.end(), 0);
+                for (const Contact &c : contacts_)
+                    pairActive_[c.pair] |= c.active ? 1 : 0;
+                // Only this sweep sets these pairs' tolerances: pairTolerant_ is what the world has.
+                for (std::size_t i = 0; i < contactPairs_.size(); ++i)
                 {
-                    const scene::BodyId a{pair.first}, b{pair.second};
-                    const bool was = world_.contactTolerance(a, b) > 0.0;
-                    if (was != (active != 0))
-                        world_.setContactTolerance(a, b, active ? problem_.contactTolerance : 0.0);
+                    if (pairTolerant_[i] == pairActive_[i])
+                        continue;
+                    world_.setContactTolerance(scene::BodyId{contactPairs_[i].first}, scene::BodyId{contactPairs_[i].second},
+                                               pairActive_[i] != 0 ? problem_.contactTolerance : 0.0);
+                    pairTolerant_[i] = pairActive_[i];
                 }
             }
 
@@ -958,7 +973,9 @@ namespace stamp::tamp
             std::vector<scene::BodyId> partBodies_;
             std::vector<scene::GroupId> partGroups_;
             std::vector<Contact> contacts_;
-            std::map<std::pair<std::uint32_t, std::uint32_t>, char> pairActive_;
+            std::vector<std::pair<std::uint32_t, std::uint32_t>> contactPairs_;  // the contacts' body pairs, sorted
+            std::vector<char> pairActive_;    // per contact pair: any of its contacts active now
+            std::vector<char> pairTolerant_;  // per contact pair: the world gives it the tolerance
 
             // The state of the sweep.
             std::vector<Eigen::Isometry3d> partPose_;  // per part, at the checked time

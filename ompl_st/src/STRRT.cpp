@@ -5,6 +5,8 @@
 #include "ompl_st/STRRT.h"
 
 #include <ompl/base/goals/GoalSampleableRegion.h>
+#include <ompl/base/goals/GoalState.h>
+#include <ompl/base/goals/GoalStates.h>
 #include <ompl/base/objectives/PathLengthOptimizationObjective.h>
 #include <ompl/tools/config/SelfConfig.h>
 #include <ompl/util/Exception.h>
@@ -107,6 +109,7 @@ namespace ompl_st
         double timeBoundGrowth{2.0};
         double timeBoundProbe{1.0};
         unsigned int shortcutCandidates{4};
+        double stopSlack{0.01};
         unsigned int batchSize{64};
         double batchTreeFactor{1.0};
         bool sampleEarlyTimes{true};
@@ -116,6 +119,7 @@ namespace ompl_st
         bool shortcutSolutions{true};
         bool refinedRetiming{true};
         std::uint64_t certificationRejections{0};
+        std::uint64_t earlyStops{0};
         bool optimize{false};
         double rewireFactor{1.5};
         bool retimeSolutions{true};
@@ -136,6 +140,18 @@ namespace ompl_st
         double timeLowest{kInf};    // earliest possible arrival (over known goal configurations)
         double timeUpper{kInf};     // upper end of goal times of the current batch
         double durationScale{1.0};  // duration unit of the batch ranges (see updateBounds)
+        /** One known goal configuration's scan for the earliest time at which it is valid (see
+            arrivalBoundReaches). */
+        struct GoalScan
+        {
+            ob::State *state;     // the configuration, at the time being tested
+            double base;          // its earliest reachable arrival (velocity limits, goal window)
+            unsigned int next;    // index of the next scan time base + next * step to test
+            bool found;           // the scan time of index next is valid
+        };
+        std::vector<GoalScan> goalScans;
+        bool goalScansReady{false};
+        unsigned int goalScanQueries{0};
         bool setupDone{false};
         bool seeded{false};
         std::chrono::steady_clock::time_point solveStart;
@@ -164,6 +180,8 @@ namespace ompl_st
             timeLowest = kInf;
             timeUpper = kInf;
             certificationRejections = 0;
+            earlyStops = 0;
+            freeGoalScans();
             seeded = false;
         }
 
@@ -793,6 +811,108 @@ namespace ompl_st
             return mv != nullptr ? timeClearanceSteps * mv->getTimeResolution() : 0.0;
         }
 
+        // ---------------------------------------------------------------------------------------
+        // A lower bound on the arrival, to stop improving a solution that is already close to it
+
+        void freeGoalScans()
+        {
+            for (GoalScan &g : goalScans)
+                planner->si_->freeState(g.state);
+            goalScans.clear();
+            goalScansReady = false;
+            goalScanQueries = 0;
+        }
+
+        /** The goal's configurations when the goal has a fixed, finite set of them (GoalState,
+            GoalStates, a TimedGoal without a sampler), each at its earliest reachable arrival;
+            nothing otherwise (a region or a sampler: other configurations may be valid earlier). */
+        void prepareGoalScans()
+        {
+            goalScansReady = true;
+            const ob::Goal *goal = planner->pdef_->getGoal().get();
+            std::vector<ob::State *> configurations;
+            const auto add = [&](const ob::State *spaceTime) { configurations.push_back(planner->si_->cloneState(spaceTime)); };
+            if (const auto *single = dynamic_cast<const ob::GoalState *>(goal))
+                add(single->getState());
+            else if (const auto *several = dynamic_cast<const ob::GoalStates *>(goal))
+                for (std::size_t i = 0; i < several->getStateCount(); ++i)
+                    add(several->getState(static_cast<unsigned int>(i)));
+            else if (const auto *timed = dynamic_cast<const TimedGoal *>(goal); timed != nullptr && !timed->hasSampler())
+                for (const Configuration &q : timed->knownConfigurations())
+                {
+                    ob::State *st = planner->si_->allocState();
+                    space->getSpaceComponentSpace()->copyFromReals(SpaceTimeStateSpace::getSpaceComponent(st), q);
+                    configurations.push_back(st);
+                }
+            const double windowLo = std::max(goalWindowLo(), startTime);
+            for (ob::State *st : configurations)
+            {
+                double base = kInf;
+                for (Vertex *root : startTree.roots)
+                    base = std::min(base, root->time + space->minTravelTimeSpatial(
+                                                           SpaceTimeStateSpace::getSpaceComponent(root->state),
+                                                           SpaceTimeStateSpace::getSpaceComponent(st)));
+                goalScans.push_back({st, std::max(windowLo, base), 0u, false});
+            }
+        }
+
+        /** Whether no certified path can arrive before \a target, as far as a scan of the goal
+            configurations' validity in time shows: configuration g cannot be reached before its
+            base b_g (velocity limits, goal window), and a certified path's last state (g, A) passes
+            the validity check also clearance seconds earlier (the temporal clearance), so with the
+            scan times b_g + j h (h: the validator's time step) up to index J invalid, A >= b_g +
+            (J - 1) h + clearance. This is a heuristic bound (a valid moment between two scan times
+            escapes the scan): it only decides when to stop improving a path, never whether a path
+            is valid. Without a finite set of goal configurations the bound is the earliest
+            reachable arrival. The scans resume where they stopped and cost at most kMaxGoalScan
+            validity queries per solve(). */
+        static constexpr unsigned int kMaxGoalScan = 512;
+
+        bool arrivalBoundReaches(double target)
+        {
+            if (!goalScansReady)
+                prepareGoalScans();
+            if (goalScans.empty())
+                return timeLowest >= target;
+            const auto *mv = dynamic_cast<const SpaceTimeMotionValidator *>(planner->si_->getMotionValidator().get());
+            const double step = mv != nullptr ? mv->getTimeResolution() : 0.0;
+            const double clearance = clearanceSeconds();
+            const auto bound = [&](const GoalScan &g) {
+                return g.next == 0 ? g.base : g.base + (g.next - 1) * step + clearance;
+            };
+            for (GoalScan &g : goalScans)
+            {
+                while (!g.found && bound(g) < target && step > 0.0 && goalScanQueries < kMaxGoalScan)
+                {
+                    const double t = g.base + g.next * step;
+                    if (!(t <= goalWindowHi()))
+                    {
+                        g.base = kInf;  // never a goal
+                        break;
+                    }
+                    SpaceTimeStateSpace::setStateTime(g.state, t);
+                    ++goalScanQueries;
+                    if (planner->si_->satisfiesBounds(g.state) && planner->si_->isValid(g.state) && isGoalAtTime(g.state))
+                        g.found = true;
+                    else
+                        ++g.next;
+                }
+                if (bound(g) < target)
+                    return false;
+            }
+            return true;
+        }
+
+        /** Whether a solution arriving at \a arrival is within stop_slack of the arrival bound:
+            then further candidates could gain at most that fraction of its duration. */
+        bool closeToBound(double arrival)
+        {
+            if (!std::isfinite(arrival))
+                return false;
+            const double duration = arrival - startTime;
+            return arrivalBoundReaches(startTime + duration / (1.0 + stopSlack));
+        }
+
         /** Returns whether the connection became a reported solution. */
         bool reportSolution(Vertex *startSide, Vertex *goalSide)
         {
@@ -844,7 +964,21 @@ namespace ompl_st
             // A tree path that already arrives at the earliest possible time cannot be improved.
             const double rawArrival = SpaceTimePathSimplifier::arrivalTime(*raw);
             const bool rawOptimal = rawArrival <= timeLowest + 1e-9 * std::max(1.0, std::abs(timeLowest));
-            if (retimeSolutions && !(certify && rawOptimal))
+            // Certified: every further candidate (a retiming stage, a shortcut) is skipped once
+            // the earliest one so far is within stop_slack of the arrival bound
+            // (arrivalBoundReaches): it could gain at most that fraction of the duration, at the
+            // cost of most of the post-processing. The fine grid still certifies what is reported.
+            double earliest = rawArrival;
+            bool stopped = false;
+            const auto closeEnough = [&](const og::PathGeometric &p) {
+                earliest = std::min(earliest, SpaceTimePathSimplifier::arrivalTime(p));
+                if (stopped || !certify || !closeToBound(earliest))
+                    return stopped;
+                stopped = true;
+                ++earlyStops;
+                return true;
+            };
+            if (retimeSolutions && !(certify && (rawOptimal || closeEnough(*raw))))
             {
                 SpaceTimePathSimplifier::RetimeOptions options;
                 options.marginSteps = timeClearanceSteps;
@@ -879,12 +1013,14 @@ namespace ompl_st
                     // everywhere: 1d 0.46 -> 0.12 ms, 2d_door 0.72 -> 0.42 ms, door7d median first
                     // arrival 1.120 -> 1.113, the others within +-0.005.
                     simplifier.retimeToEarliestArrival(p, 1, isGoal, own);
-                    if (secondStage)
+                    if (secondStage && !closeEnough(p))
                         simplifier.retimeToEarliestArrival(p, 1, isGoal, slow);
                 };
                 auto retimed = std::make_shared<og::PathGeometric>(*raw);
                 retime(*retimed, true);
                 candidates.push_back(retimed);
+                if (closeEnough(*retimed))
+                    return candidates;
                 // A tree path's detours cost arrival time once it is retimed (on a 7-D door open
                 // for 8 <= t <= 14 the part after the door decides the arrival): also try shortcut
                 // paths, retimed. Certified: the tree's own path is shortcut before it is retimed
@@ -920,6 +1056,8 @@ namespace ompl_st
                     {
                         retime(*shortcut, !certify);
                         candidates.push_back(shortcut);
+                        if (closeEnough(*shortcut))
+                            return candidates;
                     }
                 }
                 if (refine && candidates.size() > 2)
@@ -932,7 +1070,11 @@ namespace ompl_st
                                SpaceTimePathSimplifier::arrivalTime(*candidates[b]);
                     });
                     for (std::size_t j = 0; j < std::min<std::size_t>(2, first.size()); ++j)
+                    {
                         simplifier.retimeToEarliestArrival(*candidates[first[j]], 1, isGoal, slow);
+                        if (closeEnough(*candidates[first[j]]))
+                            break;
+                    }
                 }
             }
             return candidates;
@@ -1033,6 +1175,7 @@ namespace ompl_st
                            "0,1");
         declareParam<double>("time_bound_probe", this, &STRRT::setTimeBoundProbe, &STRRT::getTimeBoundProbe,
                              "1.:.05:10.");
+        declareParam<double>("stop_slack", this, &STRRT::setStopSlack, &STRRT::getStopSlack, "0.:.005:1.");
         declareParam<unsigned int>("shortcut_candidates", this, &STRRT::setShortcutCandidates,
                                    &STRRT::getShortcutCandidates, "1:1:64");
         declareParam<double>("time_clearance", this, &STRRT::setTimeClearance, &STRRT::getTimeClearance, "0.:.5:10.");
@@ -1135,6 +1278,8 @@ namespace ompl_st
         const std::size_t historyBefore = m.history.size();
         m.iterations = 0;
         m.certificationRejections = 0;
+        m.earlyStops = 0;
+        m.freeGoalScans();  // the start may have changed
 
         while (!ptc)
         {
@@ -1386,6 +1531,20 @@ namespace ompl_st
     unsigned int STRRT::getShortcutCandidates() const
     {
         return impl_->shortcutCandidates;
+    }
+    void STRRT::setStopSlack(double slack)
+    {
+        if (!(slack >= 0.0))
+            throw ompl::Exception(getName() + ": stop_slack must be >= 0");
+        impl_->stopSlack = slack;
+    }
+    double STRRT::getStopSlack() const
+    {
+        return impl_->stopSlack;
+    }
+    std::uint64_t STRRT::getEarlyStops() const
+    {
+        return impl_->earlyStops;
     }
     std::uint64_t STRRT::getCertificationRejections() const
     {

@@ -148,6 +148,18 @@ namespace ompl_st
             (as many attempts as it has states each) are retimed and compared (default 4). */
         void setShortcutCandidates(unsigned int candidates);
         unsigned int getShortcutCandidates() const;
+        /** \brief With the certification: a solution's post-processing (retiming stages, shortcut
+            candidates) stops as soon as its earliest candidate's duration is within this fraction
+            of a lower bound on any certified arrival's (default 0.01): the earliest reachable
+            arrival, for a goal with a fixed set of configurations (GoalState, GoalStates, a
+            TimedGoal without a sampler) also the earliest time at which one of them passes the
+            validity check, scanned on the validator's time grid, plus the temporal clearance.
+            Further candidates could gain at most that fraction. 0: only at the bound itself.
+            \throws ompl::Exception when \a slack < 0 or NaN. */
+        void setStopSlack(double slack);
+        double getStopSlack() const;
+        /** \brief Solutions of the last solve() whose post-processing stopped early (stop_slack). */
+        std::uint64_t getEarlyStops() const;
         /** \brief Connections the certification rejected in the last solve(). */
         std::uint64_t getCertificationRejections() const;
         /** \brief Seed of this planner's random numbers; 0 draws from OMPL's global RNG. */

@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <utility>
+#include <vector>
 
 namespace ob = ompl::base;
 
@@ -151,33 +153,57 @@ namespace ompl_st
 
     bool SpaceTimeMotionValidator::checkWithClearance(const ob::State *s1, const ob::State *s2, unsigned int n) const
     {
-        // Conservative advancement on the grid of checked states: state i of the motion is valid
-        // if it lies inside the clearance ball of a state checked before it. Along the motion,
-        // states at parameters a and b are |a - b| * L apart in d + u |dt|, L = d(q1, q2) + u |t2 - t1|.
+        // Conservative advancement on the grid of checked states, covering both ways: state j of
+        // the motion is valid if it lies inside the clearance ball of a state probed before it,
+        // on either side. Along the motion, states at parameters a and b are |a - b| * L apart in
+        // d + u |dt|, L = d(q1, q2) + u |t2 - t1|, so a probe at index m with clearance r covers
+        // the indices j with |j - m| < r n / L. The next probe goes as far past the covered part
+        // as the last ball's radius (the clearance changes slowly along a motion), so that its
+        // ball reaches back to the covered part; where it does not, the gap left behind is probed
+        // on its own. With correct bounds this accepts exactly the motions whose grid states are
+        // all valid (as checking every one would), with about half the probes of covering forwards
+        // only.
         const double length = stSpace_->getSpaceComponentSpace()->distance(SpaceTimeStateSpace::getSpaceComponent(s1),
                                                                            SpaceTimeStateSpace::getSpaceComponent(s2)) +
                               getClearanceSpeed() * std::abs(SpaceTimeStateSpace::getStateTime(s2) -
                                                              SpaceTimeStateSpace::getStateTime(s1));
         ob::State *test = si_->allocState();
         bool ok = true;
-        unsigned int i = 1;
-        while (ok && i < n)
+        // Uncovered index ranges [lo, hi], the leftmost on top (a collision near the start of a
+        // motion is found first, as by a sweep).
+        std::vector<std::pair<double, double>> open;
+        if (n > 1)
+            open.emplace_back(1.0, static_cast<double>(n - 1));
+        double reachAhead = 0.0;  // the last ball's radius in index units
+        while (ok && !open.empty())
         {
-            stSpace_->interpolate(s1, s2, static_cast<double>(i) / n, test);
+            const auto [lo, hi] = open.back();
+            open.pop_back();
+            const double m = std::min(hi, lo + std::floor(0.9 * reachAhead));
+            stSpace_->interpolate(s1, s2, m / n, test);
             // A small safety factor against rounding in the interpolation and the distance.
             const double r = clearance_(test) * (1.0 - 1e-9);
             if (r > 0.0 && std::isfinite(length) && length > 0.0)
             {
-                // Covered: indices j with (j - i) / n * length < r.
-                const double reach = static_cast<double>(i) + r * static_cast<double>(n) / length;
-                i = reach >= static_cast<double>(n) ? n : std::max(i + 1u, static_cast<unsigned int>(std::ceil(reach)));
+                // Covered: indices j with |j - m| / n * length < r.
+                reachAhead = r * static_cast<double>(n) / length;
+                const double below = std::floor(m - reachAhead) + 1.0;  // first covered index
+                const double above = std::ceil(m + reachAhead) - 1.0;   // last covered index
+                if (above + 1.0 <= hi)
+                    open.emplace_back(std::max(above + 1.0, m + 1.0), hi);
+                if (below - 1.0 >= lo)
+                    open.emplace_back(lo, std::min(below - 1.0, m - 1.0));
             }
             else if (r > 0.0)
-                i = n;  // a motion of zero length in space-time: every state is this one
+                break;  // a motion of zero length in space-time: every state is this one
             else
             {
                 ok = si_->isValid(test);
-                ++i;
+                reachAhead = 0.0;
+                if (m + 1.0 <= hi)
+                    open.emplace_back(m + 1.0, hi);
+                if (m - 1.0 >= lo)
+                    open.emplace_back(lo, m - 1.0);
             }
         }
         si_->freeState(test);

@@ -152,6 +152,8 @@ namespace ompl_st
         std::vector<GoalScan> goalScans;
         bool goalScansReady{false};
         unsigned int goalScanQueries{0};
+        bool directTried{false};                                // see directAtBound()
+        const og::PathGeometric *certifiedCandidate{nullptr};  // passed the fine grid already
         bool setupDone{false};
         bool seeded{false};
         std::chrono::steady_clock::time_point solveStart;
@@ -821,6 +823,7 @@ namespace ompl_st
             goalScans.clear();
             goalScansReady = false;
             goalScanQueries = 0;
+            directTried = false;
         }
 
         /** The goal's configurations when the goal has a fixed, finite set of them (GoalState,
@@ -903,6 +906,67 @@ namespace ompl_st
             return true;
         }
 
+        /** The earliest arrival at which the goal scan found goal configuration \a g valid, with
+            the temporal clearance (+inf while the scan has not found one). */
+        double scannedArrival(const GoalScan &g) const
+        {
+            if (!g.found)
+                return kInf;
+            const auto *mv = dynamic_cast<const SpaceTimeMotionValidator *>(planner->si_->getMotionValidator().get());
+            return g.next == 0 ? g.base : g.base + g.next * mv->getTimeResolution() + clearanceSeconds();
+        }
+
+        /** The direct candidate: wait at a start configuration, then the straight motion at full
+            speed to the goal configuration the scan found valid earliest, arriving just then (with
+            the temporal clearance) - if that passes the fine grid, no path of the heuristic bound's
+            kind arrives more than one scan step earlier. It is the earliest candidate there can
+            be, so it is certified right here (earliestCertified would check it first); nothing
+            when the scan found no time before \a before or the motion fails. Tried once per
+            solve(): the same motion fails again. */
+        og::PathGeometricPtr directAtBound(double before, const SpaceTimePathSimplifier &simplifier)
+        {
+            if (directTried)
+                return nullptr;
+            directTried = true;
+            const GoalScan *goal = nullptr;
+            for (const GoalScan &g : goalScans)
+                if (goal == nullptr || scannedArrival(g) < scannedArrival(*goal))
+                    goal = &g;
+            if (goal == nullptr || !(scannedArrival(*goal) < std::min(before, bestArrival)))
+                return nullptr;
+            const ob::State *q = SpaceTimeStateSpace::getSpaceComponent(goal->state);
+            Vertex *from = nullptr;
+            double travel = kInf;
+            for (Vertex *root : startTree.roots)
+            {
+                const double t =
+                    space->minTravelTimeSpatial(SpaceTimeStateSpace::getSpaceComponent(root->state), q);
+                if (from == nullptr || root->time + t < from->time + travel)
+                {
+                    from = root;
+                    travel = t;
+                }
+            }
+            const double arrival = std::max(scannedArrival(*goal), from->time + travel);
+            auto path = std::make_shared<og::PathGeometric>(planner->si_);
+            path->append(from->state);
+            ob::State *st = planner->si_->cloneState(from->state);
+            const double depart = arrival - travel;
+            if (depart > from->time)
+            {
+                SpaceTimeStateSpace::setStateTime(st, depart);
+                path->append(st);
+            }
+            planner->si_->copyState(st, goal->state);
+            SpaceTimeStateSpace::setStateTime(st, arrival);
+            path->append(st);
+            planner->si_->freeState(st);
+            if (!isGoalAtTime(path->getState(path->getStateCount() - 1)) ||
+                !simplifier.isValidRefined(*path, certificationFactor, clearanceSeconds()))
+                return nullptr;
+            return path;
+        }
+
         /** Whether a solution arriving at \a arrival is within stop_slack of the arrival bound:
             then further candidates could gain at most that fraction of its duration. */
         bool closeToBound(double arrival)
@@ -934,6 +998,7 @@ namespace ompl_st
                 return false;
             }
             og::PathGeometricPtr raw = extractPath(startSide, goalSide);
+            certifiedCandidate = nullptr;
             SpaceTimePathSimplifier simplifier(planner->si_, seed != 0 ? seed + 7919u : 0u);
             const std::vector<og::PathGeometricPtr> candidates = solutionCandidates(raw, certify, simplifier);
             bool rawRejected = false;
@@ -980,6 +1045,14 @@ namespace ompl_st
             };
             if (retimeSolutions && !(certify && (rawOptimal || closeEnough(*raw))))
             {
+                if (certify)
+                    if (og::PathGeometricPtr direct = directAtBound(rawArrival, simplifier))
+                    {
+                        candidates.push_back(direct);
+                        certifiedCandidate = direct.get();
+                        if (closeEnough(*direct))
+                            return candidates;
+                    }
                 SpaceTimePathSimplifier::RetimeOptions options;
                 options.marginSteps = timeClearanceSteps;
                 // Certified: moved motions pass the temporal clearance while retiming, the fine
@@ -1101,7 +1174,8 @@ namespace ompl_st
                 if (!(SpaceTimePathSimplifier::arrivalTime(*candidates[i]) < bestArrival))
                     break;
                 // No path leaves the planner that a finer check would reject.
-                if (!certify || simplifier.isValidRefined(*candidates[i], certificationFactor, clearanceSeconds()))
+                if (!certify || candidates[i].get() == certifiedCandidate ||
+                    simplifier.isValidRefined(*candidates[i], certificationFactor, clearanceSeconds()))
                 {
                     return candidates[i];
                 }

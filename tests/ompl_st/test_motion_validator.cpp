@@ -377,6 +377,33 @@ TEST(SpaceTimeMotionValidatorClearance, SameAnswersWithFarFewerChecks)
     EXPECT_LT(bounded.calls * 5, plain.calls) << bounded.calls << " vs " << plain.calls << " validity checks";
 }
 
+TEST(SpaceTimeMotionValidatorClearance, BallsCoverBothWaysAlongAMotion)
+{
+    // Waiting at q = 9 for 0 <= t <= 4, far from the obstacle (|q - t| >= 5), with a clearance
+    // bound of 0.1 everywhere: the motion is 4 long in d + u |dt|. Covering forwards only takes
+    // a probe every 0.1 (about 40); covering both ways, each probe's ball also reaches back to
+    // the part covered before, one probe every 0.2 or so. (On the validator's own grid, 0.1 s
+    // apart here, a ball covers only its own state and every state is probed either way.)
+    CountedObstacle f;
+    unsigned long probes = 0;
+    f.mv->setClearance([&probes](const ob::State *) {
+        ++probes;
+        return 0.1;
+    });
+    const auto a = f.st(9.0, 0.0), b = f.st(9.0, 4.0);
+    for (const unsigned int factor : {10u, 100u})
+    {
+        probes = 0;
+        EXPECT_TRUE(f.mv->checkMotionRefined(a.get(), b.get(), factor));
+        EXPECT_GE(probes, 15u) << factor;
+        EXPECT_LE(probes, 24u) << factor;
+    }
+    EXPECT_EQ(f.calls, 2u);  // the end state, once per check; every grid state lies in a ball
+    probes = 0;
+    EXPECT_TRUE(f.mv->checkMotion(a.get(), b.get()));
+    EXPECT_EQ(probes, 39u);
+}
+
 TEST(SpaceTimeMotionValidatorClearance, AnOverestimateIsTrusted)
 {
     // The bound is trusted: one that claims the obstacle's states are free lets a crossing pass.

@@ -795,6 +795,12 @@ TEST(STRRT, CertificationParametersAreDeclaredWithTheirDefaults)
     EXPECT_TRUE(planner.getShortcutSolutions());
     EXPECT_EQ(planner.getShortcutCandidates(), 4u);
     EXPECT_DOUBLE_EQ(planner.getTimeBoundProbe(), 1.0);
+    EXPECT_DOUBLE_EQ(planner.getStopSlack(), 0.01);
+    EXPECT_TRUE(planner.params().setParam("stop_slack", "0.05"));
+    EXPECT_DOUBLE_EQ(planner.getStopSlack(), 0.05);
+    EXPECT_ANY_THROW(planner.setStopSlack(-0.1));
+    EXPECT_ANY_THROW(planner.setStopSlack(std::nan("")));
+    EXPECT_DOUBLE_EQ(planner.getStopSlack(), 0.05);
     EXPECT_TRUE(planner.params().setParam("shortcut_candidates", "2"));
     EXPECT_EQ(planner.getShortcutCandidates(), 2u);
     EXPECT_TRUE(planner.params().setParam("time_bound_probe", "1.2"));
@@ -850,6 +856,57 @@ TEST(STRRT, CertificationIsWhatKeepsPathsValidWhenCheckedFiner)
     EXPECT_GT(rejectedWithout, 0u);
     EXPECT_EQ(rejectedWith, 0u);
     EXPECT_GT(rejections, 0u);
+}
+
+TEST(STRRT, DirectCandidateArrivesWhenTheGoalBecomesFree)
+{
+    // 7d_ball's goal configuration is inside the ball (of the planner's inflated model) until
+    // t = 2.029; the optimum waits and then sweeps straight behind the ball. The direct candidate
+    // (wait, then the straight motion at full speed, arriving at the first scanned time at which
+    // the goal is free plus the temporal clearance) is exactly that. With shortcuts and the
+    // pieces stage of retiming off, retiming alone arrives at 2.1 - 2.4 s; with the direct
+    // candidate every seed arrives within three time steps of 2.029, certified, and the
+    // post-processing stops there.
+    for (std::uint32_t seed = 1; seed <= 5; ++seed)
+    {
+        SCOPED_TRACE("seed " + std::to_string(seed));
+        DemoProblem p = makeProblem("7d_ball");
+        auto planner = std::make_shared<STRRT>(p.si);
+        planner->setSeed(seed);
+        planner->setShortcutSolutions(false);
+        planner->setRefinedRetiming(false);
+        planner->setProblemDefinition(p.pdef);
+        planner->setup();
+        ASSERT_TRUE(planner->solve(ob::timedPlannerTerminationCondition(2.0)) == ob::PlannerStatus::EXACT_SOLUTION);
+        expectGoodSolution(p, solutionPath(p));
+        EXPECT_LE(arrival(solutionPath(p)), 2.029 + 0.03);
+        EXPECT_EQ(planner->getEarlyStops(), 1u);
+    }
+}
+
+TEST(STRRT, EarlyStopStillReturnsCertifiedPaths)
+{
+    // stop_slack 1: the post-processing stops as soon as a candidate's duration is within twice
+    // the bound's, often at the tree's own path. What is returned is still certified on the fine
+    // grid: on problems checked at OMPL's default resolution with their exact obstacles, every
+    // path passes 10x and 100x finer checks of its own.
+    std::uint64_t stops = 0;
+    for (const std::string name : {"door2d", "per_joint_limits", "moving_discs", "narrow_passage"})
+        for (std::uint32_t seed = 1; seed <= 5; ++seed)
+        {
+            SCOPED_TRACE(name + " seed " + std::to_string(seed));
+            DemoProblem p = makeProblem(name);
+            auto planner = std::make_shared<STRRT>(p.si);
+            planner->setSeed(seed);
+            planner->setStopSlack(1.0);
+            planner->setProblemDefinition(p.pdef);
+            planner->setup();
+            ASSERT_TRUE(planner->solve(ob::timedPlannerTerminationCondition(2.0)) ==
+                        ob::PlannerStatus::EXACT_SOLUTION);
+            expectGoodSolution(p, solutionPath(p));
+            stops += planner->getEarlyStops();
+        }
+    EXPECT_GE(stops, 10u);
 }
 
 TEST(STRRT, AnytimeNeverClaimsAnArrivalBelowTheOptimum)

@@ -144,15 +144,15 @@ namespace ompl_st
             arrivalBoundReaches). */
         struct GoalScan
         {
-            ob::State *state;     // the configuration, at the time being tested
-            double base;          // its earliest reachable arrival (velocity limits, goal window)
-            unsigned int next;    // index of the next scan time base + next * step to test
-            bool found;           // the scan time of index next is valid
+            ob::State *state;   // the configuration, at the time being tested
+            double base;        // its earliest reachable arrival (velocity limits, goal window)
+            unsigned int next;  // index of the next scan time base + next * step to test
+            bool found;         // the scan time of index next is valid
         };
         std::vector<GoalScan> goalScans;
         bool goalScansReady{false};
         unsigned int goalScanQueries{0};
-        bool directTried{false};                                // see directAtBound()
+        bool directTried{false};                               // see directAtBound()
         const og::PathGeometric *certifiedCandidate{nullptr};  // passed the fine grid already
         bool setupDone{false};
         bool seeded{false};
@@ -834,13 +834,16 @@ namespace ompl_st
             goalScansReady = true;
             const ob::Goal *goal = planner->pdef_->getGoal().get();
             std::vector<ob::State *> configurations;
-            const auto add = [&](const ob::State *spaceTime) { configurations.push_back(planner->si_->cloneState(spaceTime)); };
+            const auto add = [&](const ob::State *spaceTime) {
+                configurations.push_back(planner->si_->cloneState(spaceTime));
+            };
             if (const auto *single = dynamic_cast<const ob::GoalState *>(goal))
                 add(single->getState());
             else if (const auto *several = dynamic_cast<const ob::GoalStates *>(goal))
                 for (std::size_t i = 0; i < several->getStateCount(); ++i)
                     add(several->getState(static_cast<unsigned int>(i)));
-            else if (const auto *timed = dynamic_cast<const TimedGoal *>(goal); timed != nullptr && !timed->hasSampler())
+            else if (const auto *timed = dynamic_cast<const TimedGoal *>(goal);
+                     timed != nullptr && !timed->hasSampler())
                 for (const Configuration &q : timed->knownConfigurations())
                 {
                     ob::State *st = planner->si_->allocState();
@@ -895,7 +898,8 @@ namespace ompl_st
                     }
                     SpaceTimeStateSpace::setStateTime(g.state, t);
                     ++goalScanQueries;
-                    if (planner->si_->satisfiesBounds(g.state) && planner->si_->isValid(g.state) && isGoalAtTime(g.state))
+                    if (planner->si_->satisfiesBounds(g.state) && planner->si_->isValid(g.state) &&
+                        isGoalAtTime(g.state))
                         g.found = true;
                     else
                         ++g.next;
@@ -910,9 +914,9 @@ namespace ompl_st
             the temporal clearance (+inf while the scan has not found one). */
         double scannedArrival(const GoalScan &g) const
         {
-            if (!g.found)
-                return kInf;
             const auto *mv = dynamic_cast<const SpaceTimeMotionValidator *>(planner->si_->getMotionValidator().get());
+            if (!g.found || mv == nullptr)
+                return kInf;
             return g.next == 0 ? g.base : g.base + g.next * mv->getTimeResolution() + clearanceSeconds();
         }
 
@@ -939,14 +943,15 @@ namespace ompl_st
             double travel = kInf;
             for (Vertex *root : startTree.roots)
             {
-                const double t =
-                    space->minTravelTimeSpatial(SpaceTimeStateSpace::getSpaceComponent(root->state), q);
+                const double t = space->minTravelTimeSpatial(SpaceTimeStateSpace::getSpaceComponent(root->state), q);
                 if (from == nullptr || root->time + t < from->time + travel)
                 {
                     from = root;
                     travel = t;
                 }
             }
+            if (from == nullptr)
+                return nullptr;
             const double arrival = std::max(scannedArrival(*goal), from->time + travel);
             auto path = std::make_shared<og::PathGeometric>(planner->si_);
             path->append(from->state);

@@ -901,8 +901,7 @@ TEST(STRRT, EarlyStopStillReturnsCertifiedPaths)
             planner->setStopSlack(1.0);
             planner->setProblemDefinition(p.pdef);
             planner->setup();
-            ASSERT_TRUE(planner->solve(ob::timedPlannerTerminationCondition(2.0)) ==
-                        ob::PlannerStatus::EXACT_SOLUTION);
+            ASSERT_TRUE(planner->solve(ob::timedPlannerTerminationCondition(2.0)) == ob::PlannerStatus::EXACT_SOLUTION);
             expectGoodSolution(p, solutionPath(p));
             stops += planner->getEarlyStops();
         }

@@ -4,6 +4,7 @@
 // pruning and goal-tree rewiring.
 #include "ompl_st/STRRT.h"
 
+#include <ompl/base/goals/GoalLazySamples.h>
 #include <ompl/base/goals/GoalSampleableRegion.h>
 #include <ompl/base/goals/GoalState.h>
 #include <ompl/base/goals/GoalStates.h>
@@ -148,6 +149,8 @@ namespace ompl_st
             double base;        // its earliest reachable arrival (velocity limits, goal window)
             unsigned int next;  // index of the next scan time base + next * step to test
             bool found;         // the scan time of index next is valid
+            double invalid;     // found, next > 0: the latest time seen invalid before it
+            double valid;       // found, next > 0: the earliest time seen valid after that
         };
         std::vector<GoalScan> goalScans;
         bool goalScansReady{false};
@@ -828,7 +831,8 @@ namespace ompl_st
 
         /** The goal's configurations when the goal has a fixed, finite set of them (GoalState,
             GoalStates, a TimedGoal without a sampler), each at its earliest reachable arrival;
-            nothing otherwise (a region or a sampler: other configurations may be valid earlier). */
+            nothing otherwise (a region or a sampler, GoalLazySamples too: other configurations may
+            be valid earlier). */
         void prepareGoalScans()
         {
             goalScansReady = true;
@@ -839,7 +843,8 @@ namespace ompl_st
             };
             if (const auto *single = dynamic_cast<const ob::GoalState *>(goal))
                 add(single->getState());
-            else if (const auto *several = dynamic_cast<const ob::GoalStates *>(goal))
+            else if (const auto *several = dynamic_cast<const ob::GoalStates *>(goal);
+                     several != nullptr && dynamic_cast<const ob::GoalLazySamples *>(goal) == nullptr)
                 for (std::size_t i = 0; i < several->getStateCount(); ++i)
                     add(several->getState(static_cast<unsigned int>(i)));
             else if (const auto *timed = dynamic_cast<const TimedGoal *>(goal);
@@ -858,7 +863,7 @@ namespace ompl_st
                     base = std::min(base, root->time + space->minTravelTimeSpatial(
                                                            SpaceTimeStateSpace::getSpaceComponent(root->state),
                                                            SpaceTimeStateSpace::getSpaceComponent(st)));
-                goalScans.push_back({st, std::max(windowLo, base), 0u, false});
+                goalScans.push_back({st, std::max(windowLo, base), 0u, false, kInf, kInf});
             }
         }
 
@@ -867,12 +872,23 @@ namespace ompl_st
             base b_g (velocity limits, goal window), and a certified path's last state (g, A) passes
             the validity check also clearance seconds earlier (the temporal clearance), so with the
             scan times b_g + j h (h: the validator's time step) up to index J invalid, A >= b_g +
-            (J - 1) h + clearance. This is a heuristic bound (a valid moment between two scan times
+            (J - 1) h + clearance; once a scan time is valid, kGoalScanBisections bisection steps
+            between it and the one before narrow the change to h / 64, and A >= the latest time
+            seen invalid + clearance. This is a heuristic bound (a valid moment between two scan times
             escapes the scan): it only decides when to stop improving a path, never whether a path
             is valid. Without a finite set of goal configurations the bound is the earliest
             reachable arrival. The scans resume where they stopped and cost at most kMaxGoalScan
             validity queries per solve(). */
         static constexpr unsigned int kMaxGoalScan = 512;
+        static constexpr unsigned int kGoalScanBisections = 6;
+
+        /** Whether goal configuration \a g is a valid goal state at time \a t. */
+        bool goalValidAt(GoalScan &g, double t)
+        {
+            SpaceTimeStateSpace::setStateTime(g.state, t);
+            ++goalScanQueries;
+            return planner->si_->satisfiesBounds(g.state) && planner->si_->isValid(g.state) && isGoalAtTime(g.state);
+        }
 
         bool arrivalBoundReaches(double target)
         {
@@ -884,7 +900,9 @@ namespace ompl_st
             const double step = mv != nullptr ? mv->getTimeResolution() : 0.0;
             const double clearance = clearanceSeconds();
             const auto bound = [&](const GoalScan &g) {
-                return g.next == 0 ? g.base : g.base + (g.next - 1) * step + clearance;
+                if (g.next == 0)
+                    return g.base;
+                return g.found ? g.invalid + clearance : g.base + (g.next - 1) * step + clearance;
             };
             for (GoalScan &g : goalScans)
             {
@@ -896,13 +914,22 @@ namespace ompl_st
                         g.base = kInf;  // never a goal
                         break;
                     }
-                    SpaceTimeStateSpace::setStateTime(g.state, t);
-                    ++goalScanQueries;
-                    if (planner->si_->satisfiesBounds(g.state) && planner->si_->isValid(g.state) &&
-                        isGoalAtTime(g.state))
-                        g.found = true;
-                    else
+                    if (!goalValidAt(g, t))
+                    {
                         ++g.next;
+                        continue;
+                    }
+                    g.found = true;
+                    if (g.next > 0)
+                    {
+                        g.invalid = t - step;
+                        g.valid = t;
+                        for (unsigned int k = 0; k < kGoalScanBisections; ++k)
+                        {
+                            const double mid = 0.5 * (g.invalid + g.valid);
+                            (goalValidAt(g, mid) ? g.valid : g.invalid) = mid;
+                        }
+                    }
                 }
                 if (bound(g) < target)
                     return false;
@@ -914,10 +941,9 @@ namespace ompl_st
             the temporal clearance (+inf while the scan has not found one). */
         double scannedArrival(const GoalScan &g) const
         {
-            const auto *mv = dynamic_cast<const SpaceTimeMotionValidator *>(planner->si_->getMotionValidator().get());
-            if (!g.found || mv == nullptr)
+            if (!g.found)
                 return kInf;
-            return g.next == 0 ? g.base : g.base + g.next * mv->getTimeResolution() + clearanceSeconds();
+            return g.next == 0 ? g.base : g.valid + clearanceSeconds();
         }
 
         /** The direct candidate: wait at a start configuration, then the straight motion at full

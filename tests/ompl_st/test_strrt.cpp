@@ -6,7 +6,9 @@
 #include <ompl/base/PlannerData.h>
 #include <ompl/base/PlannerTerminationCondition.h>
 #include <ompl/base/ScopedState.h>
+#include <ompl/base/goals/GoalLazySamples.h>
 #include <ompl/base/goals/GoalState.h>
+#include <ompl/base/goals/GoalStates.h>
 #include <ompl/geometric/SimpleSetup.h>
 #include <ompl/tools/benchmark/Benchmark.h>
 #include <ompl/util/Console.h>
@@ -881,6 +883,77 @@ TEST(STRRT, DirectCandidateArrivesWhenTheGoalBecomesFree)
         expectGoodSolution(p, solutionPath(p));
         EXPECT_LE(arrival(solutionPath(p)), 2.029 + 0.03);
         EXPECT_EQ(planner->getEarlyStops(), 1u);
+    }
+}
+
+TEST(STRRT, ArrivalBoundScansEveryFixedGoalKind)
+{
+    // q in [0, 10] at 1 m/s from q = 0 at t = 0; q >= 5, the goal configuration q = 5 among
+    // them, is covered while t < 7. For a GoalState, a GoalStates and a TimedGoal with a
+    // fixed configuration the scan finds it free at 7 s (within 0.1 / 64 s) and the direct
+    // candidate (wait about 2.1 s, then 5 s at full speed) arrives one temporal clearance (a time
+    // step, 0.1 s) later; the post-processing stops there. A GoalLazySamples, whose set of configurations may still grow, gets no scan:
+    // its bound is the earliest reachable arrival (5 s), so nothing stops early.
+    for (const std::string kind : {"GoalState", "GoalStates", "TimedGoal", "GoalLazySamples"})
+    {
+        SCOPED_TRACE(kind);
+        auto space = std::make_shared<ompl_st::SpaceTimeStateSpace>(st_test::realSpace(1, 0.0, 10.0), 1.0);
+        auto si = std::make_shared<ob::SpaceInformation>(space);
+        si->setStateValidityChecker([](const ob::State *s) {
+            const double q = ompl_st::SpaceTimeStateSpace::getSpaceComponent(s)
+                                 ->as<ob::RealVectorStateSpace::StateType>()
+                                 ->values[0];
+            return q < 5.0 || st_test::timeOf(s) >= 7.0;
+        });
+        si->setMotionValidator(std::make_shared<ompl_st::SpaceTimeMotionValidator>(si));
+        si->setup();
+        auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+        ob::ScopedState<> start(space), goal(space);
+        start[0] = 0.0;
+        start[1] = 0.0;
+        goal[0] = 5.0;
+        goal[1] = 8.0;  // a valid time (GoalLazySamples keeps only valid samples); the planner chooses its own
+        pdef->addStartState(start);
+        if (kind == "GoalState")
+            pdef->setGoalState(goal);
+        else if (kind == "GoalStates")
+        {
+            auto goals = std::make_shared<ob::GoalStates>(si);
+            goals->addState(goal);
+            pdef->setGoal(goals);
+        }
+        else if (kind == "TimedGoal")
+        {
+            auto timed = std::make_shared<ompl_st::TimedGoal>(si);
+            timed->addConfiguration({5.0});
+            pdef->setGoal(timed);
+        }
+        else
+        {
+            const ob::State *g = goal.get();
+            pdef->setGoal(
+                std::make_shared<ob::GoalLazySamples>(si, [si, g](const ob::GoalLazySamples *lazy, ob::State *out) {
+                    si->copyState(out, g);
+                    return lazy->getStateCount() == 0;
+                }));
+        }
+        auto planner = std::make_shared<STRRT>(si);
+        planner->setSeed(3);
+        planner->setProblemDefinition(pdef);
+        planner->setup();
+        ASSERT_TRUE(planner->solve(ob::timedPlannerTerminationCondition(2.0)) == ob::PlannerStatus::EXACT_SOLUTION);
+        const auto &path = *pdef->getSolutionPath()->as<og::PathGeometric>();
+        EXPECT_GE(arrival(path), 7.0);
+        const std::string dense = st_test::checkPathDense(
+            path, {1.0}, [](const std::vector<double> &q, double t) { return q[0] < 5.0 || t >= 7.0; });
+        EXPECT_TRUE(dense.empty()) << dense;
+        if (kind == "GoalLazySamples")
+            EXPECT_EQ(planner->getEarlyStops(), 0u);
+        else
+        {
+            EXPECT_LE(arrival(path), 7.1 + 1e-9);
+            EXPECT_EQ(planner->getEarlyStops(), 1u);
+        }
     }
 }
 

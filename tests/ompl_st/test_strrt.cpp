@@ -930,10 +930,11 @@ TEST(STRRT, ArrivalBoundScansEveryFixedGoalKind)
         }
         else
         {
-            const ob::State *g = goal.get();
+            // The sampling thread owns copies of all it uses (it may outlive this scope's states);
+            // it adds the one goal state and stops.
             pdef->setGoal(
-                std::make_shared<ob::GoalLazySamples>(si, [si, g](const ob::GoalLazySamples *lazy, ob::State *out) {
-                    si->copyState(out, g);
+                std::make_shared<ob::GoalLazySamples>(si, [space](const ob::GoalLazySamples *lazy, ob::State *out) {
+                    space->copyFromReals(out, {5.0, 8.0});
                     return lazy->getStateCount() == 0;
                 }));
         }

@@ -153,7 +153,8 @@ namespace ompl_st
             of a lower bound on any certified arrival's (default 0.01): the earliest reachable
             arrival, for a goal with a fixed set of configurations (GoalState, GoalStates, a
             TimedGoal without a sampler) also the earliest time at which one of them passes the
-            validity check, scanned on the validator's time grid, plus the temporal clearance.
+            validity check, scanned on the validator's time grid and bisected, plus the temporal
+            clearance (not for GoalLazySamples, whose set may still grow).
             Further candidates could gain at most that fraction. 0: only at the bound itself.
             \throws ompl::Exception when \a slack < 0 or NaN. */
         void setStopSlack(double slack);

@@ -371,4 +371,43 @@ namespace stamp::tamp::detail
                 return true;
         return false;
     }
+    bool parkingAllowed(const Eigen::Vector2d &p, const ParkingRules &rules)
+    {
+        const auto keeps = [&p](const std::vector<Eigen::Vector2d> &points, double distance) {
+            return std::all_of(points.begin(), points.end(),
+                               [&](const Eigen::Vector2d &x) { return (x - p).squaredNorm() >= distance * distance; });
+        };
+        return keeps(rules.goals, rules.goalClearance) && keeps(rules.supply, rules.supplyClearance) &&
+               keeps(rules.robots, rules.robotSpacing);
+    }
+
+    std::vector<Eigen::Vector2d> parkingSpots(const Eigen::Vector2d &from, const ParkingRules &rules, double reach,
+                                              double step)
+    {
+        if (!(step > 0.0))
+            throw std::invalid_argument("parkingSpots: grid step must be > 0");
+        if (!(reach >= 0.0))
+            throw std::invalid_argument("parkingSpots: reach must be >= 0");
+        std::vector<std::pair<double, Eigen::Vector2d>> spots;
+        const long i0 = static_cast<long>(std::floor((from.x() - reach) / step));
+        const long i1 = static_cast<long>(std::ceil((from.x() + reach) / step));
+        const long j0 = static_cast<long>(std::floor((from.y() - reach) / step));
+        const long j1 = static_cast<long>(std::ceil((from.y() + reach) / step));
+        for (long i = i0; i <= i1; ++i)
+            for (long j = j0; j <= j1; ++j)
+            {
+                const Eigen::Vector2d p(static_cast<double>(i) * step, static_cast<double>(j) * step);
+                const double d = (p - from).norm();
+                if (d <= reach && parkingAllowed(p, rules))
+                    spots.emplace_back(d, p);
+            }
+        // Stable: equal distances keep the grid order.
+        std::stable_sort(spots.begin(), spots.end(),
+                         [](const auto &a, const auto &b) { return a.first < b.first; });
+        std::vector<Eigen::Vector2d> points;
+        points.reserve(spots.size());
+        for (const auto &spot : spots)
+            points.push_back(spot.second);
+        return points;
+    }
 }  // namespace stamp::tamp::detail

@@ -103,4 +103,27 @@ namespace stamp::tamp::detail
         mutable std::vector<float> clearance_;  // clearance(), empty until a route is asked for
         std::size_t numComponents_{0};
     };
+
+    /** \brief What a parking spot for a mobile base that has no work keeps clear of (tracker
+        issue 25: robots without work wait out of the work zone, where they neither block goals
+        nor cost the searches anything). All points are world (x, y) of base centres. */
+    struct ParkingRules
+    {
+        std::vector<Eigen::Vector2d> goals;  ///< goals of the parts not placed yet
+        double goalClearance{1.5};           ///< m, from each of them
+        std::vector<Eigen::Vector2d> supply; ///< starts of the parts not picked yet
+        double supplyClearance{0.6};         ///< m, from each of them
+        std::vector<Eigen::Vector2d> robots; ///< the other robots' start and rest spots
+        double robotSpacing{0.8};            ///< m, from each of them
+    };
+
+    /** \brief Whether a base centred at \a p keeps every distance of \a rules. */
+    bool parkingAllowed(const Eigen::Vector2d &p, const ParkingRules &rules);
+
+    /** \brief The points of a square grid of \a step (aligned with the world origin) within
+        \a reach of \a from where parkingAllowed holds, nearest to \a from first (ties in grid
+        order, so the same inputs give the same list).
+        \throws std::invalid_argument for a step <= 0 or a reach < 0. */
+    std::vector<Eigen::Vector2d> parkingSpots(const Eigen::Vector2d &from, const ParkingRules &rules, double reach,
+                                              double step);
 }  // namespace stamp::tamp::detail

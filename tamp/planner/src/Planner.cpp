@@ -88,6 +88,19 @@ namespace stamp::tamp
         /** s a move may wait, beyond its shortest travel time, for committed motion to pass its
             goal (SegmentGoal::maxHoldWait): a robot waiting to arrive takes no new task. */
         constexpr double kMoveHoldWait = 0.5;
+        /** Parking out of the work zone (tracker issue 25; Planner::Impl::parkingConfigurations):
+            m a parked base keeps from the starts of parts still on the supply and from the other
+            robots' start and rest spots (bases 0.5 m wide), how far from where it is a robot
+            looks for a spot and on which grid, how far apart two spots tried are, and how many
+            spots a robot is offered when it leaves or is in the way of a goal. */
+        constexpr double kSupplyClearance = 0.6;
+        constexpr double kRobotSpacing = 0.8;
+        constexpr double kParkingReach = 3.0;
+        constexpr double kParkingStep = 0.2;
+        constexpr double kParkingApart = 0.6;
+        constexpr unsigned int kParkingChecks = 12;
+        constexpr std::size_t kLeaveSpots = 2;
+        constexpr std::size_t kBlockerSpots = 2;
 
         /** Order of planning within one switch time: the give before the take, the take before
             anything that needs the part in the taker's hand. */
@@ -575,8 +588,7 @@ namespace stamp::tamp
                 for (std::size_t blocker : clear.blockers)
                 {
                     const auto key = std::make_pair(currentNode, blocker);
-                    if (unmovableAt.count(key) == 0 &&
-                        !moveRobot(blocker, problem.robots[blocker].initialConfiguration(), workPoints(part)))
+                    if (unmovableAt.count(key) == 0 && !moveOutOfTheWay(blocker, workPoints(part), nullptr))
                         unmovableAt.insert(key);
                 }
                 clear = segments->goalClearFrom(part, X_goal, placeNotBefore(part), movers);
@@ -1143,12 +1155,83 @@ namespace stamp::tamp
             return segments->sceneClearAt(times, why);
         }
 
+        /** What a parking spot of robot r keeps clear of now: the goals of the parts not placed
+            yet (by parking.clearRadius, the radius clearGoals sends robots away from), their
+            starts on the supply, and the other robots' start and rest spots. */
+        detail::ParkingRules parkingRules(std::size_t r) const
+        {
+            const scene::Timeline &timeline = scene->timeline();
+            detail::ParkingRules rules;
+            rules.goalClearance = options.parking.clearRadius;
+            rules.supplyClearance = kSupplyClearance;
+            rules.robotSpacing = kRobotSpacing;
+            for (std::size_t p = 0; p < problem.building.parts.size(); ++p)
+            {
+                if (std::isfinite(placeTime[p]))
+                    continue;
+                rules.goals.push_back(problem.building.parts[p].X_world_goal.translation().head<2>());
+                rules.supply.push_back(timeline.partPoseAt(p, 0.0).translation().head<2>());
+            }
+            for (std::size_t k = 0; k < problem.robots.size(); ++k)
+            {
+                if (k == r)
+                    continue;
+                rules.robots.push_back(basePosition(k, problem.robots[k].initialConfiguration()).head<2>());
+                rules.robots.push_back(basePosition(k, timeline.robotConfigurationAt(k, timeline.plannedUntil(k))).head<2>());
+            }
+            return rules;
+        }
+
+        /** Up to \a count configurations where robot r (a mobile base) may wait out of the work
+            zone (tracker issue 25): the base on a parkingSpots spot, nearest to where it is
+            first, the arm folded to home, the yaw kept; each one a place it can still drive
+            home from once the building stands, clear of everything committed (restsClear), and
+            kParkingApart from the ones before it (when a move to one fails, one right beside it
+            would too). Empty for a fixed base. */
+        std::vector<Eigen::VectorXd> parkingConfigurations(std::size_t r, const Eigen::VectorXd &qFrom,
+                                                           std::size_t count)
+        {
+            const scene::RobotModel &model = scene->robot(r).model();
+            const detail::BaseJoints base = detail::baseJoints(model);
+            std::vector<Eigen::VectorXd> found;
+            if (!base.mobile() || count == 0)
+                return found;
+            const Eigen::Isometry3d &X_world_base = problem.robots[r].X_world_base;
+            const Eigen::Vector2d from = basePosition(r, qFrom).head<2>();
+            std::vector<Eigen::Vector2d> taken;
+            unsigned int checked = 0;
+            for (const Eigen::Vector2d &spot : detail::parkingSpots(from, parkingRules(r), kParkingReach, kParkingStep))
+            {
+                if (found.size() >= count || checked >= kParkingChecks)
+                    break;
+                if (std::any_of(taken.begin(), taken.end(),
+                                [&](const Eigen::Vector2d &t) { return (t - spot).norm() < kParkingApart; }))
+                    continue;
+                const Eigen::Vector3d local =
+                    X_world_base.inverse() * Eigen::Vector3d(spot.x(), spot.y(), X_world_base.translation().z());
+                Eigen::VectorXd q = model.home();
+                q[base.x] = local.x();
+                q[base.y] = local.y();
+                if (base.yaw >= 0)
+                    q[base.yaw] = qFrom[base.yaw];
+                const Eigen::VectorXd clamped = model.clampToLimits(q);
+                if ((clamped - q).cwiseAbs().maxCoeff() > 1e-9 || !canDriveHomeFrom(r, q))
+                    continue;
+                ++checked;
+                if (!segments->restsClear(r, q))
+                    continue;
+                taken.push_back(spot);
+                found.push_back(q);
+            }
+            return found;
+        }
+
         /** After its tasks a robot gets out of the way (paper end of VI-A), so it does not stand
-            where later picks and places happen: it backs its base off from the part by
-            leaveDistance with the arm folded, unless that spot is another robot's starting place
-            or on the supply (the robots at t = 0 show both), or else goes back to where it
-            started. Spots another robot rests on for good are skipped without planning. Best
-            effort: false when no move was planned. */
+            where later picks and places happen (tracker issue 25): a mobile base backs off from
+            the part by leaveDistance with the arm folded when that spot keeps the parking rules,
+            else drives to the nearest parking spots out of the work zone
+            (parkingConfigurations), else goes back to where it started. Best effort: false when
+            no move was planned. */
         bool leave(std::size_t r, std::size_t part)
         {
             if (options.parking.leaveDistance <= 0.0)
@@ -1174,8 +1257,12 @@ namespace stamp::tamp
                 qBack = model.clampToLimits(qBack);
                 // Backing off away from a part placed from inside an enclosure (the well's ring)
                 // leads further in; that spot is no place to stay.
-                if (canDriveHomeFrom(r, qBack) && !scene->robotInCollisionAt(r, qBack, 0.0, options.search.clearance))
+                if (detail::parkingAllowed(basePosition(r, qBack).head<2>(), parkingRules(r)) &&
+                    canDriveHomeFrom(r, qBack) && !scene->robotInCollisionAt(r, qBack, 0.0, options.search.clearance) &&
+                    segments->restsClear(r, qBack))
                     candidates.push_back(qBack);
+                for (Eigen::VectorXd &q : parkingConfigurations(r, qStart, kLeaveSpots))
+                    candidates.push_back(std::move(q));
             }
             else
                 candidates.push_back(model.home());
@@ -1215,10 +1302,35 @@ namespace stamp::tamp
             return true;
         }
 
+        /** Robot r resting in the way of later work moves away (paper end of VI-A: "re-planned
+            out of the way when that area is needed"): to the nearest parking spots out of the work
+            zone (parkingConfigurations), else back to its initial configuration. With \a
+            before, a move whose new waypoints catch other motion touching between checks
+            (newSampleTimesClear) is taken back and the next one tried. Whether one was committed. */
+        bool moveOutOfTheWay(std::size_t r, const std::vector<Eigen::Vector3d> &points, const TimelineExtent *before)
+        {
+            const scene::Timeline &timeline = scene->timeline();
+            const Eigen::VectorXd q = timeline.robotConfigurationAt(r, timeline.plannedUntil(r));
+            std::vector<Eigen::VectorXd> targets = parkingConfigurations(r, q, kBlockerSpots);
+            targets.push_back(problem.robots[r].initialConfiguration());
+            for (const Eigen::VectorXd &target : targets)
+            {
+                if ((target - q).cwiseAbs().maxCoeff() < 1e-6)
+                    continue;
+                const scene::TimelineCheckpoint checkpoint = scene->timeline().checkpoint();
+                if (!moveRobot(r, target, points))
+                    continue;
+                if (before == nullptr || newSampleTimesClear(*before, nullptr))
+                    return true;
+                scene->timeline().rollback(checkpoint);
+            }
+            return false;
+        }
+
         /** Robots that finished stay where they stopped (Eq. 2), which may be exactly where a
-            later part must go (paper end of VI-A: "re-planned out of the way when that area is
-            needed"): send every robot whose tool or base rests within \a radius of one of the
-            parts' goals back to its initial configuration. Returns whether any robot moved. */
+            later part must go: every robot whose tool or base rests within \a radius of one of
+            the parts' goals moves out of the way (moveOutOfTheWay). Returns whether any robot
+            moved. */
         bool clearGoals(const std::vector<std::size_t> &parts, double radius)
         {
             bool moved = false;
@@ -1229,29 +1341,33 @@ namespace stamp::tamp
                 const Eigen::VectorXd home = problem.robots[r].initialConfiguration();
                 if ((q - home).cwiseAbs().maxCoeff() < 1e-6)
                     continue;
-                const Eigen::Vector3d tool = scene->toolPose(r, q).translation();
-                const Eigen::Vector3d base = basePosition(r, q);
-                bool blocking = false;
                 std::vector<Eigen::Vector3d> points;
                 for (std::size_t p : parts)
-                {
-                    const Eigen::Vector3d goal = problem.building.parts[p].X_world_goal.translation();
-                    points.push_back(goal);
-                    const auto horizontal = [&](const Eigen::Vector3d &x) { return (x - goal).head<2>().norm(); };
-                    blocking = blocking || horizontal(tool) < radius || horizontal(base) < radius;
-                }
-                if (!blocking)
+                    points.push_back(problem.building.parts[p].X_world_goal.translation());
+                if (restsNear(r, q, parts, radius).empty())
                     continue;
-                const scene::TimelineCheckpoint checkpoint = scene->timeline().checkpoint();
                 const TimelineExtent before = timelineExtent();
-                if (!moveRobot(r, home, points))
-                    continue;
-                if (newSampleTimesClear(before, nullptr))
-                    moved = true;
-                else
-                    scene->timeline().rollback(checkpoint);
+                moved = moveOutOfTheWay(r, points, &before) || moved;
             }
             return moved;
+        }
+
+        /** The parts of \a parts whose goal robot r at q has its tool or base within \a radius
+            of (horizontally). */
+        std::vector<std::size_t> restsNear(std::size_t r, const Eigen::VectorXd &q, const std::vector<std::size_t> &parts,
+                                           double radius)
+        {
+            const Eigen::Vector3d tool = scene->toolPose(r, q).translation();
+            const Eigen::Vector3d base = basePosition(r, q);
+            std::vector<std::size_t> near;
+            for (std::size_t p : parts)
+            {
+                const Eigen::Vector3d goal = problem.building.parts[p].X_world_goal.translation();
+                const auto horizontal = [&](const Eigen::Vector3d &x) { return (x - goal).head<2>().norm(); };
+                if (horizontal(tool) < radius || horizontal(base) < radius)
+                    near.push_back(p);
+            }
+            return near;
         }
 
         /** World position of a robot's base: its mobile base joints ("*base_x", "*base_y") if it

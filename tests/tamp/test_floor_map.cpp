@@ -252,4 +252,43 @@ namespace stamp::tamp::detail
         EXPECT_THROW(FloorMap(ring(13, {}), kColumn, {}, 0.0), std::invalid_argument);
         EXPECT_THROW(FloorMap(ring(13, {}), BaseColumn{0.0, 0.0, 0.3}, {}), std::invalid_argument);
     }
+    TEST(ParkingSpots, KeepClearOfGoalsSupplyAndOtherRobotsNearestFirst)
+    {
+        ParkingRules rules;
+        rules.goals = {Eigen::Vector2d(0.0, 0.0), Eigen::Vector2d(0.5, 0.0)};
+        rules.goalClearance = 1.5;
+        rules.supply = {Eigen::Vector2d(0.0, 3.0)};
+        rules.supplyClearance = 0.6;
+        rules.robots = {Eigen::Vector2d(-1.0, 2.0)};
+        rules.robotSpacing = 0.8;
+        EXPECT_FALSE(parkingAllowed(Eigen::Vector2d(0.0, 1.3), rules));   // 1.3 m from a goal
+        EXPECT_TRUE(parkingAllowed(Eigen::Vector2d(0.0, 1.6), rules));
+        EXPECT_FALSE(parkingAllowed(Eigen::Vector2d(0.0, 2.5), rules));   // 0.5 m from the supply
+        EXPECT_FALSE(parkingAllowed(Eigen::Vector2d(-1.5, 2.3), rules));  // beside another robot
+
+        // A robot that placed beside the goals (0.5 m off them) is offered the nearest spots
+        // 1.5 m out, none nearer the goals, the supply or the robot, nearest first.
+        const Eigen::Vector2d from(0.25, -0.5);
+        const std::vector<Eigen::Vector2d> spots = parkingSpots(from, rules, 3.0, 0.2);
+        ASSERT_FALSE(spots.empty());
+        for (std::size_t k = 0; k < spots.size(); ++k)
+        {
+            EXPECT_TRUE(parkingAllowed(spots[k], rules)) << k;
+            EXPECT_LE((spots[k] - from).norm(), 3.0 + 1e-12) << k;
+            if (k > 0)
+                EXPECT_LE((spots[k - 1] - from).norm(), (spots[k] - from).norm() + 1e-12) << k;
+        }
+        // The nearest lies straight out from the goals, on the grid, just past 1.5 m.
+        EXPECT_NEAR(spots.front().x(), 0.2, 1e-9);
+        EXPECT_NEAR(spots.front().y(), -1.6, 1e-9);
+        // The same inputs give the same list; more rules leave fewer spots.
+        EXPECT_EQ(parkingSpots(from, rules, 3.0, 0.2), spots);
+        rules.robots.push_back(spots.front());
+        const std::vector<Eigen::Vector2d> fewer = parkingSpots(from, rules, 3.0, 0.2);
+        EXPECT_LT(fewer.size(), spots.size());
+        EXPECT_GE((fewer.front() - spots.front()).norm(), 0.8 - 1e-9);
+        EXPECT_TRUE(parkingSpots(from, rules, 0.5, 0.2).empty());  // nothing allowed that near
+        EXPECT_THROW(parkingSpots(from, rules, 3.0, 0.0), std::invalid_argument);
+        EXPECT_THROW(parkingSpots(from, rules, -1.0, 0.2), std::invalid_argument);
+    }
 }  // namespace stamp::tamp::detail

@@ -155,6 +155,54 @@ TEST(Planner, SixBrickWallWithTwoAndThreeRobots)
     }
 }
 
+TEST(Planner, RobotsWaitForTheirNextTaskOffTheGoalsStillToBeLaid)
+{
+    // A robot that finished a subproblem used to back off by parking.leaveDistance from the
+    // brick it laid, wherever that left it: at wall m = 10 seed 1 (7fe2156) one stayed beside the
+    // wall, blocked a later brick's goal for 63 subproblems and was hemmed in at every node by
+    // the motion planned around it (tracker issue 25). Now it parks out of the work zone:
+    // wherever a robot waits for its next pick (other than at its start), its base is
+    // parking.clearRadius or more from the goal of every part not laid before that pick's part,
+    // also with a back-off (0.3 m here) that would leave it among the goals.
+    const PlannerOptions defaults;
+    const double radius = defaults.parking.clearRadius;
+    int waits = 0;
+    for (unsigned int seed : {3u, 5u})
+    {
+        PlannerOptions options;
+        options.seed = seed;
+        options.budgets.timeLimit = 240.0;
+        options.parking.leaveDistance = 0.3;
+        const Problem problem = smallWall(3);
+        const PlanResult result = plan(problem, options);
+        printMetrics("wall6 x3 parking", result);
+        ASSERT_TRUE(result.solved()) << "seed " << seed << ": " << describe(result);
+        EXPECT_TRUE(result.validation.ok) << result.validation.summary();
+        const std::vector<std::size_t> &order = result.plan.placementOrder;
+        for (const TaskRecord &task : result.plan.tasks)
+        {
+            if (task.kind != keyframes::TaskKind::Pick)
+                continue;
+            Eigen::VectorXd q;
+            scene::interpolate(result.plan.robotTrajectories[task.robot], task.start, q);
+            if ((q - problem.robots[task.robot].initialConfiguration()).cwiseAbs().maxCoeff() < 1e-6)
+                continue;
+            ++waits;
+            const auto first = std::find(order.begin(), order.end(), task.part);
+            ASSERT_NE(first, order.end());
+            for (auto later = first; later != order.end(); ++later)
+            {
+                const Eigen::Vector3d goal = problem.building.parts[*later].X_world_goal.translation();
+                EXPECT_GE(std::hypot(q[0] - goal.x(), q[1] - goal.y()), radius - 1e-6)
+                    << "seed " << seed << ": " << problem.robots[task.robot].name << " waits at (" << q[0] << ", "
+                    << q[1] << ") for its pick of " << problem.building.parts[task.part].name << ", near the goal of "
+                    << problem.building.parts[*later].name;
+            }
+        }
+    }
+    EXPECT_GT(waits, 0) << "no robot waited away from its start: the test checks nothing";
+}
+
 TEST(Planner, SameSeedSamePlan)
 {
     PlannerOptions options;

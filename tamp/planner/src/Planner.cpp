@@ -161,6 +161,9 @@ namespace stamp::tamp
         // one such move for each of 10 choices, 75k iterations, a third of the run).
         std::string currentNode;
         std::set<std::pair<std::string, std::size_t>> unmovableAt;
+        // The last goalFreeFrom that found its goal blocked for good: by whom (empty: a placed
+        // part or a static body). Cleared at each choice.
+        std::optional<std::vector<std::size_t>> goalBlockedBy;
         PlanStatus abortStatus{PlanStatus::Solved};  // TimeLimit / Cancelled once stop() fired
         // Per robot, where its base can drive once the whole building stands (nullopt: not a
         // mobile base); depends on the problem only.
@@ -595,6 +598,7 @@ namespace stamp::tamp
             }
             if (std::isfinite(clear.from))
                 return clear.from;
+            goalBlockedBy = clear.blockers;
             std::string names;
             for (std::size_t blocker : clear.blockers)
                 names += (names.empty() ? "" : ", ") + robotName(blocker);
@@ -1352,6 +1356,15 @@ namespace stamp::tamp
             return moved;
         }
 
+        std::vector<std::size_t> unplacedParts() const
+        {
+            std::vector<std::size_t> parts;
+            for (std::size_t p = 0; p < problem.building.parts.size(); ++p)
+                if (!std::isfinite(placeTime[p]))
+                    parts.push_back(p);
+            return parts;
+        }
+
         /** The parts of \a parts whose goal robot r at q has its tool or base within \a radius
             of (horizontally). */
         std::vector<std::size_t> restsNear(std::size_t r, const Eigen::VectorXd &q, const std::vector<std::size_t> &parts,
@@ -1600,10 +1613,18 @@ namespace stamp::tamp
                     // would fail the validator's support check, so wait until one below it is there.
                     if (!graph->isSupported(part, search.placed))
                         continue;
+                    // Once the part's goal is known blocked for good here by robots that could
+                    // not be moved away (goalFreeFrom), only choices with one of them among
+                    // their robots can do better: the others would fail the same way (measured
+                    // at wall m = 10 seed 1, 7fe2156: 81 of 108 failed subproblems).
+                    std::optional<std::set<std::size_t>> blockedBy;
                     for (const Choice &choice : choicesFor(part))
                     {
                         const bool isMarked = marked.count(choice.key) > 0;
                         if ((pass == 0) == isMarked)
+                            continue;
+                        if (blockedBy && std::none_of(choice.sequence.robots.begin(), choice.sequence.robots.end(),
+                                                      [&](const RobotTasks &rt) { return blockedBy->count(rt.robot); }))
                             continue;
                         if (pass == 1)
                             ++metrics.subproblemsRevisited;
@@ -1616,6 +1637,8 @@ namespace stamp::tamp
                         if (abortStatus != PlanStatus::Solved)
                             break;
                         marked.insert(choice.key);
+                        if (goalBlockedBy)
+                            blockedBy.emplace(goalBlockedBy->begin(), goalBlockedBy->end());
                     }
                     if (progress || abortStatus != PlanStatus::Solved)
                         break;
@@ -1728,6 +1751,7 @@ namespace stamp::tamp
             ++metrics.subproblemsTried;
             report(stack.size(), choice.key);
             currentNode = node;
+            goalBlockedBy.reset();
             const std::string reach = reachFailure(choice.part, choice.sequence);
             if (!reach.empty())
             {
@@ -1787,10 +1811,23 @@ namespace stamp::tamp
             for (const RobotTasks &rt : choice.sequence.robots)
             {
                 std::string why;
-                if (!leave(rt.robot, choice.part) && !segments->holdClear(rt.robot, &why))
+                const bool left = leave(rt.robot, choice.part);
+                if (!left && !segments->holdClear(rt.robot, &why))
                     return reject("path", robotName(rt.robot) + " would end in the way of later motion (" + why + ")");
                 const scene::Timeline &timeline = scene->timeline();
                 const Eigen::VectorXd rest = timeline.robotConfigurationAt(rt.robot, timeline.plannedUntil(rt.robot));
+                // A robot left where a later part goes, with no move out planned, is planned
+                // around by everything after it until it cannot get away (wall m = 10 seed 1,
+                // 7fe2156: mm10 resting beside the wall from t = 40.8 s blocked brick_3_4 for
+                // 63 subproblems and was hemmed in at every node). Another choice may do better.
+                if (!left && options.parking.leaveDistance > 0.0)
+                {
+                    const std::vector<std::size_t> near =
+                        restsNear(rt.robot, rest, unplacedParts(), options.parking.clearRadius);
+                    if (!near.empty())
+                        return reject("path", robotName(rt.robot) + " would rest at the goal of " + partName(near.front()) +
+                                                  " with no move out of the way found");
+                }
                 if (!canDriveHomeFrom(rt.robot, rest))
                 {
                     const Eigen::Vector3d at = basePosition(rt.robot, rest);

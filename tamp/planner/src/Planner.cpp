@@ -1261,10 +1261,14 @@ namespace stamp::tamp
                 qBack = model.clampToLimits(qBack);
                 // Backing off away from a part placed from inside an enclosure (the well's ring)
                 // leads further in; that spot is no place to stay.
-                if (detail::parkingAllowed(basePosition(r, qBack).head<2>(), parkingRules(r)) &&
+                const detail::ParkingRules rules = parkingRules(r);
+                if (detail::parkingAllowed(basePosition(r, qBack).head<2>(), rules) &&
                     canDriveHomeFrom(r, qBack) && !scene->robotInCollisionAt(r, qBack, 0.0, options.search.clearance) &&
                     segments->restsClear(r, qBack))
                     candidates.push_back(qBack);
+                const Eigen::VectorXd &home = problem.robots[r].initialConfiguration();
+                if (detail::parkingAllowed(basePosition(r, home).head<2>(), rules))
+                    candidates.push_back(home);
                 for (Eigen::VectorXd &q : parkingConfigurations(r, qStart, kLeaveSpots))
                     candidates.push_back(std::move(q));
             }

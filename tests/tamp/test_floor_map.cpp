@@ -261,7 +261,7 @@ namespace stamp::tamp::detail
         rules.supplyClearance = 0.6;
         rules.robots = {Eigen::Vector2d(-1.0, 2.0)};
         rules.robotSpacing = 0.8;
-        EXPECT_FALSE(parkingAllowed(Eigen::Vector2d(0.0, 1.3), rules));   // 1.3 m from a goal
+        EXPECT_FALSE(parkingAllowed(Eigen::Vector2d(0.0, 1.3), rules));  // 1.3 m from a goal
         EXPECT_TRUE(parkingAllowed(Eigen::Vector2d(0.0, 1.6), rules));
         EXPECT_FALSE(parkingAllowed(Eigen::Vector2d(0.0, 2.5), rules));   // 0.5 m from the supply
         EXPECT_FALSE(parkingAllowed(Eigen::Vector2d(-1.5, 2.3), rules));  // beside another robot

@@ -402,8 +402,7 @@ namespace stamp::tamp::detail
                     spots.emplace_back(d, p);
             }
         // Stable: equal distances keep the grid order.
-        std::stable_sort(spots.begin(), spots.end(),
-                         [](const auto &a, const auto &b) { return a.first < b.first; });
+        std::stable_sort(spots.begin(), spots.end(), [](const auto &a, const auto &b) { return a.first < b.first; });
         std::vector<Eigen::Vector2d> points;
         points.reserve(spots.size());
         for (const auto &spot : spots)

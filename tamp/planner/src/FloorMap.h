@@ -4,8 +4,9 @@
 // grouped into connected components. The planner (tamp/planner/src/Planner.cpp) uses it so that no robot
 // is left resting where the finished building will shut it in (inside the well's ring: nothing
 // can send it home then, and the planner would cycle through the remaining parts until its time
-// limit). route() finds a drive with a clearance (unused by the planner since the route-timed
-// moves were removed; kept as a tested utility).
+// limit). parkingSpots() lists where a base that has no work may wait out of the way. route()
+// finds a drive with a clearance (unused by the planner since the route-timed moves were
+// removed; kept as a tested utility).
 #pragma once
 
 #include <stamp/scene/RobotModel.h>
@@ -109,12 +110,12 @@ namespace stamp::tamp::detail
         nor cost the searches anything). All points are world (x, y) of base centres. */
     struct ParkingRules
     {
-        std::vector<Eigen::Vector2d> goals;  ///< goals of the parts not placed yet
-        double goalClearance{1.5};           ///< m, from each of them
-        std::vector<Eigen::Vector2d> supply; ///< starts of the parts not picked yet
-        double supplyClearance{0.6};         ///< m, from each of them
-        std::vector<Eigen::Vector2d> robots; ///< the other robots' start and rest spots
-        double robotSpacing{0.8};            ///< m, from each of them
+        std::vector<Eigen::Vector2d> goals;   ///< goals of the parts not placed yet
+        double goalClearance{1.5};            ///< m, from each of them
+        std::vector<Eigen::Vector2d> supply;  ///< starts of the parts not picked yet
+        double supplyClearance{0.6};          ///< m, from each of them
+        std::vector<Eigen::Vector2d> robots;  ///< the other robots' start and rest spots
+        double robotSpacing{0.8};             ///< m, from each of them
     };
 
     /** \brief Whether a base centred at \a p keeps every distance of \a rules. */

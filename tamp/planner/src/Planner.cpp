@@ -1181,7 +1181,8 @@ namespace stamp::tamp
                 if (k == r)
                     continue;
                 rules.robots.push_back(basePosition(k, problem.robots[k].initialConfiguration()).head<2>());
-                rules.robots.push_back(basePosition(k, timeline.robotConfigurationAt(k, timeline.plannedUntil(k))).head<2>());
+                rules.robots.push_back(
+                    basePosition(k, timeline.robotConfigurationAt(k, timeline.plannedUntil(k))).head<2>());
             }
             return rules;
         }
@@ -1232,10 +1233,11 @@ namespace stamp::tamp
 
         /** After its tasks a robot gets out of the way (paper end of VI-A), so it does not stand
             where later picks and places happen (tracker issue 25): a mobile base backs off from
-            the part by leaveDistance with the arm folded when that spot keeps the parking rules,
-            else drives to the nearest parking spots out of the work zone
-            (parkingConfigurations), else goes back to where it started. Best effort: false when
-            no move was planned. */
+            the part by leaveDistance with the arm folded when that spot keeps the parking rules
+            (parkingRules), else goes back to where it started when that spot keeps them, else
+            drives to the nearest parking spots out of the work zone (parkingConfigurations),
+            else goes back to where it started all the same. Best effort: false when no move
+            was planned. */
         bool leave(std::size_t r, std::size_t part)
         {
             if (options.parking.leaveDistance <= 0.0)
@@ -1262,8 +1264,8 @@ namespace stamp::tamp
                 // Backing off away from a part placed from inside an enclosure (the well's ring)
                 // leads further in; that spot is no place to stay.
                 const detail::ParkingRules rules = parkingRules(r);
-                if (detail::parkingAllowed(basePosition(r, qBack).head<2>(), rules) &&
-                    canDriveHomeFrom(r, qBack) && !scene->robotInCollisionAt(r, qBack, 0.0, options.search.clearance) &&
+                if (detail::parkingAllowed(basePosition(r, qBack).head<2>(), rules) && canDriveHomeFrom(r, qBack) &&
+                    !scene->robotInCollisionAt(r, qBack, 0.0, options.search.clearance) &&
                     segments->restsClear(r, qBack))
                     candidates.push_back(qBack);
                 const Eigen::VectorXd &home = problem.robots[r].initialConfiguration();
@@ -1360,6 +1362,7 @@ namespace stamp::tamp
             return moved;
         }
 
+        /** The parts not placed yet (at the current search node). */
         std::vector<std::size_t> unplacedParts() const
         {
             std::vector<std::size_t> parts;
@@ -1371,8 +1374,8 @@ namespace stamp::tamp
 
         /** The parts of \a parts whose goal robot r at q has its tool or base within \a radius
             of (horizontally). */
-        std::vector<std::size_t> restsNear(std::size_t r, const Eigen::VectorXd &q, const std::vector<std::size_t> &parts,
-                                           double radius)
+        std::vector<std::size_t> restsNear(std::size_t r, const Eigen::VectorXd &q,
+                                           const std::vector<std::size_t> &parts, double radius)
         {
             const Eigen::Vector3d tool = scene->toolPose(r, q).translation();
             const Eigen::Vector3d base = basePosition(r, q);
@@ -1829,8 +1832,8 @@ namespace stamp::tamp
                     const std::vector<std::size_t> near =
                         restsNear(rt.robot, rest, unplacedParts(), options.parking.clearRadius);
                     if (!near.empty())
-                        return reject("path", robotName(rt.robot) + " would rest at the goal of " + partName(near.front()) +
-                                                  " with no move out of the way found");
+                        return reject("path", robotName(rt.robot) + " would rest at the goal of " +
+                                                  partName(near.front()) + " with no move out of the way found");
                 }
                 if (!canDriveHomeFrom(rt.robot, rest))
                 {

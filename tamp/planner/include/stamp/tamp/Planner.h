@@ -159,12 +159,17 @@ namespace stamp::tamp
     struct ParkingOptions
     {
         /** After its last task a robot drives its base back by this much (m) from the part and
-            folds its arm to home, so it does not block later picks and places; 0 disables the
-            move [0, 5]. */
+            folds its arm to home, so it does not block later picks and places, when that spot
+            keeps clearRadius from the goals still to be laid (and clear of the supply and the
+            other robots' spots); else it goes home or to the nearest spot that does. 0 disables
+            the move [0, 5]. */
         double leaveDistance{0.8};
         /** m: when no choice can place any next part, robots resting with their tool or base
-            within this horizontal distance of one of those parts' goals go back to their initial
-            configuration, and the choices are tried again before backtracking [0, 10]. */
+            within this horizontal distance of one of those parts' goals move away (to a parking
+            spot or their initial configuration), and the choices are tried again before
+            backtracking; a robot that finished parks at least this far (its base) from the goals
+            still to be laid, and a choice that leaves a robot nearer with no move away found is
+            rejected [0, 10]. */
         double clearRadius{1.5};
     };
 

@@ -1362,6 +1362,23 @@ namespace stamp::tamp
             return moved;
         }
 
+        /** The neighbours of \a part not placed yet whose goal is blocked for good by the parts
+            and static bodies at rest (robots left out): goalClearFrom at the committed horizon. */
+        std::set<std::size_t> neighbourGoalsShut(std::size_t part)
+        {
+            std::vector<std::size_t> allRobots(problem.robots.size());
+            std::iota(allRobots.begin(), allRobots.end(), 0);
+            std::set<std::size_t> shut;
+            for (std::size_t n : graph->neighbours(part))
+                if (n != part && !std::isfinite(placeTime[n]) &&
+                    !std::isfinite(segments
+                                       ->goalClearFrom(n, problem.building.parts[n].X_world_goal,
+                                                       segments->committedHorizon(), allRobots)
+                                       .from))
+                    shut.insert(n);
+            return shut;
+        }
+
         /** The parts not placed yet (at the current search node). */
         std::vector<std::size_t> unplacedParts() const
         {
@@ -1786,6 +1803,7 @@ namespace stamp::tamp
                 infeasibleLog.push_back({choice.part, choice.key, stage, reason});
                 return false;
             };
+            const std::set<std::size_t> shutBefore = neighbourGoalsShut(choice.part);
             Attempt attempt;
             for (unsigned int k = 0; k < options.budgets.attemptsPerChoice; ++k)
             {
@@ -1844,6 +1862,14 @@ namespace stamp::tamp
                     return reject("path", where.str());
                 }
             }
+            // A part laid within the keyframe tolerance of its goal may still reach into the
+            // goal of a neighbour not laid yet by more than the contact tolerance: that goal is
+            // then shut for good, whoever comes (wall m = 10 seed 8, brick_2_4 into brick_2_5's,
+            // found only 18 placements and 20 backtracks later).
+            for (std::size_t n : neighbourGoalsShut(choice.part))
+                if (shutBefore.count(n) == 0)
+                    return reject("placement",
+                                  partName(choice.part) + " as placed would reach into the goal of " + partName(n));
             std::string touching;
             if (!newSampleTimesClear(before, &touching))
                 return reject("path", "its waypoints catch other motion touching between checks (" + touching + ")");

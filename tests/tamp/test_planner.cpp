@@ -203,6 +203,34 @@ TEST(Planner, RobotsWaitForTheirNextTaskOffTheGoalsStillToBeLaid)
     EXPECT_GT(waits, 0) << "no robot waited away from its start: the test checks nothing";
 }
 
+TEST(Planner, ALaidPartThatShutsANeighboursGoalIsRejectedAtOnce)
+{
+    // Two bricks whose goals overlap by 3 mm (more than the contact tolerance): whichever is laid
+    // first reaches into the other's goal for good. At wall m = 10 seed 8 a brick laid within the
+    // keyframe tolerance did that to its neighbour, and the planner found out only 18 placements
+    // later (infeasible after 20 backtracks). The choice must be rejected when it is made, with
+    // that reason, and nothing must be reported solved.
+    Problem problem;
+    problem.name = "overlap";
+    const Eigen::Vector3d size(0.5, 0.25, 0.15);
+    problem.building.name = "overlap";
+    problem.building.parts = {boxPart("left", 0, size, at(-0.2485, 0.0, 0.075), at(1.5, -2.0, 0.075)),
+                              boxPart("right", 1, size, at(0.2485, 0.0, 0.075), at(-1.5, -2.0, 0.075))};
+    problem.robots.push_back(mobileManipulator("mm1", 0.0, -1.2, 1.5708));
+    PlannerOptions options;
+    options.seed = 2;
+    options.budgets.timeLimit = 120.0;
+    const PlanResult result = plan(problem, options);
+    printMetrics("overlap", result);
+    EXPECT_EQ(result.status, PlanStatus::Infeasible) << describe(result);
+    int shut = 0;
+    for (const InfeasibleChoice &c : result.infeasible)
+        if (c.stage == "placement" && c.reason.find("as placed would reach into the goal of") != std::string::npos)
+            ++shut;
+    EXPECT_GE(shut, 1) << describe(result);
+    EXPECT_EQ(result.plan.metrics.backtracks, 0) << describe(result);  // nothing laid that shuts the other
+}
+
 TEST(Planner, SameSeedSamePlan)
 {
     PlannerOptions options;

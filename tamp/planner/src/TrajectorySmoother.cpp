@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Trajectory smoothing of paper Sec. IV-C: squared accelerations on a uniform grid minimised by
-// NLopt's L-BFGS inside a tube around the original, velocity limits as a penalty with a safety
-// margin, and the caller's state check as the final judge.
+// Trajectory smoothing of paper Sec. IV-C: squared accelerations on a uniform grid minimised
+// inside a tube around the original under velocity limits with a safety margin, and the caller's
+// state check as the final judge. Without a clearance term the problem is one convex quadratic
+// program per joint with a pentadiagonal Hessian, solved exactly by an interior-point method with
+// banded Newton systems; with one, NLopt's L-BFGS with penalties.
 #include <stamp/tamp/TrajectorySmoother.h>
 
 #include <nlopt.h>
@@ -186,6 +188,458 @@ namespace stamp::tamp
                 return f;
             }
         };
+
+        /** Symmetric pentadiagonal matrix: main diagonal d0, first and second off-diagonals d1,
+            d2. factor() overwrites it with its LDL^T factors (unit L with sub-diagonals d1, d2,
+            D in d0); solve() then solves with them in place. */
+        struct Pentadiagonal
+        {
+            std::vector<double> d0, d1, d2;
+
+            void resize(std::size_t m)
+            {
+                d0.assign(m, 0.0);
+                d1.assign(m, 0.0);
+                d2.assign(m, 0.0);
+            }
+
+            /** y = A x (before factor()). */
+            void multiply(const std::vector<double> &x, std::vector<double> &y) const
+            {
+                const std::size_t m = d0.size();
+                for (std::size_t i = 0; i < m; ++i)
+                {
+                    double v = d0[i] * x[i];
+                    if (i + 1 < m)
+                    {
+                        v += d1[i] * x[i + 1];
+                    }
+                    if (i + 2 < m)
+                    {
+                        v += d2[i] * x[i + 2];
+                    }
+                    if (i >= 1)
+                    {
+                        v += d1[i - 1] * x[i - 1];
+                    }
+                    if (i >= 2)
+                    {
+                        v += d2[i - 2] * x[i - 2];
+                    }
+                    y[i] = v;
+                }
+            }
+
+            /** Banded LDL^T (no pivoting: the matrix is symmetric positive definite); false if a
+                pivot is not positive (lost to rounding). */
+            bool factor()
+            {
+                const std::size_t m = d0.size();
+                for (std::size_t i = 0; i < m; ++i)
+                {
+                    double d = d0[i];
+                    if (i >= 1)
+                    {
+                        d -= d1[i - 1] * d1[i - 1] * d0[i - 1];
+                    }
+                    if (i >= 2)
+                    {
+                        d -= d2[i - 2] * d2[i - 2] * d0[i - 2];
+                    }
+                    if (!(d > 0.0))
+                    {
+                        return false;
+                    }
+                    d0[i] = d;
+                    if (i + 1 < m)
+                    {
+                        double a = d1[i];
+                        if (i >= 1)
+                        {
+                            a -= d2[i - 1] * d1[i - 1] * d0[i - 1];
+                        }
+                        d1[i] = a / d;
+                    }
+                    if (i + 2 < m)
+                    {
+                        d2[i] /= d;
+                    }
+                }
+                return true;
+            }
+
+            void solve(std::vector<double> &x) const
+            {
+                const std::size_t m = d0.size();
+                for (std::size_t i = 1; i < m; ++i)
+                {
+                    x[i] -= d1[i - 1] * x[i - 1] + (i >= 2 ? d2[i - 2] * x[i - 2] : 0.0);
+                }
+                for (std::size_t i = 0; i < m; ++i)
+                {
+                    x[i] /= d0[i];
+                }
+                for (std::size_t i = m - 1; i-- > 0;)
+                {
+                    x[i] -= d1[i] * x[i + 1] + (i + 2 < m ? d2[i] * x[i + 2] : 0.0);
+                }
+            }
+        };
+
+        /** One joint's smoothing program (SmoothingMethod::BandedQp) over the interior grid values
+            x_1 .. x_{N-1} (stored 0-based) with x_0 = first and x_N = last fixed:
+              minimize 1/2 sum_{k=1}^{N-1} (x_{k+1} - 2 x_k + x_{k-1})^2
+              subject to lower_k <= x_k <= upper_k and |x_k - x_{k-1}| <= step (k = 1 .. N).
+            The cost is the grid's acceleration cost up to the factor 2 / h^3; step = inf drops
+            the velocity rows. */
+        struct JointProgram
+        {
+            double first{0.0};
+            double last{0.0};
+            std::vector<double> lower, upper;
+            double step{kInf};
+        };
+
+        /** Row r of the constraints G x <= rhs: coefficient c0 on variable i0 and, when i1 >= 0,
+            c1 on variable i1 = i0 + 1; fixed end values are folded into rhs. */
+        struct ConstraintRows
+        {
+            std::vector<int> i0, i1;
+            std::vector<double> c0, c1, rhs;
+
+            void add(int a, double ca, int b, double cb, double h)
+            {
+                // Keep the first variable in i0 (and i1 = i0 + 1 when both are present).
+                if (a < 0)
+                {
+                    std::swap(a, b);
+                    std::swap(ca, cb);
+                }
+                i0.push_back(a);
+                c0.push_back(ca);
+                i1.push_back(b);
+                c1.push_back(cb);
+                rhs.push_back(h);
+            }
+            std::size_t size() const { return rhs.size(); }
+
+            double row(std::size_t r, const std::vector<double> &x) const
+            {
+                return c0[r] * x[static_cast<std::size_t>(i0[r])] +
+                       (i1[r] >= 0 ? c1[r] * x[static_cast<std::size_t>(i1[r])] : 0.0);
+            }
+            /** g += G^T t. */
+            void addTransposed(const std::vector<double> &t, std::vector<double> &g) const
+            {
+                for (std::size_t r = 0; r < size(); ++r)
+                {
+                    g[static_cast<std::size_t>(i0[r])] += c0[r] * t[r];
+                    if (i1[r] >= 0)
+                    {
+                        g[static_cast<std::size_t>(i1[r])] += c1[r] * t[r];
+                    }
+                }
+            }
+        };
+
+        /** The rows of JointProgram's box and first-difference constraints. */
+        ConstraintRows constraintRows(const JointProgram &program)
+        {
+            const std::size_t m = program.lower.size();
+            const int mi = static_cast<int>(m);
+            ConstraintRows rows;
+            for (int i = 0; i < mi; ++i)
+            {
+                rows.add(i, 1.0, -1, 0.0, program.upper[static_cast<std::size_t>(i)]);
+                rows.add(i, -1.0, -1, 0.0, -program.lower[static_cast<std::size_t>(i)]);
+            }
+            if (std::isfinite(program.step))
+            {
+                // d_k = x_k - x_{k-1}, k = 1 .. N; x_k is variable k - 1 (k < N), x_{k-1} variable k - 2.
+                for (int k = 1; k <= mi + 1; ++k)
+                {
+                    const int newer = k <= mi ? k - 1 : -1;
+                    const int older = k >= 2 ? k - 2 : -1;
+                    const double fixed = (newer < 0 ? program.last : 0.0) - (older < 0 ? program.first : 0.0);
+                    rows.add(older, -1.0, newer, 1.0, program.step - fixed);
+                    rows.add(older, 1.0, newer, -1.0, program.step + fixed);
+                }
+            }
+            return rows;
+        }
+
+        /** Hessian H and linear term c of the program's objective 1/2 x^T H x + c^T x + const. */
+        void objectiveTerms(const JointProgram &program, Pentadiagonal &hessian, std::vector<double> &linear)
+        {
+            const std::size_t m = program.lower.size();
+            hessian.resize(m);
+            linear.assign(m, 0.0);
+            const long mi = static_cast<long>(m);
+            for (long k = 1; k <= mi; ++k)
+            {
+                // Row x_{k+1} - 2 x_k + x_{k-1}: variables k (x_{k+1}), k - 1 (x_k), k - 2 (x_{k-1}).
+                long idx[3] = {k - 2, k - 1, k};
+                const double coef[3] = {1.0, -2.0, 1.0};
+                double constant = 0.0;
+                if (idx[0] < 0)
+                {
+                    constant += program.first;
+                    idx[0] = -1;
+                }
+                if (idx[2] >= mi)
+                {
+                    constant += program.last;
+                    idx[2] = -1;
+                }
+                for (int a = 0; a < 3; ++a)
+                {
+                    if (idx[a] < 0)
+                    {
+                        continue;
+                    }
+                    const auto p = static_cast<std::size_t>(idx[a]);
+                    linear[p] += coef[a] * constant;
+                    hessian.d0[p] += coef[a] * coef[a];
+                    for (int b = a + 1; b < 3; ++b)
+                    {
+                        if (idx[b] >= 0)
+                        {
+                            (b - a == 1 ? hessian.d1 : hessian.d2)[p] += coef[a] * coef[b];
+                        }
+                    }
+                }
+            }
+        }
+
+        /** Backward reachable intervals [lo_k, hi_k] of the program: the values of x_k from which
+            the fixed end can be reached within the box and the step; false if the program has no
+            feasible point (an interval empty or the start too far). */
+        bool reachableIntervals(const JointProgram &program, std::vector<double> &lo, std::vector<double> &hi)
+        {
+            const std::size_t m = program.lower.size();
+            lo.resize(m);
+            hi.resize(m);
+            double nextLo = program.last;
+            double nextHi = program.last;
+            for (std::size_t i = m; i-- > 0;)
+            {
+                lo[i] = std::max(program.lower[i], nextLo - program.step);
+                hi[i] = std::min(program.upper[i], nextHi + program.step);
+                if (!(lo[i] <= hi[i]))
+                {
+                    return false;
+                }
+                nextLo = lo[i];
+                nextHi = hi[i];
+            }
+            return program.first >= nextLo - program.step && program.first <= nextHi + program.step;
+        }
+
+        /** Moves x (nearly feasible, from the interior-point method) onto the feasible set
+            exactly: forward, each x_k is clamped into the step around x_{k-1} intersected with
+            the backward reachable interval, which is never empty because x_{k-1} is in its own. */
+        void makeFeasible(const JointProgram &program, const std::vector<double> &lo, const std::vector<double> &hi,
+                          std::vector<double> &x)
+        {
+            double previous = program.first;
+            for (std::size_t i = 0; i < x.size(); ++i)
+            {
+                const double a = std::max(lo[i], previous - program.step);
+                const double b = std::min(hi[i], previous + program.step);
+                x[i] = a <= b ? std::clamp(x[i], a, b) : 0.5 * (a + b);  // a > b: rounding only
+                previous = x[i];
+            }
+        }
+
+        /** Solves one JointProgram from the original values x (in: x0, out: the solution) by a
+            primal-dual interior-point method with Mehrotra's predictor-corrector (Nocedal &
+            Wright, Numerical Optimization, Alg. 16.4 for QPs): the Newton system reduces to
+            (H + G^T Z S^-1 G) dx = r, pentadiagonal because every constraint row couples at most
+            two neighbouring variables. Stops when the residuals and the duality gap are small
+            relative to the original's objective and gradient, or after maxIterations. Returns
+            the iterations run. The result may be outside the constraints by rounding: see
+            makeFeasible(). */
+        int solveJointProgram(const JointProgram &program, std::vector<double> &x, int maxIterations)
+        {
+            const std::size_t m = x.size();
+            Pentadiagonal hessian;
+            std::vector<double> linear;
+            objectiveTerms(program, hessian, linear);
+            const ConstraintRows rows = constraintRows(program);
+            const std::size_t p = rows.size();
+
+            std::vector<double> hx(m);
+            hessian.multiply(x, hx);
+            double objective0 = 0.0;  // up to the constant: sign-free scale from the gradient below
+            double gradient0 = 0.0;
+            for (std::size_t i = 0; i < m; ++i)
+            {
+                gradient0 = std::max(gradient0, std::abs(hx[i] + linear[i]));
+            }
+            {
+                // The original's objective 1/2 sum of squared second differences, exactly.
+                double prev2 = program.first;
+                double prev1 = m > 0 ? x[0] : program.last;
+                for (std::size_t k = 1; k <= m; ++k)
+                {
+                    const double next = k < m ? x[k] : program.last;
+                    const double a = next - 2.0 * prev1 + prev2;
+                    objective0 += 0.5 * a * a;
+                    prev2 = prev1;
+                    prev1 = next;
+                }
+            }
+            if (!(objective0 > 0.0) || !(gradient0 > 0.0))
+            {
+                return 0;  // already straight: the unconstrained and so the constrained optimum
+            }
+            double rhsScale = 1.0;
+            for (std::size_t r = 0; r < p; ++r)
+            {
+                rhsScale = std::max(rhsScale, std::abs(rows.rhs[r]));
+            }
+            const double primalTol = 1e-10 * rhsScale;
+            const double dualTol = 1e-9 * gradient0;
+            const double gapTol = 1e-9 * objective0;
+
+            // Start: slacks from the original (floored: the original may touch a bound or move at
+            // the untightened limit), duals with s_i z_i equal, their sum the original's objective.
+            std::vector<double> s(p), z(p);
+            double slackFloor = kInf;
+            for (std::size_t i = 0; i < m; ++i)
+            {
+                slackFloor = std::min(slackFloor, program.upper[i] - program.lower[i]);
+            }
+            slackFloor = 1e-2 * slackFloor;
+            const double mu0 = objective0 / static_cast<double>(p);
+            for (std::size_t r = 0; r < p; ++r)
+            {
+                s[r] = std::max(rows.rhs[r] - rows.row(r, x), slackFloor);
+                z[r] = mu0 / s[r];
+            }
+
+            std::vector<double> rd(m), rp(p), rc(p), t(p), dx(m), ds(p), dz(p), dxa(m), dsa(p), dza(p), rhs(m);
+            Pentadiagonal normal;
+            // Newton direction for complementarity residual rc (rd, rp current).
+            auto direction = [&](std::vector<double> &ddx, std::vector<double> &dds, std::vector<double> &ddz) {
+                for (std::size_t r = 0; r < p; ++r)
+                {
+                    t[r] = (rc[r] - z[r] * rp[r]) / s[r];
+                }
+                for (std::size_t i = 0; i < m; ++i)
+                {
+                    ddx[i] = -rd[i];
+                }
+                rows.addTransposed(t, ddx);
+                normal.solve(ddx);
+                for (std::size_t r = 0; r < p; ++r)
+                {
+                    dds[r] = -rp[r] - rows.row(r, ddx);
+                    ddz[r] = (-rc[r] - z[r] * dds[r]) / s[r];
+                }
+            };
+            auto maxStep = [&](const std::vector<double> &dds, const std::vector<double> &ddz) {
+                double alpha = 1.0;
+                for (std::size_t r = 0; r < p; ++r)
+                {
+                    if (dds[r] < 0.0)
+                    {
+                        alpha = std::min(alpha, -s[r] / dds[r]);
+                    }
+                    if (ddz[r] < 0.0)
+                    {
+                        alpha = std::min(alpha, -z[r] / ddz[r]);
+                    }
+                }
+                return alpha;
+            };
+
+            int iterations = 0;
+            while (iterations < maxIterations)
+            {
+                // Residuals: rd = H x + c + G^T z, rp = G x + s - rhs, gap s^T z.
+                hessian.multiply(x, rd);
+                for (std::size_t i = 0; i < m; ++i)
+                {
+                    rd[i] += linear[i];
+                }
+                rows.addTransposed(z, rd);
+                double rdMax = 0.0;
+                double rpMax = 0.0;
+                double gap = 0.0;
+                for (std::size_t i = 0; i < m; ++i)
+                {
+                    rdMax = std::max(rdMax, std::abs(rd[i]));
+                }
+                for (std::size_t r = 0; r < p; ++r)
+                {
+                    rp[r] = rows.row(r, x) + s[r] - rows.rhs[r];
+                    rpMax = std::max(rpMax, std::abs(rp[r]));
+                    gap += s[r] * z[r];
+                }
+                if (rdMax <= dualTol && rpMax <= primalTol && gap <= gapTol)
+                {
+                    break;
+                }
+                ++iterations;
+                const double mu = gap / static_cast<double>(p);
+
+                // Normal matrix H + G^T (Z / S) G.
+                normal.d0 = hessian.d0;
+                normal.d1 = hessian.d1;
+                normal.d2 = hessian.d2;
+                for (std::size_t r = 0; r < p; ++r)
+                {
+                    const double w = z[r] / s[r];
+                    const auto a = static_cast<std::size_t>(rows.i0[r]);
+                    normal.d0[a] += w * rows.c0[r] * rows.c0[r];
+                    if (rows.i1[r] >= 0)
+                    {
+                        normal.d0[a + 1] += w * rows.c1[r] * rows.c1[r];
+                        normal.d1[a] += w * rows.c0[r] * rows.c1[r];
+                    }
+                }
+                if (!normal.factor())
+                {
+                    break;
+                }
+
+                // Predictor (affine scaling), then the centred corrector.
+                for (std::size_t r = 0; r < p; ++r)
+                {
+                    rc[r] = s[r] * z[r];
+                }
+                direction(dxa, dsa, dza);
+                const double alphaAffine = maxStep(dsa, dza);
+                double gapAffine = 0.0;
+                for (std::size_t r = 0; r < p; ++r)
+                {
+                    gapAffine += (s[r] + alphaAffine * dsa[r]) * (z[r] + alphaAffine * dza[r]);
+                }
+                const double ratio = gapAffine / gap;
+                const double sigma = ratio * ratio * ratio;
+                for (std::size_t r = 0; r < p; ++r)
+                {
+                    rc[r] = s[r] * z[r] + dsa[r] * dza[r] - sigma * mu;
+                }
+                direction(dx, ds, dz);
+                const double alpha = std::min(1.0, 0.995 * maxStep(ds, dz));
+                if (!std::isfinite(alpha) || !(alpha > 0.0))
+                {
+                    break;
+                }
+                for (std::size_t i = 0; i < m; ++i)
+                {
+                    x[i] += alpha * dx[i];
+                }
+                for (std::size_t r = 0; r < p; ++r)
+                {
+                    s[r] += alpha * ds[r];
+                    z[r] += alpha * dz[r];
+                }
+            }
+            return iterations;
+        }
 
         void checkOptions(const TrajectorySmootherOptions &options)
         {
@@ -448,6 +902,61 @@ namespace stamp::tamp
             return x;
         }
 
+        /** SmoothingMethod::BandedQp for one attempt: each joint's JointProgram in the box [lb, ub]
+            (the tube and the position bounds) with the tightened step of \a problem, solved from
+            the original \a x0 and moved onto its constraints exactly; a joint whose tightened
+            program is infeasible (the original at the untightened limit where the box leaves no
+            room) keeps the original. Writes the grid points to \a candidate; returns the
+            interior-point iterations over the joints. */
+        int smoothJointwise(const Problem &problem, const std::vector<double> &x0, const std::vector<double> &lb,
+                            const std::vector<double> &ub, int maxIterations, std::vector<Eigen::VectorXd> &candidate)
+        {
+            const std::size_t dof = problem.dof;
+            const std::size_t m = problem.intervals - 1;
+            candidate.front() = problem.first;
+            candidate.back() = problem.last;
+            for (std::size_t k = 1; k < problem.intervals; ++k)
+            {
+                candidate[k].resize(static_cast<Eigen::Index>(dof));
+            }
+            int iterations = 0;
+            JointProgram program;
+            program.lower.resize(m);
+            program.upper.resize(m);
+            std::vector<double> original(m), x(m), lo, hi;
+            for (std::size_t j = 0; j < dof; ++j)
+            {
+                const auto jj = static_cast<Eigen::Index>(j);
+                program.first = problem.first[jj];
+                program.last = problem.last[jj];
+                program.step = problem.stepLimit[jj];
+                for (std::size_t i = 0; i < m; ++i)
+                {
+                    original[i] = x0[i * dof + j];
+                    program.lower[i] = lb[i * dof + j];
+                    program.upper[i] = ub[i * dof + j];
+                }
+                x = original;
+                if (reachableIntervals(program, lo, hi))
+                {
+                    iterations += solveJointProgram(program, x, maxIterations);
+                    if (std::all_of(x.begin(), x.end(), [](double v) { return std::isfinite(v); }))
+                    {
+                        makeFeasible(program, lo, hi, x);
+                    }
+                    else
+                    {
+                        x = original;
+                    }
+                }
+                for (std::size_t i = 0; i < m; ++i)
+                {
+                    candidate[i + 1][jj] = x[i];
+                }
+            }
+            return iterations;
+        }
+
         /** True velocity limits of the grid \a candidate, on the times the caller will see. */
         bool respectsVelocityLimits(const std::vector<double> &times, const std::vector<Eigen::VectorXd> &candidate,
                                     const Eigen::VectorXd &maxVelocity)
@@ -616,6 +1125,7 @@ namespace stamp::tamp
         std::vector<double> lb(n);
         std::vector<double> ub(n);
         std::vector<Eigen::VectorXd> candidate(intervals + 1);
+        const bool useQp = options_.method == SmoothingMethod::BandedQp && !clearance_;
         double radius = options_.tubeRadius;
         SmoothingStatus failure = SmoothingStatus::NoImprovement;
         for (int attempt = 0; attempt < options_.maxAttempts; ++attempt, radius *= options_.tubeShrink)
@@ -628,9 +1138,15 @@ namespace stamp::tamp
                 lb[i] = std::max(bounds.lower[jj], x0[i] - radius);
                 ub[i] = std::min(bounds.upper[jj], x0[i] + radius);
             }
-            const std::vector<double> x = optimizeInTube(problem, x0, lb, ub, bounds.maxVelocity, h, options_);
-
-            gridCandidate(problem, x, lb, ub, candidate);
+            if (useQp)
+            {
+                result.objectiveEvaluations += smoothJointwise(problem, x0, lb, ub, options_.maxEvaluations, candidate);
+            }
+            else
+            {
+                const std::vector<double> x = optimizeInTube(problem, x0, lb, ub, bounds.maxVelocity, h, options_);
+                gridCandidate(problem, x, lb, ub, candidate);
+            }
             const double cost = gridCost(candidate, h);
             if (!(cost < result.costBefore * (1.0 - options_.minImprovement)))
             {
@@ -655,7 +1171,7 @@ namespace stamp::tamp
             result.tubeRadius = radius;
             break;
         }
-        result.objectiveEvaluations = problem.evaluations;
+        result.objectiveEvaluations += problem.evaluations;
         result.clearanceEvaluations = problem.clearanceEvaluations;
         if (!result.smoothed)
         {

@@ -2,10 +2,11 @@
 // Post-processing of one robot's subproblem path (paper Sec. IV-C, Alg. 1 line 10 "smooth"): the
 // space-time RRT + shortcutting leaves a piecewise-linear trajectory with corners; the smoother
 // lowers its summed squared acceleration with an optimizer (the paper uses KOMO, its ref. [64];
-// here NLopt) while the fixed past and the keyframe at the end stay untouched ("parts of the path
-// that have previously been fixed can not be altered"). The optimizer only sees joint bounds,
-// velocity limits, an optional clearance and a trust region ("tube") around the original; the
-// caller's state check is the judge: the smoothed path is kept only if it validates densely.
+// here an exact banded quadratic program per joint, or NLopt with a clearance term) while the fixed
+// past and the keyframe at the end stay untouched ("parts of the path that have previously been
+// fixed can not be altered"). The optimizer only sees joint bounds, velocity limits, an optional
+// clearance and a trust region ("tube") around the original; the caller's state check is the
+// judge: the smoothed path is kept only if it validates densely.
 #pragma once
 
 #include <stamp/scene/Timeline.h>
@@ -35,6 +36,21 @@ namespace stamp::tamp
         Eigen::VectorXd maxVelocity;  ///< |dq_j/dt| limits (rad/s or m/s; > 0, +inf allowed)
     };
 
+    /** \brief How TrajectorySmoother minimizes the acceleration cost in the tube. */
+    enum class SmoothingMethod
+    {
+        /** Without a clearance function the problem separates into one convex quadratic program
+            per joint: a pentadiagonal Hessian (squared second differences), box bounds (tube and
+            position bounds) and two-sided bounds on first differences (velocity limits). Solved
+            to optimality by a primal-dual interior-point method (Mehrotra predictor-corrector)
+            whose Newton systems are pentadiagonal, O(N) per iteration; the limits are hard
+            constraints. With a clearance function Lbfgs is used instead. */
+        BandedQp,
+        /** NLopt's L-BFGS with the tube and the position bounds as box bounds and the velocity
+            limits (and the clearance) as quadratic penalties with increasing weight. */
+        Lbfgs,
+    };
+
     /** \brief Tunables of TrajectorySmoother (SI units). All budgets are evaluation counts: the
         result never depends on the machine's speed. */
     struct TrajectorySmootherOptions
@@ -59,7 +75,11 @@ namespace stamp::tamp
         /** Time step (s, > 0) of the dense validation of the linearly interpolated smoothed
             trajectory with the caller's state check. */
         double validationResolution{0.02};
-        /** Objective evaluations per attempt (>= 10), shared by the penalty stages. */
+        /** The optimizer; BandedQp needs no clearance function (Lbfgs is used with one). */
+        SmoothingMethod method{SmoothingMethod::BandedQp};
+        /** Budget per attempt (>= 10). Lbfgs: objective evaluations, shared by the penalty
+            stages. BandedQp: interior-point iterations of each joint's program (it usually
+            converges in 10-30; the budget only bounds pathological cases). */
         int maxEvaluations{2000};
         /** The optimizer keeps velocities below (1 - velocityMargin) * maxVelocity, so that the
             result satisfies the true limits exactly despite rounding ([0, 0.5)). */
@@ -97,7 +117,9 @@ namespace stamp::tamp
         double costAfter{0.0};
         std::size_t gridIntervals{0};  ///< N of the grid (0 if nothing was attempted)
         int attempts{0};               ///< optimizations run
-        int objectiveEvaluations{0};   ///< over all attempts
+        /** Over all attempts: objective evaluations (Lbfgs) or interior-point iterations summed
+            over the joints (BandedQp). */
+        int objectiveEvaluations{0};
         int clearanceEvaluations{0};   ///< calls of the clearance function
         int stateChecks{0};            ///< calls of the state check (dense validation)
         int validationFailures{0};     ///< attempts rejected by the state check or the limits
@@ -113,11 +135,12 @@ namespace stamp::tamp
     /** \brief Smooths a piecewise-linear, time-parameterized joint trajectory (paper Sec. IV-C).
 
         Method: re-sample on a uniform grid, minimize the squared second differences of the
-        interior grid points with NLopt (L-BFGS with bounds) -- position bounds and the tube are
-        box bounds, velocity limits (and the clearance) quadratic penalties with increasing weight
-        -- then require the true limits exactly and validate the linearly interpolated result with
-        the state check every validationResolution seconds (the fixed endpoints are the original's
-        and are not re-checked). On failure the tube shrinks and the optimization restarts from
+        interior grid points inside the tube and the position bounds under the velocity limits
+        tightened by velocityMargin (SmoothingMethod: an exact quadratic program per joint, or
+        L-BFGS with penalties when there is a clearance term), move the result onto the exact
+        constraints if rounding left it outside, then require the true limits exactly and validate
+        the linearly interpolated result with the state check every validationResolution seconds
+        (the fixed endpoints are the original's and are not re-checked). On failure the tube shrinks and the optimization restarts from
         the original; after maxAttempts the original is returned unchanged. Deterministic. */
     class TrajectorySmoother
     {

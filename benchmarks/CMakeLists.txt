@@ -19,3 +19,9 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/assembly.cmake)
 
 # one space-time collision query's cost against M planned robots (issue 25).
 include(${CMAKE_CURRENT_SOURCE_DIR}/scene_query.cmake)
+
+# TrajectorySmoother's L-BFGS and banded-QP methods on the same inputs: CPU and cost ratio.
+if(TARGET stamp::tamp)
+  add_executable(smoother_benchmark smoother_benchmark.cpp)
+  target_link_libraries(smoother_benchmark PRIVATE stamp::tamp stamp_warnings)
+endif()

@@ -3,11 +3,13 @@
 // limits, validation against a state check, fallback to the original, determinism.
 #include <stamp/tamp/TrajectorySmoother.h>
 
+#include <Eigen/Dense>
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <random>
 #include <stdexcept>
 #include <utility>
 #include <vector>
@@ -136,6 +138,122 @@ namespace
     bool alwaysValid(const Eigen::VectorXd & /*q*/, double /*t*/)
     {
         return true;
+    }
+
+    /** Piecewise-linear trajectory of `dof` joints like the planner's: `segments` straight moves
+        of 0.5-3 s, each joint's speed at most 0.9 vmax, one in four a wait; joints start in
+        [-1, 1]. */
+    Trajectory randomCorners(std::size_t dof, int segments, double vmax, unsigned seed)
+    {
+        std::mt19937 rng(seed);
+        std::uniform_real_distribution<double> unit(0.0, 1.0);
+        Trajectory tr;
+        Eigen::VectorXd q(static_cast<Eigen::Index>(dof));
+        for (Eigen::Index j = 0; j < q.size(); ++j)
+        {
+            q[j] = 2.0 * unit(rng) - 1.0;
+        }
+        double t = 0.0;
+        tr.times.push_back(t);
+        tr.positions.push_back(q);
+        for (int s = 0; s < segments; ++s)
+        {
+            const double duration = 0.5 + 2.5 * unit(rng);
+            const bool wait = unit(rng) < 0.25;
+            for (Eigen::Index j = 0; j < q.size() && !wait; ++j)
+            {
+                q[j] += (2.0 * unit(rng) - 1.0) * 0.9 * vmax * duration;
+            }
+            t += duration;
+            tr.times.push_back(t);
+            tr.positions.push_back(q);
+        }
+        return tr;
+    }
+
+    /** Position bounds far from randomCorners' paths, the velocity limit vmax. */
+    JointLimits wideLimits(std::size_t dof, double vmax)
+    {
+        JointLimits l;
+        l.lower = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(dof), -1e3);
+        l.upper = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(dof), 1e3);
+        l.maxVelocity = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(dof), vmax);
+        return l;
+    }
+
+    /** Dense reference for one joint: minimize 1/2 |D2 x + e|^2 over the interior grid values
+        subject to lo <= x <= hi and |first differences| <= step, by ADMM on the split
+        z = A x, A = [I; D1] (Boyd et al., Found. Trends ML 2011, Sec. 5), run to convergence with
+        a dense factorization: a method independent of the smoother's interior-point solver. */
+    Eigen::VectorXd denseReference(double first, double last, const Eigen::VectorXd &lo, const Eigen::VectorXd &hi,
+                                   double step)
+    {
+        const Eigen::Index m = lo.size();
+        const Eigen::Index n = m + 1;  // intervals
+        Eigen::MatrixXd d2 = Eigen::MatrixXd::Zero(m, m);
+        Eigen::VectorXd e = Eigen::VectorXd::Zero(m);
+        for (Eigen::Index k = 0; k < m; ++k)  // row of x_{k+2} - 2 x_{k+1} + x_k (grid indices)
+        {
+            d2(k, k) = -2.0;
+            if (k >= 1)
+            {
+                d2(k, k - 1) = 1.0;
+            }
+            else
+            {
+                e[k] += first;
+            }
+            if (k + 1 < m)
+            {
+                d2(k, k + 1) = 1.0;
+            }
+            else
+            {
+                e[k] += last;
+            }
+        }
+        Eigen::MatrixXd a = Eigen::MatrixXd::Zero(m + n, m);
+        Eigen::VectorXd l(m + n), u(m + n);
+        a.topRows(m).setIdentity();
+        l.head(m) = lo;
+        u.head(m) = hi;
+        for (Eigen::Index k = 0; k < n; ++k)  // x_{k+1} - x_k (grid indices)
+        {
+            double fixed = 0.0;
+            if (k < m)
+            {
+                a(m + k, k) = 1.0;
+            }
+            else
+            {
+                fixed += last;
+            }
+            if (k >= 1)
+            {
+                a(m + k, k - 1) = -1.0;
+            }
+            else
+            {
+                fixed -= first;
+            }
+            l[m + k] = -step - fixed;
+            u[m + k] = step - fixed;
+        }
+        const Eigen::MatrixXd p = d2.transpose() * d2;
+        const Eigen::VectorXd q = d2.transpose() * e;
+        const double rho = 1.0;
+        const Eigen::LDLT<Eigen::MatrixXd> solver(p + rho * a.transpose() * a);
+        Eigen::VectorXd x = Eigen::VectorXd::Zero(m);
+        Eigen::VectorXd z = Eigen::VectorXd::Zero(m + n);
+        Eigen::VectorXd w = Eigen::VectorXd::Zero(m + n);
+        for (int it = 0; it < 50000; ++it)
+        {
+            x = solver.solve(-q + rho * a.transpose() * (z - w));
+            const Eigen::VectorXd ax = a * x;
+            z = (ax + w).cwiseMax(l).cwiseMin(u);
+            w += ax - z;
+        }
+        return x;
     }
 }  // namespace
 
@@ -347,4 +465,107 @@ TEST(TrajectorySmoother, RejectsMalformedInput)
     Trajectory dimension = zigZag();
     dimension.positions[2] = Eigen::VectorXd::Zero(3);
     EXPECT_THROW(smoother.smooth(dimension), std::invalid_argument);
+}
+
+TEST(TrajectorySmoother, BandedQpIsTheExactOptimumOfADenseReference)
+{
+    // Two joints, knots on the 0.1 s grid (N = 12): a tight tube and velocity limits that both
+    // bind at the optimum, and a position bound that the original touches (it clips the tube).
+    const Trajectory original = makeTrajectory(
+        {0.0, 0.3, 0.6, 0.9, 1.2}, {vec(0.0, 0.0), vec(0.15, 0.3), vec(0.0, 0.6), vec(0.2, 0.3), vec(0.1, 0.3)});
+    JointLimits limits;
+    limits.lower = vec(-1.0, -1.0);
+    limits.upper = vec(1.0, 0.6);  // the corner at 0.6 touches it
+    limits.maxVelocity = vec(0.8, 1.05);
+    TrajectorySmootherOptions options;
+    options.tubeRadius = 0.03;
+    const SmoothingResult r = TrajectorySmoother(limits, alwaysValid, {}, options).smooth(original);
+    ASSERT_TRUE(r.smoothed) << static_cast<int>(r.status);
+    ASSERT_EQ(r.gridIntervals, 12u);
+    const double h = 0.1;
+    const Eigen::Index m = 11;
+    bool boxActive = false;
+    bool stepActive = false;
+    for (Eigen::Index j = 0; j < 2; ++j)
+    {
+        Eigen::VectorXd lo(m), hi(m);
+        for (Eigen::Index k = 0; k < m; ++k)
+        {
+            const double x0 = at(original, h * static_cast<double>(k + 1))[j];
+            lo[k] = std::max(limits.lower[j], x0 - options.tubeRadius);
+            hi[k] = std::min(limits.upper[j], x0 + options.tubeRadius);
+        }
+        const double step = (1.0 - options.velocityMargin) * limits.maxVelocity[j] * h;
+        const Eigen::VectorXd ref =
+            denseReference(original.positions.front()[j], original.positions.back()[j], lo, hi, step);
+        for (Eigen::Index k = 0; k < m; ++k)
+        {
+            const double x = r.trajectory.positions[static_cast<std::size_t>(k + 1)][j];
+            EXPECT_NEAR(x, ref[k], 1e-6) << "joint " << j << " point " << k + 1;
+            boxActive = boxActive || std::min(ref[k] - lo[k], hi[k] - ref[k]) < 1e-7;
+            const double previous = k == 0 ? original.positions.front()[j] : ref[k - 1];
+            stepActive = stepActive || std::abs(ref[k] - previous) > step - 1e-7;
+        }
+    }
+    EXPECT_TRUE(boxActive);
+    EXPECT_TRUE(stepActive);
+    expectWithinLimits(r.trajectory, limits);
+}
+
+TEST(TrajectorySmoother, BandedQpIsNoWorseThanLbfgsAndConvergesInFewIterations)
+{
+    // 10 joints, 12 corners, ~20 s: the planner's kind of input. The QP is the exact optimum of
+    // the problem L-BFGS approximates with penalties, so it may not be (noticeably) worse.
+    const std::size_t dof = 10;
+    for (unsigned seed = 1; seed <= 3; ++seed)
+    {
+        const Trajectory original = randomCorners(dof, 12, 1.0, seed);
+        TrajectorySmootherOptions options;
+        options.maxEvaluations = 400;
+        const SmoothingResult qp = TrajectorySmoother(wideLimits(dof, 1.0), alwaysValid, {}, options).smooth(original);
+        options.method = SmoothingMethod::Lbfgs;
+        const SmoothingResult lbfgs =
+            TrajectorySmoother(wideLimits(dof, 1.0), alwaysValid, {}, options).smooth(original);
+        ASSERT_TRUE(qp.smoothed) << "seed " << seed;
+        ASSERT_TRUE(lbfgs.smoothed) << "seed " << seed;
+        EXPECT_EQ(qp.costBefore, lbfgs.costBefore);
+        EXPECT_LE(qp.costAfter, lbfgs.costAfter * (1.0 + 1e-6)) << "seed " << seed;
+        // Interior-point iterations summed over the joints: a handful each.
+        EXPECT_GT(qp.objectiveEvaluations, 0);
+        EXPECT_LE(qp.objectiveEvaluations, 40 * static_cast<int>(dof)) << "seed " << seed;
+        expectWithinLimits(qp.trajectory, wideLimits(dof, 1.0));
+        expectSameEndpoints(qp.trajectory, original);
+        for (std::size_t k = 0; k < qp.trajectory.times.size(); ++k)
+        {
+            const Eigen::VectorXd d = qp.trajectory.positions[k] - at(original, qp.trajectory.times[k]);
+            EXPECT_LE(d.cwiseAbs().maxCoeff(), options.tubeRadius) << "point " << k;
+        }
+    }
+}
+
+TEST(TrajectorySmoother, BandedQpOnTheLongestGridKeepsTheLimitsAndIsDeterministic)
+{
+    // 2000 intervals (the cap), limits binding: the banded solves stay accurate at the
+    // conditioning of the longest grids (~N^4).
+    const std::size_t dof = 3;
+    const Trajectory original = randomCorners(dof, 140, 0.5, 7);
+    ASSERT_GT(original.times.back(), 200.0);
+    JointLimits limits = wideLimits(dof, 0.5);
+    const SmoothingResult a = TrajectorySmoother(limits, alwaysValid).smooth(original);
+    const SmoothingResult b = TrajectorySmoother(limits, alwaysValid).smooth(original);
+    ASSERT_TRUE(a.smoothed);
+    EXPECT_EQ(a.gridIntervals, 2000u);
+    EXPECT_LT(a.costAfter, 0.2 * a.costBefore);
+    expectWithinLimits(a.trajectory, limits);
+    expectIdentical(a.trajectory, b.trajectory);
+    EXPECT_EQ(a.objectiveEvaluations, b.objectiveEvaluations);
+    // Some step at the limit (tightened by the margin): the velocity limits are really active.
+    double fastest = 0.0;
+    for (std::size_t k = 1; k < a.trajectory.times.size(); ++k)
+    {
+        const double dt = a.trajectory.times[k] - a.trajectory.times[k - 1];
+        fastest = std::max(fastest, (a.trajectory.positions[k] - a.trajectory.positions[k - 1]).cwiseAbs().maxCoeff() / dt);
+    }
+    EXPECT_GT(fastest, 0.5 * (1.0 - 2e-3));
+    EXPECT_LE(fastest, 0.5);
 }

@@ -458,7 +458,8 @@ namespace stamp::tamp
             two neighbouring variables. Stops when the residuals and the duality gap are small
             relative to the original's objective and gradient, or after maxIterations. Returns
             the iterations run. The result may be outside the constraints by rounding: see
-            makeFeasible(). */
+            makeFeasible(). Returns finite values (the last finite iterate if rounding breaks the
+            method down). */
         int solveJointProgram(const JointProgram &program, std::vector<double> &x, int maxIterations)
         {
             const std::size_t m = x.size();
@@ -554,6 +555,7 @@ namespace stamp::tamp
                 return alpha;
             };
 
+            std::vector<double> lastGood = x;
             int iterations = 0;
             while (iterations < maxIterations)
             {
@@ -581,6 +583,14 @@ namespace stamp::tamp
                 {
                     break;
                 }
+                if (!std::isfinite(rdMax + rpMax + gap) || !(gap > 0.0))
+                {
+                    // Lost to rounding (a feasible set without interior, e.g. a joint at its speed
+                    // limit all the way): keep the last finite iterate.
+                    x = lastGood;
+                    break;
+                }
+                lastGood = x;
                 ++iterations;
                 const double mu = gap / static_cast<double>(p);
 
@@ -903,13 +913,15 @@ namespace stamp::tamp
         }
 
         /** SmoothingMethod::BandedQp for one attempt: each joint's JointProgram in the box [lb, ub]
-            (the tube and the position bounds) with the tightened step of \a problem, solved from
-            the original \a x0 and moved onto its constraints exactly; a joint whose tightened
-            program is infeasible (the original at the untightened limit where the box leaves no
-            room) keeps the original. Writes the grid points to \a candidate; returns the
+            (the tube and the position bounds) with the tightened step of \a problem (or one
+            closer to the true limit where that is infeasible), solved from the original \a x0
+            and moved onto its constraints exactly; a joint with no feasible step below the true
+            limit keeps the original (which then fails the true limits: the original is over them
+            by rounding). Writes the grid points to \a candidate; returns the
             interior-point iterations over the joints. */
         int smoothJointwise(const Problem &problem, const std::vector<double> &x0, const std::vector<double> &lb,
-                            const std::vector<double> &ub, int maxIterations, std::vector<Eigen::VectorXd> &candidate)
+                            const std::vector<double> &ub, const Eigen::VectorXd &maxVelocity, double h,
+                            int maxIterations, std::vector<Eigen::VectorXd> &candidate)
         {
             const std::size_t dof = problem.dof;
             const std::size_t m = problem.intervals - 1;
@@ -929,7 +941,6 @@ namespace stamp::tamp
                 const auto jj = static_cast<Eigen::Index>(j);
                 program.first = problem.first[jj];
                 program.last = problem.last[jj];
-                program.step = problem.stepLimit[jj];
                 for (std::size_t i = 0; i < m; ++i)
                 {
                     original[i] = x0[i * dof + j];
@@ -937,17 +948,29 @@ namespace stamp::tamp
                     program.upper[i] = ub[i * dof + j];
                 }
                 x = original;
-                if (reachableIntervals(program, lo, hi))
+                // The tightened step first; where it leaves no feasible point (a joint moving at its
+                // limit nearly all the time, the tube too narrow to make up the margin), a step
+                // closer to the true limit, still below it by more than rounding.
+                const double trueStep = maxVelocity[jj] * h;
+                const double steps[] = {problem.stepLimit[jj], trueStep * (1.0 - 1e-6), trueStep * (1.0 - 1e-12)};
+                bool feasible = false;
+                for (const double step : steps)
+                {
+                    program.step = step;
+                    feasible = reachableIntervals(program, lo, hi);
+                    if (feasible)
+                    {
+                        break;
+                    }
+                }
+                if (feasible)
                 {
                     iterations += solveJointProgram(program, x, maxIterations);
-                    if (std::all_of(x.begin(), x.end(), [](double v) { return std::isfinite(v); }))
-                    {
-                        makeFeasible(program, lo, hi, x);
-                    }
-                    else
+                    if (!std::all_of(x.begin(), x.end(), [](double v) { return std::isfinite(v); }))
                     {
                         x = original;
                     }
+                    makeFeasible(program, lo, hi, x);
                 }
                 for (std::size_t i = 0; i < m; ++i)
                 {
@@ -1140,7 +1163,8 @@ namespace stamp::tamp
             }
             if (useQp)
             {
-                result.objectiveEvaluations += smoothJointwise(problem, x0, lb, ub, options_.maxEvaluations, candidate);
+                result.objectiveEvaluations += smoothJointwise(problem, x0, lb, ub, bounds.maxVelocity, h,
+                                                              options_.maxEvaluations, candidate);
             }
             else
             {

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <random>
 #include <stdexcept>
 #include <utility>
@@ -454,6 +455,9 @@ TEST(TrajectorySmoother, RejectsMalformedInput)
     TrajectorySmootherOptions options;
     options.tubeShrink = 1.0;
     EXPECT_THROW(TrajectorySmoother(limits2d(1.0), alwaysValid, {}, options), std::invalid_argument);
+    options = {};
+    options.shrinkWindow = -1.0;
+    EXPECT_THROW(TrajectorySmoother(limits2d(1.0), alwaysValid, {}, options), std::invalid_argument);
 
     const TrajectorySmoother smoother(limits2d(1.0), alwaysValid);
     Trajectory sizes = zigZag();
@@ -568,4 +572,34 @@ TEST(TrajectorySmoother, BandedQpOnTheLongestGridKeepsTheLimitsAndIsDeterministi
     }
     EXPECT_GT(fastest, 0.5 * (1.0 - 2e-3));
     EXPECT_LE(fastest, 0.5);
+}
+
+TEST(TrajectorySmoother, TheTubeShrinksOnlyNearTheRejectedSamples)
+{
+    // Around the first corner (t = 2 s) only configurations within 0.01 of the original are
+    // valid; the corners at 4 s and 6 s are free. After the first attempt fails, the tube shrinks
+    // near t = 2 s only, so those corners keep their full smoothing: far lower cost than when the
+    // whole tube shrinks (shrinkWindow = inf).
+    const Trajectory original = zigZag();
+    const StateValidityFn nearFirstCorner = [original](const Eigen::VectorXd &q, double t) {
+        return std::abs(t - 2.0) > 0.6 || (q - at(original, t)).cwiseAbs().maxCoeff() <= 0.01;
+    };
+    TrajectorySmootherOptions options;
+    options.maxAttempts = 2;
+    options.tubeShrink = 0.05;
+    const SmoothingResult local = TrajectorySmoother(limits2d(0.8), nearFirstCorner, {}, options).smooth(original);
+    options.shrinkWindow = std::numeric_limits<double>::infinity();
+    const SmoothingResult global = TrajectorySmoother(limits2d(0.8), nearFirstCorner, {}, options).smooth(original);
+    for (const SmoothingResult *r : {&local, &global})
+    {
+        ASSERT_TRUE(r->smoothed) << static_cast<int>(r->status);
+        EXPECT_EQ(r->attempts, 2);
+        EXPECT_EQ(r->validationFailures, 1);
+        EXPECT_NEAR(r->tubeRadius, options.tubeRadius * options.tubeShrink, 1e-15);
+        EXPECT_LT(firstInvalidTime(r->trajectory, nearFirstCorner, 1e-3), 0.0);
+    }
+    EXPECT_LT(local.costAfter, 0.7 * global.costAfter) << local.costAfter << " vs " << global.costAfter;
+    // The corner at 4 s is cut down to the full tube's boundary only with the local shrink.
+    EXPECT_GT((at(local.trajectory, 4.0) - at(original, 4.0)).cwiseAbs().maxCoeff(), 0.9 * options.tubeRadius);
+    EXPECT_LT((at(global.trajectory, 4.0) - at(original, 4.0)).cwiseAbs().maxCoeff(), 0.1 * options.tubeRadius);
 }

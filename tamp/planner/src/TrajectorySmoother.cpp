@@ -696,6 +696,10 @@ namespace stamp::tamp
             {
                 fail("minImprovement must be in [0, 1)");
             }
+            if (!(options.shrinkWindow >= 0.0))
+            {
+                fail("shrinkWindow must be >= 0 (+inf allowed)");
+            }
         }
 
         double limitOr(const Eigen::VectorXd &v, std::size_t j, double fallback)
@@ -996,12 +1000,15 @@ namespace stamp::tamp
 
         /** Dense validation of the linear interpolation between grid points with the state check,
             every \a resolution seconds; the endpoints are the original's and are not re-checked.
-            \a q is the scratch the checked configurations are written to. */
+            \a q is the scratch the checked configurations are written to. Without \a failures it
+            stops at the first invalid sample; with them it goes on to the next grid interval and
+            records the time of each interval's first invalid sample (where to shrink the tube). */
         bool validatesDensely(const std::vector<double> &times, const std::vector<Eigen::VectorXd> &candidate,
-                              const StateValidityFn &isValid, double resolution, Eigen::VectorXd &q, int &stateChecks)
+                              const StateValidityFn &isValid, double resolution, Eigen::VectorXd &q, int &stateChecks,
+                              std::vector<double> *failures)
         {
-            bool ok = true;
-            for (std::size_t k = 0; k + 1 < times.size() && ok; ++k)
+            bool all = true;
+            for (std::size_t k = 0; k + 1 < times.size() && (all || failures != nullptr); ++k)
             {
                 const double t0 = times[k];
                 const double t1 = times[k + 1];
@@ -1009,15 +1016,58 @@ namespace stamp::tamp
                 const int count = static_cast<int>(steps);
                 // Samples i / count of the interval, i < count: its end is the next interval's
                 // first sample (or the fixed end point).
+                bool ok = true;
                 for (int i = (k == 0 ? 1 : 0); i < count && ok; ++i)
                 {
                     const double s = static_cast<double>(i) / steps;
+                    const double t = t0 + s * (t1 - t0);
                     q = (1.0 - s) * candidate[k] + s * candidate[k + 1];
                     ++stateChecks;
-                    ok = isValid(q, t0 + s * (t1 - t0));
+                    ok = isValid(q, t);
+                    if (!ok && failures != nullptr)
+                    {
+                        failures->push_back(t);
+                    }
+                }
+                all = all && ok;
+            }
+            return all;
+        }
+
+        /** After a failed attempt: the tube radii of the grid points within \a window seconds of
+            a failure time shrink by \a shrink (all of them without failure times: a velocity
+            limit failed, or the window is infinite). */
+        void shrinkTube(const std::vector<double> &times, const std::vector<double> &failures, double window,
+                        double shrink, std::vector<double> &radii)
+        {
+            const std::size_t intervals = times.size() - 1;
+            if (failures.empty() || !std::isfinite(window))
+            {
+                for (double &r : radii)
+                {
+                    r *= shrink;
+                }
+                return;
+            }
+            std::vector<char> near(intervals + 1, 0);
+            const double start = times.front();
+            const double h = (times.back() - start) / static_cast<double>(intervals);
+            for (const double f : failures)
+            {
+                const double first = std::max(0.0, std::ceil((f - window - start) / h - 1e-9));
+                const double last = std::min(static_cast<double>(intervals), std::floor((f + window - start) / h + 1e-9));
+                for (auto k = static_cast<std::size_t>(first); static_cast<double>(k) <= last; ++k)
+                {
+                    near[k] = 1;
                 }
             }
-            return ok;
+            for (std::size_t k = 0; k <= intervals; ++k)
+            {
+                if (near[k] != 0)
+                {
+                    radii[k] *= shrink;
+                }
+            }
         }
     }  // namespace
 
@@ -1149,15 +1199,18 @@ namespace stamp::tamp
         std::vector<double> ub(n);
         std::vector<Eigen::VectorXd> candidate(intervals + 1);
         const bool useQp = options_.method == SmoothingMethod::BandedQp && !clearance_;
-        double radius = options_.tubeRadius;
+        // Tube radius per grid point: shrinks where validation failed (Options::shrinkWindow).
+        std::vector<double> radii(intervals + 1, options_.tubeRadius);
+        std::vector<double> failures;
         SmoothingStatus failure = SmoothingStatus::NoImprovement;
-        for (int attempt = 0; attempt < options_.maxAttempts; ++attempt, radius *= options_.tubeShrink)
+        for (int attempt = 0; attempt < options_.maxAttempts; ++attempt)
         {
             ++result.attempts;
             // Tube around the original at the same time, intersected with the joint bounds.
             for (std::size_t i = 0; i < n; ++i)
             {
                 const auto jj = static_cast<Eigen::Index>(i % dof);
+                const double radius = radii[i / dof + 1];
                 lb[i] = std::max(bounds.lower[jj], x0[i] - radius);
                 ub[i] = std::min(bounds.upper[jj], x0[i] + radius);
             }
@@ -1178,12 +1231,17 @@ namespace stamp::tamp
                 failure = SmoothingStatus::NoImprovement;
                 break;
             }
+            // Where the state check fails matters only if another attempt follows and the tube
+            // shrinks locally.
+            const bool locate = attempt + 1 < options_.maxAttempts && std::isfinite(options_.shrinkWindow);
+            failures.clear();
             if (!respectsVelocityLimits(problem.times, candidate, bounds.maxVelocity) ||
                 !validatesDensely(problem.times, candidate, isValid_, options_.validationResolution, problem.q,
-                                  result.stateChecks))
+                                  result.stateChecks, locate ? &failures : nullptr))
             {
                 ++result.validationFailures;
                 failure = SmoothingStatus::ValidationFailed;
+                shrinkTube(problem.times, failures, options_.shrinkWindow, options_.tubeShrink, radii);
                 continue;
             }
 
@@ -1192,7 +1250,7 @@ namespace stamp::tamp
             result.smoothed = true;
             result.status = SmoothingStatus::Smoothed;
             result.costAfter = cost;
-            result.tubeRadius = radius;
+            result.tubeRadius = *std::min_element(radii.begin() + 1, radii.end() - 1);
             break;
         }
         result.objectiveEvaluations += problem.evaluations;

@@ -67,8 +67,16 @@ namespace stamp::tamp
             per joint) of the original trajectory at the same time, so it stays near the
             collision-free original (> 0). */
         double tubeRadius{0.1};
-        /** After a failed validation the tube radius is multiplied by this ((0, 1)). */
-        double tubeShrink{0.5};
+        /** After a failed validation the tube radius near the rejected samples (shrinkWindow) is
+            multiplied by this ((0, 1)). Small: near a collision only the original is known to be
+            valid (2026-12-24, wall m = 10 seed 1: 0.05 smoothed 78 % of the segments, 0.5 with
+            the whole tube shrinking 21 %). */
+        double tubeShrink{0.05};
+        /** Where the tube shrinks after a failed validation: at the grid points within this time
+            (s, >= 0) of a sample the state check rejected, so that corners far from the collision
+            keep their full smoothing; +inf shrinks it everywhere (the behaviour up to 7fe2156).
+            A failure of the velocity limits shrinks it everywhere. */
+        double shrinkWindow{1.0};
         /** Optimizations tried (tube radius r, r * shrink, ...) before the original is returned
             unchanged (>= 1). */
         int maxAttempts{4};
@@ -123,7 +131,7 @@ namespace stamp::tamp
         int clearanceEvaluations{0};   ///< calls of the clearance function
         int stateChecks{0};            ///< calls of the state check (dense validation)
         int validationFailures{0};     ///< attempts rejected by the state check or the limits
-        double tubeRadius{0.0};        ///< tube radius of the accepted attempt (0 if none)
+        double tubeRadius{0.0};        ///< smallest tube radius of the accepted attempt (0 if none)
     };
 
     /** \brief Summed squared acceleration of a trajectory re-sampled (linear interpolation) on a
@@ -140,8 +148,9 @@ namespace stamp::tamp
         L-BFGS with penalties when there is a clearance term), move the result onto the exact
         constraints if rounding left it outside, then require the true limits exactly and validate
         the linearly interpolated result with the state check every validationResolution seconds
-        (the fixed endpoints are the original's and are not re-checked). On failure the tube shrinks and the optimization restarts from
-        the original; after maxAttempts the original is returned unchanged. Deterministic. */
+        (the fixed endpoints are the original's and are not re-checked). On failure the tube
+        shrinks near the rejected samples (shrinkWindow) and the optimization restarts from the
+        original; after maxAttempts the original is returned unchanged. Deterministic. */
     class TrajectorySmoother
     {
     public:

@@ -244,6 +244,7 @@ int main(int argc, char **argv)
     if (!csv.empty())
     {
         out.open(csv);
+        out.precision(17);
         out << "case,dof,intervals,method,status,cost_before,cost_after,cpu_s,evaluations\n";
     }
     const auto alwaysValid = [](const Eigen::VectorXd &, double) { return true; };

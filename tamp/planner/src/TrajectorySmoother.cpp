@@ -451,204 +451,260 @@ namespace stamp::tamp
             }
         }
 
-        /** Solves one JointProgram from the original values x (in: x0, out: the solution) by a
-            primal-dual interior-point method with Mehrotra's predictor-corrector (Nocedal &
-            Wright, Numerical Optimization, Alg. 16.4 for QPs): the Newton system reduces to
-            (H + G^T Z S^-1 G) dx = r, pentadiagonal because every constraint row couples at most
-            two neighbouring variables. Stops when the residuals and the duality gap are small
-            relative to the original's objective and gradient, or after maxIterations. Returns
-            the iterations run. The result may be outside the constraints by rounding: see
-            makeFeasible(). Returns finite values (the last finite iterate if rounding breaks the
-            method down). */
-        int solveJointProgram(const JointProgram &program, std::vector<double> &x, int maxIterations)
+        /** The original's objective 1/2 sum of squared second differences of JointProgram. */
+        double jointObjective(const JointProgram &program, const std::vector<double> &x)
         {
             const std::size_t m = x.size();
-            Pentadiagonal hessian;
-            std::vector<double> linear;
-            objectiveTerms(program, hessian, linear);
-            const ConstraintRows rows = constraintRows(program);
-            const std::size_t p = rows.size();
-
-            std::vector<double> hx(m);
-            hessian.multiply(x, hx);
-            double objective0 = 0.0;  // up to the constant: sign-free scale from the gradient below
-            double gradient0 = 0.0;
-            for (std::size_t i = 0; i < m; ++i)
+            double objective = 0.0;
+            double prev2 = program.first;
+            double prev1 = m > 0 ? x[0] : program.last;
+            for (std::size_t k = 1; k <= m; ++k)
             {
-                gradient0 = std::max(gradient0, std::abs(hx[i] + linear[i]));
+                const double next = k < m ? x[k] : program.last;
+                const double a = next - 2.0 * prev1 + prev2;
+                objective += 0.5 * a * a;
+                prev2 = prev1;
+                prev1 = next;
             }
+            return objective;
+        }
+
+        /** Primal-dual interior-point method with Mehrotra's predictor-corrector for one
+            JointProgram (Nocedal & Wright, Numerical Optimization, 2nd ed., Alg. 16.4 for QPs):
+            minimize 1/2 x^T H x + c^T x subject to G x + s = rhs, s >= 0, with duals z >= 0. The
+            Newton system reduces to (H + G^T Z S^-1 G) dx = r, pentadiagonal because every
+            constraint row couples at most two neighbouring variables: O(N) per iteration. */
+        class InteriorPoint
+        {
+        public:
+            InteriorPoint(const JointProgram &program, std::vector<double> &x)
+              : rows_(constraintRows(program)), x_(x), m_(x.size()), p_(rows_.size())
             {
-                // The original's objective 1/2 sum of squared second differences, exactly.
-                double prev2 = program.first;
-                double prev1 = m > 0 ? x[0] : program.last;
-                for (std::size_t k = 1; k <= m; ++k)
+                objectiveTerms(program, hessian_, linear_);
+                for (std::vector<double> *v : {&rd_, &dx_, &dxa_})
                 {
-                    const double next = k < m ? x[k] : program.last;
-                    const double a = next - 2.0 * prev1 + prev2;
-                    objective0 += 0.5 * a * a;
-                    prev2 = prev1;
-                    prev1 = next;
+                    v->resize(m_);
                 }
-            }
-            if (!(objective0 > 0.0) || !(gradient0 > 0.0))
-            {
-                return 0;  // already straight: the unconstrained and so the constrained optimum
-            }
-            double rhsScale = 1.0;
-            for (std::size_t r = 0; r < p; ++r)
-            {
-                rhsScale = std::max(rhsScale, std::abs(rows.rhs[r]));
-            }
-            const double primalTol = 1e-10 * rhsScale;
-            const double dualTol = 1e-9 * gradient0;
-            const double gapTol = 1e-9 * objective0;
-
-            // Start: slacks from the original (floored: the original may touch a bound or move at
-            // the untightened limit), duals with s_i z_i equal, their sum the original's objective.
-            std::vector<double> s(p), z(p);
-            double slackFloor = kInf;
-            for (std::size_t i = 0; i < m; ++i)
-            {
-                slackFloor = std::min(slackFloor, program.upper[i] - program.lower[i]);
-            }
-            slackFloor = 1e-2 * slackFloor;
-            const double mu0 = objective0 / static_cast<double>(p);
-            for (std::size_t r = 0; r < p; ++r)
-            {
-                s[r] = std::max(rows.rhs[r] - rows.row(r, x), slackFloor);
-                z[r] = mu0 / s[r];
+                for (std::vector<double> *v : {&s_, &z_, &rp_, &rc_, &t_, &ds_, &dz_, &dsa_, &dza_})
+                {
+                    v->resize(p_);
+                }
             }
 
-            std::vector<double> rd(m), rp(p), rc(p), t(p), dx(m), ds(p), dz(p), dxa(m), dsa(p), dza(p), rhs(m);
-            Pentadiagonal normal;
-            // Newton direction for complementarity residual rc (rd, rp current).
-            auto direction = [&](std::vector<double> &ddx, std::vector<double> &dds, std::vector<double> &ddz) {
-                for (std::size_t r = 0; r < p; ++r)
+            /** Runs from x (the original) until the residuals and the duality gap are small
+                relative to the original's objective and gradient, or maxIterations. Returns the
+                iterations run; x is then the last finite iterate, which may be outside the
+                constraints by rounding (see makeFeasible()). */
+            int solve(const JointProgram &program, int maxIterations)
+            {
+                const double objective0 = jointObjective(program, x_);
+                residuals();
+                double gradient0 = 0.0;  // |H x0 + c|, the duals being zero here
+                for (std::size_t i = 0; i < m_; ++i)
                 {
-                    t[r] = (rc[r] - z[r] * rp[r]) / s[r];
+                    gradient0 = std::max(gradient0, std::abs(rd_[i]));
                 }
-                for (std::size_t i = 0; i < m; ++i)
+                if (!(objective0 > 0.0) || !(gradient0 > 0.0))
                 {
-                    ddx[i] = -rd[i];
+                    return 0;  // already straight: the unconstrained and so the constrained optimum
                 }
-                rows.addTransposed(t, ddx);
-                normal.solve(ddx);
-                for (std::size_t r = 0; r < p; ++r)
+                double rhsScale = 1.0;
+                for (std::size_t r = 0; r < p_; ++r)
                 {
-                    dds[r] = -rp[r] - rows.row(r, ddx);
-                    ddz[r] = (-rc[r] - z[r] * dds[r]) / s[r];
+                    rhsScale = std::max(rhsScale, std::abs(rows_.rhs[r]));
                 }
-            };
-            auto maxStep = [&](const std::vector<double> &dds, const std::vector<double> &ddz) {
-                double alpha = 1.0;
-                for (std::size_t r = 0; r < p; ++r)
+                const double primalTol = 1e-10 * rhsScale;
+                const double dualTol = 1e-9 * gradient0;
+                const double gapTol = 1e-9 * objective0;
+                start(program, objective0);
+
+                std::vector<double> lastGood = x_;
+                int iterations = 0;
+                while (iterations < maxIterations)
                 {
-                    if (dds[r] < 0.0)
+                    const Residual res = residuals();
+                    if (res.dual <= dualTol && res.primal <= primalTol && res.gap <= gapTol)
                     {
-                        alpha = std::min(alpha, -s[r] / dds[r]);
+                        break;
                     }
-                    if (ddz[r] < 0.0)
+                    if (!std::isfinite(res.dual + res.primal + res.gap) || !(res.gap > 0.0))
                     {
-                        alpha = std::min(alpha, -z[r] / ddz[r]);
+                        // Lost to rounding (a feasible set without interior, e.g. a joint at its
+                        // speed limit all the way): keep the last finite iterate.
+                        x_ = lastGood;
+                        break;
+                    }
+                    lastGood = x_;
+                    ++iterations;
+                    if (!step(res.gap))
+                    {
+                        break;
                     }
                 }
-                return alpha;
+                return iterations;
+            }
+
+        private:
+            struct Residual
+            {
+                double dual{0.0}, primal{0.0}, gap{0.0};  // max |rd|, max |rp|, s^T z
             };
 
-            std::vector<double> lastGood = x;
-            int iterations = 0;
-            while (iterations < maxIterations)
+            /** Slacks from the original (floored: the original may touch a bound or move at the
+                untightened limit), duals with s_i z_i equal, their sum the original's objective. */
+            void start(const JointProgram &program, double objective0)
             {
-                // Residuals: rd = H x + c + G^T z, rp = G x + s - rhs, gap s^T z.
-                hessian.multiply(x, rd);
-                for (std::size_t i = 0; i < m; ++i)
+                double slackFloor = kInf;
+                for (std::size_t i = 0; i < m_; ++i)
                 {
-                    rd[i] += linear[i];
+                    slackFloor = std::min(slackFloor, program.upper[i] - program.lower[i]);
                 }
-                rows.addTransposed(z, rd);
-                double rdMax = 0.0;
-                double rpMax = 0.0;
-                double gap = 0.0;
-                for (std::size_t i = 0; i < m; ++i)
+                slackFloor = 1e-2 * slackFloor;
+                const double mu0 = objective0 / static_cast<double>(p_);
+                for (std::size_t r = 0; r < p_; ++r)
                 {
-                    rdMax = std::max(rdMax, std::abs(rd[i]));
+                    s_[r] = std::max(rows_.rhs[r] - rows_.row(r, x_), slackFloor);
+                    z_[r] = mu0 / s_[r];
                 }
-                for (std::size_t r = 0; r < p; ++r)
-                {
-                    rp[r] = rows.row(r, x) + s[r] - rows.rhs[r];
-                    rpMax = std::max(rpMax, std::abs(rp[r]));
-                    gap += s[r] * z[r];
-                }
-                if (rdMax <= dualTol && rpMax <= primalTol && gap <= gapTol)
-                {
-                    break;
-                }
-                if (!std::isfinite(rdMax + rpMax + gap) || !(gap > 0.0))
-                {
-                    // Lost to rounding (a feasible set without interior, e.g. a joint at its speed
-                    // limit all the way): keep the last finite iterate.
-                    x = lastGood;
-                    break;
-                }
-                lastGood = x;
-                ++iterations;
-                const double mu = gap / static_cast<double>(p);
+            }
 
+            /** rd = H x + c + G^T z, rp = G x + s - rhs and the gap s^T z. */
+            Residual residuals()
+            {
+                hessian_.multiply(x_, rd_);
+                for (std::size_t i = 0; i < m_; ++i)
+                {
+                    rd_[i] += linear_[i];
+                }
+                rows_.addTransposed(z_, rd_);
+                Residual res;
+                for (std::size_t i = 0; i < m_; ++i)
+                {
+                    res.dual = std::max(res.dual, std::abs(rd_[i]));
+                }
+                for (std::size_t r = 0; r < p_; ++r)
+                {
+                    rp_[r] = rows_.row(r, x_) + s_[r] - rows_.rhs[r];
+                    res.primal = std::max(res.primal, std::abs(rp_[r]));
+                    res.gap += s_[r] * z_[r];
+                }
+                return res;
+            }
+
+            /** One predictor-corrector step; false if the normal matrix or the step length is
+                lost to rounding (x unchanged then). */
+            bool step(double gap)
+            {
+                const double mu = gap / static_cast<double>(p_);
                 // Normal matrix H + G^T (Z / S) G.
-                normal.d0 = hessian.d0;
-                normal.d1 = hessian.d1;
-                normal.d2 = hessian.d2;
-                for (std::size_t r = 0; r < p; ++r)
+                normal_.d0 = hessian_.d0;
+                normal_.d1 = hessian_.d1;
+                normal_.d2 = hessian_.d2;
+                for (std::size_t r = 0; r < p_; ++r)
                 {
-                    const double w = z[r] / s[r];
-                    const auto a = static_cast<std::size_t>(rows.i0[r]);
-                    normal.d0[a] += w * rows.c0[r] * rows.c0[r];
-                    if (rows.i1[r] >= 0)
+                    const double w = z_[r] / s_[r];
+                    const auto a = static_cast<std::size_t>(rows_.i0[r]);
+                    normal_.d0[a] += w * rows_.c0[r] * rows_.c0[r];
+                    if (rows_.i1[r] >= 0)
                     {
-                        normal.d0[a + 1] += w * rows.c1[r] * rows.c1[r];
-                        normal.d1[a] += w * rows.c0[r] * rows.c1[r];
+                        normal_.d0[a + 1] += w * rows_.c1[r] * rows_.c1[r];
+                        normal_.d1[a] += w * rows_.c0[r] * rows_.c1[r];
                     }
                 }
-                if (!normal.factor())
+                if (!normal_.factor())
                 {
-                    break;
+                    return false;
                 }
-
-                // Predictor (affine scaling), then the centred corrector.
-                for (std::size_t r = 0; r < p; ++r)
+                // Predictor (affine scaling), then the centred corrector (sigma = (mu_aff/mu)^3).
+                for (std::size_t r = 0; r < p_; ++r)
                 {
-                    rc[r] = s[r] * z[r];
+                    rc_[r] = s_[r] * z_[r];
                 }
-                direction(dxa, dsa, dza);
-                const double alphaAffine = maxStep(dsa, dza);
+                direction(dxa_, dsa_, dza_);
+                const double alphaAffine = maxStep(dsa_, dza_);
                 double gapAffine = 0.0;
-                for (std::size_t r = 0; r < p; ++r)
+                for (std::size_t r = 0; r < p_; ++r)
                 {
-                    gapAffine += (s[r] + alphaAffine * dsa[r]) * (z[r] + alphaAffine * dza[r]);
+                    gapAffine += (s_[r] + alphaAffine * dsa_[r]) * (z_[r] + alphaAffine * dza_[r]);
                 }
                 const double ratio = gapAffine / gap;
                 const double sigma = ratio * ratio * ratio;
-                for (std::size_t r = 0; r < p; ++r)
+                for (std::size_t r = 0; r < p_; ++r)
                 {
-                    rc[r] = s[r] * z[r] + dsa[r] * dza[r] - sigma * mu;
+                    rc_[r] = s_[r] * z_[r] + dsa_[r] * dza_[r] - sigma * mu;
                 }
-                direction(dx, ds, dz);
-                const double alpha = std::min(1.0, 0.995 * maxStep(ds, dz));
+                direction(dx_, ds_, dz_);
+                const double alpha = std::min(1.0, 0.995 * maxStep(ds_, dz_));
                 if (!std::isfinite(alpha) || !(alpha > 0.0))
                 {
-                    break;
+                    return false;
                 }
-                for (std::size_t i = 0; i < m; ++i)
+                for (std::size_t i = 0; i < m_; ++i)
                 {
-                    x[i] += alpha * dx[i];
+                    x_[i] += alpha * dx_[i];
                 }
-                for (std::size_t r = 0; r < p; ++r)
+                for (std::size_t r = 0; r < p_; ++r)
                 {
-                    s[r] += alpha * ds[r];
-                    z[r] += alpha * dz[r];
+                    s_[r] += alpha * ds_[r];
+                    z_[r] += alpha * dz_[r];
+                }
+                return true;
+            }
+
+            /** Newton direction for the complementarity residual rc (rd, rp current, the normal
+                matrix factored): dx from the normal equations, then ds and dz. */
+            void direction(std::vector<double> &dx, std::vector<double> &ds, std::vector<double> &dz)
+            {
+                for (std::size_t r = 0; r < p_; ++r)
+                {
+                    t_[r] = (rc_[r] - z_[r] * rp_[r]) / s_[r];
+                }
+                for (std::size_t i = 0; i < m_; ++i)
+                {
+                    dx[i] = -rd_[i];
+                }
+                rows_.addTransposed(t_, dx);
+                normal_.solve(dx);
+                for (std::size_t r = 0; r < p_; ++r)
+                {
+                    ds[r] = -rp_[r] - rows_.row(r, dx);
+                    dz[r] = (-rc_[r] - z_[r] * ds[r]) / s_[r];
                 }
             }
-            return iterations;
+
+            /** Largest step in (0, 1] keeping s and z nonnegative. */
+            double maxStep(const std::vector<double> &ds, const std::vector<double> &dz) const
+            {
+                double alpha = 1.0;
+                for (std::size_t r = 0; r < p_; ++r)
+                {
+                    if (ds[r] < 0.0)
+                    {
+                        alpha = std::min(alpha, -s_[r] / ds[r]);
+                    }
+                    if (dz[r] < 0.0)
+                    {
+                        alpha = std::min(alpha, -z_[r] / dz[r]);
+                    }
+                }
+                return alpha;
+            }
+
+            const ConstraintRows rows_;
+            std::vector<double> &x_;
+            const std::size_t m_;  // variables
+            const std::size_t p_;  // constraint rows
+            Pentadiagonal hessian_, normal_;
+            std::vector<double> linear_;
+            std::vector<double> s_, z_, rd_, rp_, rc_, t_, dx_, ds_, dz_, dxa_, dsa_, dza_;
+        };
+
+        /** Solves one JointProgram from the original values x (in: x0, out: the solution, finite;
+            see InteriorPoint). Returns the iterations run. */
+        int solveJointProgram(const JointProgram &program, std::vector<double> &x, int maxIterations)
+        {
+            InteriorPoint solver(program, x);
+            return solver.solve(program, maxIterations);
         }
 
         void checkOptions(const TrajectorySmootherOptions &options)

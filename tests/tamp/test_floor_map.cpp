@@ -276,7 +276,9 @@ namespace stamp::tamp::detail
             EXPECT_TRUE(parkingAllowed(spots[k], rules)) << k;
             EXPECT_LE((spots[k] - from).norm(), 3.0 + 1e-12) << k;
             if (k > 0)
+            {
                 EXPECT_LE((spots[k - 1] - from).norm(), (spots[k] - from).norm() + 1e-12) << k;
+            }
         }
         // The nearest lies straight out from the goals, on the grid, just past 1.5 m.
         EXPECT_NEAR(spots.front().x(), 0.2, 1e-9);

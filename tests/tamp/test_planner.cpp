@@ -203,6 +203,50 @@ TEST(Planner, RobotsWaitForTheirNextTaskOffTheGoalsStillToBeLaid)
     EXPECT_GT(waits, 0) << "no robot waited away from its start: the test checks nothing";
 }
 
+TEST(Planner, ALoneRobotBacksOffWithoutTheParkingDetour)
+{
+    // The parking rules keep robots off the goals still to be laid for the others' sake; a lone
+    // robot blocks nobody, so it backs off by parking.leaveDistance beside the wall and goes on to
+    // its next pick from there (with the rules: wall m = 1 seed 1, 227.1 -> 295.1 s). The wall's
+    // first eight bricks: some of its waits are where the rules would not let a robot among
+    // others wait.
+    const PlannerOptions defaults;
+    const double radius = defaults.parking.clearRadius;
+    PlannerOptions options;
+    options.seed = 1;
+    options.budgets.timeLimit = 240.0;
+    SceneOverrides overrides;
+    overrides.robots = 1;
+    overrides.parts = 8;
+    const Problem problem = loadSceneFile(resolveScenePath("wall"), overrides);
+    ASSERT_EQ(problem.robots.size(), 1u);
+    const PlanResult result = plan(problem, options);
+    printMetrics("wall8 x1 parking", result);
+    ASSERT_TRUE(result.solved()) << describe(result);
+    EXPECT_TRUE(result.validation.ok) << result.validation.summary();
+    const std::vector<std::size_t> &order = result.plan.placementOrder;
+    int nearLaterGoal = 0;
+    for (const TaskRecord &task : result.plan.tasks)
+    {
+        if (task.kind != keyframes::TaskKind::Pick)
+            continue;
+        Eigen::VectorXd q;
+        scene::interpolate(result.plan.robotTrajectories[task.robot], task.start, q);
+        const auto first = std::find(order.begin(), order.end(), task.part);
+        ASSERT_NE(first, order.end());
+        for (auto later = first; later != order.end(); ++later)
+        {
+            const Eigen::Vector3d goal = problem.building.parts[*later].X_world_goal.translation();
+            if (std::hypot(q[0] - goal.x(), q[1] - goal.y()) < radius - 1e-6)
+            {
+                ++nearLaterGoal;
+                break;
+            }
+        }
+    }
+    EXPECT_GT(nearLaterGoal, 0) << "the lone robot always waited parked away from the wall";
+}
+
 TEST(Planner, ALaidPartThatShutsANeighboursGoalIsRejectedAtOnce)
 {
     // Two bricks whose goals overlap by 3 mm (more than the contact tolerance): whichever is laid

@@ -1263,8 +1263,12 @@ namespace stamp::tamp
                 qBack = model.clampToLimits(qBack);
                 // Backing off away from a part placed from inside an enclosure (the well's ring)
                 // leads further in; that spot is no place to stay.
+                // A lone robot is in nobody's way: the parking rules (kept for the others' goals
+                // and paths) would only send it on a detour before its next pick (wall m = 1 seed 1:
+                // 227.1 -> 295.1 s makespan with them).
                 const detail::ParkingRules rules = parkingRules(r);
-                if (detail::parkingAllowed(basePosition(r, qBack).head<2>(), rules) && canDriveHomeFrom(r, qBack) &&
+                const bool alone = problem.robots.size() == 1;
+                if ((alone || detail::parkingAllowed(basePosition(r, qBack).head<2>(), rules)) && canDriveHomeFrom(r, qBack) &&
                     !scene->robotInCollisionAt(r, qBack, 0.0, options.search.clearance) &&
                     segments->restsClear(r, qBack))
                     candidates.push_back(qBack);

@@ -23,6 +23,8 @@
 #include <stamp/scene/RobotCollisionGroup.h>
 #include <stamp/tamp/Building.h>
 
+#include "BenchmarkStats.h"
+
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -125,22 +127,8 @@ namespace
         std::vector<double> times, cpuTimes, restarts, evaluations;
     };
 
-    double cpuNow()
-    {
-        timespec ts{};
-        clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-        return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-    }
-
-    double percentile(std::vector<double> v, double p)
-    {
-        if (v.empty())
-            return 0.0;
-        std::sort(v.begin(), v.end());
-        const std::size_t i =
-            std::min(v.size() - 1, static_cast<std::size_t>(p * static_cast<double>(v.size() - 1) + 0.5));
-        return v[i];
-    }
+    using stamp::benchmarks::processCpuSeconds;
+    using stamp::benchmarks::quantile;
 
     /** One robot (with optional bystander robots as obstacles) building one building. */
     struct Scenario
@@ -232,11 +220,11 @@ namespace
                 const Outcome out = isolated([&] {
                     Outcome o;
                     std::mt19937_64 rng(rngSeed);
-                    const double c0 = cpuNow();
+                    const double c0 = processCpuSeconds();
                     const auto t0 = std::chrono::steady_clock::now();
                     const auto kf = solver.solve(p, keyframes::SwitchTimes{{1.0, 2.0, 2.5}}, rng);
                     o.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-                    o.cpuSeconds = cpuNow() - c0;
+                    o.cpuSeconds = processCpuSeconds() - c0;
                     o.ok = kf.has_value();
                     o.restarts = solver.lastStats().restarts;
                     o.evaluations = solver.lastStats().evaluations;
@@ -326,8 +314,8 @@ int main(int argc, char **argv)
         const Result r = run(sc, keyframes::Options{}, seeds);
         std::printf("| %s | %d | %.0f %% | %d | %.1f | %.1f | %.1f | %.1f | %.0f | %.0f |\n", sc.label.c_str(),
                     r.attempts, 100.0 * r.successes / std::max(1, r.attempts), r.crashes,
-                    1e3 * percentile(r.times, 0.5), 1e3 * percentile(r.times, 0.9), 1e3 * percentile(r.cpuTimes, 0.5),
-                    1e3 * percentile(r.cpuTimes, 0.9), percentile(r.restarts, 0.5), percentile(r.evaluations, 0.5));
+                    1e3 * quantile(r.times, 0.5), 1e3 * quantile(r.times, 0.9), 1e3 * quantile(r.cpuTimes, 0.5),
+                    1e3 * quantile(r.cpuTimes, 0.9), quantile(r.restarts, 0.5), quantile(r.evaluations, 0.5));
         std::fflush(stdout);
     }
     return 0;

@@ -13,6 +13,8 @@
 // 0.9 of the velocity limit, one in four a wait) and the planner's smoothing options.
 #include <stamp/tamp/TrajectorySmoother.h>
 
+#include "BenchmarkStats.h"
+
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -149,23 +151,8 @@ namespace
         return cases;
     }
 
-    double cpuSeconds()
-    {
-        timespec now{};
-        clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
-        return static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
-    }
-
-    double quantile(std::vector<double> v, double q)
-    {
-        if (v.empty())
-        {
-            return 0.0;
-        }
-        std::sort(v.begin(), v.end());
-        const auto i = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5);
-        return v[std::min(i, v.size() - 1)];
-    }
+    using stamp::benchmarks::quantile;
+    using stamp::benchmarks::threadCpuSeconds;
 
     const char *statusName(SmoothingStatus s)
     {
@@ -259,9 +246,9 @@ int main(int argc, char **argv)
                 TrajectorySmootherOptions options = cases[c].options;
                 options.method = methods[m];
                 const TrajectorySmoother smoother(cases[c].limits, alwaysValid, {}, options);
-                const double t0 = cpuSeconds();
+                const double t0 = threadCpuSeconds();
                 results[m] = smoother.smooth(cases[c].trajectory);
-                cpu[m] = std::min(cpu[m], cpuSeconds() - t0);
+                cpu[m] = std::min(cpu[m], threadCpuSeconds() - t0);
             }
         }
         for (int m = 0; m < 2; ++m)

@@ -257,8 +257,11 @@ namespace
         // are found by their column names, so both layouts read with the same code.
         const bool orderFreeOnly = line == kCsvHeaderOrderFree;
         const std::vector<std::string> columns = csvFields(line);
-        const auto column = [&columns](const std::string &name) {
-            return static_cast<std::size_t>(std::find(columns.begin(), columns.end(), name) - columns.begin());
+        const auto column = [&columns, &file](const std::string &name) {
+            const auto it = std::find(columns.begin(), columns.end(), name);
+            if (it == columns.end())
+                throw std::runtime_error(file.string() + ": no column '" + name + "' in the header");
+            return static_cast<std::size_t>(it - columns.begin());
         };
         std::vector<RunRecord> runs;
         int lineNo = 1;

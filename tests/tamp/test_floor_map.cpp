@@ -293,4 +293,30 @@ namespace stamp::tamp::detail
         EXPECT_THROW(parkingSpots(from, rules, 3.0, 0.0), std::invalid_argument);
         EXPECT_THROW(parkingSpots(from, rules, -1.0, 0.2), std::invalid_argument);
     }
+
+    TEST(ParkingSpots, AWaitKeepsOffTheCarryRoutesStillToCome)
+    {
+        // One part to come: from the supply at (4, 0) to its goal at the origin. A spot beside
+        // that route is allowed until the routes are kept, then only 1 m off the line is, the
+        // ends included (beyond the supply too); a degenerate route is a point.
+        ParkingRules rules;
+        rules.goals = {Eigen::Vector2d(0.0, 0.0)};
+        rules.supply = {Eigen::Vector2d(4.0, 0.0)};
+        rules.corridors = {{Eigen::Vector2d(4.0, 0.0), Eigen::Vector2d(0.0, 0.0)}};
+        const Eigen::Vector2d beside(2.5, 0.8), off(2.5, 1.1), beyond(4.7, 0.5), further(5.2, 0.0);
+        EXPECT_TRUE(parkingAllowed(beside, rules));  // corridorClearance 0: routes not kept
+        rules.corridorClearance = 1.0;
+        EXPECT_FALSE(parkingAllowed(beside, rules));
+        EXPECT_TRUE(parkingAllowed(off, rules));
+        EXPECT_FALSE(parkingAllowed(beyond, rules));  // 0.86 m from the route's supply end
+        EXPECT_TRUE(parkingAllowed(further, rules));
+        rules.corridors.push_back({Eigen::Vector2d(2.5, 2.0), Eigen::Vector2d(2.5, 2.0)});
+        EXPECT_FALSE(parkingAllowed(off, rules));  // 0.9 m from that point
+        // Every spot offered keeps the routes.
+        for (const Eigen::Vector2d &spot : parkingSpots(Eigen::Vector2d(2.5, 0.0), rules, 3.0, 0.2))
+        {
+            EXPECT_TRUE(parkingAllowed(spot, rules));
+            EXPECT_GE(std::abs(spot.y()) + 1e-9, spot.x() <= 4.0 ? 1.0 : 0.0);
+        }
+    }
 }  // namespace stamp::tamp::detail

@@ -738,6 +738,8 @@ TEST(Planner, TheRobotNearerThePartIsOfferedItFirst)
     }
     EXPECT_EQ(parseRobotOrder("availability"), RobotOrder::Availability);
     EXPECT_EQ(parseRobotOrder("arrival"), RobotOrder::Arrival);
+    EXPECT_EQ(parseRobotOrder("readiness"), RobotOrder::Readiness);
+    EXPECT_STREQ(toString(RobotOrder::Readiness), "readiness");
     EXPECT_THROW(parseRobotOrder("nearest"), std::invalid_argument);
 }
 

@@ -377,8 +377,17 @@ namespace stamp::tamp::detail
             return std::all_of(points.begin(), points.end(),
                                [&](const Eigen::Vector2d &x) { return (x - p).squaredNorm() >= distance * distance; });
         };
+        const auto offCorridor = [&](const std::pair<Eigen::Vector2d, Eigen::Vector2d> &line) {
+            const Eigen::Vector2d d = line.second - line.first;
+            const double length2 = d.squaredNorm();
+            const double s = length2 > 0.0 ? std::clamp((p - line.first).dot(d) / length2, 0.0, 1.0) : 0.0;
+            const Eigen::Vector2d nearest = line.first + s * d;
+            return (p - nearest).squaredNorm() >= rules.corridorClearance * rules.corridorClearance;
+        };
         return keeps(rules.goals, rules.goalClearance) && keeps(rules.supply, rules.supplyClearance) &&
-               keeps(rules.robots, rules.robotSpacing);
+               keeps(rules.robots, rules.robotSpacing) &&
+               (rules.corridorClearance <= 0.0 ||
+                std::all_of(rules.corridors.begin(), rules.corridors.end(), offCorridor));
     }
 
     std::vector<Eigen::Vector2d> parkingSpots(const Eigen::Vector2d &from, const ParkingRules &rules, double reach,

@@ -16,6 +16,7 @@
 #include <Eigen/Geometry>
 
 #include <optional>
+#include <utility>
 #include <vector>
 
 namespace stamp::tamp::detail
@@ -116,6 +117,10 @@ namespace stamp::tamp::detail
         double supplyClearance{0.6};          ///< m, from each of them
         std::vector<Eigen::Vector2d> robots;  ///< the other robots' start and rest spots
         double robotSpacing{0.8};             ///< m, from each of them
+        /** Carry routes still to come: per part not placed yet the straight line from its
+            start on the supply to its goal, where the robot that carries it will pass. */
+        std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> corridors;
+        double corridorClearance{0.0};  ///< m, from each of them (0: corridors not kept)
     };
 
     /** \brief Whether a base centred at \a p keeps every distance of \a rules. */

@@ -50,16 +50,18 @@ namespace stamp::tamp
                 return "availability";
             case RobotOrder::Arrival:
                 return "arrival";
+            case RobotOrder::Readiness:
+                return "readiness";
         }
         return "?";
     }
 
     RobotOrder parseRobotOrder(const std::string &name)
     {
-        for (const RobotOrder order : {RobotOrder::Availability, RobotOrder::Arrival})
+        for (const RobotOrder order : {RobotOrder::Availability, RobotOrder::Arrival, RobotOrder::Readiness})
             if (name == toString(order))
                 return order;
-        throw std::invalid_argument("unknown robot order '" + name + "' (known: availability, arrival)");
+        throw std::invalid_argument("unknown robot order '" + name + "' (known: availability, arrival, readiness)");
     }
 
     const char *toString(PlanStatus status)
@@ -101,6 +103,16 @@ namespace stamp::tamp
         constexpr unsigned int kParkingChecks = 12;
         constexpr std::size_t kLeaveSpots = 2;
         constexpr std::size_t kBlockerSpots = 2;
+        /** s, the shortest wait worth a drive to a parking spot (Planner::Impl::parkForTheWait),
+            and the margin of a wait's hold check past its end (as SegmentPlanner's wait). */
+        constexpr double kParkForWaitAtLeast = 4.0;
+        constexpr double kWaitMargin = 0.5;
+        /** A spot for a long wait (parkForTheWait) also keeps kCorridorClearance m from the
+            carry routes still to come, and is looked for within kWaitReach m (beyond the
+            supply); kWaitSpots are tried. */
+        constexpr double kCorridorClearance = 1.0;
+        constexpr double kWaitReach = 5.0;
+        constexpr std::size_t kWaitSpots = 4;
 
         /** Order of planning within one switch time: the give before the take, the take before
             anything that needs the part in the taker's hand. */
@@ -1021,7 +1033,6 @@ namespace stamp::tamp
             const std::size_t r = sequence.robots[i].robot;
             const TaskKind kind = sequence.robots[i].tasks[j];
             const double tStart = timeline.plannedUntil(r);
-            const Eigen::VectorXd qStart = timeline.robotConfigurationAt(r, tStart);
 
             detail::SegmentGoal goal;
             goal.workPoints = workPoints(part);
@@ -1076,8 +1087,12 @@ namespace stamp::tamp
                 };
             }
 
-            detail::SegmentResult segment =
-                searchSegment(r, qStart, tStart, goal, kind == TaskKind::HandoverTake, fromAbove, solve, i, recorder);
+            if (kind == TaskKind::Pick)
+                parkForTheWait(r, part, goal);
+            const double tSearch = timeline.plannedUntil(r);
+            const Eigen::VectorXd qSearch = timeline.robotConfigurationAt(r, tSearch);
+            detail::SegmentResult segment = searchSegment(r, qSearch, tSearch, goal, kind == TaskKind::HandoverTake,
+                                                          fromAbove, solve, i, recorder);
             if (!segment.ok)
             {
                 attempt.stage = recorder.exhausted() ? "keyframes" : "path";
@@ -1112,6 +1127,43 @@ namespace stamp::tamp
             tasks.push_back(record);
             fixReachedSwitch(part, i, j, kind, tEnd, qEnd, *reached, solve);
             return true;
+        }
+
+        /** A pick whose window opens long after the robot is free (its place waits for the parts
+            below) means waiting, and SegmentPlanner waits where the robot rests, then searches
+            the last waitLead seconds. When other motion passes where it rests before then (a
+            spot on the ring between building and supply, with many robots), the search would
+            have to cover the whole wait among moving robots: its path dawdles through the work
+            zone for tens of seconds, in everyone's way (wall m = 20 seed 1, de3b425: the picks
+            of the top courses spent 50 s each on the move). The robot drives to a parking spot
+            where it can wait first (tracker issue 25). Whether it moved. */
+        bool parkForTheWait(std::size_t r, std::size_t part, const detail::SegmentGoal &goal)
+        {
+            const double lead = options.search.waitLead;
+            const scene::Timeline &timeline = scene->timeline();
+            const double tStart = timeline.plannedUntil(r);
+            const double tLead = goal.tLo - lead;
+            if (lead <= 0.0 || options.parking.leaveDistance <= 0.0 || tLead - tStart < kParkForWaitAtLeast)
+                return false;
+            const Eigen::VectorXd qStart = timeline.robotConfigurationAt(r, tStart);
+            const auto canWaitAt = [&](const Eigen::VectorXd &q, double tFrom) {
+                return segments->holdClearUntil(r, q, tFrom, tLead + kWaitMargin) - kWaitMargin >= tLead;
+            };
+            if (canWaitAt(qStart, tStart))
+                return false;
+            for (const Eigen::VectorXd &q : parkingConfigurations(r, qStart, kWaitSpots, kWaitReach, part))
+            {
+                const double tThere = tStart + segments->minTravelTime(r, qStart, q);
+                if (tLead - tThere < kParkForWaitAtLeast || !canWaitAt(q, tThere))
+                    continue;
+                const scene::TimelineCheckpoint checkpoint = scene->timeline().checkpoint();
+                if (!moveRobot(r, q, workPoints(part)))
+                    continue;
+                if (tLead - timeline.plannedUntil(r) >= 1.0)
+                    return true;
+                scene->timeline().rollback(checkpoint);
+            }
+            return false;
         }
 
         /** Where the timeline stands: per robot its number of waypoints, per part its number of
@@ -1161,8 +1213,9 @@ namespace stamp::tamp
 
         /** What a parking spot of robot r keeps clear of now: the goals of the parts not placed
             yet (by parking.clearRadius, the radius clearGoals sends robots away from), their
-            starts on the supply, and the other robots' start and rest spots. */
-        detail::ParkingRules parkingRules(std::size_t r) const
+            starts on the supply, and the other robots' start and rest spots; with \a
+            offCorridorsBut also the carry routes of those parts but that one (a long wait). */
+        detail::ParkingRules parkingRules(std::size_t r, std::optional<std::size_t> offCorridorsBut = std::nullopt) const
         {
             const scene::Timeline &timeline = scene->timeline();
             detail::ParkingRules rules;
@@ -1175,7 +1228,11 @@ namespace stamp::tamp
                     continue;
                 rules.goals.push_back(problem.building.parts[p].X_world_goal.translation().head<2>());
                 rules.supply.push_back(timeline.partPoseAt(p, 0.0).translation().head<2>());
+                if (offCorridorsBut && p != *offCorridorsBut)
+                    rules.corridors.emplace_back(rules.supply.back(), rules.goals.back());
             }
+            if (offCorridorsBut)
+                rules.corridorClearance = kCorridorClearance;
             for (std::size_t k = 0; k < problem.robots.size(); ++k)
             {
                 if (k == r)
@@ -1194,7 +1251,8 @@ namespace stamp::tamp
             kParkingApart from the ones before it (when a move to one fails, one right beside it
             would too). Empty for a fixed base. */
         std::vector<Eigen::VectorXd> parkingConfigurations(std::size_t r, const Eigen::VectorXd &qFrom,
-                                                           std::size_t count)
+                                                           std::size_t count, double reach = kParkingReach,
+                                                           std::optional<std::size_t> offCorridorsBut = std::nullopt)
         {
             const scene::RobotModel &model = scene->robot(r).model();
             const detail::BaseJoints base = detail::baseJoints(model);
@@ -1205,7 +1263,8 @@ namespace stamp::tamp
             const Eigen::Vector2d from = basePosition(r, qFrom).head<2>();
             std::vector<Eigen::Vector2d> taken;
             unsigned int checked = 0;
-            for (const Eigen::Vector2d &spot : detail::parkingSpots(from, parkingRules(r), kParkingReach, kParkingStep))
+            for (const Eigen::Vector2d &spot :
+                 detail::parkingSpots(from, parkingRules(r, offCorridorsBut), reach, kParkingStep))
             {
                 if (found.size() >= count || checked >= kParkingChecks)
                     break;
@@ -1456,18 +1515,15 @@ namespace stamp::tamp
             return tFree + (to - from).head<2>().norm() / speed;
         }
 
-        /** The robots in the order they are offered \a part (PlannerOptions::robotOrder; ties by index). */
+        /** The robots in the order they are offered \a part (detail::offerOrder). With
+            RobotOrder::Readiness the pick comes no earlier than its place's lower bound
+            (placeNotBefore) less the carry (sampledGoal's pick window). */
         std::vector<std::size_t> robotsInOrderFor(std::size_t part) const
         {
-            std::vector<double> key(problem.robots.size());
-            for (std::size_t r = 0; r < key.size(); ++r)
-                key[r] = options.robotOrder == RobotOrder::Arrival ? estimatedArrival(r, part)
-                                                                   : scene->timeline().plannedUntil(r);
-            std::vector<std::size_t> robots(problem.robots.size());
-            std::iota(robots.begin(), robots.end(), 0);
-            std::stable_sort(robots.begin(), robots.end(),
-                             [&](std::size_t a, std::size_t b) { return key[a] < key[b]; });
-            return robots;
+            std::vector<detail::RobotReadiness> robots(problem.robots.size());
+            for (std::size_t r = 0; r < robots.size(); ++r)
+                robots[r] = {scene->timeline().plannedUntil(r), estimatedArrival(r, part)};
+            return detail::offerOrder(robots, placeNotBefore(part) - 2.0 * kMove, options.robotOrder);
         }
 
         std::vector<Choice> choicesFor(std::size_t part)

@@ -3,9 +3,14 @@
 #pragma once
 
 #include <stamp/scene/RobotModel.h>
+#include <stamp/tamp/Planner.h>
 
+#include <algorithm>
 #include <chrono>
+#include <numeric>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace stamp::tamp::detail
 {
@@ -44,5 +49,40 @@ namespace stamp::tamp::detail
                 joints.yaw = static_cast<int>(k);
         }
         return joints;
+    }
+
+    /** When a robot could start on a part: free at (T_r of Eq. 7), and arriving at the part's
+        start after the straight drive of its base from where it is then. */
+    struct RobotReadiness
+    {
+        double freeAt{0.0};
+        double arrival{0.0};
+    };
+
+    /** The order robots are offered a part in (PlannerOptions::robotOrder; ties by index).
+        RobotOrder::Readiness: the part cannot be picked before \a pickNotBefore (its place
+        waits for the parts below), so every robot arriving before then would wait: they rank
+        equal at pickNotBefore, the shortest drive (arrival - freeAt) first. */
+    inline std::vector<std::size_t> offerOrder(const std::vector<RobotReadiness> &robots, double pickNotBefore,
+                                               RobotOrder order)
+    {
+        std::vector<std::pair<double, double>> key(robots.size(), {0.0, 0.0});
+        for (std::size_t r = 0; r < robots.size(); ++r)
+            switch (order)
+            {
+                case RobotOrder::Availability:
+                    key[r].first = robots[r].freeAt;
+                    break;
+                case RobotOrder::Arrival:
+                    key[r].first = robots[r].arrival;
+                    break;
+                case RobotOrder::Readiness:
+                    key[r] = {std::max(robots[r].arrival, pickNotBefore), robots[r].arrival - robots[r].freeAt};
+                    break;
+            }
+        std::vector<std::size_t> ranked(robots.size());
+        std::iota(ranked.begin(), ranked.end(), 0);
+        std::stable_sort(ranked.begin(), ranked.end(), [&](std::size_t a, std::size_t b) { return key[a] < key[b]; });
+        return ranked;
     }
 }  // namespace stamp::tamp::detail

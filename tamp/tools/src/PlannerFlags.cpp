@@ -90,8 +90,9 @@ namespace stamp::tools
         }
         command
             .add_option(kRobotOrder, robotOrder_,
-                        "which robots are offered a part first: arrival (free time + straight drive to the part) or "
-                        "availability (free time alone, the paper's Eq. 7)")
+                        "which robots are offered a part first: arrival (free time + straight drive to the part), "
+                        "readiness (arrival, but robots there before the part can be picked rank by their drive) "
+                        "or availability (free time alone, the paper's Eq. 7)")
             ->capture_default_str();
         placeFromAbove_ = defaults.search.placeFromAbove;
         command.add_flag(kPlaceFromAbove, placeFromAbove_,

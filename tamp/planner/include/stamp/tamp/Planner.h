@@ -45,7 +45,12 @@ namespace stamp::tamp
             start at the base's top speed: the paper's suggested alternative of ranking by the
             estimated finishing time of the subproblem, of which the drive to the part is the
             share that depends on the robot. */
-        Arrival
+        Arrival,
+        /** As Arrival, but no earlier than the part can be picked at all (its place waits for
+            the parts below it): the robots that would be there before then would only wait, so
+            they rank equal and the one with the shortest drive comes first. The others stay
+            free (parked) and the goal area less crowded (tracker issue 25). */
+        Readiness
     };
     const char *toString(RobotOrder order);
     /** \brief "availability" / "arrival".

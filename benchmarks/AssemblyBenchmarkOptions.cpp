@@ -38,7 +38,7 @@ namespace stamp::benchmarks
             app.add_option("--out", options.out, "output directory")->capture_default_str();
             app.add_flag("--quick", options.quick, "tower and wall, m = 1, 2, 4, one seed, time limit 120 s");
             app.add_flag("--scaling", options.scaling,
-                         "many robots: wall m = 1, 5, 10, 15, 20, pavilion 5, 8, 12, 16, tower 5, 10, 13; 5 seeds, "
+                         "many robots: wall m = 1, 5, 10, 15, 20, pavilion 5, 8, 12, 16, tower 5, 10, 15; 5 seeds, "
                          "stamp only (benchmarks/README.md)");
             app.add_option("--shard", "run configurations I, I+N, I+2N, ... (0 <= I < N)")->type_name("I/N");
             app.add_flag_callback(

@@ -81,7 +81,7 @@ namespace
         if (scenario == "pavilion")
             return {5, 8, 12, 16};
         if (scenario == "tower")
-            return {5, 10, 13};  // the tower scene's ring holds at most 13 (tests/benchmarks/test_scaling_scenes.cpp)
+            return {5, 10, 15};
         if (scenario == "wall")
             return {1, 5, 10, 15, 20};
         return paperRobots(scenario);

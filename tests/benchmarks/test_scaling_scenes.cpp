@@ -15,19 +15,37 @@ using namespace stamp::tamp;
 
 TEST(ScalingScenes, TwiceThePapersRobotsStartClearOfEachOtherTheSupplyAndTheBuilding)
 {
-    // The tower's ring (between the tower and its supply spiral from 3 m, robots 1.25 m apart)
-    // holds at most 13 robots: 14 or more need a second ring or rows (not yet a layout rule).
-    const std::vector<std::pair<std::string, int>> cases = {{"wall", 20}, {"pavilion", 16}, {"tower", 13}};
+    // The wall's and the tower's rings hold 10 and 13 robots 1.25 m apart (between the
+    // building and its supply); the others wait on a circle beyond the supply. No two robots
+    // stand closer than 1.25 m (the pavilion's ring of 16: 1.33 m), so none is fenced in.
+    const std::vector<std::pair<std::string, int>> cases = {{"wall", 20}, {"pavilion", 16}, {"tower", 15}};
     for (const auto &[scene, robots] : cases)
     {
         SceneOverrides overrides;
         overrides.robots = robots;
         Problem problem;
         EXPECT_NO_THROW(problem = loadSceneFile(resolveScenePath(scene), overrides)) << scene << " m = " << robots;
-        EXPECT_EQ(problem.robots.size(), static_cast<std::size_t>(robots)) << scene;
+        ASSERT_EQ(problem.robots.size(), static_cast<std::size_t>(robots)) << scene;
+        for (std::size_t i = 0; i < problem.robots.size(); ++i)
+            for (std::size_t j = i + 1; j < problem.robots.size(); ++j)
+            {
+                const Eigen::Vector2d a = problem.robots[i].initialConfiguration().head<2>();
+                const Eigen::Vector2d b = problem.robots[j].initialConfiguration().head<2>();
+                EXPECT_GE((a - b).norm(), 1.25 - 1e-9) << scene << ": robots " << i << " and " << j;
+            }
     }
-    // And the check that makes this test mean something: one robot more does not fit the tower.
-    SceneOverrides tooMany;
-    tooMany.robots = 14;
-    EXPECT_THROW(loadSceneFile(resolveScenePath("tower"), tooMany), SceneError);
+    // And the check that makes this test mean something: an outer circle too small for the
+    // robots left over does not load.
+    const std::string yaml = "format: 1\nname: crowded\nbuilding: wall\nsupply:\n  spiral: {base_radius: 3.0}\n"
+                             "robots:\n  - type: mobile_manipulator\n    count: 30\n"
+                             "    ring: {radius: 2.2, min_spacing: 1.25, max_radius: 2.2, outer_radius: 2.7}\n";
+    try
+    {
+        loadSceneString(yaml, "crowded.yaml");
+        ADD_FAILURE() << "30 robots loaded";
+    }
+    catch (const SceneError &e)
+    {
+        EXPECT_NE(std::string(e.what()).find("too small for the 20 robots left"), std::string::npos) << e.what();
+    }
 }

@@ -106,6 +106,65 @@ TEST(SceneFile, RingLayoutAndOverrides)
     EXPECT_FALSE(handover.robots[3].X_world_base.isApprox(Eigen::Isometry3d::Identity()));
 }
 
+TEST(SceneFile, ARingStopsGrowingAtMaxRadiusAndTheRestWaitOnTheOuterCircle)
+{
+    // radius 1.4, 1.25 m apart, growing up to 1.7 m: six fit at 1.4 m; of eleven, eight stand
+    // on the ring grown to what eight need and three on the outer circle.
+    const auto bases = [](const Problem &p) {
+        std::vector<Eigen::Vector2d> xy;
+        for (const RobotSetup &robot : p.robots)
+            xy.push_back(robot.initialConfiguration().head<2>());
+        return xy;
+    };
+    const std::string yaml = replaced(
+        kSmall, "ring: {radius: 1.4}",
+        "ring: {radius: 1.4, min_spacing: 1.25, max_radius: 1.7, outer_radius: 4.0, start_angle: 0.3}");
+    SceneOverrides six;
+    six.robots = 6;  // fit 1.4 m: the ring as without the new keys
+    const std::vector<Eigen::Vector2d> a = bases(loadSceneString(yaml, "test.yaml", six));
+    ASSERT_EQ(a.size(), 6u);
+    for (std::size_t r = 0; r < a.size(); ++r)
+    {
+        EXPECT_NEAR(a[r].norm(), 1.4, 1e-12) << r;
+        EXPECT_NEAR(std::remainder(std::atan2(a[r].y(), a[r].x()) - 0.3 - 2.0 * 3.14159265358979323846 * r / 6.0,
+                                   2.0 * 3.14159265358979323846),
+                    0.0, 1e-9)
+            << r;
+    }
+    SceneOverrides eleven;
+    eleven.robots = 11;
+    const Problem p = loadSceneString(yaml, "test.yaml", eleven);
+    const std::vector<Eigen::Vector2d> b = bases(p);
+    ASSERT_EQ(b.size(), 11u);
+    // 1.25 / (2 sin(pi / 8)) = 1.633 m <= 1.7 m: 8 on the grown ring; 9 would need 1.83 m.
+    for (std::size_t r = 0; r < 8; ++r)
+        EXPECT_NEAR(b[r].norm(), 1.25 / (2.0 * std::sin(3.14159265358979323846 / 8.0)), 1e-9) << r;
+    for (std::size_t r = 8; r < 11; ++r)
+        EXPECT_NEAR(b[r].norm(), 4.0, 1e-12) << r;
+    EXPECT_EQ(p.robots.back().name, "mm11");
+    for (std::size_t i = 0; i < b.size(); ++i)
+        for (std::size_t j = i + 1; j < b.size(); ++j)
+            EXPECT_GE((b[i] - b[j]).norm(), 1.25 - 1e-9) << i << " " << j;
+
+    // Without outer_radius the robots that do not fit are an error naming the ring.
+    SceneError e = errorOf(replaced(kSmall, "ring: {radius: 1.4}", "ring: {radius: 1.4, min_spacing: 1.25, max_radius: 1.7}"),
+                           eleven);
+    EXPECT_EQ(e.field(), "robots[0].ring");
+    EXPECT_NE(e.reason().find("at most 8"), std::string::npos) << e.what();
+    e = errorOf(replaced(kSmall, "ring: {radius: 1.4}", "ring: {radius: 1.4, max_radius: 1.7}"));
+    EXPECT_NE(e.reason().find("need min_spacing"), std::string::npos) << e.what();
+    e = errorOf(replaced(kSmall, "ring: {radius: 1.4}", "ring: {radius: 1.4, min_spacing: 1, max_radius: 1.7, outer_radius: 1.5}"));
+    EXPECT_EQ(e.field(), "robots[0].ring.outer_radius");
+    e = errorOf(replaced(kSmall, "ring: {radius: 1.4}", "ring: {radius: 1.4, min_spacing: 1, max_radius: 1.2}"));
+    EXPECT_EQ(e.field(), "robots[0].ring.max_radius");
+    SceneOverrides twenty;
+    twenty.robots = 20;
+    e = errorOf(replaced(kSmall, "ring: {radius: 1.4}", "ring: {radius: 1.4, min_spacing: 1.25, max_radius: 1.7, outer_radius: 1.8}"),
+                twenty);
+    EXPECT_EQ(e.field(), "robots[0].ring.outer_radius");
+    EXPECT_NE(e.reason().find("too small for the 12 robots left"), std::string::npos) << e.what();
+}
+
 TEST(SceneFile, InlinePartsEdgesSupplyAndStatics)
 {
     const std::string yaml = std::string(kSmall) + R"(statics:

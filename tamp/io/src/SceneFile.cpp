@@ -14,6 +14,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <set>
 #include <sstream>
@@ -657,23 +658,51 @@ namespace stamp::tamp
             std::string field;
         };
 
-        /** ring: {radius, centre, start_angle, facing, min_spacing}: \a count robots evenly on a circle. */
+        /** ring: {radius, centre, start_angle, facing, min_spacing, max_radius, outer_radius}:
+            \a count robots evenly on a circle; those that do not fit min_spacing apart within
+            max_radius evenly on a second circle of outer_radius. */
         std::vector<Placement> ringPlacements(const Reader &in, const YAML::Node &ring, const std::string &field,
                                               long count, const std::string &prefix)
         {
-            in.checkMap(ring, field, {"radius", "centre", "start_angle", "facing", "min_spacing"});
+            in.checkMap(ring, field,
+                        {"radius", "centre", "start_angle", "facing", "min_spacing", "max_radius", "outer_radius"});
             if (!ring["radius"])
                 in.fail(ring, field, "needs a radius (m)");
-            double radius = in.number(ring["radius"], Reader::sub(field, "radius"), 0.0, 100.0, "0 .. 100 m");
+            const double radius = in.number(ring["radius"], Reader::sub(field, "radius"), 0.0, 100.0, "0 .. 100 m");
+            const auto optionalNumber = [&](const char *key, double lo, double hi, const char *range, double fallback) {
+                return ring[key] ? in.number(ring[key], Reader::sub(field, key), lo, hi, range) : fallback;
+            };
+            const double spacing = optionalNumber("min_spacing", 0.0, 20.0, "0 .. 20 m", 0.0);
+            const double maxRadius =
+                optionalNumber("max_radius", radius, 100.0, "radius .. 100 m", std::numeric_limits<double>::infinity());
+            const double outerRadius = optionalNumber("outer_radius", 0.0, 100.0, "0 .. 100 m", 0.0);
+            if ((ring["max_radius"] || ring["outer_radius"]) && !ring["min_spacing"])
+                in.fail(ring, field, "max_radius and outer_radius need min_spacing");
+            if (ring["outer_radius"] && !ring["max_radius"])
+                in.fail(ring, field, "outer_radius needs max_radius (where the ring stops growing)");
+            if (ring["outer_radius"] && outerRadius <= maxRadius)
+                in.fail(ring["outer_radius"], Reader::sub(field, "outer_radius"),
+                        "must be larger than max_radius (" + std::to_string(maxRadius) + " m)");
             // Many robots on a small ring would stand shoulder to shoulder, a fence every trip
             // between the supply and the building has to squeeze through: the ring grows until
-            // neighbours are min_spacing apart (chord length).
-            if (ring["min_spacing"] && count > 1)
-            {
-                const double spacing =
-                    in.number(ring["min_spacing"], Reader::sub(field, "min_spacing"), 0.0, 20.0, "0 .. 20 m");
-                radius = std::max(radius, spacing / (2.0 * std::sin(kPi / static_cast<double>(count))));
-            }
+            // neighbours are min_spacing apart (chord length), up to max_radius; the robots that
+            // do not fit then wait on the outer circle (beyond the supply: tracker issue 25).
+            const auto neededRadius = [spacing](long n) {
+                return n > 1 ? spacing / (2.0 * std::sin(kPi / static_cast<double>(n))) : 0.0;
+            };
+            long inner = count;
+            while (inner > 1 && neededRadius(inner) > maxRadius + 1e-9)
+                --inner;
+            if (inner < count && !ring["outer_radius"])
+                in.fail(ring, field,
+                        std::to_string(count) + " robots do not fit " + std::to_string(spacing) +
+                            " m apart within max_radius " + std::to_string(maxRadius) +
+                            " m (at most " + std::to_string(inner) + "); give outer_radius for the others");
+            const long outer = count - inner;
+            if (outer > 1 && 2.0 * outerRadius * std::sin(kPi / static_cast<double>(outer)) < spacing - 1e-9)
+                in.fail(ring["outer_radius"], Reader::sub(field, "outer_radius"),
+                        "too small for the " + std::to_string(outer) + " robots left to stand " +
+                            std::to_string(spacing) + " m apart");
             Eigen::Vector2d centre = Eigen::Vector2d::Zero();
             if (ring["centre"])
                 centre = in.vector(ring["centre"], Reader::sub(field, "centre"), 2);
@@ -683,20 +712,26 @@ namespace stamp::tamp
                                                                  {"centre", "outward", "tangent"})
                                                       : "centre";
             std::vector<Placement> placements;
-            for (long i = 0; i < count; ++i)
-            {
-                const double angle = start + 2.0 * kPi * static_cast<double>(i) / static_cast<double>(count);
-                double yaw = angle + kPi;
-                if (facing == "outward")
-                    yaw = angle;
-                else if (facing == "tangent")
-                    yaw = angle + 0.5 * kPi;
-                yaw = std::remainder(yaw, 2.0 * kPi);
-                placements.push_back({prefix + std::to_string(i + 1),
-                                      Eigen::Vector4d(centre.x() + radius * std::cos(angle),
-                                                      centre.y() + radius * std::sin(angle), 0.0, yaw),
-                                      ring.Mark(), field});
-            }
+            const auto onCircle = [&](double r, long n, double offset) {
+                for (long i = 0; i < n; ++i)
+                {
+                    const double angle =
+                        start + 2.0 * kPi * (static_cast<double>(i) + offset) / static_cast<double>(n);
+                    double yaw = angle + kPi;
+                    if (facing == "outward")
+                        yaw = angle;
+                    else if (facing == "tangent")
+                        yaw = angle + 0.5 * kPi;
+                    yaw = std::remainder(yaw, 2.0 * kPi);
+                    placements.push_back(
+                        {prefix + std::to_string(placements.size() + 1),
+                         Eigen::Vector4d(centre.x() + r * std::cos(angle), centre.y() + r * std::sin(angle), 0.0, yaw),
+                         ring.Mark(), field});
+                }
+            };
+            onCircle(std::max(radius, neededRadius(inner)), inner, 0.0);
+            // Half a step round, between the inner robots.
+            onCircle(outerRadius, outer, 0.5);
             return placements;
         }
 

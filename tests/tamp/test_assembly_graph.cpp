@@ -118,6 +118,12 @@ TEST(AssemblyGraph, SupportNeedsAPlacedPartBelow)
     EXPECT_FALSE(g.isSupported(wallBrick(1, 1), placed));
     placed[wallBrick(0, 2)] = true;  // the brick below its right half does
     EXPECT_TRUE(g.isSupported(wallBrick(1, 1), placed));
+    // ... but the brick below its left half is still to come, and would slide in under it.
+    EXPECT_FALSE(g.allSupportsPlaced(wallBrick(1, 1), placed));
+    placed[wallBrick(0, 1)] = true;
+    EXPECT_TRUE(g.allSupportsPlaced(wallBrick(1, 1), placed));
+    EXPECT_TRUE(g.allSupportsPlaced(wallBrick(0, 4), g.nothingPlaced()));  // on the ground
+    EXPECT_FALSE(g.allSupportsPlaced(wallBrick(2, 1), g.nothingPlaced()));
 }
 
 TEST(AssemblyGraph, BricksOfOneCourseAreBesideEachOtherNotAboveOrBelow)

@@ -716,8 +716,9 @@ TEST(Planner, FixedTimeBaselineStacksTheTwoArmBoxes)
 
 TEST(Planner, TheRobotNearerThePartIsOfferedItFirst)
 {
-    // Two robots free at t = 0; the brick lies beside mm2, mm1 is 5 m away. By arrival (the
-    // default) mm2 takes it; by availability alone (Eq. 7) the tie goes to the first robot.
+    // Two robots free at t = 0; the brick lies beside mm2, mm1 is 5 m away. By arrival and by
+    // readiness (the default; the brick can be picked at once) mm2 takes it; by availability
+    // alone (Eq. 7) the tie goes to the first robot.
     Problem problem;
     problem.name = "nearer";
     problem.building.name = "one_brick";
@@ -725,7 +726,7 @@ TEST(Planner, TheRobotNearerThePartIsOfferedItFirst)
         boxPart("brick", 0, Eigen::Vector3d(0.3, 0.15, 0.1), at(0.0, 0.0, 0.05), at(2.0, 0.0, 0.05))};
     problem.robots.push_back(mobileManipulator("mm1", -3.0, 0.0, 0.0));
     problem.robots.push_back(mobileManipulator("mm2", 2.8, 0.0, 3.1416));
-    for (const RobotOrder order : {RobotOrder::Arrival, RobotOrder::Availability})
+    for (const RobotOrder order : {RobotOrder::Readiness, RobotOrder::Arrival, RobotOrder::Availability})
     {
         PlannerOptions options;
         options.seed = 3;
@@ -733,7 +734,7 @@ TEST(Planner, TheRobotNearerThePartIsOfferedItFirst)
         const PlanResult result = plan(problem, options);
         ASSERT_TRUE(result.solved()) << toString(order) << ": " << describe(result);
         ASSERT_FALSE(result.plan.tasks.empty());
-        EXPECT_EQ(result.plan.tasks.front().robot, order == RobotOrder::Arrival ? 1u : 0u) << toString(order);
+        EXPECT_EQ(result.plan.tasks.front().robot, order == RobotOrder::Availability ? 0u : 1u) << toString(order);
         EXPECT_TRUE(result.infeasible.empty()) << toString(order) << ": " << describe(result);
     }
     EXPECT_EQ(parseRobotOrder("availability"), RobotOrder::Availability);

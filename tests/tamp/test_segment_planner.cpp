@@ -169,6 +169,35 @@ TEST(SegmentPlanner, HoldClearUntilFindsWhenCommittedMotionRunsIntoAHold)
     EXPECT_NE(why.find("collision at t = "), std::string::npos) << why;
 }
 
+TEST(SegmentPlanner, APartLaidIsCheckedAgainstMotionPassingBetweenTheSamples)
+{
+    // A brick rests at (-2.5, 0); the driver's base sweeps from x = 2 to x = -3 within
+    // [1, 1.004] s, through the brick, and is clear of it at every sample of the validator's
+    // grid and at both of its waypoints: only a check certified between the samples (the
+    // others' motion bound over each interval) sees it. Laid after the drive, it rests clear.
+    scene::Scene scene;
+    std::shared_ptr<const scene::RobotModel> model =
+        scene::RobotModel::loadFile(std::string(STAMP_RESOURCE_DIR) + "/robots/mobile_manipulator.urdf");
+    const Eigen::VectorXd home = model->home();
+    const std::size_t driver = scene.addRobot(scene::RobotInstance("driving", model, at(2.0, 0.0)), home);
+    const std::size_t brick = scene.addPart(
+        "brick", {scene::PlacedShape{scene::Shape::box({0.2, 0.2, 0.1}), Eigen::Isometry3d::Identity()}},
+        at(-2.5, 0.0) * Eigen::Translation3d(0.0, 0.0, 0.05));
+    Eigen::VectorXd end = home;
+    end[model->variableIndex("base_x")] = -5.0;
+    scene.timeline().appendTrajectory(driver, {1.0, 1.004}, {home, end});
+    tamp::PlannerOptions options;
+    tamp::detail::SegmentPlanner segments(scene, options);
+    ASSERT_GT(options.validation.timeStep, 0.004);
+    for (const double t : {0.0, 0.5, 1.0, 1.004, 1.01, 2.0})
+    {
+        scene.setTime(t);
+        EXPECT_FALSE(scene.world().inCollision(scene.partGroup(brick), options.search.clearance)) << t;
+    }
+    EXPECT_FALSE(segments.partRestsClear(brick, 0.5));
+    EXPECT_TRUE(segments.partRestsClear(brick, 1.01));  // laid after the drive
+}
+
 TEST(SegmentPlanner, HoldClearFromFindsTheEarliestArrivalToStayAt)
 {
     // The waiting robot's home is passed by the driver (contact from between t = 1.9 and 2.3 s

@@ -1694,8 +1694,10 @@ namespace stamp::tamp
                 for (std::size_t part : partsInOrder(search.placed))
                 {
                     // phi of Eq. 6 admits a part held only by a neighbour beside it; the plan
-                    // would fail the validator's support check, so wait until one below it is there.
-                    if (!graph->isSupported(part, search.placed))
+                    // would fail the validator's support check, so wait until the parts below it
+                    // are there: all of them, as one laid on a single support overhangs the slot
+                    // of the other (AssemblyGraph::allSupportsPlaced).
+                    if (!graph->allSupportsPlaced(part, search.placed))
                         continue;
                     // Once the part's goal is known blocked for good here by robots that could
                     // not be moved away (goalFreeFrom), only choices with one of them among

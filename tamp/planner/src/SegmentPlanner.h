@@ -172,8 +172,8 @@ namespace stamp::tamp::detail
         double committedHorizon() const;
 
         /** \brief A part resting from \a tFrom on (just placed) stays clear of every motion
-            already committed for later times (checked on the validator's grid up to
-            committedHorizon()). */
+            already committed for later times (on the validator's grid and the committed knots
+            up to committedHorizon(), certified between them by the others' motion bounds). */
         bool partRestsClear(std::size_t part, double tFrom);
         /** \brief The earliest time t >= \a tFrom from which the part, put at \a X_goal,
             stays clear of all committed motion (robots other than \a movers, held after their

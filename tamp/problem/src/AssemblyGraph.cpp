@@ -151,6 +151,25 @@ namespace stamp::tamp
         return false;
     }
 
+    bool AssemblyGraph::allSupportsPlaced(std::size_t part, const PlacedSet &placed) const
+    {
+        checkPlacedSet(placed);
+        if (onGround_.at(part))
+            return true;
+        const double bottom = goals_[part].minZ();
+        bool supported = false;
+        for (std::size_t o : neighbours_[part])
+        {
+            if (goals_[o].minZ() >= bottom - options_.supportTolerance ||
+                signedDistance(goals_[part], goals_[o]) > options_.supportTolerance)
+                continue;
+            if (!placed[o])
+                return false;
+            supported = true;
+        }
+        return supported;
+    }
+
     bool AssemblyGraph::isBeside(std::size_t a, std::size_t b) const
     {
         const OrientedBox &ga = goals_.at(a), &gb = goals_.at(b);

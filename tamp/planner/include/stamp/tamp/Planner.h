@@ -187,7 +187,7 @@ namespace stamp::tamp
         std::uint64_t seed{1};  ///< the same seed gives the same plan
         SwitchTiming timing{SwitchTiming::Free};
         double fixedPeriod{2.0};  ///< s, the baseline's period T [0.1, 60]
-        RobotOrder robotOrder{RobotOrder::Arrival};
+        RobotOrder robotOrder{RobotOrder::Readiness};
         bool allowHandovers{true};
         BudgetOptions budgets;
         SearchOptions search;

@@ -55,7 +55,7 @@ stamp_cli_test(bad_method EXPECT_RC 2 ARGS plan|${cli_dir}/tiny_tower.yaml|--met
   EXPECT_ERR "--method fast: expected stamp or fixed-time")
 stamp_cli_test(bad_robot_order EXPECT_RC 2 ARGS plan|${cli_dir}/tiny_tower.yaml|--robot-order|nearest|--out|${cli_work}/out_order
   CLEAN ${cli_work}/out_order ABSENT ${cli_work}/out_order ONE_LINE_ERR
-  EXPECT_ERR "--robot-order: unknown robot order 'nearest' \\(known: availability, arrival\\)")
+  EXPECT_ERR "--robot-order: unknown robot order 'nearest' \\(known: availability, arrival, readiness\\)")
 stamp_cli_test(bad_range_scale EXPECT_RC 2 ARGS plan|${cli_dir}/tiny_tower.yaml|--range-scale|1.5|--out|${cli_work}/out_range
   CLEAN ${cli_work}/out_range ABSENT ${cli_work}/out_range ONE_LINE_ERR
   EXPECT_ERR "--range-scale: must be in .0, 1.")

@@ -79,7 +79,7 @@ TEST_F(PlanIO, RoundTripGivesTheSameTextAndVerdict)
                                     [](const auto &option) { return option.first == "robot_order"; });
     ASSERT_NE(order, file.run.options.end());
     ASSERT_TRUE(std::holds_alternative<std::string>(order->second));
-    EXPECT_EQ(std::get<std::string>(order->second), "arrival");
+    EXPECT_EQ(std::get<std::string>(order->second), "readiness");
 
     // Every number comes back bit-identical.
     ASSERT_EQ(file.plan.robotTrajectories.size(), 1u);

@@ -104,7 +104,7 @@ TEST(PlannerFlags, OutOfRangeValuesNameTheFlagTheRangeAndTheValue)
     EXPECT_EQ(rejection({"--time-limit", "nan"}), "--time-limit: must be > 0 s (and at most 1e+07 s), got nan");
     EXPECT_EQ(rejection({"--time-limit", "2e7"}), "--time-limit: must be > 0 s (and at most 1e+07 s), got 2e+07");
     EXPECT_EQ(rejection({"--robot-order", "nearest"}),
-              "--robot-order: unknown robot order 'nearest' (known: availability, arrival)");
+              "--robot-order: unknown robot order 'nearest' (known: availability, arrival, readiness)");
     // The bounds are checkOptions' own: the ends of a closed range are accepted.
     EXPECT_EQ(rejection({"--range-scale", "1", "--collision-resolution", "0.001", "--arrival-improvement", "10",
                          "--period", "60", "--time-limit", "1e7"}),

@@ -313,9 +313,9 @@ int main(int argc, char **argv)
             continue;
         const Result r = run(sc, keyframes::Options{}, seeds);
         std::printf("| %s | %d | %.0f %% | %d | %.1f | %.1f | %.1f | %.1f | %.0f | %.0f |\n", sc.label.c_str(),
-                    r.attempts, 100.0 * r.successes / std::max(1, r.attempts), r.crashes,
-                    1e3 * quantile(r.times, 0.5), 1e3 * quantile(r.times, 0.9), 1e3 * quantile(r.cpuTimes, 0.5),
-                    1e3 * quantile(r.cpuTimes, 0.9), quantile(r.restarts, 0.5), quantile(r.evaluations, 0.5));
+                    r.attempts, 100.0 * r.successes / std::max(1, r.attempts), r.crashes, 1e3 * quantile(r.times, 0.5),
+                    1e3 * quantile(r.times, 0.9), 1e3 * quantile(r.cpuTimes, 0.5), 1e3 * quantile(r.cpuTimes, 0.9),
+                    quantile(r.restarts, 0.5), quantile(r.evaluations, 0.5));
         std::fflush(stdout);
     }
     return 0;

@@ -107,7 +107,8 @@ namespace
                     q.push_back(v);
                 }
                 t.times.push_back(time);
-                t.positions.emplace_back(Eigen::Map<const Eigen::VectorXd>(q.data(), static_cast<Eigen::Index>(q.size())));
+                t.positions.emplace_back(
+                    Eigen::Map<const Eigen::VectorXd>(q.data(), static_cast<Eigen::Index>(q.size())));
             }
             if (!in && !in.eof())
             {
@@ -158,12 +159,18 @@ namespace
     {
         switch (s)
         {
-        case SmoothingStatus::Smoothed: return "Smoothed";
-        case SmoothingStatus::TooFewPoints: return "TooFewPoints";
-        case SmoothingStatus::ZeroDuration: return "ZeroDuration";
-        case SmoothingStatus::OutOfBounds: return "OutOfBounds";
-        case SmoothingStatus::NoImprovement: return "NoImprovement";
-        case SmoothingStatus::ValidationFailed: return "ValidationFailed";
+            case SmoothingStatus::Smoothed:
+                return "Smoothed";
+            case SmoothingStatus::TooFewPoints:
+                return "TooFewPoints";
+            case SmoothingStatus::ZeroDuration:
+                return "ZeroDuration";
+            case SmoothingStatus::OutOfBounds:
+                return "OutOfBounds";
+            case SmoothingStatus::NoImprovement:
+                return "NoImprovement";
+            case SmoothingStatus::ValidationFailed:
+                return "ValidationFailed";
         }
         return "?";
     }
@@ -264,8 +271,8 @@ int main(int argc, char **argv)
             if (out)
             {
                 out << c << "," << cases[c].trajectory.positions.front().size() << "," << res.gridIntervals << ","
-                    << names[m] << "," << statusName(res.status) << "," << res.costBefore << "," << res.costAfter
-                    << "," << cpu[m] << "," << res.objectiveEvaluations << "\n";
+                    << names[m] << "," << statusName(res.status) << "," << res.costBefore << "," << res.costAfter << ","
+                    << cpu[m] << "," << res.objectiveEvaluations << "\n";
             }
         }
         speedup.push_back(cpu[0] / cpu[1]);
@@ -284,11 +291,12 @@ int main(int argc, char **argv)
         {
             total += v;
         }
-        std::printf("%-9s CPU per call: median %.3f ms, p90 %.3f ms, max %.3f ms, total %.3f s; "
-                    "costAfter/costBefore: median %.4f, worst %.4f; evaluations per call %.1f\n",
-                    names[m], 1e3 * quantile(tally[m].cpu, 0.5), 1e3 * quantile(tally[m].cpu, 0.9),
-                    1e3 * quantile(tally[m].cpu, 1.0), total, quantile(tally[m].ratio, 0.5),
-                    quantile(tally[m].ratio, 1.0), tally[m].evaluations / static_cast<double>(cases.size()));
+        std::printf(
+            "%-9s CPU per call: median %.3f ms, p90 %.3f ms, max %.3f ms, total %.3f s; "
+            "costAfter/costBefore: median %.4f, worst %.4f; evaluations per call %.1f\n",
+            names[m], 1e3 * quantile(tally[m].cpu, 0.5), 1e3 * quantile(tally[m].cpu, 0.9),
+            1e3 * quantile(tally[m].cpu, 1.0), total, quantile(tally[m].ratio, 0.5), quantile(tally[m].ratio, 1.0),
+            tally[m].evaluations / static_cast<double>(cases.size()));
         std::printf("%-9s statuses:", names[m]);
         for (int s = 0; s < 6; ++s)
         {
@@ -299,9 +307,9 @@ int main(int argc, char **argv)
         }
         std::printf("\n");
     }
-    std::printf("per call Lbfgs CPU / BandedQp CPU: median %.2f, min %.2f; BandedQp costAfter / Lbfgs costAfter: "
-                "median %.4f, max %.4f\n",
-                quantile(speedup, 0.5), quantile(speedup, 0.0), quantile(costQuotient, 0.5),
-                quantile(costQuotient, 1.0));
+    std::printf(
+        "per call Lbfgs CPU / BandedQp CPU: median %.2f, min %.2f; BandedQp costAfter / Lbfgs costAfter: "
+        "median %.4f, max %.4f\n",
+        quantile(speedup, 0.5), quantile(speedup, 0.0), quantile(costQuotient, 0.5), quantile(costQuotient, 1.0));
     return 0;
 }

@@ -36,9 +36,10 @@ TEST(ScalingScenes, TwiceThePapersRobotsStartClearOfEachOtherTheSupplyAndTheBuil
     }
     // And the check that makes this test mean something: an outer circle too small for the
     // robots left over does not load.
-    const std::string yaml = "format: 1\nname: crowded\nbuilding: wall\nsupply:\n  spiral: {base_radius: 3.0}\n"
-                             "robots:\n  - type: mobile_manipulator\n    count: 30\n"
-                             "    ring: {radius: 2.2, min_spacing: 1.25, max_radius: 2.2, outer_radius: 2.7}\n";
+    const std::string yaml =
+        "format: 1\nname: crowded\nbuilding: wall\nsupply:\n  spiral: {base_radius: 3.0}\n"
+        "robots:\n  - type: mobile_manipulator\n    count: 30\n"
+        "    ring: {radius: 2.2, min_spacing: 1.25, max_radius: 2.2, outer_radius: 2.7}\n";
     try
     {
         loadSceneString(yaml, "crowded.yaml");

@@ -15,7 +15,7 @@ namespace stamp::tamp::detail
         // Robot 0: free first, far from the part (arrives at 9 s). Robot 1: free later, beside it
         // (arrives at 5 s). Robot 2: free at 1 s, 3 s of drive (arrives at 4 s).
         const std::vector<RobotReadiness> kRobots = {{0.0, 9.0}, {4.5, 5.0}, {1.0, 4.0}};
-    }
+    }  // namespace
 
     TEST(OfferOrder, AvailabilityByFreeTimeArrivalByArrival)
     {

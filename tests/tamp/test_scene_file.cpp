@@ -116,9 +116,9 @@ TEST(SceneFile, ARingStopsGrowingAtMaxRadiusAndTheRestWaitOnTheOuterCircle)
             xy.push_back(robot.initialConfiguration().head<2>());
         return xy;
     };
-    const std::string yaml = replaced(
-        kSmall, "ring: {radius: 1.4}",
-        "ring: {radius: 1.4, min_spacing: 1.25, max_radius: 1.7, outer_radius: 4.0, start_angle: 0.3}");
+    const std::string yaml =
+        replaced(kSmall, "ring: {radius: 1.4}",
+                 "ring: {radius: 1.4, min_spacing: 1.25, max_radius: 1.7, outer_radius: 4.0, start_angle: 0.3}");
     SceneOverrides six;
     six.robots = 6;  // fit 1.4 m: the ring as without the new keys
     const std::vector<Eigen::Vector2d> a = bases(loadSceneString(yaml, "test.yaml", six));
@@ -147,19 +147,21 @@ TEST(SceneFile, ARingStopsGrowingAtMaxRadiusAndTheRestWaitOnTheOuterCircle)
             EXPECT_GE((b[i] - b[j]).norm(), 1.25 - 1e-9) << i << " " << j;
 
     // Without outer_radius the robots that do not fit are an error naming the ring.
-    SceneError e = errorOf(replaced(kSmall, "ring: {radius: 1.4}", "ring: {radius: 1.4, min_spacing: 1.25, max_radius: 1.7}"),
-                           eleven);
+    SceneError e = errorOf(
+        replaced(kSmall, "ring: {radius: 1.4}", "ring: {radius: 1.4, min_spacing: 1.25, max_radius: 1.7}"), eleven);
     EXPECT_EQ(e.field(), "robots[0].ring");
     EXPECT_NE(e.reason().find("at most 8"), std::string::npos) << e.what();
     e = errorOf(replaced(kSmall, "ring: {radius: 1.4}", "ring: {radius: 1.4, max_radius: 1.7}"));
     EXPECT_NE(e.reason().find("need min_spacing"), std::string::npos) << e.what();
-    e = errorOf(replaced(kSmall, "ring: {radius: 1.4}", "ring: {radius: 1.4, min_spacing: 1, max_radius: 1.7, outer_radius: 1.5}"));
+    e = errorOf(replaced(kSmall, "ring: {radius: 1.4}",
+                         "ring: {radius: 1.4, min_spacing: 1, max_radius: 1.7, outer_radius: 1.5}"));
     EXPECT_EQ(e.field(), "robots[0].ring.outer_radius");
     e = errorOf(replaced(kSmall, "ring: {radius: 1.4}", "ring: {radius: 1.4, min_spacing: 1, max_radius: 1.2}"));
     EXPECT_EQ(e.field(), "robots[0].ring.max_radius");
     SceneOverrides twenty;
     twenty.robots = 20;
-    e = errorOf(replaced(kSmall, "ring: {radius: 1.4}", "ring: {radius: 1.4, min_spacing: 1.25, max_radius: 1.7, outer_radius: 1.8}"),
+    e = errorOf(replaced(kSmall, "ring: {radius: 1.4}",
+                         "ring: {radius: 1.4, min_spacing: 1.25, max_radius: 1.7, outer_radius: 1.8}"),
                 twenty);
     EXPECT_EQ(e.field(), "robots[0].ring.outer_radius");
     EXPECT_NE(e.reason().find("too small for the 12 robots left"), std::string::npos) << e.what();

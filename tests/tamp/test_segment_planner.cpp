@@ -180,9 +180,9 @@ TEST(SegmentPlanner, APartLaidIsCheckedAgainstMotionPassingBetweenTheSamples)
         scene::RobotModel::loadFile(std::string(STAMP_RESOURCE_DIR) + "/robots/mobile_manipulator.urdf");
     const Eigen::VectorXd home = model->home();
     const std::size_t driver = scene.addRobot(scene::RobotInstance("driving", model, at(2.0, 0.0)), home);
-    const std::size_t brick = scene.addPart(
-        "brick", {scene::PlacedShape{scene::Shape::box({0.2, 0.2, 0.1}), Eigen::Isometry3d::Identity()}},
-        at(-2.5, 0.0) * Eigen::Translation3d(0.0, 0.0, 0.05));
+    const std::size_t brick =
+        scene.addPart("brick", {scene::PlacedShape{scene::Shape::box({0.2, 0.2, 0.1}), Eigen::Isometry3d::Identity()}},
+                      at(-2.5, 0.0) * Eigen::Translation3d(0.0, 0.0, 0.05));
     Eigen::VectorXd end = home;
     end[model->variableIndex("base_x")] = -5.0;
     scene.timeline().appendTrajectory(driver, {1.0, 1.004}, {home, end});

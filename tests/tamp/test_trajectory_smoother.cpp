@@ -568,7 +568,8 @@ TEST(TrajectorySmoother, BandedQpOnTheLongestGridKeepsTheLimitsAndIsDeterministi
     for (std::size_t k = 1; k < a.trajectory.times.size(); ++k)
     {
         const double dt = a.trajectory.times[k] - a.trajectory.times[k - 1];
-        fastest = std::max(fastest, (a.trajectory.positions[k] - a.trajectory.positions[k - 1]).cwiseAbs().maxCoeff() / dt);
+        fastest =
+            std::max(fastest, (a.trajectory.positions[k] - a.trajectory.positions[k - 1]).cwiseAbs().maxCoeff() / dt);
     }
     EXPECT_GT(fastest, 0.5 * (1.0 - 2e-3));
     EXPECT_LE(fastest, 0.5);

@@ -696,8 +696,8 @@ namespace stamp::tamp
             if (inner < count && !ring["outer_radius"])
                 in.fail(ring, field,
                         std::to_string(count) + " robots do not fit " + std::to_string(spacing) +
-                            " m apart within max_radius " + std::to_string(maxRadius) +
-                            " m (at most " + std::to_string(inner) + "); give outer_radius for the others");
+                            " m apart within max_radius " + std::to_string(maxRadius) + " m (at most " +
+                            std::to_string(inner) + "); give outer_radius for the others");
             const long outer = count - inner;
             if (outer > 1 && 2.0 * outerRadius * std::sin(kPi / static_cast<double>(outer)) < spacing - 1e-9)
                 in.fail(ring["outer_radius"], Reader::sub(field, "outer_radius"),
@@ -715,8 +715,7 @@ namespace stamp::tamp
             const auto onCircle = [&](double r, long n, double offset) {
                 for (long i = 0; i < n; ++i)
                 {
-                    const double angle =
-                        start + 2.0 * kPi * (static_cast<double>(i) + offset) / static_cast<double>(n);
+                    const double angle = start + 2.0 * kPi * (static_cast<double>(i) + offset) / static_cast<double>(n);
                     double yaw = angle + kPi;
                     if (facing == "outward")
                         yaw = angle;

@@ -1091,8 +1091,8 @@ namespace stamp::tamp
                 parkForTheWait(r, part, goal);
             const double tSearch = timeline.plannedUntil(r);
             const Eigen::VectorXd qSearch = timeline.robotConfigurationAt(r, tSearch);
-            detail::SegmentResult segment = searchSegment(r, qSearch, tSearch, goal, kind == TaskKind::HandoverTake,
-                                                          fromAbove, solve, i, recorder);
+            detail::SegmentResult segment =
+                searchSegment(r, qSearch, tSearch, goal, kind == TaskKind::HandoverTake, fromAbove, solve, i, recorder);
             if (!segment.ok)
             {
                 attempt.stage = recorder.exhausted() ? "keyframes" : "path";
@@ -1215,7 +1215,8 @@ namespace stamp::tamp
             yet (by parking.clearRadius, the radius clearGoals sends robots away from), their
             starts on the supply, and the other robots' start and rest spots; with \a
             offCorridorsBut also the carry routes of those parts but that one (a long wait). */
-        detail::ParkingRules parkingRules(std::size_t r, std::optional<std::size_t> offCorridorsBut = std::nullopt) const
+        detail::ParkingRules parkingRules(std::size_t r,
+                                          std::optional<std::size_t> offCorridorsBut = std::nullopt) const
         {
             const scene::Timeline &timeline = scene->timeline();
             detail::ParkingRules rules;
@@ -1327,8 +1328,8 @@ namespace stamp::tamp
                 // 227.1 -> 295.1 s makespan with them).
                 const detail::ParkingRules rules = parkingRules(r);
                 const bool alone = problem.robots.size() == 1;
-                if ((alone || detail::parkingAllowed(basePosition(r, qBack).head<2>(), rules)) && canDriveHomeFrom(r, qBack) &&
-                    !scene->robotInCollisionAt(r, qBack, 0.0, options.search.clearance) &&
+                if ((alone || detail::parkingAllowed(basePosition(r, qBack).head<2>(), rules)) &&
+                    canDriveHomeFrom(r, qBack) && !scene->robotInCollisionAt(r, qBack, 0.0, options.search.clearance) &&
                     segments->restsClear(r, qBack))
                     candidates.push_back(qBack);
                 const Eigen::VectorXd &home = problem.robots[r].initialConfiguration();

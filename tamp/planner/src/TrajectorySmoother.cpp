@@ -1111,7 +1111,8 @@ namespace stamp::tamp
             for (const double f : failures)
             {
                 const double first = std::max(0.0, std::ceil((f - window - start) / h - 1e-9));
-                const double last = std::min(static_cast<double>(intervals), std::floor((f + window - start) / h + 1e-9));
+                const double last =
+                    std::min(static_cast<double>(intervals), std::floor((f + window - start) / h + 1e-9));
                 for (auto k = static_cast<std::size_t>(first); static_cast<double>(k) <= last; ++k)
                 {
                     near[k] = 1;
@@ -1272,8 +1273,8 @@ namespace stamp::tamp
             }
             if (useQp)
             {
-                result.objectiveEvaluations += smoothJointwise(problem, x0, lb, ub, bounds.maxVelocity, h,
-                                                              options_.maxEvaluations, candidate);
+                result.objectiveEvaluations +=
+                    smoothJointwise(problem, x0, lb, ub, bounds.maxVelocity, h, options_.maxEvaluations, candidate);
             }
             else
             {

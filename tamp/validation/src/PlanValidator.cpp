@@ -638,9 +638,9 @@ namespace stamp::tamp
                 std::sort(contactPairs_.begin(), contactPairs_.end());
                 contactPairs_.erase(std::unique(contactPairs_.begin(), contactPairs_.end()), contactPairs_.end());
                 for (Contact &c : contacts_)
-                    c.pair = static_cast<std::size_t>(
-                        std::lower_bound(contactPairs_.begin(), contactPairs_.end(), std::make_pair(c.a.value, c.b.value)) -
-                        contactPairs_.begin());
+                    c.pair = static_cast<std::size_t>(std::lower_bound(contactPairs_.begin(), contactPairs_.end(),
+                                                                       std::make_pair(c.a.value, c.b.value)) -
+                                                      contactPairs_.begin());
                 pairTolerant_.assign(contactPairs_.size(), 0);
                 for (std::size_t i = 0; i < contactPairs_.size(); ++i)
                     pairTolerant_[i] = world_.contactTolerance(scene::BodyId{contactPairs_[i].first},
@@ -814,7 +814,8 @@ namespace stamp::tamp
                 {
                     if (pairTolerant_[i] == pairActive_[i])
                         continue;
-                    world_.setContactTolerance(scene::BodyId{contactPairs_[i].first}, scene::BodyId{contactPairs_[i].second},
+                    world_.setContactTolerance(scene::BodyId{contactPairs_[i].first},
+                                               scene::BodyId{contactPairs_[i].second},
                                                pairActive_[i] != 0 ? problem_.contactTolerance : 0.0);
                     pairTolerant_[i] = pairActive_[i];
                 }

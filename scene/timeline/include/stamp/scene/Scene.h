@@ -215,7 +215,7 @@ namespace stamp::scene
         Timeline timeline_;
         std::vector<std::unique_ptr<RobotEntry>> robots_;
         std::vector<PartEntry> parts_;
-        double largestPartRadius_{0.0};  // of parts_: a held part's reach in motionBound
+        double largestPartRadius_{0.0};                            // of parts_: a held part's reach in motionBound
         mutable Eigen::VectorXd motionScratchA_, motionScratchB_;  // timelineMotion's configurations
         GroupId staticGroup_;
         SceneState state_;

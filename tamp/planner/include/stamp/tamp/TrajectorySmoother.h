@@ -128,10 +128,10 @@ namespace stamp::tamp
         /** Over all attempts: objective evaluations (Lbfgs) or interior-point iterations summed
             over the joints (BandedQp). */
         int objectiveEvaluations{0};
-        int clearanceEvaluations{0};   ///< calls of the clearance function
-        int stateChecks{0};            ///< calls of the state check (dense validation)
-        int validationFailures{0};     ///< attempts rejected by the state check or the limits
-        double tubeRadius{0.0};        ///< smallest tube radius of the accepted attempt (0 if none)
+        int clearanceEvaluations{0};  ///< calls of the clearance function
+        int stateChecks{0};           ///< calls of the state check (dense validation)
+        int validationFailures{0};    ///< attempts rejected by the state check or the limits
+        double tubeRadius{0.0};       ///< smallest tube radius of the accepted attempt (0 if none)
     };
 
     /** \brief Summed squared acceleration of a trajectory re-sampled (linear interpolation) on a

@@ -410,27 +410,26 @@ namespace stamp::tamp::detail
         addCommittedKnots(tFrom, horizon + step, scene_.timeline().numRobots(), times);
         std::sort(times.begin(), times.end());
         times.erase(std::unique(times.begin(), times.end()), times.end());
-        // Certified between the samples as the validator is (and holdRunInto): over [t, t'] a
-        // pair is clear when its distance at t exceeds what its moving side can move by t'
-        // (conservative advancement). Sampling alone let a wrist pulled away from the part
-        // below graze the part just laid on it (tower m = 15 seed 1: 1 um at t = 12.732 s,
-        // between two samples, rejected by the validator).
+        // Certified between the samples as the validator is: over [t, t'] a pair is clear when
+        // its distance at t exceeds what its moving side can move by t' (conservative
+        // advancement); where the bound is not enough the interval is halved, down to kFinest
+        // (a neighbour sliding into its designed contact beside the part is certified so, not
+        // rejected). Sampling alone let a wrist pulled away from the part below graze the part
+        // just laid on it (tower m = 15 seed 1: 1 um at t = 12.732 s, between two samples,
+        // rejected by the validator).
         constexpr double kSlack = 1e-4;
+        constexpr double kFinest = 1e-4;
         const scene::GroupId group = scene_.partGroup(part);
         const double clearance = options_.search.clearance;
         std::vector<double> motion(scene_.numRobots(), 0.0);
-        for (std::size_t i = 0; i < times.size(); ++i)
-        {
-            const double t = times[i];
-            const double tNext = i + 1 < times.size() ? times[i + 1] : t;
+        std::function<bool(double, double)> clearOver = [&](double t0, double t1) {
             double most = 0.0;
             for (std::size_t k = 0; k < scene_.numRobots(); ++k)
-                most = std::max(most, motion[k] = tNext > t ? scene_.timelineMotion(k, t, tNext) : 0.0);
-            scene_.setTime(t);
+                most = std::max(most, motion[k] = t1 > t0 ? scene_.timelineMotion(k, t0, t1) : 0.0);
+            scene_.setTime(t0);
             if (!scene_.world().inCollision(group, clearance + most + kSlack))
-                continue;
-            if (most == 0.0)
-                return false;
+                return true;
+            bool certified = true;
             for (const scene::DistanceResult &pair : scene_.world().distancesBelow(group, clearance + most + kSlack))
             {
                 if (pair.distance < clearance)
@@ -438,9 +437,18 @@ namespace stamp::tamp::detail
                 const scene::BodyId other = scene_.world().bodyGroup(pair.bodyA) == group ? pair.bodyB : pair.bodyA;
                 const int mover = scene_.bodyMover(other);
                 if (mover >= 0 && motion[static_cast<std::size_t>(mover)] > pair.distance - clearance - kSlack)
-                    return false;
+                    certified = false;
             }
-        }
+            if (certified)
+                return true;
+            if (t1 - t0 <= kFinest)
+                return false;
+            const double tMid = 0.5 * (t0 + t1);
+            return clearOver(t0, tMid) && clearOver(tMid, t1);
+        };
+        for (std::size_t i = 0; i < times.size(); ++i)
+            if (!clearOver(times[i], i + 1 < times.size() ? times[i + 1] : times[i]))
+                return false;
         return true;
     }
 

@@ -79,6 +79,35 @@ TEST(Buildings, StartsRestOnTheGroundAndAreClear)
     }
 }
 
+TEST(Buildings, EveryBuildingCanBeLaidWithThePartsUnderEachPartFirst)
+{
+    // The planner only lays a part whose supports wholly under it are all there
+    // (AssemblyGraph::allSupportsPlaced): no building may be left with parts none of which
+    // can ever come next. Laid greedily, lowest first, every part gets its turn; and a part
+    // with parts wholly under it never comes before all of them.
+    for (const auto &name : buildingNames())
+    {
+        const Building b = makeBuilding(name);
+        const AssemblyGraph g(b);
+        PlacedSet placed = g.nothingPlaced();
+        std::size_t laid = 0;
+        for (bool progress = true; progress;)
+        {
+            progress = false;
+            for (std::size_t i = 0; i < b.parts.size(); ++i)
+                if (!placed[i] && g.isPlaceable(i, placed) && g.allSupportsPlaced(i, placed))
+                {
+                    EXPECT_TRUE(g.isSupported(i, placed)) << name << " " << b.parts[i].name;
+                    placed[i] = true;
+                    ++laid;
+                    progress = true;
+                    break;
+                }
+        }
+        EXPECT_EQ(laid, b.parts.size()) << name;
+    }
+}
+
 TEST(Buildings, EveryPartSupportedOnceLowerPartsArePlaced)
 {
     for (const auto &name : buildingNames())

@@ -156,18 +156,24 @@ namespace stamp::tamp
         checkPlacedSet(placed);
         if (onGround_.at(part))
             return true;
+        // The parts wholly under it (top at or below its bottom) that it rests on: all of them.
+        // Pieces that lean on a lower one beside them (the pavilion's inclined cassettes) are
+        // not laid over a slot, and one of them may only be placeable after this one: for them
+        // one support is enough, as in isSupported (pavilion m = 12: 3 of 5 seeds stuck at 108
+        // of 113 parts when every lower neighbour counted).
         const double bottom = goals_[part].minZ();
-        bool supported = false;
+        const double tol = options_.supportTolerance;
+        bool under = false;
         for (std::size_t o : neighbours_[part])
         {
-            if (goals_[o].minZ() >= bottom - options_.supportTolerance ||
-                signedDistance(goals_[part], goals_[o]) > options_.supportTolerance)
+            if (goals_[o].minZ() >= bottom - tol || goals_[o].maxZ() > bottom + tol ||
+                signedDistance(goals_[part], goals_[o]) > tol)
                 continue;
             if (!placed[o])
                 return false;
-            supported = true;
+            under = true;
         }
-        return supported;
+        return under || isSupported(part, placed);
     }
 
     bool AssemblyGraph::isBeside(std::size_t a, std::size_t b) const

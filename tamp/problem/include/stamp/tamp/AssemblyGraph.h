@@ -76,11 +76,12 @@ namespace stamp::tamp
             contact is always measured on the goal geometry. */
         bool isSupported(std::size_t part, const PlacedSet &placed) const;
 
-        /** The part rests on the ground, or every neighbour below it that it rests on (as in
-            isSupported) is placed. Stricter than isSupported: a part laid on one of its supports
+        /** isSupported, and every neighbour wholly under the part (its top at or below the
+            part's bottom, in contact) is placed: a brick laid on one of its two supports
             overhangs the slot of the other, which could then only be filled by sliding a part
             in under it, touching it before its goal pose (wall m = 15 seed 3: brick_3_2 under
-            brick_4_1, 0.1 mm from it 0.45 s before its place). */
+            brick_4_1, 0.1 mm from it 0.45 s before its place). Inclined pieces leaning on lower
+            ones beside them need only one, as in isSupported. */
         bool allSupportsPlaced(std::size_t part, const PlacedSet &placed) const;
 
         /** Part b lies beside part a in the same course: their goal boxes span the same

@@ -56,7 +56,11 @@ def load(path):
 
 
 def plot_makespan(scenario, rows, out):
-    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(10, 4))
+    # The speedup panel only where both methods ran (a stamp-only sweep such as --scaling
+    # gets the makespan panel alone).
+    both = {r["method"] for r in rows} >= {"stamp", "fixed-time"}
+    fig, axes = plt.subplots(1, 2 if both else 1, figsize=(10, 4) if both else (5.5, 4), squeeze=False)
+    ax = axes[0][0]
     ms = sorted({r["robots"] for r in rows})
     medians = {}
     for method in METHODS:
@@ -86,16 +90,18 @@ def plot_makespan(scenario, rows, out):
     ax.set_xticks(ms)
     ax.grid(True, alpha=0.3)
     ax.legend()
-    sx = [m for m in ms if ("stamp", m) in medians and ("fixed-time", m) in medians]
-    sv = [medians[("fixed-time", m)] / medians[("stamp", m)] for m in sx]
-    if sx:
-        ax2.plot(sx, sv, marker="o", color="tab:red")
-    ax2.axhline(1.0, color="black", linewidth=0.8)
-    ax2.set_xlabel("number of robots m")
-    ax2.set_ylabel("speedup (fixed-time / stamp makespan)")
-    ax2.set_title(f"{scenario}: speedup of stamp")
-    ax2.set_xticks(ms)
-    ax2.grid(True, alpha=0.3)
+    if both:
+        ax2 = axes[0][1]
+        sx = [m for m in ms if ("stamp", m) in medians and ("fixed-time", m) in medians]
+        sv = [medians[("fixed-time", m)] / medians[("stamp", m)] for m in sx]
+        if sx:
+            ax2.plot(sx, sv, marker="o", color="tab:red")
+        ax2.axhline(1.0, color="black", linewidth=0.8)
+        ax2.set_xlabel("number of robots m")
+        ax2.set_ylabel("speedup (fixed-time / stamp makespan)")
+        ax2.set_title(f"{scenario}: speedup of stamp")
+        ax2.set_xticks(ms)
+        ax2.grid(True, alpha=0.3)
     fig.tight_layout()
     fig.savefig(os.path.join(out, f"assembly_{scenario}_makespan.png"), dpi=110)
     plt.close(fig)

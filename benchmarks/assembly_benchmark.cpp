@@ -634,8 +634,10 @@ namespace
         for (const RunRecord &r : runs)
             if (std::isfinite(r.total))
                 planned += r.total;
-        o << ". " << runs.size() << " runs, planned one at a time, " << num(planned / 60.0, 1)
-          << " min of planning in total (sum of the runs' wall clocks).\n\n";
+        // One run at a time per process; a merge of shards does not know whether they ran side
+        // by side (on a shared machine their timings are then inflated alike).
+        o << ". " << runs.size() << " runs, one at a time per process (shards may have run side by side), "
+          << num(planned / 60.0, 1) << " min of planning in total (sum of the runs' wall clocks).\n\n";
         o << "Times are medians [25th, 75th percentile] in seconds over the **solved** runs of each cell; "
              "`solved` counts runs that ended Solved (every part placed, validator passed), `valid` the runs "
              "whose plan passed the independent validator. Unsolved runs are listed at the end.\n\n";

@@ -44,6 +44,8 @@ namespace stamp::tamp::detail
         /** s: a start whose hold is run into within this is hemmed in when it does not grow (a
             start that stays clear longer may just need more samples to find its way out). */
         constexpr double kRunIntoWithin = 2.0;
+        /** m, accuracy of the narrow phase's distances in the hold and rest checks. */
+        constexpr double kHoldSlack = 1e-4;
 
         void toState(const Eigen::VectorXd &q, double t, ob::State *state)
         {
@@ -305,12 +307,28 @@ namespace stamp::tamp::detail
         return tFrom;
     }
 
+    SegmentPlanner::PairsOver SegmentPlanner::pairsOver(const std::vector<scene::DistanceResult> &pairs,
+                                                        const std::vector<double> &motion, int self) const
+    {
+        PairsOver verdict = PairsOver::Clear;
+        for (const scene::DistanceResult &pair : pairs)
+        {
+            if (pair.distance < options_.search.clearance)
+                return PairsOver::Touching;
+            const int a = scene_.bodyMover(pair.bodyA), b = scene_.bodyMover(pair.bodyB);
+            const int mover = a == self ? b : a;
+            if (mover >= 0 && mover != self &&
+                motion[static_cast<std::size_t>(mover)] > pair.distance - options_.search.clearance - kHoldSlack)
+                verdict = PairsOver::Unsure;
+        }
+        return verdict;
+    }
+
     bool SegmentPlanner::holdRunInto(std::size_t r, const Eigen::VectorXd &q, double t0, double t1)
     {
         // Robot r holds still: only other robots (and what they carry) move; a pair with one of
         // them is clear over [t0, t1] if its distance at t0 exceeds what that robot moves
         // (conservative advancement, as in trajectoryValid).
-        constexpr double kSlack = 1e-4;
         double others = 0.0;
         std::vector<double> motion(scene_.numRobots(), 0.0);
         if (t1 > t0)
@@ -319,20 +337,10 @@ namespace stamp::tamp::detail
                     others = std::max(others, motion[k] = scene_.timelineMotion(k, t0, t1));
         if (others == 0.0)
             return scene_.robotInCollisionAt(r, q, t0, options_.search.clearance);
-        const double reach = options_.search.clearance + others + kSlack;
+        const double reach = options_.search.clearance + others + kHoldSlack;
         if (!scene_.robotInCollisionAt(r, q, t0, reach))
             return false;
-        for (const scene::DistanceResult &pair : scene_.robotDistancesAt(r, q, t0, reach))
-        {
-            if (pair.distance < options_.search.clearance)
-                return true;
-            const int a = scene_.bodyMover(pair.bodyA), b = scene_.bodyMover(pair.bodyB);
-            const int mover = a == static_cast<int>(r) ? b : a;
-            if (mover >= 0 && mover != static_cast<int>(r) &&
-                motion[static_cast<std::size_t>(mover)] > pair.distance - options_.search.clearance - kSlack)
-                return true;
-        }
-        return false;
+        return pairsOver(scene_.robotDistancesAt(r, q, t0, reach), motion, static_cast<int>(r)) != PairsOver::Clear;
     }
 
     void SegmentPlanner::addCommittedKnots(double from, double to, std::size_t except, std::vector<double> &times) const
@@ -417,7 +425,6 @@ namespace stamp::tamp::detail
         // rejected). Sampling alone let a wrist pulled away from the part below graze the part
         // just laid on it (tower m = 15 seed 1: 1 um at t = 12.732 s, between two samples,
         // rejected by the validator).
-        constexpr double kSlack = 1e-4;
         constexpr double kFinest = 1e-4;
         const scene::GroupId group = scene_.partGroup(part);
         const double clearance = options_.search.clearance;
@@ -427,20 +434,13 @@ namespace stamp::tamp::detail
             for (std::size_t k = 0; k < scene_.numRobots(); ++k)
                 most = std::max(most, motion[k] = t1 > t0 ? scene_.timelineMotion(k, t0, t1) : 0.0);
             scene_.setTime(t0);
-            if (!scene_.world().inCollision(group, clearance + most + kSlack))
+            if (!scene_.world().inCollision(group, clearance + most + kHoldSlack))
                 return true;
-            bool certified = true;
-            for (const scene::DistanceResult &pair : scene_.world().distancesBelow(group, clearance + most + kSlack))
-            {
-                if (pair.distance < clearance)
-                    return false;
-                const scene::BodyId other = scene_.world().bodyGroup(pair.bodyA) == group ? pair.bodyB : pair.bodyA;
-                const int mover = scene_.bodyMover(other);
-                if (mover >= 0 && motion[static_cast<std::size_t>(mover)] > pair.distance - clearance - kSlack)
-                    certified = false;
-            }
-            if (certified)
-                return true;
+            // The part rests (its mover is -1): only the others' motion counts.
+            const PairsOver verdict =
+                pairsOver(scene_.world().distancesBelow(group, clearance + most + kHoldSlack), motion, -1);
+            if (verdict != PairsOver::Unsure)
+                return verdict == PairsOver::Clear;
             if (t1 - t0 <= kFinest)
                 return false;
             const double tMid = 0.5 * (t0 + t1);

@@ -206,6 +206,19 @@ namespace stamp::tamp::detail
         /** Robot r holding still at \a q may be run into during [t0, t1] (closer than the
             clearance at t0, or another robot moving more in [t0, t1] than it is away). */
         bool holdRunInto(std::size_t r, const Eigen::VectorXd &q, double t0, double t1);
+        /** What the pairs found within reach at t0 of a body that holds still say about
+            [t0, t1], given each robot's motion bound over it (\a motion): Touching when one is
+            closer than the clearance, Unsure when a moving side may cover its distance less
+            the clearance (conservative advancement), else Clear. \a self: the robot holding
+            still (-1 for a resting part), whose own pairs do not count. */
+        enum class PairsOver
+        {
+            Clear,
+            Unsure,
+            Touching
+        };
+        PairsOver pairsOver(const std::vector<scene::DistanceResult> &pairs, const std::vector<double> &motion,
+                            int self) const;
         /** The step of trajectoryValid()'s hold check: the validator's grid, else half the
             planner's time resolution. */
         double holdTimeStep() const;

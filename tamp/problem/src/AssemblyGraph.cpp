@@ -65,6 +65,22 @@ namespace stamp::tamp
             std::sort(list.begin(), list.end());
             list.erase(std::unique(list.begin(), list.end()), list.end());
         }
+        // The supports depend on the goals only: found once here, not at every query.
+        const double tol = options.supportTolerance;
+        supports_.assign(n, {});
+        under_.assign(n, {});
+        for (std::size_t part = 0; part < n; ++part)
+        {
+            const double bottom = goals_[part].minZ();
+            for (std::size_t o : neighbours_[part])
+            {
+                if (goals_[o].minZ() >= bottom - tol || signedDistance(goals_[part], goals_[o]) > tol)
+                    continue;
+                supports_[part].push_back(o);
+                if (goals_[o].maxZ() <= bottom + tol)
+                    under_[part].push_back(o);
+            }
+        }
     }
 
     std::vector<AssemblyEdge> AssemblyGraph::edges() const
@@ -140,15 +156,8 @@ namespace stamp::tamp
         checkPlacedSet(placed);
         if (onGround_.at(part))
             return true;
-        const double bottom = goals_[part].minZ();
-        for (std::size_t o : neighbours_[part])
-        {
-            if (!placed[o] || goals_[o].minZ() >= bottom - options_.supportTolerance)
-                continue;
-            if (signedDistance(goals_[part], goals_[o]) <= options_.supportTolerance)
-                return true;
-        }
-        return false;
+        const std::vector<std::size_t> &below = supports_[part];
+        return std::any_of(below.begin(), below.end(), [&](std::size_t o) { return placed[o]; });
     }
 
     bool AssemblyGraph::allSupportsPlaced(std::size_t part, const PlacedSet &placed) const
@@ -161,19 +170,10 @@ namespace stamp::tamp
         // not laid over a slot, and one of them may only be placeable after this one: for them
         // one support is enough, as in isSupported (pavilion m = 12: 3 of 5 seeds stuck at 108
         // of 113 parts when every lower neighbour counted).
-        const double bottom = goals_[part].minZ();
-        const double tol = options_.supportTolerance;
-        bool under = false;
-        for (std::size_t o : neighbours_[part])
-        {
-            if (goals_[o].minZ() >= bottom - tol || goals_[o].maxZ() > bottom + tol ||
-                signedDistance(goals_[part], goals_[o]) > tol)
-                continue;
-            if (!placed[o])
-                return false;
-            under = true;
-        }
-        return under || isSupported(part, placed);
+        const std::vector<std::size_t> &under = under_[part];
+        if (under.empty())
+            return isSupported(part, placed);
+        return std::all_of(under.begin(), under.end(), [&](std::size_t o) { return placed[o]; });
     }
 
     bool AssemblyGraph::isBeside(std::size_t a, std::size_t b) const

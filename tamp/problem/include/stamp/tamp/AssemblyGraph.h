@@ -119,5 +119,9 @@ namespace stamp::tamp
         std::vector<OrientedBox> goals_;
         std::vector<std::vector<std::size_t>> neighbours_;
         std::vector<bool> onGround_;
+        /** Per part the neighbours below it that it rests on (isSupported), and of them those
+            wholly under it (allSupportsPlaced). */
+        std::vector<std::vector<std::size_t>> supports_;
+        std::vector<std::vector<std::size_t>> under_;
     };
 }  // namespace stamp::tamp

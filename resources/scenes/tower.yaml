@@ -31,6 +31,7 @@ robots:
     count: 2
     name: mm
     # between the tower and the supply (from 2.8 m); many robots spread out to 1.25 m apart
-    # (10 robots: radius 2.02 m) so that they do not fence the tower in; 13 at most (radius
-    # 2.61 m), more wait beyond the supply (to 3.7 m)
-    ring: {radius: 1.5, start_angle: 0.0, facing: centre, min_spacing: 1.25, max_radius: 2.65, outer_radius: 4.6}
+    # (10 robots: radius 2.02 m) so that they do not fence the tower in, and keep 0.6 m from the
+    # supply (as parked robots do): ten at most (radius 2.2 m), more wait on standby 4.3 m beyond
+    # the supply (to 3.7 m), clear of the approaches to it
+    ring: {radius: 1.5, start_angle: 0.0, facing: centre, min_spacing: 1.25, max_radius: 2.2, outer_radius: 8.0}

@@ -10,5 +10,6 @@ robots:
     count: 4
     name: mm
     # between the wall (1.63 m from the centre at its ends) and the supply (from 2.75 m); ten
-    # robots at most (1.25 m apart), more wait beyond the supply (to 4.75 m)
-    ring: {radius: 2.2, start_angle: 0.7853981633974483, facing: centre, min_spacing: 1.25, max_radius: 2.2, outer_radius: 5.6}
+    # robots at most (1.25 m apart), more wait on standby 4.25 m beyond the supply (to 4.75 m),
+    # clear of the approaches to it
+    ring: {radius: 2.2, start_angle: 0.7853981633974483, facing: centre, min_spacing: 1.25, max_radius: 2.2, outer_radius: 9.0}

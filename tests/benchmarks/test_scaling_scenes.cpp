@@ -15,7 +15,7 @@ using namespace stamp::tamp;
 
 TEST(ScalingScenes, TwiceThePapersRobotsStartClearOfEachOtherTheSupplyAndTheBuilding)
 {
-    // The wall's and the tower's rings hold 10 and 13 robots 1.25 m apart (between the
+    // The wall's and the tower's rings hold 10 robots 1.25 m apart (between the
     // building and its supply); the others wait on a circle beyond the supply. No two robots
     // stand closer than 1.25 m (the pavilion's ring of 16: 1.33 m), so none is fenced in.
     const std::vector<std::pair<std::string, int>> cases = {{"wall", 20}, {"pavilion", 16}, {"tower", 15}};
@@ -26,6 +26,9 @@ TEST(ScalingScenes, TwiceThePapersRobotsStartClearOfEachOtherTheSupplyAndTheBuil
         Problem problem;
         EXPECT_NO_THROW(problem = loadSceneFile(resolveScenePath(scene), overrides)) << scene << " m = " << robots;
         ASSERT_EQ(problem.robots.size(), static_cast<std::size_t>(robots)) << scene;
+        // Beyond the ring of ten (the pavilion's ring holds all sixteen) the robots are on standby.
+        for (std::size_t r = 0; r < problem.robots.size(); ++r)
+            EXPECT_EQ(problem.robots[r].standby, scene != "pavilion" && r >= 10) << scene << ": robot " << r;
         for (std::size_t i = 0; i < problem.robots.size(); ++i)
             for (std::size_t j = i + 1; j < problem.robots.size(); ++j)
             {

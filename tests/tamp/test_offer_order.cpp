@@ -40,4 +40,19 @@ namespace stamp::tamp::detail
                   (std::vector<std::size_t>{1, 0}));
         EXPECT_TRUE(offerOrder({}, 5.0, RobotOrder::Readiness).empty());
     }
+
+    TEST(OfferOrder, RobotsOnStandbyComeAfterTheWorkingTeam)
+    {
+        // Robot 2 ranks first by every order, but it is on standby.
+        std::vector<RobotReadiness> robots = kRobots;
+        robots[2].standby = true;
+        EXPECT_EQ(offerOrder(robots, 0.0, RobotOrder::Arrival), (std::vector<std::size_t>{1, 0, 2}));
+        EXPECT_EQ(offerOrder(robots, 6.0, RobotOrder::Readiness), (std::vector<std::size_t>{1, 0, 2}));
+        EXPECT_EQ(offerOrder(robots, 0.0, RobotOrder::Availability), (std::vector<std::size_t>{0, 1, 2}));
+        // Offered like the others when they are not kept in reserve.
+        EXPECT_EQ(offerOrder(robots, 0.0, RobotOrder::Arrival, false), (std::vector<std::size_t>{2, 1, 0}));
+        // Among themselves, standby robots keep the order's ranking.
+        robots[0].standby = true;
+        EXPECT_EQ(offerOrder(robots, 0.0, RobotOrder::Arrival), (std::vector<std::size_t>{1, 2, 0}));
+    }
 }  // namespace stamp::tamp::detail

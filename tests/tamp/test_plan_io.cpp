@@ -101,6 +101,13 @@ TEST_F(PlanIO, RoundTripGivesTheSameTextAndVerdict)
     again.validation = result_->validation;
     again.plan = file.plan;
     EXPECT_EQ(written(file.problem, again), first);
+    EXPECT_FALSE(file.problem.robots[0].standby);
+    EXPECT_EQ(first.find("\"standby\""), std::string::npos);  // written only when true
+
+    // A robot on standby stays on standby.
+    Problem standby = *problem_;
+    standby.robots[0].standby = true;
+    EXPECT_TRUE(readPlanJsonString(written(standby, *result_), "plan.json").problem.robots[0].standby);
 
     // The validator says the same about both.
     const ValidationReport original = validatePlan(*problem_, result_->plan);
@@ -340,6 +347,7 @@ TEST(PlanIORunOptions, KeepTheirFlatKeysWithTheOptionsGrouped)
                                                "switch_timing",
                                                "fixed_period",
                                                "robot_order",
+                                               "standby_in_reserve",
                                                "segment_iterations",
                                                "move_iterations",
                                                "range_scale",

@@ -403,6 +403,43 @@ TEST(Planner, ArrivalImprovementReachesTheSearchAndIsChecked)
         expectRefused(problem, options, share, {-0.1, 10.5, std::nan("")});
 }
 
+TEST(Planner, ARobotOnStandbyWorksOnlyWhenTheTeamCannot)
+{
+    // The brick lies beside mm2, but mm2 is on standby: mm1 drives over and takes it. Offered
+    // like the others (--use-standby), mm2 takes it as the nearer robot.
+    Problem problem;
+    problem.name = "standby";
+    problem.building.name = "one_brick";
+    problem.building.parts = {
+        boxPart("brick", 0, Eigen::Vector3d(0.3, 0.15, 0.1), at(0.0, 0.0, 0.05), at(2.0, 0.0, 0.05))};
+    problem.robots.push_back(mobileManipulator("mm1", -3.0, 0.0, 0.0));
+    problem.robots.push_back(mobileManipulator("mm2", 2.8, 0.0, 3.1416));
+    problem.robots[1].standby = true;
+    for (const bool inReserve : {true, false})
+    {
+        PlannerOptions options;
+        options.seed = 3;
+        options.standbyInReserve = inReserve;
+        const PlanResult result = plan(problem, options);
+        ASSERT_TRUE(result.solved()) << inReserve << ": " << describe(result);
+        ASSERT_FALSE(result.plan.tasks.empty());
+        for (const TaskRecord &task : result.plan.tasks)
+            EXPECT_EQ(task.robot, inReserve ? 0u : 1u) << inReserve;
+    }
+    // A team that cannot take the part (an arm fixed 4 m away from it) leaves it to the robot on
+    // standby: the reserve keeps the search complete.
+    RobotSetup arm = makeRobot("arm", "panda");
+    arm.X_world_base = at(-4.0, 0.0, 0.0);
+    problem.robots[0] = arm;
+    PlannerOptions options;
+    options.seed = 3;
+    const PlanResult result = plan(problem, options);
+    ASSERT_TRUE(result.solved()) << describe(result);
+    ASSERT_FALSE(result.plan.tasks.empty());
+    for (const TaskRecord &task : result.plan.tasks)
+        EXPECT_EQ(task.robot, 1u);
+}
+
 TEST(Planner, UnreachableGoalIsReportedInfeasibleAtOnce)
 {
     Problem problem = smallWall(1);

@@ -142,6 +142,19 @@ TEST(SceneFile, ARingStopsGrowingAtMaxRadiusAndTheRestWaitOnTheOuterCircle)
     for (std::size_t r = 8; r < 11; ++r)
         EXPECT_NEAR(b[r].norm(), 4.0, 1e-12) << r;
     EXPECT_EQ(p.robots.back().name, "mm11");
+    // The ring's robots work; the ones beyond it are the team's reserve.
+    for (std::size_t r = 0; r < 11; ++r)
+        EXPECT_EQ(p.robots[r].standby, r >= 8) << r;
+    for (const RobotSetup &robot : loadSceneString(yaml, "test.yaml", six).robots)
+        EXPECT_FALSE(robot.standby) << robot.name;
+    // `standby` on the group overrides the ring's rule, both ways, and must be a boolean.
+    const std::string allWork = replaced(yaml, "ring: {", "standby: false\n    ring: {");
+    for (const RobotSetup &robot : loadSceneString(allWork, "test.yaml", eleven).robots)
+        EXPECT_FALSE(robot.standby) << robot.name;
+    const std::string allStandby = replaced(yaml, "ring: {", "standby: true\n    ring: {");
+    for (const RobotSetup &robot : loadSceneString(allStandby, "test.yaml", six).robots)
+        EXPECT_TRUE(robot.standby) << robot.name;
+    EXPECT_EQ(errorOf(replaced(yaml, "ring: {", "standby: maybe\n    ring: {")).field(), "robots[0].standby");
     for (std::size_t i = 0; i < b.size(); ++i)
         for (std::size_t j = i + 1; j < b.size(); ++j)
             EXPECT_GE((b[i] - b[j]).norm(), 1.25 - 1e-9) << i << " " << j;

@@ -57,9 +57,9 @@ namespace
 
 TEST(PlannerFlags, EachFlagSetsItsField)
 {
-    const tamp::PlannerOptions options =
-        parseFlags({"--time-limit", "30", "--period", "3.5", "--range-scale", "0.25", "--collision-resolution", "0.01",
-                    "--arrival-improvement", "1.5", "--robot-order", "availability", "--place-from-above"});
+    const tamp::PlannerOptions options = parseFlags(
+        {"--time-limit", "30", "--period", "3.5", "--range-scale", "0.25", "--collision-resolution", "0.01",
+         "--arrival-improvement", "1.5", "--robot-order", "availability", "--place-from-above", "--use-standby"});
     EXPECT_EQ(options.budgets.timeLimit, 30.0);
     EXPECT_EQ(options.fixedPeriod, 3.5);
     EXPECT_EQ(options.search.rangeScale, 0.25);
@@ -67,7 +67,9 @@ TEST(PlannerFlags, EachFlagSetsItsField)
     EXPECT_EQ(options.search.arrivalImprovement, 1.5);
     EXPECT_EQ(options.robotOrder, tamp::RobotOrder::Availability);
     EXPECT_TRUE(options.search.placeFromAbove);
-    EXPECT_EQ(PlannerFlags::names().size(), 7u);
+    EXPECT_FALSE(options.standbyInReserve);
+    EXPECT_TRUE(parseFlags({}).standbyInReserve);
+    EXPECT_EQ(PlannerFlags::names().size(), 8u);
 }
 
 TEST(PlannerFlags, FlagsNotGivenKeepTheDefaults)

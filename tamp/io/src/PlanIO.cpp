@@ -156,6 +156,8 @@ namespace stamp::tamp
                 o["lower"] = limits(r.model->lowerLimits());
                 o["upper"] = limits(r.model->upperLimits());
                 o["velocity"] = vec(r.model->velocityLimits());
+                if (r.standby)
+                    o["standby"] = true;
                 robots.push_back(o);
             }
             j["robots"] = robots;
@@ -624,6 +626,8 @@ namespace stamp::tamp
                         "model '" + model + "' has no end effector '" + robot.endEffector + "'");
             const long dof = robot.model->dof();
             robot.q_initial = in.vector(in.at(o, ptr, "initial"), Reader::sub(ptr, "initial"), dof);
+            if (o.contains("standby"))
+                robot.standby = in.boolean(o, ptr, "standby");
             if (o.contains("joint_names"))
             {
                 const json &names = in.array(o, ptr, "joint_names");

@@ -656,11 +656,12 @@ namespace stamp::tamp
             Eigen::Vector4d xyzYaw;
             YAML::Mark mark;
             std::string field;
+            bool standby{false};  ///< on a ring's outer circle: waits beyond the supply
         };
 
         /** ring: {radius, centre, start_angle, facing, min_spacing, max_radius, outer_radius}:
             \a count robots evenly on a circle; those that do not fit min_spacing apart within
-            max_radius evenly on a second circle of outer_radius. */
+            max_radius evenly on a second circle of outer_radius, on standby. */
         std::vector<Placement> ringPlacements(const Reader &in, const YAML::Node &ring, const std::string &field,
                                               long count, const std::string &prefix)
         {
@@ -712,7 +713,7 @@ namespace stamp::tamp
                                                                  {"centre", "outward", "tangent"})
                                                       : "centre";
             std::vector<Placement> placements;
-            const auto onCircle = [&](double r, long n, double offset) {
+            const auto onCircle = [&](double r, long n, double offset, bool standby) {
                 for (long i = 0; i < n; ++i)
                 {
                     const double angle = start + 2.0 * kPi * (static_cast<double>(i) + offset) / static_cast<double>(n);
@@ -725,12 +726,13 @@ namespace stamp::tamp
                     placements.push_back(
                         {prefix + std::to_string(placements.size() + 1),
                          Eigen::Vector4d(centre.x() + r * std::cos(angle), centre.y() + r * std::sin(angle), 0.0, yaw),
-                         ring.Mark(), field});
+                         ring.Mark(), field, standby});
                 }
             };
-            onCircle(std::max(radius, neededRadius(inner)), inner, 0.0);
-            // Half a step round, between the inner robots.
-            onCircle(outerRadius, outer, 0.5);
+            onCircle(std::max(radius, neededRadius(inner)), inner, 0.0, false);
+            // Half a step round, between the inner robots. The ring holds all the robots the
+            // work zone has room for; the others are the team's reserve (RobotSetup::standby).
+            onCircle(outerRadius, outer, 0.5, true);
             return placements;
         }
 
@@ -774,6 +776,8 @@ namespace stamp::tamp
             RobotSetup robot = prototype;
             robot.name = placement.name;
             robot.q_initial = q;
+            robot.standby =
+                group["standby"] ? in.boolean(group["standby"], Reader::sub(field, "standby")) : placement.standby;
             if (scene::hasPlanarBase(model))
             {
                 // The base joints carry the pose; the URDF root stays at the origin (lifted by z
@@ -802,7 +806,8 @@ namespace stamp::tamp
             return robot;
         }
 
-        /** robots: a list of groups {type, count, name, end_effector, ring | poses, initial}. */
+        /** robots: a list of groups {type, count, name, end_effector, ring | poses, initial,
+            standby}. */
         void readRobots(const Reader &in, const YAML::Node &node, const SceneOverrides &overrides, Loaded &out)
         {
             if (!node.IsSequence() || node.size() == 0)
@@ -813,7 +818,8 @@ namespace stamp::tamp
             {
                 const YAML::Node group = node[g];
                 const std::string field = Reader::index("robots", g);
-                in.checkMap(group, field, {"type", "count", "name", "end_effector", "ring", "poses", "initial"});
+                in.checkMap(group, field,
+                            {"type", "count", "name", "end_effector", "ring", "poses", "initial", "standby"});
                 const RobotType type = readRobotType(in, group, field, overrides, known);
                 if (group["ring"] && group["poses"])
                     in.fail(group, field, "give either 'ring' or 'poses', not both");

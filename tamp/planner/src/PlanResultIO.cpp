@@ -15,6 +15,7 @@ namespace stamp::tamp
                        {"switch_timing", std::string(toString(options.timing))},
                        {"fixed_period", options.fixedPeriod},
                        {"robot_order", std::string(toString(options.robotOrder))},
+                       {"standby_in_reserve", options.standbyInReserve},
                        {"segment_iterations", static_cast<std::int64_t>(options.budgets.segmentIterations)},
                        {"move_iterations", static_cast<std::int64_t>(options.budgets.moveIterations)},
                        {"range_scale", options.search.rangeScale},

@@ -1518,13 +1518,16 @@ namespace stamp::tamp
 
         /** The robots in the order they are offered \a part (detail::offerOrder). With
             RobotOrder::Readiness the pick comes no earlier than its place's lower bound
-            (placeNotBefore) less the carry (sampledGoal's pick window). */
+            (placeNotBefore) less the carry (sampledGoal's pick window). Robots on standby come
+            last (PlannerOptions::standbyInReserve): they get a part only when no robot of the
+            working team could take it, so their choices stay (the search stays complete). */
         std::vector<std::size_t> robotsInOrderFor(std::size_t part) const
         {
             std::vector<detail::RobotReadiness> robots(problem.robots.size());
             for (std::size_t r = 0; r < robots.size(); ++r)
-                robots[r] = {scene->timeline().plannedUntil(r), estimatedArrival(r, part)};
-            return detail::offerOrder(robots, placeNotBefore(part) - 2.0 * kMove, options.robotOrder);
+                robots[r] = {scene->timeline().plannedUntil(r), estimatedArrival(r, part), problem.robots[r].standby};
+            return detail::offerOrder(robots, placeNotBefore(part) - 2.0 * kMove, options.robotOrder,
+                                      options.standbyInReserve);
         }
 
         std::vector<Choice> choicesFor(std::size_t part)

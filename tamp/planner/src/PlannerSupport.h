@@ -57,14 +57,16 @@ namespace stamp::tamp::detail
     {
         double freeAt{0.0};
         double arrival{0.0};
+        bool standby{false};  ///< RobotSetup::standby
     };
 
     /** The order robots are offered a part in (PlannerOptions::robotOrder; ties by index).
         RobotOrder::Readiness: the part cannot be picked before \a pickNotBefore (its place
         waits for the parts below), so every robot arriving before then would wait: they rank
-        equal at pickNotBefore, the shortest drive (arrival - freeAt) first. */
+        equal at pickNotBefore, the shortest drive (arrival - freeAt) first. With \a
+        standbyInReserve the robots on standby come after all the others, in the same order. */
     inline std::vector<std::size_t> offerOrder(const std::vector<RobotReadiness> &robots, double pickNotBefore,
-                                               RobotOrder order)
+                                               RobotOrder order, bool standbyInReserve = true)
     {
         std::vector<std::pair<double, double>> key(robots.size(), {0.0, 0.0});
         for (std::size_t r = 0; r < robots.size(); ++r)
@@ -83,6 +85,8 @@ namespace stamp::tamp::detail
         std::vector<std::size_t> ranked(robots.size());
         std::iota(ranked.begin(), ranked.end(), 0);
         std::stable_sort(ranked.begin(), ranked.end(), [&](std::size_t a, std::size_t b) { return key[a] < key[b]; });
+        if (standbyInReserve)
+            std::stable_partition(ranked.begin(), ranked.end(), [&](std::size_t r) { return !robots[r].standby; });
         return ranked;
     }
 }  // namespace stamp::tamp::detail

@@ -74,6 +74,7 @@ namespace stamp::tools
 
         constexpr const char *kRobotOrder = "--robot-order";
         constexpr const char *kPlaceFromAbove = "--place-from-above";
+        constexpr const char *kUseStandby = "--use-standby";
     }  // namespace
 
     PlannerFlags::PlannerFlags(CLI::App &command, const PlannerOptions &defaults)
@@ -98,6 +99,10 @@ namespace stamp::tools
         command.add_flag(kPlaceFromAbove, placeFromAbove_,
                          "approach every place from above: the search ends with the part its height + 2 cm over its "
                          "goal, the tool comes straight down (experimental)");
+        useStandby_ = !defaults.standbyInReserve;
+        command.add_flag(kUseStandby, useStandby_,
+                         "offer parts to the robots on standby (a ring's outer circle, `standby: true`) like to the "
+                         "others; by default they get one only when no robot of the working team can take it");
     }
 
     PlannerOptions PlannerFlags::options() const
@@ -126,6 +131,8 @@ namespace stamp::tools
         }
         if (given(kPlaceFromAbove))
             options.search.placeFromAbove = placeFromAbove_;
+        if (given(kUseStandby))
+            options.standbyInReserve = !useStandby_;
         return options;
     }
 
@@ -141,6 +148,7 @@ namespace stamp::tools
             names.push_back(flag.name);
         names.push_back(kRobotOrder);
         names.push_back(kPlaceFromAbove);
+        names.push_back(kUseStandby);
         return names;
     }
 }  // namespace stamp::tools

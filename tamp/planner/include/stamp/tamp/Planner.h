@@ -188,6 +188,11 @@ namespace stamp::tamp
         SwitchTiming timing{SwitchTiming::Free};
         double fixedPeriod{2.0};  ///< s, the baseline's period T [0.1, 60]
         RobotOrder robotOrder{RobotOrder::Readiness};
+        /** Robots on standby (RobotSetup::standby) are offered a part only after every other
+            robot; false offers them parts like the rest (tracker issue 25: measured at wall
+            m = 20, 59.5 s median makespan with all twenty working, the m = 10 plans' 49.3 s with
+            ten on standby). */
+        bool standbyInReserve{true};
         bool allowHandovers{true};
         BudgetOptions budgets;
         SearchOptions search;

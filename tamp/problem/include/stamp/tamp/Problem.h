@@ -37,6 +37,11 @@ namespace stamp::tamp
         Eigen::Isometry3d X_world_base{Eigen::Isometry3d::Identity()};
         std::string endEffector;    ///< name in the sidecar; empty = the model's first
         Eigen::VectorXd q_initial;  ///< empty = the model's home configuration
+        /** A standby robot waits out of the work zone and is offered a part only after every
+            robot of the working team (PlannerOptions::standbyInReserve): a robot whose work
+            would not shorten the schedule is given none, since each one more in a crowded work
+            zone delays the others (tracker issue 25). */
+        bool standby{false};
 
         bool can(const std::string &capability) const { return model && model->hasCapability(capability); }
         /** The initial configuration (q_initial or the model's home). */

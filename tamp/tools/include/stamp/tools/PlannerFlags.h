@@ -54,5 +54,6 @@ namespace stamp::tools
         std::vector<double> numbers_;  ///< one per number flag, in the table's order
         std::string robotOrder_;
         bool placeFromAbove_{false};
+        bool useStandby_{false};
     };
 }  // namespace stamp::tools

@@ -12,4 +12,7 @@ robots:
   - type: mobile_manipulator
     count: 4
     name: mm
-    ring: {radius: 3.4, start_angle: 0.7853981633974483, facing: centre}
+    # between the vault and the supply (from 4.2 m); twelve robots at most (1.7 m apart: with
+    # sixteen 1.33 m apart the plans got longer, 323 and 356 s against 304 s for twelve, at 3x the
+    # compute of eight; 2026-12-24, 9282486), more wait on standby 3 m beyond the supply (to 6.44 m)
+    ring: {radius: 3.4, start_angle: 0.7853981633974483, facing: centre, min_spacing: 1.7, max_radius: 3.4, outer_radius: 9.4}

@@ -28,12 +28,12 @@
 #include <cerrno>
 #include <cstring>
 
+#include <algorithm>
 #include <atomic>
 #include <charconv>
 #include <chrono>
 #include <cmath>
 #include <csignal>
-#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -307,9 +307,17 @@ namespace
         std::signal(SIGTERM, onInterrupt);
 
         if (!args.quiet)
+        {
+            const auto standby = std::count_if(problem.robots.begin(), problem.robots.end(),
+                                               [](const RobotSetup &robot) { return robot.standby; });
             std::cerr << "planning " << problem.name << " (" << problem.building.parts.size() << " parts, "
-                      << problem.robots.size() << " robots), time limit " << fixed(options.budgets.timeLimit, 0)
-                      << " s\n";
+                      << problem.robots.size() << " robots"
+                      << (standby > 0
+                              ? ", " + std::to_string(standby) +
+                                    (options.standbyInReserve ? " on standby" : " on standby, used as the others")
+                              : std::string())
+                      << "), time limit " << fixed(options.budgets.timeLimit, 0) << " s\n";
+        }
         const PlanResult result = plan(problem, options);
         progress.finish();
         const RunInfo run = makeRunInfo(args.scene, options);

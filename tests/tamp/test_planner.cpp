@@ -29,6 +29,20 @@ using stamp::tests::mobileManipulator;
 
 namespace
 {
+    /** One brick on the ground at (2, 0) with its goal at the origin; two robots free at t = 0,
+        mm1 5 m from the brick, mm2 beside it. */
+    Problem brickBesideTheSecondRobot()
+    {
+        Problem problem;
+        problem.name = "one_brick_two_robots";
+        problem.building.name = "one_brick";
+        problem.building.parts = {
+            boxPart("brick", 0, Eigen::Vector3d(0.3, 0.15, 0.1), at(0.0, 0.0, 0.05), at(2.0, 0.0, 0.05))};
+        problem.robots.push_back(mobileManipulator("mm1", -3.0, 0.0, 0.0));
+        problem.robots.push_back(mobileManipulator("mm2", 2.8, 0.0, 3.1416));
+        return problem;
+    }
+
     std::string describe(const PlanResult &result)
     {
         std::string s = std::string(toString(result.status)) + ": " + result.message;
@@ -407,13 +421,7 @@ TEST(Planner, ARobotOnStandbyWorksOnlyWhenTheTeamCannot)
 {
     // The brick lies beside mm2, but mm2 is on standby: mm1 drives over and takes it. Offered
     // like the others (--use-standby), mm2 takes it as the nearer robot.
-    Problem problem;
-    problem.name = "standby";
-    problem.building.name = "one_brick";
-    problem.building.parts = {
-        boxPart("brick", 0, Eigen::Vector3d(0.3, 0.15, 0.1), at(0.0, 0.0, 0.05), at(2.0, 0.0, 0.05))};
-    problem.robots.push_back(mobileManipulator("mm1", -3.0, 0.0, 0.0));
-    problem.robots.push_back(mobileManipulator("mm2", 2.8, 0.0, 3.1416));
+    Problem problem = brickBesideTheSecondRobot();
     problem.robots[1].standby = true;
     for (const bool inReserve : {true, false})
     {
@@ -756,13 +764,7 @@ TEST(Planner, TheRobotNearerThePartIsOfferedItFirst)
     // Two robots free at t = 0; the brick lies beside mm2, mm1 is 5 m away. By arrival and by
     // readiness (the default; the brick can be picked at once) mm2 takes it; by availability
     // alone (Eq. 7) the tie goes to the first robot.
-    Problem problem;
-    problem.name = "nearer";
-    problem.building.name = "one_brick";
-    problem.building.parts = {
-        boxPart("brick", 0, Eigen::Vector3d(0.3, 0.15, 0.1), at(0.0, 0.0, 0.05), at(2.0, 0.0, 0.05))};
-    problem.robots.push_back(mobileManipulator("mm1", -3.0, 0.0, 0.0));
-    problem.robots.push_back(mobileManipulator("mm2", 2.8, 0.0, 3.1416));
+    Problem problem = brickBesideTheSecondRobot();
     for (const RobotOrder order : {RobotOrder::Readiness, RobotOrder::Arrival, RobotOrder::Availability})
     {
         PlannerOptions options;

@@ -339,6 +339,14 @@ TEST(Report, ScheduleHasOneLanePerRobotAndOneBarPerTask)
     // Part names go into bars wide enough for them: the 2 s pick bar holds "brick_00".
     EXPECT_NE(svg.find("class=\"label\""), std::string::npos);
     EXPECT_NE(svg.find(">brick_00</text>"), std::string::npos);
+
+    // A robot on standby is labelled so.
+    EXPECT_EQ(svg.find("(standby)"), std::string::npos);
+    Problem standby = f.problem;
+    standby.robots[1].standby = true;
+    const std::string marked = scheduleSvg(standby, f.plan);
+    EXPECT_NE(marked.find(">mm2 (standby)</text>"), std::string::npos);
+    EXPECT_NE(marked.find(">mm1</text>"), std::string::npos);
 }
 
 TEST(Report, ScheduleChecksTheXmlChecker)

@@ -669,9 +669,13 @@ namespace stamp::tamp
         if (!(span > 0.0))
             span = 1.0;
 
+        // A robot on standby says so in its lane (its lane stays empty unless the team needed it).
+        const auto laneLabel = [&](std::size_t r) {
+            return problem.robots[r].name + (problem.robots[r].standby ? " (standby)" : "");
+        };
         std::size_t longestName = 4;
-        for (const RobotSetup &robot : problem.robots)
-            longestName = std::max(longestName, robot.name.size());
+        for (std::size_t r = 0; r < problem.robots.size(); ++r)
+            longestName = std::max(longestName, laneLabel(r).size());
         const double width = 960.0;
         const double x0 = std::clamp(16.0 + 7.0 * static_cast<double>(longestName), 60.0, 240.0);
         const double right = 24.0;
@@ -718,7 +722,7 @@ namespace stamp::tamp
                  "\" width=\"" + num(width - x0 - right) + "\" height=\"" + num(laneHeight) + "\" fill=\"" +
                  (r % 2 ? "#f7f7f7" : "#ffffff") + "\" stroke=\"#ddd\" stroke-width=\"0.5\"/>\n";
             s += "<text class=\"lane-label\" x=\"" + num(x0 - 8) + "\" y=\"" + num(laneMid(r) + 4) +
-                 "\" text-anchor=\"end\">" + xmlEscape(problem.robots[r].name) + "</text>\n";
+                 "\" text-anchor=\"end\">" + xmlEscape(laneLabel(r)) + "</text>\n";
         }
 
         // Time axis.

@@ -106,11 +106,11 @@ namespace
             const std::string flag = "--out " + dir_.string();
             fs::path existing = dir_.has_parent_path() ? dir_.parent_path() : fs::path(".");
             std::error_code ec;
-            while (!existing.empty() && !fs::exists(existing, ec) && existing.has_parent_path() &&
-                   existing != existing.parent_path())
-                existing = existing.parent_path();
-            if (existing.empty())
-                existing = ".";
+            // Up to the nearest folder that exists; a relative path none of whose folders exist
+            // yet (the README's stamp_out/wall in a fresh clone) is written in ".".
+            while (!fs::exists(existing, ec))
+                existing = existing.has_parent_path() && existing != existing.parent_path() ? existing.parent_path()
+                                                                                            : fs::path(".");
             if (!fs::is_directory(existing, ec))
                 throw UsageError(flag + ": " + existing.string() + " is not a directory");
             const fs::path probe = existing / (".stamp-probe-" + std::to_string(::getpid()));

@@ -6,10 +6,10 @@ set(cli_work ${CMAKE_CURRENT_BINARY_DIR}/cli)
 
 # stamp_cli_test(name EXPECT_RC rc ARGS a|b|c [KEY value]...): KEY = the options of run_cli.cmake.
 function(stamp_cli_test name)
-  cmake_parse_arguments(T "ONE_LINE_ERR" "EXPECT_RC;ARGS;EXPECT_ERR;EXPECT_OUT;CLEAN;ABSENT;PRESENT;FOREIGN;STALE;TAMPER_IN;TAMPER_OUT;EXPECT_OPTION"
+  cmake_parse_arguments(T "ONE_LINE_ERR" "EXPECT_RC;ARGS;EXPECT_ERR;EXPECT_OUT;CLEAN;ABSENT;PRESENT;FOREIGN;STALE;TAMPER_IN;TAMPER_OUT;EXPECT_OPTION;WORKDIR"
                         "FIXTURES_SETUP;FIXTURES_REQUIRED" ${ARGN})
   set(defs -DSTAMP=$<TARGET_FILE:stamp> "-DARGS=${T_ARGS}" -DEXPECT_RC=${T_EXPECT_RC})
-  foreach(key EXPECT_ERR EXPECT_OUT CLEAN ABSENT PRESENT FOREIGN STALE TAMPER_IN TAMPER_OUT EXPECT_OPTION)
+  foreach(key EXPECT_ERR EXPECT_OUT CLEAN ABSENT PRESENT FOREIGN STALE TAMPER_IN TAMPER_OUT EXPECT_OPTION WORKDIR)
     if(DEFINED T_${key})
       list(APPEND defs "-D${key}=${T_${key}}")
     endif()
@@ -82,6 +82,11 @@ stamp_cli_test(plan_tiny EXPECT_RC 0 ARGS plan|${cli_dir}/tiny_tower.yaml|--robo
   PRESENT ${cli_work}/out_tiny/plan.json|${cli_work}/out_tiny/trajectories.csv|${cli_work}/out_tiny/schedule.svg
   EXPECT_OUT "status: solved.*makespan: [0-9.]+ s.compute time: keyframes [0-9.]+ s, path planning [0-9.]+ s, post-processing [0-9.]+ s, validation [0-9.]+ s, total [0-9.]+ s.*validation: plan valid"
   FIXTURES_SETUP cli_tiny_plan)
+# A relative --out whose folders do not exist yet (the README's stamp_out/wall in a fresh clone).
+stamp_cli_test(plan_relative_out EXPECT_RC 0 ARGS plan|${cli_dir}/tiny_tower.yaml|--robots|1|--seed|2|--out|stamp_out/tiny
+  WORKDIR ${cli_work}/relative CLEAN ${cli_work}/relative
+  PRESENT ${cli_work}/relative/stamp_out/tiny/plan.json|${cli_work}/relative/stamp_out/tiny/schedule.svg
+  EXPECT_OUT "status: solved.*validation: plan valid")
 stamp_cli_test(plan_from_above EXPECT_RC 0 ARGS plan|${cli_dir}/tiny_tower.yaml|--robots|1|--place-from-above|--out|${cli_work}/out_above
   CLEAN ${cli_work}/out_above PRESENT ${cli_work}/out_above/plan.json EXPECT_OUT "status: solved.*validation: plan valid")
 stamp_cli_test(plan_full_range EXPECT_RC 0 ARGS plan|${cli_dir}/tiny_tower.yaml|--robots|1|--range-scale|1|--out|${cli_work}/out_full_range

@@ -10,6 +10,7 @@
 #   PRESENT      files that must exist afterwards, separated by '|' (optional)
 #   FOREIGN      a file created before the run that must still be there afterwards (optional)
 #   STALE        a folder created before the run that must be gone afterwards (optional)
+#   WORKDIR      the folder the command runs in, created first (optional; default the current one)
 #   EXPECT_OPTION  plan.json|option|regex: afterwards the plan's run option (run.options.<option>)
 #                  must match the regex (optional; the flag reached the planner's options)
 #   TAMPER_IN / TAMPER_OUT: before the run, copy plan.json TAMPER_IN to TAMPER_OUT with the base x
@@ -36,7 +37,12 @@ if(TAMPER_IN)
   file(WRITE "${TAMPER_OUT}" "${plan}")
 endif()
 
-execute_process(COMMAND "${STAMP}" ${args} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT WORKDIR)
+  set(WORKDIR "${CMAKE_CURRENT_BINARY_DIR}")
+endif()
+file(MAKE_DIRECTORY "${WORKDIR}")
+execute_process(COMMAND "${STAMP}" ${args} WORKING_DIRECTORY "${WORKDIR}"
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 set(report "stamp ${args}\n--- exit code ${rc}\n--- stdout:\n${out}--- stderr:\n${err}")
 if(NOT rc STREQUAL "${EXPECT_RC}")
   message(FATAL_ERROR "expected exit code ${EXPECT_RC}\n${report}")

@@ -212,6 +212,9 @@ TEST_F(PlanIO, ReadingErrorsNameFileAndJsonPath)
     EXPECT_NE(errorOf(j.dump()).find("/problem/robots/0/model_digest: robot model 'mobile_manipulator'"),
               std::string::npos)
         << errorOf(j.dump());
+    j = nlohmann::json::parse(text);
+    j["problem"]["robots"][0]["standby"] = "yes";
+    EXPECT_NE(errorOf(j.dump()).find("/problem/robots/0/standby"), std::string::npos) << errorOf(j.dump());
     EXPECT_THROW(readPlanJson("/nonexistent/plan.json"), PlanFileError);
 }
 

@@ -431,6 +431,7 @@ TEST(Planner, ARobotOnStandbyWorksOnlyWhenTheTeamCannot)
         const PlanResult result = plan(problem, options);
         ASSERT_TRUE(result.solved()) << inReserve << ": " << describe(result);
         ASSERT_FALSE(result.plan.tasks.empty());
+        EXPECT_TRUE(result.validation.ok) << result.validation.summary();
         for (const TaskRecord &task : result.plan.tasks)
             EXPECT_EQ(task.robot, inReserve ? 0u : 1u) << inReserve;
     }
@@ -443,6 +444,7 @@ TEST(Planner, ARobotOnStandbyWorksOnlyWhenTheTeamCannot)
     options.seed = 3;
     const PlanResult result = plan(problem, options);
     ASSERT_TRUE(result.solved()) << describe(result);
+    EXPECT_TRUE(result.validation.ok) << result.validation.summary();
     ASSERT_FALSE(result.plan.tasks.empty());
     for (const TaskRecord &task : result.plan.tasks)
         EXPECT_EQ(task.robot, 1u);

@@ -15,9 +15,10 @@ using namespace stamp::tamp;
 
 TEST(ScalingScenes, TwiceThePapersRobotsStartClearOfEachOtherTheSupplyAndTheBuilding)
 {
-    // The wall's and the tower's rings hold 10 robots 1.25 m apart, the pavilion's 12 robots
-    // 1.7 m apart (between the building and its supply); the others wait on standby on a circle
-    // beyond the supply. No two robots stand closer than 1.25 m, so none is fenced in.
+    // The wall's ring holds 10 robots 1.25 m apart, the tower's 6 robots 1.5 m apart, the
+    // pavilion's 12 robots 1.7 m apart (between the building and its supply); the others wait
+    // on standby on a circle beyond the supply. No two robots stand closer than 1.25 m, so none
+    // is fenced in.
     const std::vector<std::pair<std::string, int>> cases = {{"wall", 20}, {"pavilion", 16}, {"tower", 15}};
     for (const auto &[scene, robots] : cases)
     {
@@ -27,7 +28,7 @@ TEST(ScalingScenes, TwiceThePapersRobotsStartClearOfEachOtherTheSupplyAndTheBuil
         EXPECT_NO_THROW(problem = loadSceneFile(resolveScenePath(scene), overrides)) << scene << " m = " << robots;
         ASSERT_EQ(problem.robots.size(), static_cast<std::size_t>(robots)) << scene;
         // Beyond the ring the robots are on standby.
-        const std::size_t ring = scene == "pavilion" ? 12 : 10;
+        const std::size_t ring = scene == "pavilion" ? 12 : scene == "tower" ? 6 : 10;
         for (std::size_t r = 0; r < problem.robots.size(); ++r)
             EXPECT_EQ(problem.robots[r].standby, r >= ring) << scene << ": robot " << r;
         for (std::size_t i = 0; i < problem.robots.size(); ++i)

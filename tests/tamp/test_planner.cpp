@@ -835,6 +835,7 @@ TEST(Planner, TenRobotsShoulderToShoulderAroundATowerNeedNoRetries)
         robot.q_initial[0] = 1.5 * std::cos(a);
         robot.q_initial[1] = 1.5 * std::sin(a);
         robot.q_initial[2] = std::remainder(a + M_PI, 2.0 * M_PI);
+        robot.standby = false;  // all ten work (the scene's ring holds six)
     }
     PlannerOptions options;
     options.seed = 1;

@@ -198,45 +198,6 @@ TEST(SegmentPlanner, APartLaidIsCheckedAgainstMotionPassingBetweenTheSamples)
     EXPECT_TRUE(segments.partRestsClear(brick, 1.01));  // laid after the drive
 }
 
-TEST(SegmentPlanner, AGoalFreeOnlyBetweenTheSamplesIsFoundBeforeThePartIsThere)
-{
-    // The brick still lies at its start, far from the drive; its goal at (-2.5, 0) is swept by
-    // the driver's base within [1, 1.004] s. The goal's sampled clearance (every 0.05 s) sees
-    // nothing and calls it free from t = 0; the certified rest check, with the brick put at its
-    // goal by hand, makes the place wait until the sweep is over, as the commit's check
-    // (partRestsClear) would once the brick is laid. Left out as a mover, the driver does not count.
-    scene::Scene scene;
-    std::shared_ptr<const scene::RobotModel> model =
-        scene::RobotModel::loadFile(std::string(STAMP_RESOURCE_DIR) + "/robots/mobile_manipulator.urdf");
-    const Eigen::VectorXd home = model->home();
-    const std::size_t driver = scene.addRobot(scene::RobotInstance("driving", model, at(2.0, 0.0)), home);
-    const std::size_t brick =
-        scene.addPart("brick", {scene::PlacedShape{scene::Shape::box({0.2, 0.2, 0.1}), Eigen::Isometry3d::Identity()}},
-                      at(0.0, 6.0) * Eigen::Translation3d(0.0, 0.0, 0.05));
-    Eigen::VectorXd end = home;
-    end[model->variableIndex("base_x")] = -5.0;
-    scene.timeline().appendTrajectory(driver, {1.0, 1.004}, {home, end});
-    const Eigen::Isometry3d X_goal = at(-2.5, 0.0) * Eigen::Translation3d(0.0, 0.0, 0.05);
-    tamp::PlannerOptions options;
-    tamp::detail::SegmentPlanner segments(scene, options);
-    EXPECT_EQ(segments.goalClearFrom(brick, X_goal, 0.0, {}).from, 0.0);
-    const double from = segments.restClearFrom(brick, X_goal, 0.0, {});
-    EXPECT_GE(from, 1.0);
-    EXPECT_LE(from, 1.004 + 1e-12);
-    EXPECT_EQ(segments.restClearFrom(brick, X_goal, 0.0, {driver}), 0.0);
-    // The brick is back where the timeline has it: at its start, clear at every time.
-    EXPECT_TRUE(segments.partRestsClear(brick, 0.0));
-    // A brick lying at that goal from the start: the commit's check agrees from that time on.
-    scene::Scene laid;
-    laid.addRobot(scene::RobotInstance("driving", model, at(2.0, 0.0)), home);
-    const std::size_t atGoal = laid.addPart(
-        "brick", {scene::PlacedShape{scene::Shape::box({0.2, 0.2, 0.1}), Eigen::Isometry3d::Identity()}}, X_goal);
-    laid.timeline().appendTrajectory(driver, {1.0, 1.004}, {home, end});
-    tamp::detail::SegmentPlanner laidSegments(laid, options);
-    EXPECT_TRUE(laidSegments.partRestsClear(atGoal, from));
-    EXPECT_FALSE(laidSegments.partRestsClear(atGoal, 0.0));
-}
-
 TEST(SegmentPlanner, HoldClearFromFindsTheEarliestArrivalToStayAt)
 {
     // The waiting robot's home is passed by the driver (contact from between t = 1.9 and 2.3 s

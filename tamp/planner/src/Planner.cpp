@@ -609,16 +609,7 @@ namespace stamp::tamp
                 clear = segments->goalClearFrom(part, X_goal, placeNotBefore(part), movers);
             }
             if (std::isfinite(clear.from))
-            {
-                // goalClearFrom samples every 0.05 s; the commit's rest check certifies between
-                // its samples (partRestsClear) and rejects a place into motion that crosses the
-                // goal in between, after the whole subproblem is planned, for every robot that
-                // tries (pavilion m = 8 seed 3: seven subproblems in a row). Certified here, the
-                // place starts late enough at once (measured: HISTORY.md, "The goal's rest
-                // certified before the subproblem").
-                const double certified = segments->restClearFrom(part, X_goal, clear.from, movers);
-                return std::isfinite(certified) ? std::max(clear.from, certified) : clear.from;
-            }
+                return clear.from;
             goalBlockedBy = clear.blockers;
             std::string names;
             for (std::size_t blocker : clear.blockers)

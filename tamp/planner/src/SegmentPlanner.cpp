@@ -408,7 +408,7 @@ namespace stamp::tamp::detail
         return horizon;
     }
 
-    std::vector<double> SegmentPlanner::restCheckTimes(double tFrom) const
+    bool SegmentPlanner::partRestsClear(std::size_t part, double tFrom)
     {
         const double horizon = committedHorizon();
         const double step = gridStep();
@@ -418,12 +418,6 @@ namespace stamp::tamp::detail
         addCommittedKnots(tFrom, horizon + step, scene_.timeline().numRobots(), times);
         std::sort(times.begin(), times.end());
         times.erase(std::unique(times.begin(), times.end()), times.end());
-        return times;
-    }
-
-    bool SegmentPlanner::restClearOver(std::size_t part, double t0, double t1, const std::vector<std::size_t> &movers,
-                                       const Eigen::Isometry3d *X_goal)
-    {
         // Certified between the samples as the validator is: over [t, t'] a pair is clear when
         // its distance at t exceeds what its moving side can move by t' (conservative
         // advancement); where the bound is not enough the interval is halved, down to kFinest
@@ -433,62 +427,29 @@ namespace stamp::tamp::detail
         // rejected by the validator).
         constexpr double kFinest = 1e-4;
         const scene::GroupId group = scene_.partGroup(part);
-        const scene::BodyId body = scene_.partBody(part);
-        scene::CollisionWorld &world = scene_.world();
         const double clearance = options_.search.clearance;
-        const auto moves = [&](std::size_t k) { return std::find(movers.begin(), movers.end(), k) == movers.end(); };
         std::vector<double> motion(scene_.numRobots(), 0.0);
-        double most = 0.0;
-        for (std::size_t k = 0; k < scene_.numRobots(); ++k)
-            if (moves(k))
+        std::function<bool(double, double)> clearOver = [&](double t0, double t1) {
+            double most = 0.0;
+            for (std::size_t k = 0; k < scene_.numRobots(); ++k)
                 most = std::max(most, motion[k] = t1 > t0 ? scene_.timelineMotion(k, t0, t1) : 0.0);
-        scene_.setTime(t0);
-        // A part not yet at its goal in the timeline is put there by hand (the movers left out,
-        // as in goalClearFrom), and put back, so the scene's pose cache stays true.
-        const Eigen::Isometry3d X_timeline = world.bodyPose(body);
-        if (X_goal != nullptr)
-        {
-            for (std::size_t m : movers)
-                world.setGroupEnabled(scene_.robotGroup(m).group(), false);
-            world.setBodyPose(body, *X_goal);
-        }
-        PairsOver verdict = PairsOver::Clear;
-        if (world.inCollision(group, clearance + most + kHoldSlack))
+            scene_.setTime(t0);
+            if (!scene_.world().inCollision(group, clearance + most + kHoldSlack))
+                return true;
             // The part rests (its mover is -1): only the others' motion counts.
-            verdict = pairsOver(world.distancesBelow(group, clearance + most + kHoldSlack), motion, -1);
-        if (X_goal != nullptr)
-        {
-            for (std::size_t m : movers)
-                world.setGroupEnabled(scene_.robotGroup(m).group(), true);
-            world.setBodyPose(body, X_timeline);
-        }
-        if (verdict != PairsOver::Unsure)
-            return verdict == PairsOver::Clear;
-        if (t1 - t0 <= kFinest)
-            return false;
-        const double tMid = 0.5 * (t0 + t1);
-        return restClearOver(part, t0, tMid, movers, X_goal) && restClearOver(part, tMid, t1, movers, X_goal);
-    }
-
-    bool SegmentPlanner::partRestsClear(std::size_t part, double tFrom)
-    {
-        const std::vector<double> times = restCheckTimes(tFrom);
+            const PairsOver verdict =
+                pairsOver(scene_.world().distancesBelow(group, clearance + most + kHoldSlack), motion, -1);
+            if (verdict != PairsOver::Unsure)
+                return verdict == PairsOver::Clear;
+            if (t1 - t0 <= kFinest)
+                return false;
+            const double tMid = 0.5 * (t0 + t1);
+            return clearOver(t0, tMid) && clearOver(tMid, t1);
+        };
         for (std::size_t i = 0; i < times.size(); ++i)
-            if (!restClearOver(part, times[i], i + 1 < times.size() ? times[i + 1] : times[i], {}, nullptr))
+            if (!clearOver(times[i], i + 1 < times.size() ? times[i + 1] : times[i]))
                 return false;
         return true;
-    }
-
-    double SegmentPlanner::restClearFrom(std::size_t part, const Eigen::Isometry3d &X_goal, double tFrom,
-                                         const std::vector<std::size_t> &movers)
-    {
-        // From the end back: the first interval that is not clear is the last one before the
-        // part may rest there for good.
-        const std::vector<double> times = restCheckTimes(tFrom);
-        for (std::size_t i = times.size(); i-- > 0;)
-            if (!restClearOver(part, times[i], i + 1 < times.size() ? times[i + 1] : times[i], movers, &X_goal))
-                return i + 1 < times.size() ? times[i + 1] : std::numeric_limits<double>::infinity();
-        return tFrom;
     }
 
     GoalClearance SegmentPlanner::goalClearFrom(std::size_t part, const Eigen::Isometry3d &X_goal, double tFrom,

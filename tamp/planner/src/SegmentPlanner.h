@@ -175,11 +175,6 @@ namespace stamp::tamp::detail
             already committed for later times (on the validator's grid and the committed knots
             up to committedHorizon(), certified between them by the others' motion bounds). */
         bool partRestsClear(std::size_t part, double tFrom);
-        /** \brief The earliest time t >= \a tFrom from which the part, put at \a X_goal, passes
-            partRestsClear's certified check against all committed motion but that of \a movers;
-            +inf when it never does. goalClearFrom's answer, certified as the commit will be. */
-        double restClearFrom(std::size_t part, const Eigen::Isometry3d &X_goal, double tFrom,
-                             const std::vector<std::size_t> &movers);
         /** \brief The earliest time t >= \a tFrom from which the part, put at \a X_goal,
             stays clear of all committed motion (robots other than \a movers, held after their
             T_r, and carried parts) up to committedHorizon() and beyond. A lower bound for the
@@ -261,12 +256,6 @@ namespace stamp::tamp::detail
         /** Appends the committed knots in [from, to]: other robots' waypoint times (all but
             robot \a except) and parts' phase starts, where the validator samples too. */
         void addCommittedKnots(double from, double to, std::size_t except, std::vector<double> &times) const;
-        /** The rest checks' times from \a tFrom: the grid, the committed knots, a step past the horizon. */
-        std::vector<double> restCheckTimes(double tFrom) const;
-        /** Whether the part (at \a X_goal with \a movers left out, or as the timeline poses it when
-            null) stays clear of the others' motion over [t0, t1], certified. */
-        bool restClearOver(std::size_t part, double t0, double t1, const std::vector<std::size_t> &movers,
-                           const Eigen::Isometry3d *X_goal);
 
         scene::Scene &scene_;
         const PlannerOptions &options_;

@@ -32,7 +32,8 @@ robots:
     name: mm
     # between the tower and the supply (from 2.8 m), 1.5 m from the tower and 1.5 m apart. The
     # ring holds six: the slabs go up strictly one on the other, one place at a time, and a
-    # seventh robot only queues for the goal (2026-12-24, ea96d82, seeds 1-5: median makespan
-    # 21.6 s with six, 24.2 / 21.7 / 22.3 s with 7 / 8 / 10 on wider rings, at 1.5-1.9x the
-    # compute); more wait on standby 4.3 m beyond the supply (to 3.7 m), clear of its approaches
+    # seventh robot only queues for the goal (tower m = 10, seeds 1-10: median makespan 22.78 s
+    # against 22.87 s with all ten on a wider ring, at 0.6x the compute; benchmarks/HISTORY.md,
+    # "A tower team of six"); more wait on standby 4.3 m beyond the supply (to 3.7 m), clear of
+    # its approaches
     ring: {radius: 1.5, start_angle: 0.0, facing: centre, min_spacing: 1.5, max_radius: 1.5, outer_radius: 8.0}

@@ -107,8 +107,9 @@ namespace
             fs::path existing = dir_.has_parent_path() ? dir_.parent_path() : fs::path(".");
             std::error_code ec;
             // Up to the nearest folder that exists; a relative path none of whose folders exist
-            // yet (the README's stamp_out/wall in a fresh clone) is written in ".".
-            while (!fs::exists(existing, ec))
+            // yet (the README's stamp_out/wall in a fresh clone) is written in "." (which ends
+            // the walk even when it cannot be stat'ed: the probe below then says why).
+            while (existing != fs::path(".") && !fs::exists(existing, ec))
                 existing = existing.has_parent_path() && existing != existing.parent_path() ? existing.parent_path()
                                                                                             : fs::path(".");
             if (!fs::is_directory(existing, ec))

@@ -75,10 +75,11 @@ include(report/ReportAssets.cmake)
 
 # planner: Alg. 1 and 2; scene, keyframes and ompl_st types appear in its headers (options).
 find_package(NLopt REQUIRED)  # TrajectorySmoother (Sec. IV-C smoothing); private, not in headers
+find_package(Threads REQUIRED)  # WorkerPool: collision checks shared among threads
 stamp_tamp_library(planner)
 target_link_libraries(tamp_planner
   PUBLIC stamp::tamp_problem stamp::tamp_validation stamp::tamp_io stamp::keyframes stamp::ompl_st
-  PRIVATE NLopt::nlopt)
+  PRIVATE NLopt::nlopt Threads::Threads)
 
 # stamp::tamp: everything above, for programs and projects that use the whole glue layer.
 add_library(tamp INTERFACE)

@@ -4,6 +4,7 @@
 #include <ompl/util/Exception.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <deque>
 #include <utility>
@@ -29,6 +30,59 @@ namespace ompl_st
         if (stSpace_ == nullptr)
             throw ompl::Exception("SpaceTimeMotionValidator needs an ompl_st::SpaceTimeStateSpace, got " +
                                   si_->getStateSpace()->getName());
+    }
+
+    SpaceTimeMotionValidator::~SpaceTimeMotionValidator()
+    {
+        for (ob::State *state : workerStates_)
+            if (state != nullptr)
+                si_->freeState(state);
+    }
+
+    void SpaceTimeMotionValidator::setParallelChecks(ParallelChecks checks)
+    {
+        parallel_ = std::move(checks);
+        if (!hasParallelChecks())
+            parallel_ = ParallelChecks{};
+        parallel_.minStates = std::max(2u, parallel_.minStates);
+        if (workerStates_.size() < parallel_.checkers.size())
+            workerStates_.resize(parallel_.checkers.size(), nullptr);
+    }
+
+    std::size_t SpaceTimeMotionValidator::parallelFirstInvalid(const ob::State *s1, const ob::State *s2, unsigned int n,
+                                                               const std::vector<unsigned int> &order,
+                                                               bool firstOnly) const
+    {
+        const std::size_t workers = parallel_.checkers.size();
+        for (std::size_t w = 0; w < workers; ++w)
+            if (workerStates_[w] == nullptr)
+                workerStates_[w] = si_->allocState();
+        // Each call takes the next k in order; it stops at a k past the smallest invalid one
+        // found so far (any one, when only the verdict counts), so every k before the smallest
+        // invalid one is checked and that one is the k a sequential pass would find first,
+        // whichever worker checks what.
+        std::atomic<std::size_t> next{0};
+        std::atomic<std::size_t> firstInvalid{order.size()};
+        const std::function<void(unsigned int)> job = [&](unsigned int w) {
+            ob::State *test = workerStates_[w];
+            const ob::StateValidityCheckerFn &valid = parallel_.checkers[w];
+            while (true)
+            {
+                const std::size_t k = next.fetch_add(1, std::memory_order_relaxed);
+                const std::size_t known = firstInvalid.load(std::memory_order_relaxed);
+                if (k >= order.size() || k > known || (!firstOnly && known < order.size()))
+                    return;
+                stSpace_->interpolate(s1, s2, static_cast<double>(order[k]) / n, test);
+                if (!valid(test))
+                {
+                    std::size_t seen = firstInvalid.load(std::memory_order_relaxed);
+                    while (k < seen && !firstInvalid.compare_exchange_weak(seen, k, std::memory_order_relaxed))
+                    {}
+                }
+            }
+        };
+        parallel_.run(job);
+        return firstInvalid.load();
     }
 
     void SpaceTimeMotionValidator::setTimeResolution(double dt)
@@ -214,6 +268,26 @@ namespace ompl_st
     {
         if (clearance_)
             return checkWithClearance(s1, s2, n);
+        if (hasParallelChecks() && n > parallel_.minStates)
+        {
+            // The same bisection order as below, its states shared out among the workers.
+            std::vector<unsigned int> &order = orderScratch_;
+            order.clear();
+            std::deque<std::pair<unsigned int, unsigned int>> pending;
+            pending.emplace_back(0u, n);
+            while (!pending.empty())
+            {
+                const auto [lo, hi] = pending.front();
+                pending.pop_front();
+                if (hi - lo < 2)
+                    continue;
+                const unsigned int mid = lo + (hi - lo) / 2;
+                order.push_back(mid);
+                pending.emplace_back(lo, mid);
+                pending.emplace_back(mid, hi);
+            }
+            return parallelFirstInvalid(s1, s2, n, order, false) == order.size();
+        }
         ob::State *test = si_->allocState();
         bool ok = true;
         // Check intermediate states by bisection (midpoints first): a collision is usually found
@@ -251,6 +325,24 @@ namespace ompl_st
             return false;
         }
         const unsigned int n = segmentCount(s1, s2);
+        if (hasParallelChecks() && n >= parallel_.minStates)
+        {
+            std::vector<unsigned int> &order = orderScratch_;
+            order.resize(n);
+            for (unsigned int j = 1; j <= n; ++j)
+                order[j - 1] = j;
+            const std::size_t k = parallelFirstInvalid(s1, s2, n, order, true);
+            if (k == order.size())
+            {
+                valid_++;
+                return true;
+            }
+            lastValid.second = static_cast<double>(order[k] - 1) / n;
+            if (lastValid.first != nullptr)
+                stSpace_->interpolate(s1, s2, lastValid.second, lastValid.first);
+            invalid_++;
+            return false;
+        }
         ob::State *test = si_->allocState();
         for (unsigned int j = 1; j <= n; ++j)
         {

@@ -9,7 +9,11 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <atomic>
+#include <chrono>
+#include <functional>
 #include <random>
+#include <thread>
 
 #include "ompl_st/SpaceTimeMotionValidator.h"
 #include "ompl_st/SpaceTimeStateSpace.h"
@@ -179,6 +183,67 @@ TEST_F(SpaceTimeMotionValidatorTest, OverloadsAgreeOnRandomMotions)
     }
     EXPECT_GT(valid, 10);
     EXPECT_GT(invalid, 10);
+}
+
+TEST_F(SpaceTimeMotionValidatorTest, ParallelChecksGiveTheAnswersOfOneThread)
+{
+    // A second validator on the same space whose motions are shared out between two callers of
+    // each check (the calling thread and a std::thread): the same verdicts and the same last
+    // valid states as the sequential one, on random motions; and the second thread does check
+    // states (the work is shared, not only handed over).
+    const auto invalidAt = [](const ob::State *s) {
+        const double q =
+            SpaceTimeStateSpace::getSpaceComponent(s)->as<ob::RealVectorStateSpace::StateType>()->values[0];
+        return std::abs(q - SpaceTimeStateSpace::getStateTime(s)) >= 0.5;
+    };
+    std::atomic<int> secondChecks{0};
+    SpaceTimeMotionValidator::ParallelChecks checks;
+    // Slow checks (as true collision checks are), so that the helper thread gets to take part.
+    checks.checkers = {[&](const ob::State *s) {
+                           std::this_thread::sleep_for(std::chrono::microseconds(20));
+                           return invalidAt(s);
+                       },
+                       [&](const ob::State *s) {
+                           ++secondChecks;
+                           std::this_thread::sleep_for(std::chrono::microseconds(20));
+                           return invalidAt(s);
+                       }};
+    checks.run = [](const std::function<void(unsigned int)> &job) {
+        std::thread helper([&job] { job(1); });
+        job(0);
+        helper.join();
+    };
+    checks.minStates = 4;
+    SpaceTimeMotionValidator parallel(si_);
+    parallel.setParallelChecks(checks);
+    ASSERT_TRUE(parallel.hasParallelChecks());
+    std::mt19937 gen(17);
+    std::uniform_real_distribution<double> q(0.0, 10.0), t(0.0, 12.0);
+    int valid = 0, invalid = 0;
+    for (int i = 0; i < 400; ++i)
+    {
+        auto a = st(q(gen), t(gen)), b = st(q(gen), t(gen));
+        if (!si_->isValid(a.get()))
+            continue;
+        const bool plain = mv_->checkMotion(a.get(), b.get());
+        ASSERT_EQ(parallel.checkMotion(a.get(), b.get()), plain) << "motion " << i;
+        ob::ScopedState<> lastOne(space_), lastShared(space_);
+        std::pair<ob::State *, double> one{lastOne.get(), -1.0}, shared{lastShared.get(), -1.0};
+        ASSERT_EQ(mv_->checkMotion(a.get(), b.get(), one), parallel.checkMotion(a.get(), b.get(), shared));
+        if (!plain)
+        {
+            ASSERT_EQ(one.second, shared.second) << "motion " << i;
+            ASSERT_EQ(lastOne[0], lastShared[0]);
+            ASSERT_EQ(lastOne[1], lastShared[1]);
+        }
+        (plain ? valid : invalid)++;
+    }
+    EXPECT_GT(valid, 10);
+    EXPECT_GT(invalid, 10);
+    EXPECT_GT(secondChecks.load(), 0);
+    // Removing it: a single checker is no parallel checking.
+    parallel.setParallelChecks({});
+    EXPECT_FALSE(parallel.hasParallelChecks());
 }
 
 TEST_F(SpaceTimeMotionValidatorTest, TimeResolutionControlsSegmentCount)

@@ -344,3 +344,93 @@ TEST(Scene, InvalidatingTheMovedRobotsOnlyPosesThemAgain)
     EXPECT_FALSE(scene.robotInCollisionAt(r2, model->home(), 1.0));
     EXPECT_EQ(scene.queryCounters().posedRobots, 2u);
 }
+
+namespace
+{
+    /** Four mobile manipulators on a line 1.6 m apart, a bar and a post, built the same way
+        every time (a copy of a scene must be built like its source). */
+    void buildCopyScene(Scene &scene, const std::shared_ptr<const RobotModel> &model)
+    {
+        for (int i = 0; i < 4; ++i)
+            scene.addRobot(RobotInstance("mm" + std::to_string(i), model, at(1.6 * i, 0.0, 0.0)), model->home());
+        scene.addPart("bar", {PlacedShape{Shape::box({1.2, 0.1, 0.1}), Eigen::Isometry3d::Identity()}},
+                      at(1.6, 1.5, 0.05));
+        scene.addStatic("post", {PlacedShape{Shape::box({0.3, 0.3, 1.0}), Eigen::Isometry3d::Identity()}},
+                        at(2.4, -1.2, 0.5));
+    }
+
+    /** How many of \a queries random queries the two scenes answer alike (robotInCollisionAt
+        with and without a margin, and the pairs within 0.1 m); also counts the collisions. */
+    int sameAnswers(Scene &a, Scene &b, std::mt19937 &rng, const RobotModel &model, int queries, int &hits)
+    {
+        int same = 0;
+        for (int k = 0; k < queries; ++k)
+        {
+            const std::size_t r = std::uniform_int_distribution<std::size_t>(0, 3)(rng);
+            const Eigen::VectorXd q = randomConfiguration(model, rng, a.timeline().robotConfigurationAt(r, 0.0), 1.0);
+            const double t = std::uniform_real_distribution<double>(0.0, 14.0)(rng);
+            const double margin = k % 2 == 0 ? 0.0 : 0.05;
+            const bool inA = a.robotInCollisionAt(r, q, t, margin);
+            const bool inB = b.robotInCollisionAt(r, q, t, margin);
+            const auto nearA = a.robotDistancesAt(r, q, t, 0.1);
+            const auto nearB = b.robotDistancesAt(r, q, t, 0.1);
+            hits += inA ? 1 : 0;
+            same += inA == inB && nearA.size() == nearB.size() ? 1 : 0;
+        }
+        return same;
+    }
+}  // namespace
+
+TEST(SceneCopy, AnswersAsItsSourceAfterEveryChange)
+{
+    // A copy for another thread (syncFrom) must give the source's answers whatever changed in
+    // the source since: its timeline (appends, a carried part, a rollback) and its world's
+    // settings (an allowed contact, a contact tolerance, a disabled body).
+    auto model = mobileManipulator();
+    Scene source, copy;
+    buildCopyScene(source, model);
+    buildCopyScene(copy, model);
+    std::mt19937 rng(5);
+    const auto move = [&](std::size_t r, double from) {
+        std::vector<double> times{from};
+        std::vector<Eigen::VectorXd> points{source.timeline().robotConfigurationAt(r, from)};
+        for (int k = 1; k <= 5; ++k)
+        {
+            times.push_back(from + 1.5 * k);
+            points.push_back(randomConfiguration(*model, rng, model->home(), 0.9));
+        }
+        source.timeline().appendTrajectory(r, times, points);
+    };
+    int hits = 0;
+    const auto check = [&](const char *after) {
+        copy.syncFrom(source);
+        EXPECT_EQ(sameAnswers(source, copy, rng, *model, 400, hits), 400) << "after " << after;
+    };
+    check("nothing");
+    const TimelineCheckpoint start = source.timeline().checkpoint();
+    for (std::size_t r = 0; r < 4; ++r)
+        move(r, 0.0);
+    Eigen::Isometry3d X_tool_bar = Eigen::Isometry3d::Identity();
+    X_tool_bar.translation() = Eigen::Vector3d(0, 0, 0.05);
+    source.timeline().attachPart(0, 2.0, 1, X_tool_bar);
+    source.timeline().releasePart(0, 6.0);
+    check("appends and a carried part");
+    const BodyId post = source.world().findBody(source.world().findGroup("static"), "post");
+    ASSERT_TRUE(post.valid());
+    source.world().setAllowedContact(source.toolBody(2), post);
+    source.world().setContactTolerance(source.toolBody(3), post, 0.05);
+    source.world().setBodyEnabled(source.toolBody(0), false);
+    check("world settings");
+    source.timeline().rollback(start);
+    move(2, 0.0);
+    check("a rollback and a new append");
+    EXPECT_GT(hits, 100);  // both answers occur
+
+    // One copy follows one source; and a copy must be built like its source.
+    Scene other;
+    buildCopyScene(other, model);
+    EXPECT_THROW(copy.syncFrom(other), std::logic_error);
+    Scene smaller;
+    smaller.addRobot(RobotInstance("mm0", model, at(0, 0, 0)), model->home());
+    EXPECT_THROW(smaller.syncFrom(source), std::invalid_argument);
+}

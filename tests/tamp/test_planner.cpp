@@ -289,24 +289,46 @@ TEST(Planner, ALaidPartThatShutsANeighboursGoalIsRejectedAtOnce)
     EXPECT_EQ(result.plan.metrics.backtracks, 0) << describe(result);  // nothing laid that shuts the other
 }
 
+namespace
+{
+    void expectSamePlan(const PlanResult &a, const PlanResult &b)
+    {
+        ASSERT_TRUE(a.solved()) << describe(a);
+        ASSERT_TRUE(b.solved()) << describe(b);
+        ASSERT_EQ(a.plan.robotTrajectories.size(), b.plan.robotTrajectories.size());
+        for (std::size_t r = 0; r < a.plan.robotTrajectories.size(); ++r)
+        {
+            const auto &ta = a.plan.robotTrajectories[r], &tb = b.plan.robotTrajectories[r];
+            ASSERT_EQ(ta.times, tb.times) << "robot " << r;
+            for (std::size_t k = 0; k < ta.positions.size(); ++k)
+                ASSERT_EQ(ta.positions[k], tb.positions[k]) << "robot " << r << " point " << k;
+        }
+        EXPECT_EQ(a.plan.placementOrder, b.plan.placementOrder);
+        EXPECT_EQ(a.plan.metrics.plannerIterations, b.plan.metrics.plannerIterations);
+    }
+}  // namespace
+
 TEST(Planner, SameSeedSamePlan)
 {
     PlannerOptions options;
     options.seed = 11;
     const Problem problem = smallWall(2);
-    const PlanResult a = plan(problem, options);
-    const PlanResult b = plan(problem, options);
-    ASSERT_TRUE(a.solved()) << describe(a);
-    ASSERT_TRUE(b.solved()) << describe(b);
-    ASSERT_EQ(a.plan.robotTrajectories.size(), b.plan.robotTrajectories.size());
-    for (std::size_t r = 0; r < a.plan.robotTrajectories.size(); ++r)
-    {
-        const auto &ta = a.plan.robotTrajectories[r], &tb = b.plan.robotTrajectories[r];
-        ASSERT_EQ(ta.times, tb.times) << "robot " << r;
-        for (std::size_t k = 0; k < ta.positions.size(); ++k)
-            ASSERT_EQ(ta.positions[k], tb.positions[k]) << "robot " << r << " point " << k;
-    }
-    EXPECT_EQ(a.plan.placementOrder, b.plan.placementOrder);
+    expectSamePlan(plan(problem, options), plan(problem, options));
+}
+
+TEST(Planner, SamePlanOnAnyNumberOfThreads)
+{
+    // The collision checks of a motion or trajectory shared among 1, 2 or 3 threads (each
+    // with its copy of the scene) give the answers one thread gives: the same plan, bit for bit.
+    PlannerOptions options;
+    options.seed = 11;
+    const Problem problem = smallWall(2);
+    options.threads = 1;
+    const PlanResult one = plan(problem, options);
+    options.threads = 2;
+    expectSamePlan(one, plan(problem, options));
+    options.threads = 3;
+    expectSamePlan(one, plan(problem, options));
 }
 
 namespace
@@ -883,6 +905,7 @@ TEST(Planner, EveryDocumentedOptionRangeIsCheckedInOnePlace)
         {[](PlannerOptions &options) -> unsigned int & { return options.budgets.attemptsPerChoice; }, {0, 21}},
         {[](PlannerOptions &options) -> unsigned int & { return options.budgets.maxRevisits; }, {11}},
         {[](PlannerOptions &options) -> unsigned int & { return options.budgets.maxBacktracks; }, {1001}},
+        {[](PlannerOptions &options) -> unsigned int & { return options.threads; }, {65}},
     };
     for (const auto &[field, bad] : counts)
         for (const unsigned int value : bad)

@@ -57,19 +57,21 @@ namespace
 
 TEST(PlannerFlags, EachFlagSetsItsField)
 {
-    const tamp::PlannerOptions options = parseFlags(
-        {"--time-limit", "30", "--period", "3.5", "--range-scale", "0.25", "--collision-resolution", "0.01",
-         "--arrival-improvement", "1.5", "--robot-order", "availability", "--place-from-above", "--use-standby"});
+    const tamp::PlannerOptions options =
+        parseFlags({"--time-limit", "30", "--period", "3.5", "--range-scale", "0.25", "--collision-resolution", "0.01",
+                    "--arrival-improvement", "1.5", "--threads", "3", "--robot-order", "availability",
+                    "--place-from-above", "--use-standby"});
     EXPECT_EQ(options.budgets.timeLimit, 30.0);
     EXPECT_EQ(options.fixedPeriod, 3.5);
     EXPECT_EQ(options.search.rangeScale, 0.25);
     EXPECT_EQ(options.search.collisionResolution, 0.01);
     EXPECT_EQ(options.search.arrivalImprovement, 1.5);
+    EXPECT_EQ(options.threads, 3u);
     EXPECT_EQ(options.robotOrder, tamp::RobotOrder::Availability);
     EXPECT_TRUE(options.search.placeFromAbove);
     EXPECT_FALSE(options.standbyInReserve);
     EXPECT_TRUE(parseFlags({}).standbyInReserve);
-    EXPECT_EQ(PlannerFlags::names().size(), 8u);
+    EXPECT_EQ(PlannerFlags::names().size(), 9u);
 }
 
 TEST(PlannerFlags, FlagsNotGivenKeepTheDefaults)
@@ -102,6 +104,8 @@ TEST(PlannerFlags, OutOfRangeValuesNameTheFlagTheRangeAndTheValue)
     EXPECT_EQ(rejection({"--range-scale", "0"}), "--range-scale: must be in (0, 1], got 0");
     EXPECT_EQ(rejection({"--collision-resolution", "0.5"}), "--collision-resolution: must be in [0.001, 0.1], got 0.5");
     EXPECT_EQ(rejection({"--arrival-improvement", "-1"}), "--arrival-improvement: must be in [0, 10], got -1");
+    EXPECT_EQ(rejection({"--threads", "2.5"}), "--threads: must be a whole number in [0, 64], got 2.5");
+    EXPECT_EQ(rejection({"--threads", "65"}), "--threads: must be a whole number in [0, 64], got 65");
     EXPECT_EQ(rejection({"--period", "0.05"}), "--period: must be in [0.1, 60] s, got 0.05");
     EXPECT_EQ(rejection({"--time-limit", "nan"}), "--time-limit: must be > 0 s (and at most 1e+07 s), got nan");
     EXPECT_EQ(rejection({"--time-limit", "2e7"}), "--time-limit: must be > 0 s (and at most 1e+07 s), got 2e+07");

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <functional>
+#include <vector>
 
 #include <ompl/base/MotionValidator.h>
 #include <ompl/base/SpaceInformation.h>
@@ -46,6 +47,7 @@ namespace ompl_st
         /** \throws ompl::Exception unless \a si has an ompl_st::SpaceTimeStateSpace (both overloads). */
         explicit SpaceTimeMotionValidator(const ompl::base::SpaceInformationPtr &si);
         explicit SpaceTimeMotionValidator(ompl::base::SpaceInformation *si);
+        ~SpaceTimeMotionValidator() override;
 
         bool checkMotion(const ompl::base::State *s1, const ompl::base::State *s2) const override;
         bool checkMotion(const ompl::base::State *s1, const ompl::base::State *s2,
@@ -100,6 +102,28 @@ namespace ompl_st
         /** \brief Number of interpolation segments used to check the motion a -> b. */
         unsigned int segmentCount(const ompl::base::State *a, const ompl::base::State *b) const;
 
+        /** \brief Checking the states of one motion on several threads.
+            `checkers[w]` judges states for worker w and must answer as the SpaceInformation's
+            validity checker does (typically the same check on a copy of the world, one per
+            thread); `checkers[0]` runs on the calling thread. `run(job)` must call job(0) on the
+            calling thread and may call job(w) for other w in [1, checkers.size()), each at most
+            once and concurrently, and returns when all calls have returned. A motion with at
+            least `minStates` interpolated states is shared out among the calls (each takes the
+            next state of the sequential order until none is left); the answer is the same as
+            on one thread: the same valid / invalid verdict, and for the lastValid overload the
+            same first invalid state (a call skips states past the earliest invalid one found).
+            The endpoint checks and the clearance-bound walk (setClearance) stay on the calling
+            thread. */
+        struct ParallelChecks
+        {
+            std::vector<ompl::base::StateValidityCheckerFn> checkers;
+            std::function<void(const std::function<void(unsigned int)> &)> run;
+            unsigned int minStates{8};
+        };
+        /** \brief Installs parallel checking (fewer than two checkers, or no `run`, removes it). */
+        void setParallelChecks(ParallelChecks checks);
+        bool hasParallelChecks() const { return parallel_.checkers.size() > 1 && static_cast<bool>(parallel_.run); }
+
     private:
         void init();
         bool checkInterpolated(const ompl::base::State *s1, const ompl::base::State *s2, unsigned int n) const;
@@ -109,5 +133,13 @@ namespace ompl_st
         double timeResolution_{0.0};  // 0: default
         double obstacleSpeed_{0.0};   // 0: default
         ClearanceFunction clearance_;
+        ParallelChecks parallel_;
+        /** Checks states order[k] / n (k in [0, order.size())) of s1 -> s2 on the workers; the
+            smallest k whose state is invalid, or order.size() if all are valid. With
+            \a firstOnly false, any invalid k may be returned (the verdict is all that counts). */
+        std::size_t parallelFirstInvalid(const ompl::base::State *s1, const ompl::base::State *s2, unsigned int n,
+                                         const std::vector<unsigned int> &order, bool firstOnly) const;
+        mutable std::vector<ompl::base::State *> workerStates_;  // one scratch state per worker
+        mutable std::vector<unsigned int> orderScratch_;
     };
 }  // namespace ompl_st

@@ -264,6 +264,7 @@ namespace stamp::scene
         mutable std::size_t allowedBitsSize{0};
         mutable bool allowedBitsValid{false};
         bool broadPhase{true};
+        std::uint64_t settingsRevision{0};  // settingsRevision()
         // Scratch buffers reused by queries (no allocation per query once warm).
         mutable std::vector<Candidate> candidateScratch;
         mutable std::vector<std::uint32_t> nearbyScratch;
@@ -1080,6 +1081,7 @@ namespace stamp::scene
 
     GroupId CollisionWorld::addGroup(const std::string &name, BodyKind kind)
     {
+        ++impl_->settingsRevision;
         if (name.empty())
             throw std::invalid_argument("CollisionWorld::addGroup: empty group name");
         if (impl_->groupByName.count(name) != 0)
@@ -1101,6 +1103,7 @@ namespace stamp::scene
     BodyId CollisionWorld::addBody(GroupId groupId, const std::string &name, const std::vector<PlacedShape> &shapes,
                                    const Eigen::Isometry3d &X_world_body)
     {
+        ++impl_->settingsRevision;
         Impl::Group &g = impl_->group(groupId);
         const std::string where = g.name + "/" + name;
         if (name.empty())
@@ -1231,6 +1234,7 @@ namespace stamp::scene
 
     void CollisionWorld::setBodyEnabled(BodyId body, bool enabled)
     {
+        ++impl_->settingsRevision;
         impl_->body(body).enabled = enabled;
     }
     bool CollisionWorld::bodyEnabled(BodyId body) const
@@ -1239,6 +1243,7 @@ namespace stamp::scene
     }
     void CollisionWorld::setGroupEnabled(GroupId group, bool enabled)
     {
+        ++impl_->settingsRevision;
         for (BodyId b : impl_->group(group).bodies)
             impl_->bodies[b.value].enabled = enabled;
     }
@@ -1252,6 +1257,7 @@ namespace stamp::scene
     }
     void CollisionWorld::setSelfCollision(GroupId group, bool enabled)
     {
+        ++impl_->settingsRevision;
         impl_->group(group).selfCollision = enabled;
     }
     bool CollisionWorld::selfCollision(GroupId group) const
@@ -1275,6 +1281,7 @@ namespace stamp::scene
     // the allowed sets, and invalidates the cached allowed-pair bits.
     void CollisionWorld::setAllowedContact(BodyId a, BodyId b, bool allowed)
     {
+        ++impl_->settingsRevision;
         impl_->body(a);
         impl_->body(b);
         impl_->allowedBitsValid = false;
@@ -1282,6 +1289,7 @@ namespace stamp::scene
     }
     void CollisionWorld::setAllowedContact(BodyId body, GroupId group, bool allowed)
     {
+        ++impl_->settingsRevision;
         impl_->body(body);
         impl_->group(group);
         impl_->allowedBitsValid = false;
@@ -1289,6 +1297,7 @@ namespace stamp::scene
     }
     void CollisionWorld::setAllowedContact(GroupId a, GroupId b, bool allowed)
     {
+        ++impl_->settingsRevision;
         impl_->group(a);
         impl_->group(b);
         impl_->allowedBitsValid = false;
@@ -1318,6 +1327,7 @@ namespace stamp::scene
     void CollisionWorld::setContactTolerance(BodyId a, BodyId b, double tolerance, std::vector<ContactPose> where,
                                              double reach, double reachAngle)
     {
+        ++impl_->settingsRevision;
         impl_->body(a);
         impl_->body(b);
         if (!(std::isfinite(tolerance) && tolerance >= 0.0))
@@ -1358,6 +1368,7 @@ namespace stamp::scene
     }
     void CollisionWorld::clearContactTolerances()
     {
+        ++impl_->settingsRevision;
         impl_->tolerances.clear();
         impl_->toleranceCount.clear();
     }
@@ -1369,6 +1380,7 @@ namespace stamp::scene
     }
     void CollisionWorld::clearAllowedContacts()
     {
+        ++impl_->settingsRevision;
         impl_->allowedBitsValid = false;
         impl_->allowedBodies.clear();
         impl_->allowedBodyGroup.clear();
@@ -1460,10 +1472,51 @@ namespace stamp::scene
 
     void CollisionWorld::setUseBroadPhase(bool use)
     {
+        ++impl_->settingsRevision;
         impl_->broadPhase = use;
     }
     bool CollisionWorld::useBroadPhase() const
     {
         return impl_->broadPhase;
+    }
+
+    std::uint64_t CollisionWorld::settingsRevision() const
+    {
+        return impl_->settingsRevision;
+    }
+
+    void CollisionWorld::copySettingsFrom(const CollisionWorld &other)
+    {
+        if (&other == this)
+            return;
+        Impl &to = *impl_;
+        const Impl &from = *other.impl_;
+        if (to.bodies.size() != from.bodies.size() || to.groups.size() != from.groups.size())
+            throw std::invalid_argument(
+                "CollisionWorld::copySettingsFrom: the worlds differ in their groups or bodies");
+        for (std::size_t g = 0; g < to.groups.size(); ++g)
+        {
+            if (to.groups[g].name != from.groups[g].name)
+                throw std::invalid_argument("CollisionWorld::copySettingsFrom: group " + std::to_string(g) + " is '" +
+                                            to.groups[g].name + "' here, '" + from.groups[g].name + "' there");
+            to.groups[g].selfCollision = from.groups[g].selfCollision;
+        }
+        for (std::size_t b = 0; b < to.bodies.size(); ++b)
+        {
+            if (to.bodies[b].name != from.bodies[b].name)
+                throw std::invalid_argument("CollisionWorld::copySettingsFrom: body " + std::to_string(b) + " is '" +
+                                            to.bodies[b].name + "' here, '" + from.bodies[b].name + "' there");
+            to.bodies[b].enabled = from.bodies[b].enabled;
+        }
+        to.allowedBodies = from.allowedBodies;
+        to.allowedBodyGroup = from.allowedBodyGroup;
+        to.allowedGroups = from.allowedGroups;
+        to.allowedBits = from.allowedBits;
+        to.allowedBitsSize = from.allowedBitsSize;
+        to.allowedBitsValid = from.allowedBitsValid;
+        to.tolerances = from.tolerances;
+        to.toleranceCount = from.toleranceCount;
+        to.broadPhase = from.broadPhase;
+        ++to.settingsRevision;
     }
 }  // namespace stamp::scene

@@ -123,6 +123,12 @@ namespace stamp::scene
 
     void Scene::updateCarriedContacts()
     {
+        // Derived from the timeline at each query, so not a setting a copy must take over
+        // (settingsRevision leaves these changes out).
+        const auto allowCarrier = [this](BodyId tool, GroupId part, bool allowed) {
+            world_.setAllowedContact(tool, part, allowed);
+            ++carrierContactChanges_;
+        };
         for (std::size_t p = 0; p < parts_.size(); ++p)
         {
             const int carrier = state_.carrier[p];
@@ -132,17 +138,46 @@ namespace stamp::scene
                 // toggled the pair since: the carrier's tool touches what it holds.
                 if (carrier >= 0 && robots_[static_cast<std::size_t>(carrier)]->toolBody.valid() &&
                     !world_.isContactAllowed(robots_[static_cast<std::size_t>(carrier)]->toolBody, parts_[p].body))
-                    world_.setAllowedContact(robots_[static_cast<std::size_t>(carrier)]->toolBody, parts_[p].group,
-                                             true);
+                    allowCarrier(robots_[static_cast<std::size_t>(carrier)]->toolBody, parts_[p].group, true);
                 continue;
             }
             if (allowedCarrier_[p] >= 0 && robots_[static_cast<std::size_t>(allowedCarrier_[p])]->toolBody.valid())
-                world_.setAllowedContact(robots_[static_cast<std::size_t>(allowedCarrier_[p])]->toolBody,
-                                         parts_[p].group, false);
+                allowCarrier(robots_[static_cast<std::size_t>(allowedCarrier_[p])]->toolBody, parts_[p].group, false);
             if (carrier >= 0 && robots_[static_cast<std::size_t>(carrier)]->toolBody.valid())
-                world_.setAllowedContact(robots_[static_cast<std::size_t>(carrier)]->toolBody, parts_[p].group, true);
+                allowCarrier(robots_[static_cast<std::size_t>(carrier)]->toolBody, parts_[p].group, true);
             allowedCarrier_[p] = carrier;
         }
+    }
+
+    std::uint64_t Scene::settingsRevision() const
+    {
+        return world_.settingsRevision() - carrierContactChanges_;
+    }
+
+    void Scene::syncFrom(const Scene &source)
+    {
+        if (&source == this)
+            return;
+        if (syncedFrom_ != nullptr && syncedFrom_ != &source)
+            throw std::logic_error("Scene::syncFrom: this copy follows another scene");
+        if (source.robots_.size() != robots_.size() || source.parts_.size() != parts_.size())
+            throw std::invalid_argument("Scene::syncFrom: the scenes differ in their robots or parts");
+        const bool first = syncedFrom_ == nullptr;
+        if (first || syncedTimelineRevision_ != source.timeline_.revision())
+        {
+            timeline_.assignMotion(source.timeline_);
+            phasesCurrent_ = false;  // queryPhases_ points into the parts' old phases
+            syncedTimelineRevision_ = source.timeline_.revision();
+        }
+        const std::uint64_t settings = source.settingsRevision();
+        if (first || syncedSettingsRevision_ != settings)
+        {
+            world_.copySettingsFrom(source.world_);
+            allowedCarrier_ = source.allowedCarrier_;
+            syncedSettingsRevision_ = settings;
+        }
+        culling_ = source.culling_;
+        syncedFrom_ = &source;
     }
 
     void Scene::setTime(double t)

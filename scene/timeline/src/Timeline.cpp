@@ -425,4 +425,28 @@ namespace stamp::scene
             log_.pop_back();
         }
     }
+    void Timeline::assignMotion(const Timeline &other)
+    {
+        if (&other == this)
+            return;
+        if (other.robots_.size() != robots_.size() || other.parts_.size() != parts_.size())
+            throw std::invalid_argument("Timeline::assignMotion: the timelines differ in their robots or parts");
+        for (std::size_t r = 0; r < robots_.size(); ++r)
+        {
+            if (robots_[r].name != other.robots_[r].name)
+                throw std::invalid_argument("Timeline::assignMotion: robot " + std::to_string(r) + " is '" +
+                                            robots_[r].name + "' here, '" + other.robots_[r].name + "' there");
+            if (robots_[r].revision != other.robots_[r].revision)
+                robots_[r] = other.robots_[r];
+        }
+        for (std::size_t p = 0; p < parts_.size(); ++p)
+            if (parts_[p].name != other.parts_[p].name)
+                throw std::invalid_argument("Timeline::assignMotion: part " + std::to_string(p) + " is '" +
+                                            parts_[p].name + "' here, '" + other.parts_[p].name + "' there");
+        parts_ = other.parts_;
+        log_ = other.log_;
+        continuityTolerance_ = other.continuityTolerance_;
+        nextSerial_ = other.nextSerial_;
+        revision_ = other.revision_;
+    }
 }  // namespace stamp::scene

@@ -17,6 +17,7 @@
 #include <stamp/scene/ToolLine.h>
 
 #include <algorithm>
+#include <thread>
 #include <chrono>
 #include <cmath>
 #include <iomanip>
@@ -87,6 +88,16 @@ namespace stamp::tamp
         using detail::Clock;
         using detail::secondsSince;
         constexpr double kInf = std::numeric_limits<double>::infinity();
+
+        /** PlannerOptions::threads: 0 is one per core, at most 4 (the checks of one motion are
+            a few dozen states; more workers only wait for each other). */
+        unsigned int resolvedThreads(unsigned int threads)
+        {
+            if (threads > 0)
+                return threads;
+            return std::clamp(std::thread::hardware_concurrency(), 1u, 4u);
+        }
+
         /** s a move may wait, beyond its shortest travel time, for committed motion to pass its
             goal (SegmentGoal::maxHoldWait): a robot waiting to arrive takes no new task. */
         constexpr double kMoveHoldWait = 0.5;
@@ -154,6 +165,10 @@ namespace stamp::tamp
         std::unique_ptr<scene::Scene> scene;
         scene::BodyId ground;
         std::unique_ptr<keyframes::OptimizingKeyframeSampler> sampler;
+        // Copies of the scene and the threads that query them (PlannerOptions::threads), for the
+        // collision checks SegmentPlanner shares out.
+        std::vector<std::unique_ptr<scene::Scene>> sceneCopies;
+        std::unique_ptr<detail::WorkerPool> workers;
         std::unique_ptr<detail::SegmentPlanner> segments;
         std::vector<scene::Kinematics> lineKinematics;  // per robot, toolLine's workspace
         Clock::time_point started;
@@ -281,32 +296,42 @@ namespace stamp::tamp
 
         // ---- the world ---------------------------------------------------------------------
 
-        void buildScene()
+        /** The robots, the ground, the static bodies and the parts, each at its start. The
+            world's settings (designed contacts, ...) are buildScene's. */
+        std::unique_ptr<scene::Scene> makeScene(scene::BodyId &groundBody,
+                                                std::vector<scene::BodyId> &staticBodies) const
         {
-            scene = std::make_unique<scene::Scene>();
+            auto made = std::make_unique<scene::Scene>();
             for (const RobotSetup &robot : problem.robots)
             {
                 scene::RobotInstance instance(robot.name, robot.model, robot.X_world_base);
-                scene->addRobot(instance, robot.initialConfiguration(), robot.endEffectorName());
+                made->addRobot(instance, robot.initialConfiguration(), robot.endEffectorName());
             }
             if (problem.ground)
             {
                 scene::PlacedShape slab;
                 slab.shape = scene::Shape::box(Eigen::Vector3d(200.0, 200.0, 0.1));
                 slab.X_parent_shape.translation() = Eigen::Vector3d(0.0, 0.0, -0.05);
-                ground = scene->addStatic("ground", {slab});
+                groundBody = made->addStatic("ground", {slab});
             }
-            std::vector<scene::BodyId> staticBodies;
             for (const StaticBody &body : problem.statics)
-                staticBodies.push_back(scene->addStatic(body.name, body.shapes, body.X_world_body));
+                staticBodies.push_back(made->addStatic(body.name, body.shapes, body.X_world_body));
             // Parts in their true shapes (tracker issue 29): only designed contacts may overlap,
             // by the problem's contact tolerance; every other pair keeps options.search.clearance.
             for (const Part &part : problem.building.parts)
             {
                 scene::PlacedShape shape;
                 shape.shape = part.shape;
-                scene->addPart(part.name, {shape}, part.X_world_start);
+                made->addPart(part.name, {shape}, part.X_world_start);
             }
+            return made;
+        }
+
+        void buildScene()
+        {
+            ground = scene::BodyId{};
+            std::vector<scene::BodyId> staticBodies;
+            scene = makeScene(ground, staticBodies);
             // Designed contacts, each only near its pose (a part may not slide along the ground
             // or brush a neighbour away from where it rests by design).
             std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<scene::ContactPose>> where;
@@ -339,7 +364,20 @@ namespace stamp::tamp
                         if (scene->world().distance(b, ground).distance < 5e-3)
                             scene->world().setAllowedContact(b, ground);
             sampler = std::make_unique<keyframes::OptimizingKeyframeSampler>(options.seed, options.keyframes);
-            segments = std::make_unique<detail::SegmentPlanner>(*scene, options);
+            // One copy of the scene per extra thread; SegmentPlanner brings them up to date.
+            const unsigned int threads = resolvedThreads(options.threads);
+            sceneCopies.clear();
+            std::vector<scene::Scene *> copies;
+            for (unsigned int w = 1; w < threads; ++w)
+            {
+                scene::BodyId copyGround;
+                std::vector<scene::BodyId> copyStatics;
+                sceneCopies.push_back(makeScene(copyGround, copyStatics));
+                copies.push_back(sceneCopies.back().get());
+            }
+            segments.reset();
+            workers = std::make_unique<detail::WorkerPool>(threads);
+            segments = std::make_unique<detail::SegmentPlanner>(*scene, options, copies, workers.get());
             lineKinematics.clear();
             for (std::size_t r = 0; r < scene->numRobots(); ++r)
                 lineKinematics.push_back(scene->robot(r).makeKinematics());

@@ -26,6 +26,7 @@ namespace stamp::tamp
         // clang-format on
 
         const std::vector<OptionRange> kRanges = {
+            STAMP_OPTION_RANGE(threads, 0, 64, false, ""),
             STAMP_OPTION_RANGE(fixedPeriod, 0.1, 60.0, false, "s"),
             STAMP_OPTION_RANGE(budgets.timeLimit, 0.0, std::numeric_limits<double>::infinity(), true, "s"),
             STAMP_OPTION_RANGE(budgets.segmentIterations, 100, 1e7, false, ""),

@@ -17,6 +17,8 @@
 #include <ompl/geometric/PathGeometric.h>
 
 #include <algorithm>
+#include <atomic>
+#include <optional>
 #include <stdexcept>
 #include <cmath>
 #include <limits>
@@ -46,6 +48,11 @@ namespace stamp::tamp::detail
         constexpr double kRunIntoWithin = 2.0;
         /** m, accuracy of the narrow phase's distances in the hold and rest checks. */
         constexpr double kHoldSlack = 1e-4;
+        /** Checked times from which trajectoryValid shares its intervals out among the workers
+            (fewer cost less than handing them over). */
+        constexpr std::size_t kMinParallelIntervals = 8;
+        /** Interpolated states from which a motion check is shared out among the workers. */
+        constexpr unsigned int kMinParallelStates = 6;
 
         void toState(const Eigen::VectorXd &q, double t, ob::State *state)
         {
@@ -79,11 +86,153 @@ namespace stamp::tamp::detail
             }
             return trajectory;
         }
+
+        /** The dense re-check of SegmentPlanner::trajectoryValid on one scene (the planner's or
+            a copy of it for another thread), an interval between two checked times at a time. */
+        class DenseCheck
+        {
+        public:
+            DenseCheck(scene::Scene &scene, const PlannerOptions &options, std::size_t r,
+                       const scene::Trajectory &trajectory)
+              : scene_(scene), options_(options), r_(r), trajectory_(trajectory), othersMotion_(scene.numRobots(), 0.0)
+            {
+                for (std::size_t k = 0; k < scene_.numRobots(); ++k)
+                    if (k != r_)
+                        all_.push_back(k);
+            }
+
+            /** The first time in [times[i], times[i + 1]] (at times[i] for the last one) at which
+                robot r touches something; nothing when it touches nothing there. */
+            std::optional<double> contactIn(const std::vector<double> &times, std::size_t i)
+            {
+                // Between the checked times nothing may be stepped over (tracker issue 29): at each
+                // checked time a, every body pair of robot r (with its part) closer than what could
+                // move until the next checked time is measured, and the check moves on to the largest
+                // b such that, for each such pair, the two bodies together move less than its distance
+                // minus the clearance in [a, b] (Scene::motionBound, timelineMotion: sum_j rho_j |dq_j|;
+                // a static body or resting part does not move, a link of another robot or a part it
+                // carries moves with that robot, and robot r's own pairs twice its motion): conservative
+                // advancement. b never leaves a's bucket of the proximity culling, whose kept robots are
+                // the only others that can come near.
+                double a = times[i];
+                const double end = i + 1 < times.size() ? times[i + 1] : a;
+                while (true)
+                {
+                    scene::interpolate(trajectory_, a, qa_);
+                    // (a / h may round down to the bucket before the one a starts.)
+                    const double h = scene::Scene::kSweptBucket;
+                    double bucketEnd = (std::floor(a / h) + 1.0) * h;
+                    const bool sameBucket = bucketEnd > a;  // else the culling's bucket ends at a: trust it not
+                    if (!sameBucket)
+                        bucketEnd += h;
+                    double b = std::min(end, bucketEnd);
+                    // How far to look: what robot r and any other robot could move until b.
+                    const double others = b > a ? motionsUntil(a, b, all_) : 0.0;
+                    const double reach =
+                        options_.search.clearance + (b > a ? 2.0 * selfMotion_ + others : 0.0) + kSlack;
+                    // Most times nothing is that close: one boolean query certifies [a, b].
+                    if (!scene_.robotInCollisionAt(r_, qa_, a, reach))
+                    {
+                        if (b >= end)
+                            break;
+                        a = b;
+                        continue;
+                    }
+                    const std::vector<scene::DistanceResult> pairs =
+                        scene_.robotDistancesAt(r_, qa_, a, reach, sameBucket ? &near_ : nullptr);
+                    const std::vector<std::size_t> &movers = sameBucket ? near_ : all_;
+                    close_.clear();
+                    for (const scene::DistanceResult &pair : pairs)
+                    {
+                        if (pair.distance < options_.search.clearance)
+                            return a;
+                        const int moverA = scene_.bodyMover(pair.bodyA), moverB = scene_.bodyMover(pair.bodyB);
+                        close_.push_back(
+                            {pair.distance, moverA == static_cast<int>(r_) && moverB == static_cast<int>(r_)
+                                                ? static_cast<int>(r_)
+                                            : moverB == static_cast<int>(r_) ? moverA
+                                                                             : moverB});
+                    }
+                    if (b > a && !close_.empty())
+                    {
+                        const auto certified = [&](double until) {
+                            motionsUntil(a, until, movers);
+                            for (const Close &c : close_)
+                            {
+                                const double m = c.mover == static_cast<int>(r_) ? 2.0 * selfMotion_
+                                                 : c.mover >= 0
+                                                     ? selfMotion_ + othersMotion_[static_cast<std::size_t>(c.mover)]
+                                                     : selfMotion_;
+                                if (m > std::max(c.distance - options_.search.clearance - kSlack, kMinMotion))
+                                    return false;
+                            }
+                            return true;
+                        };
+                        if (!certified(b))
+                        {
+                            double lo = a, hi = b;
+                            for (int k = 0; k < 40 && hi - lo > 1e-9; ++k)
+                            {
+                                const double mid = 0.5 * (lo + hi);
+                                (certified(mid) ? lo : hi) = mid;
+                            }
+                            b = lo > a ? lo : a + 1e-9;
+                        }
+                    }
+                    if (b >= end)
+                        break;
+                    a = b;
+                }
+                return std::nullopt;
+            }
+
+        private:
+            static constexpr double kSlack = 1e-4;      // m, accuracy of the narrow phase's distances
+            static constexpr double kMinMotion = 2e-5;  // m, the shortest advance
+            struct Close
+            {
+                double distance;
+                int mover;  // -1: does not move; r: robot r itself; else another robot
+            };
+
+            /** The motion bounds over [a, b]: robot r's (selfMotion_) and those of \a robots
+                (othersMotion_); returns the largest of the latter. */
+            double motionsUntil(double a, double b, const std::vector<std::size_t> &robots)
+            {
+                scene::interpolate(trajectory_, b, qb_);
+                selfMotion_ = scene_.motionBound(r_, qa_, qb_);
+                double most = 0.0;
+                for (std::size_t k : robots)
+                    most = std::max(most, othersMotion_[k] = scene_.timelineMotion(k, a, b));
+                return most;
+            }
+
+            scene::Scene &scene_;
+            const PlannerOptions &options_;
+            std::size_t r_;
+            const scene::Trajectory &trajectory_;
+            Eigen::VectorXd qa_, qb_;
+            std::vector<std::size_t> near_, all_;
+            std::vector<double> othersMotion_;
+            double selfMotion_{0.0};
+            std::vector<Close> close_;
+        };
     }  // namespace
 
-    SegmentPlanner::SegmentPlanner(scene::Scene &scene, const PlannerOptions &options)
-      : scene_(scene), options_(options)
-    {}
+    SegmentPlanner::SegmentPlanner(scene::Scene &scene, const PlannerOptions &options,
+                                   std::vector<scene::Scene *> copies, WorkerPool *pool)
+      : scene_(scene), options_(options), copies_(std::move(copies)), pool_(pool)
+    {
+        if (pool_ != nullptr && copies_.size() + 1 < pool_->size())
+            throw std::invalid_argument("SegmentPlanner: a pool of " + std::to_string(pool_->size()) +
+                                        " workers needs " + std::to_string(pool_->size() - 1) + " copies of the scene");
+    }
+
+    void SegmentPlanner::syncCopies()
+    {
+        for (scene::Scene *copy : copies_)
+            copy->syncFrom(scene_);
+    }
 
     double SegmentPlanner::minTravelTime(std::size_t r, const Eigen::VectorXd &a, const Eigen::VectorXd &b) const
     {
@@ -147,121 +296,57 @@ namespace stamp::tamp::detail
                                          bool checkHold)
     {
         const std::vector<double> times = checkedTimes(r, trajectory, checkHold);
-        // Between the checked times nothing may be stepped over (tracker issue 29): at each
-        // checked time a, every body pair of robot r (with its part) closer than what could
-        // move until the next checked time is measured, and the check moves on to the largest
-        // b such that, for each such pair, the two bodies together move less than its distance
-        // minus the clearance in [a, b] (Scene::motionBound, timelineMotion: sum_j rho_j |dq_j|;
-        // a static body or resting part does not move, a link of another robot or a part it
-        // carries moves with that robot, and robot r's own pairs twice its motion): conservative
-        // advancement. b never leaves a's bucket of the proximity culling, whose kept robots are
-        // the only others that can come near.
-        constexpr double kSlack = 1e-4;      // m, accuracy of the narrow phase's distances
-        constexpr double kMinMotion = 2e-5;  // m, the shortest advance
-        Eigen::VectorXd qa, qb;
-        std::vector<std::size_t> near;
-        std::vector<double> othersMotion(scene_.numRobots(), 0.0);
-        double selfMotion = 0.0;
-        const auto motionsUntil = [&](double a, double b, const std::vector<std::size_t> &robots) {
-            scene::interpolate(trajectory, b, qb);
-            selfMotion = scene_.motionBound(r, qa, qb);
-            double most = 0.0;
-            for (std::size_t k : robots)
-                most = std::max(most, othersMotion[k] = scene_.timelineMotion(k, a, b));
-            return most;
-        };
-        const auto fail = [&](double t) {
-            if (why != nullptr)
-            {
-                const auto pairs = scene_.robotCollisionsAt(r, qa, t, options_.search.clearance);
-                *why = "collision at t = " + std::to_string(t);
-                if (!pairs.empty())
-                    *why += " between '" + scene_.world().bodyName(pairs.front().a) + "' and '" +
-                            scene_.world().bodyName(pairs.front().b) + "'";
-            }
-            return false;
-        };
-        std::vector<std::size_t> all;
-        for (std::size_t k = 0; k < scene_.numRobots(); ++k)
-            if (k != r)
-                all.push_back(k);
-        struct Close
+        std::optional<double> contact;
+        if (parallel() && times.size() >= kMinParallelIntervals)
         {
-            double distance;
-            int mover;  // -1: does not move; r: robot r itself; else another robot
-        };
-        std::vector<Close> close;
-        for (std::size_t i = 0; i < times.size(); ++i)
-        {
-            double a = times[i];
-            const double end = i + 1 < times.size() ? times[i + 1] : a;
-            while (true)
-            {
-                scene::interpolate(trajectory, a, qa);
-                // (a / h may round down to the bucket before the one a starts.)
-                const double h = scene::Scene::kSweptBucket;
-                double bucketEnd = (std::floor(a / h) + 1.0) * h;
-                const bool sameBucket = bucketEnd > a;  // else the culling's bucket ends at a: trust it not
-                if (!sameBucket)
-                    bucketEnd += h;
-                double b = std::min(end, bucketEnd);
-                // How far to look: what robot r and any other robot could move until b.
-                const double others = b > a ? motionsUntil(a, b, all) : 0.0;
-                const double reach = options_.search.clearance + (b > a ? 2.0 * selfMotion + others : 0.0) + kSlack;
-                // Most times nothing is that close: one boolean query certifies [a, b].
-                if (!scene_.robotInCollisionAt(r, qa, a, reach))
+            // The intervals shared out among the scene's copies, each call taking the next one;
+            // a call stops past the earliest interval with a contact found so far, so the
+            // contact reported is the one a pass in order finds first.
+            syncCopies();
+            std::atomic<std::size_t> next{0};
+            std::atomic<std::size_t> firstContact{times.size()};
+            std::vector<std::pair<std::size_t, double>> found(pool_->size(), {times.size(), 0.0});
+            pool_->run([&](unsigned int w) {
+                DenseCheck check(workerScene(w), options_, r, trajectory);
+                while (true)
                 {
-                    if (b >= end)
-                        break;
-                    a = b;
-                    continue;
-                }
-                const std::vector<scene::DistanceResult> pairs =
-                    scene_.robotDistancesAt(r, qa, a, reach, sameBucket ? &near : nullptr);
-                const std::vector<std::size_t> &movers = sameBucket ? near : all;
-                close.clear();
-                for (const scene::DistanceResult &pair : pairs)
-                {
-                    if (pair.distance < options_.search.clearance)
-                        return fail(a);
-                    const int moverA = scene_.bodyMover(pair.bodyA), moverB = scene_.bodyMover(pair.bodyB);
-                    close.push_back({pair.distance, moverA == static_cast<int>(r) && moverB == static_cast<int>(r)
-                                                        ? static_cast<int>(r)
-                                                    : moverB == static_cast<int>(r) ? moverA
-                                                                                    : moverB});
-                }
-                if (b > a && !close.empty())
-                {
-                    const auto certified = [&](double until) {
-                        motionsUntil(a, until, movers);
-                        for (const Close &c : close)
-                        {
-                            const double m = c.mover == static_cast<int>(r) ? 2.0 * selfMotion
-                                             : c.mover >= 0
-                                                 ? selfMotion + othersMotion[static_cast<std::size_t>(c.mover)]
-                                                 : selfMotion;
-                            if (m > std::max(c.distance - options_.search.clearance - kSlack, kMinMotion))
-                                return false;
-                        }
-                        return true;
-                    };
-                    if (!certified(b))
+                    const std::size_t i = next.fetch_add(1, std::memory_order_relaxed);
+                    if (i >= times.size() || i > firstContact.load(std::memory_order_relaxed))
+                        return;
+                    if (const std::optional<double> t = check.contactIn(times, i))
                     {
-                        double lo = a, hi = b;
-                        for (int k = 0; k < 40 && hi - lo > 1e-9; ++k)
-                        {
-                            const double mid = 0.5 * (lo + hi);
-                            (certified(mid) ? lo : hi) = mid;
-                        }
-                        b = lo > a ? lo : a + 1e-9;
+                        found[w] = {i, *t};
+                        std::size_t seen = firstContact.load(std::memory_order_relaxed);
+                        while (i < seen && !firstContact.compare_exchange_weak(seen, i, std::memory_order_relaxed))
+                        {}
+                        return;
                     }
                 }
-                if (b >= end)
-                    break;
-                a = b;
-            }
+            });
+            const std::size_t first = firstContact.load();
+            for (const auto &[i, t] : found)
+                if (first < times.size() && i == first)
+                    contact = t;
         }
-        return true;
+        else
+        {
+            DenseCheck check(scene_, options_, r, trajectory);
+            for (std::size_t i = 0; i < times.size() && !contact; ++i)
+                contact = check.contactIn(times, i);
+        }
+        if (!contact)
+            return true;
+        if (why != nullptr)
+        {
+            Eigen::VectorXd q;
+            scene::interpolate(trajectory, *contact, q);
+            const auto pairs = scene_.robotCollisionsAt(r, q, *contact, options_.search.clearance);
+            *why = "collision at t = " + std::to_string(*contact);
+            if (!pairs.empty())
+                *why += " between '" + scene_.world().bodyName(pairs.front().a) + "' and '" +
+                        scene_.world().bodyName(pairs.front().b) + "'";
+        }
+        return false;
     }
 
     double SegmentPlanner::holdClearUntil(std::size_t r, const Eigen::VectorXd &q, double tFrom, double tUntil)
@@ -697,20 +782,36 @@ namespace stamp::tamp::detail
         made.tMax = std::isfinite(goal.tHi) ? goal.tHi : t_start + options_.search.segmentHorizon;
         made.space->setTimeBounds(t_start, std::max(made.tMax, t_start + 1e-6));
         made.si = std::make_shared<ob::SpaceInformation>(made.space);
-        auto q = std::make_shared<Eigen::VectorXd>(dof);
-        made.si->setStateValidityChecker([this, r, dof, q, joints](const ob::State *state) {
-            const auto *values =
-                ompl_st::SpaceTimeStateSpace::getSpaceComponent(state)->as<ob::RealVectorStateSpace::StateType>();
-            for (int i = 0; i < dof; ++i)
-                (*q)[i] = values->values[i];
-            if (!joints->satisfiesBounds(ompl_st::SpaceTimeStateSpace::getSpaceComponent(state)))
-                return false;
-            return !scene_.robotInCollisionAt(r, *q, ompl_st::SpaceTimeStateSpace::getStateTime(state),
-                                              options_.search.clearance);
-        });
+        // The validity of a state for robot r in scene s: within the joint bounds, and clear.
+        const auto checkerIn = [this, r, dof, joints](scene::Scene &s) {
+            auto q = std::make_shared<Eigen::VectorXd>(dof);
+            return [this, &s, r, dof, q, joints](const ob::State *state) {
+                const auto *values =
+                    ompl_st::SpaceTimeStateSpace::getSpaceComponent(state)->as<ob::RealVectorStateSpace::StateType>();
+                for (int i = 0; i < dof; ++i)
+                    (*q)[i] = values->values[i];
+                if (!joints->satisfiesBounds(ompl_st::SpaceTimeStateSpace::getSpaceComponent(state)))
+                    return false;
+                return !s.robotInCollisionAt(r, *q, ompl_st::SpaceTimeStateSpace::getStateTime(state),
+                                             options_.search.clearance);
+            };
+        };
+        made.si->setStateValidityChecker(checkerIn(scene_));
         made.si->setup();
         auto validator = std::make_shared<ompl_st::SpaceTimeMotionValidator>(made.si);
         validator->setTimeResolution(options_.search.timeResolution);
+        if (parallel())
+        {
+            ompl_st::SpaceTimeMotionValidator::ParallelChecks checks;
+            for (unsigned int w = 0; w < pool_->size(); ++w)
+                checks.checkers.push_back(checkerIn(workerScene(w)));
+            checks.run = [this](const std::function<void(unsigned int)> &job) {
+                syncCopies();
+                pool_->run(job);
+            };
+            checks.minStates = kMinParallelStates;
+            validator->setParallelChecks(std::move(checks));
+        }
         made.si->setMotionValidator(validator);
         made.si->setup();
         return made;

@@ -9,6 +9,8 @@
 
 #include <stamp/scene/Scene.h>
 
+#include "WorkerPool.h"
+
 #include <ompl/base/ProblemDefinition.h>
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/StateSampler.h>
@@ -134,11 +136,19 @@ namespace stamp::tamp::detail
     };
 
     /** \brief Plans segments of robot motions in a Scene. Holds references: the scene and the
-        options must outlive it. */
+        options must outlive it.
+
+        With a pool of W > 1 workers and W - 1 copies of the scene (built like it; see
+        Scene::syncFrom), the collision checks of one motion (the searches' and the
+        simplifiers' motion checks) and of one trajectory (trajectoryValid) are shared out among
+        the workers, worker w > 0 querying copy w - 1; every answer is the one a single thread
+        gives, so the plans do not depend on W. The copies are brought up to date before each
+        shared check. */
     class SegmentPlanner
     {
     public:
-        SegmentPlanner(scene::Scene &scene, const PlannerOptions &options);
+        SegmentPlanner(scene::Scene &scene, const PlannerOptions &options, std::vector<scene::Scene *> copies = {},
+                       WorkerPool *pool = nullptr);
 
         /** \brief Plans robot r from (q_start, t_start) to the goal. \a seed fixes the planner's
             randomness; \a keyframeSeconds (time spent in goal sampling) is subtracted from the
@@ -257,8 +267,17 @@ namespace stamp::tamp::detail
             robot \a except) and parts' phase starts, where the validator samples too. */
         void addCommittedKnots(double from, double to, std::size_t except, std::vector<double> &times) const;
 
+        /** Whether checks are shared out among the pool's workers. */
+        bool parallel() const { return pool_ != nullptr && pool_->size() > 1; }
+        /** The scene worker w queries: the planner's for 0, a copy for the others. */
+        scene::Scene &workerScene(unsigned int w) { return w == 0 ? scene_ : *copies_[w - 1]; }
+        /** Brings the copies up to date with the scene (cheap when nothing changed). */
+        void syncCopies();
+
         scene::Scene &scene_;
         const PlannerOptions &options_;
+        std::vector<scene::Scene *> copies_;
+        WorkerPool *pool_{nullptr};
     };
 
 }  // namespace stamp::tamp::detail

@@ -30,13 +30,19 @@ namespace stamp::tools
             void (*set)(PlannerOptions &options, double value);
             /** The command line's own upper bound, below the option's (+inf: none). */
             double commandLineMax;
+            bool whole;  ///< a count: whole numbers only
         };
 
         // One row per flag: name, the field it sets, help text, the command line's own bound.
 // clang-format off
 #define STAMP_NUMBER_FLAG(name, path, help, commandLineMax) \
     NumberFlag{name, #path, help, \
-               [](PlannerOptions &options, double value) { options.path = value; }, commandLineMax}
+               [](PlannerOptions &options, double value) { options.path = value; }, commandLineMax, false}
+#define STAMP_COUNT_FLAG(name, path, help) \
+    NumberFlag{name, #path, help, \
+               [](PlannerOptions &options, double value) { \
+                   options.path = static_cast<decltype(options.path)>(value); }, \
+               std::numeric_limits<double>::infinity(), true}
         // clang-format on
         constexpr double kNone = std::numeric_limits<double>::infinity();
         const NumberFlag kNumberFlags[] = {
@@ -53,14 +59,18 @@ namespace stamp::tools
                               "after the first solution of a task's search, search on for this share of the "
                               "iterations it took, for an earlier arrival (more: shorter plans, more compute)",
                               kNone),
+            STAMP_COUNT_FLAG("--threads", threads,
+                             "threads sharing each motion's collision checks, 0: one per core (at most 4); the plan "
+                             "is the same for any number"),
         };
 #undef STAMP_NUMBER_FLAG
+#undef STAMP_COUNT_FLAG
 
         /** "in (0, 1]", "> 0 s (and at most 1e+07 s)": the option's range and the flag's own bound. */
         std::string ruleOf(const NumberFlag &flag)
         {
             const tamp::OptionRange &range = tamp::optionRange(flag.option);
-            std::string rule = range.rule();
+            std::string rule = (flag.whole ? "a whole number " : "") + range.rule();
             if (std::isfinite(flag.commandLineMax))
                 rule += " (and at most " + shortest(flag.commandLineMax) +
                         (*range.unit != '\0' ? std::string(" ") + range.unit : std::string()) + ")";
@@ -69,7 +79,8 @@ namespace stamp::tools
 
         bool allowed(const NumberFlag &flag, double value)
         {
-            return tamp::optionRange(flag.option).contains(value) && value <= flag.commandLineMax;
+            return tamp::optionRange(flag.option).contains(value) && value <= flag.commandLineMax &&
+                   (!flag.whole || value == std::floor(value));
         }
 
         constexpr const char *kRobotOrder = "--robot-order";

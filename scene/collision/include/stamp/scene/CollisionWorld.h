@@ -271,6 +271,19 @@ namespace stamp::scene
         void setUseBroadPhase(bool use);
         bool useBroadPhase() const;
 
+        // ---- copies for other threads -------------------------------------------------------------
+
+        /** \brief Counts the changes of the world's settings: bodies and groups added, bodies
+            enabled or disabled, self-collision, allowed contacts, contact tolerances and the
+            broad-phase switch. setGroupIgnored is not one (a per-query switch; see
+            copySettingsFrom). */
+        std::uint64_t settingsRevision() const;
+        /** \brief Takes over \a other's settings (those settingsRevision() counts), for a world
+            built with the same groups and bodies in the same order: a copy of a world that
+            another thread queries (Scene::syncFrom). Poses and ignored groups stay this world's
+            own. \throws std::invalid_argument if the groups or bodies differ in number or name. */
+        void copySettingsFrom(const CollisionWorld &other);
+
     private:
         std::vector<BodyId> bodiesOf(const std::vector<GroupId> &groups) const;
 

@@ -174,6 +174,21 @@ namespace stamp::scene
         std::vector<CollisionPair> robotCollisionsAt(std::size_t r, const Eigen::VectorXd &q, double t,
                                                      double margin = 0.0);
 
+        /** \brief Makes this scene answer every query as \a source does: a copy of the scene for
+            another planning thread. This scene must have been built like \a source (the same
+            robots, parts and static bodies added in the same order) and must follow only that
+            one source (std::logic_error otherwise). It takes over the source's timeline
+            (Timeline::assignMotion) and its world's settings (CollisionWorld::copySettingsFrom),
+            each only if it changed since the last call (revisions compared), so calling it
+            before every batch of queries costs two comparisons when nothing changed. What the
+            queries themselves set (the poses, the proximity culling's ignored groups, the
+            contact allowed between a carrier's tool and what it carries) each scene keeps for
+            itself. */
+        void syncFrom(const Scene &source);
+        /** \brief Counts the changes of the world's settings (CollisionWorld::settingsRevision)
+            other than the carrier contacts the queries set themselves. */
+        std::uint64_t settingsRevision() const;
+
     private:
         struct RobotEntry
         {
@@ -257,5 +272,10 @@ namespace stamp::scene
         std::size_t lastCulled_{0};
         QueryCounters counters_;
         std::uint64_t boxesBefore_{0};
+        // syncFrom: the scene this one copies and the revisions it last took over.
+        const Scene *syncedFrom_{nullptr};
+        std::uint64_t syncedTimelineRevision_{0};
+        std::uint64_t syncedSettingsRevision_{0};
+        std::uint64_t carrierContactChanges_{0};  // world setting changes by updateCarriedContacts
     };
 }  // namespace stamp::scene

@@ -186,6 +186,17 @@ namespace stamp::scene
             a rollback past it, or from another timeline). */
         void rollback(const TimelineCheckpoint &checkpoint);
 
+        // ---- copies -----------------------------------------------------------------------------
+
+        /** \brief Takes over \a other's robot trajectories, part phases, undo log and counters,
+            keeping this timeline's end-effector function: the timeline of a copy of a scene
+            for another thread (Scene::syncFrom). The robots and parts must be the same, by
+            name, in the same order (std::invalid_argument otherwise). A robot whose revision
+            equals \a other's is taken to hold the same trajectory already (revisions count up
+            on one timeline and are copied with it), so repeated copies from one timeline
+            only copy what changed. */
+        void assignMotion(const Timeline &other);
+
     private:
         struct RobotTrack
         {

@@ -185,6 +185,10 @@ namespace stamp::tamp
     struct PlannerOptions
     {
         std::uint64_t seed{1};  ///< the same seed gives the same plan
+        /** Threads that share the collision checks of each motion and trajectory (one copy of
+            the scene each); 0: one per core, at most 4. The plan is the same for any number
+            [0, 64]. */
+        unsigned int threads{0};
         SwitchTiming timing{SwitchTiming::Free};
         double fixedPeriod{2.0};  ///< s, the baseline's period T [0.1, 60]
         RobotOrder robotOrder{RobotOrder::Readiness};

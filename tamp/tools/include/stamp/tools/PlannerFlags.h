@@ -24,7 +24,8 @@ namespace stamp::tools
     };
 
     /** \brief The planner flags on a CLI11 command: --time-limit S, --period S, --robot-order O,
-        --range-scale F, --collision-resolution F, --arrival-improvement F, --place-from-above.
+        --range-scale F, --collision-resolution F, --arrival-improvement F, --threads N,
+        --place-from-above, --use-standby.
         CLI11 writes into this object while it parses: keep it alive and in place until
         options() has been called. */
     class PlannerFlags

@@ -137,6 +137,8 @@ namespace
         bool solved{false};
         bool validated{false};
         double total{kNaN}, keyframes{kNaN}, pathPlanning{kNaN}, postprocess{kNaN}, validation{kNaN};
+        double cpu{kNaN};  ///< CPU time of the solve, all threads
+        long threads{1};   ///< threads sharing the collision checks
         double makespan{kNaN}, lowerBound{kNaN}, ratio{kNaN}, busy{kNaN};
         double orderFreeBound{kNaN}, orderFreeRatio{kNaN};  ///< the bound without the assembly order
         long partsPlaced{0}, tasks{0}, handovers{0}, tried{0}, infeasible{0}, revisited{0}, backtracks{0};
@@ -159,6 +161,13 @@ namespace
     }
 
     const char *const kCsvHeader =
+        "scenario,parts,robots,method,seed,status,solved,validated,total_s,cpu_s,threads,keyframes_s,"
+        "path_planning_s,postprocess_s,validation_s,makespan_s,lower_bound_s,makespan_ratio,order_free_bound_s,"
+        "order_free_ratio,busy_mean,parts_placed,tasks,handovers,subproblems_tried,subproblems_infeasible,"
+        "subproblems_revisited,backtracks,keyframe_solves,planner_iterations,time_limit_s,message";
+    /** The header before the collision checks were shared among threads (no cpu_s, threads:
+        one thread, CPU time not recorded). */
+    const char *const kCsvHeaderOneThread =
         "scenario,parts,robots,method,seed,status,solved,validated,total_s,keyframes_s,path_planning_s,"
         "postprocess_s,validation_s,makespan_s,lower_bound_s,makespan_ratio,order_free_bound_s,order_free_ratio,"
         "busy_mean,parts_placed,tasks,handovers,subproblems_tried,subproblems_infeasible,subproblems_revisited,"
@@ -198,12 +207,13 @@ namespace
     {
         std::ostringstream o;
         o << r.scenario << ',' << r.parts << ',' << r.robots << ',' << r.method << ',' << r.seed << ',' << r.status
-          << ',' << (r.solved ? 1 : 0) << ',' << (r.validated ? 1 : 0) << ',' << num(r.total) << ',' << num(r.keyframes)
-          << ',' << num(r.pathPlanning) << ',' << num(r.postprocess) << ',' << num(r.validation) << ','
-          << num(r.makespan) << ',' << num(r.lowerBound) << ',' << num(r.ratio) << ',' << num(r.orderFreeBound) << ','
-          << num(r.orderFreeRatio) << ',' << num(r.busy) << ',' << r.partsPlaced << ',' << r.tasks << ',' << r.handovers
-          << ',' << r.tried << ',' << r.infeasible << ',' << r.revisited << ',' << r.backtracks << ','
-          << r.keyframeSolves << ',' << r.iterations << ',' << num(r.timeLimit, 1) << ',' << csvQuote(r.message);
+          << ',' << (r.solved ? 1 : 0) << ',' << (r.validated ? 1 : 0) << ',' << num(r.total) << ',' << num(r.cpu)
+          << ',' << r.threads << ',' << num(r.keyframes) << ',' << num(r.pathPlanning) << ',' << num(r.postprocess)
+          << ',' << num(r.validation) << ',' << num(r.makespan) << ',' << num(r.lowerBound) << ',' << num(r.ratio)
+          << ',' << num(r.orderFreeBound) << ',' << num(r.orderFreeRatio) << ',' << num(r.busy) << ',' << r.partsPlaced
+          << ',' << r.tasks << ',' << r.handovers << ',' << r.tried << ',' << r.infeasible << ',' << r.revisited << ','
+          << r.backtracks << ',' << r.keyframeSolves << ',' << r.iterations << ',' << num(r.timeLimit, 1) << ','
+          << csvQuote(r.message);
         return o.str();
     }
 
@@ -251,11 +261,13 @@ namespace
         if (!in)
             throw std::runtime_error(file.string() + ": cannot open");
         std::string line;
-        if (!std::getline(in, line) || (line != kCsvHeader && line != kCsvHeaderOrderFree))
+        if (!std::getline(in, line) ||
+            (line != kCsvHeader && line != kCsvHeaderOneThread && line != kCsvHeaderOrderFree))
             throw std::runtime_error(file.string() + ": not a runs CSV of this version (header differs)");
         // Files written before the order-free columns: their bound is the order-free one. Fields
         // are found by their column names, so both layouts read with the same code.
         const bool orderFreeOnly = line == kCsvHeaderOrderFree;
+        const bool withThreads = line == kCsvHeader;
         const std::vector<std::string> columns = csvFields(line);
         const auto column = [&columns, &file](const std::string &name) {
             const auto it = std::find(columns.begin(), columns.end(), name);
@@ -289,6 +301,8 @@ namespace
                 r.solved = text("solved") == "1";
                 r.validated = text("validated") == "1";
                 r.total = number("total_s");
+                r.cpu = withThreads ? number("cpu_s") : kNaN;
+                r.threads = withThreads ? count("threads") : 1;
                 r.keyframes = number("keyframes_s");
                 r.pathPlanning = number("path_planning_s");
                 r.postprocess = number("postprocess_s");
@@ -367,6 +381,8 @@ namespace
             r.solved = result.solved();
             r.validated = result.solved() && result.validation.ok;
             r.total = mt.totalSeconds;
+            r.cpu = mt.cpuSeconds;
+            r.threads = static_cast<long>(mt.threads);
             r.keyframes = mt.keyframeSeconds;
             r.pathPlanning = mt.pathPlanningSeconds;
             r.postprocess = mt.postprocessSeconds;

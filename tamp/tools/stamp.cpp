@@ -258,7 +258,8 @@ namespace
         std::cout << "compute time: keyframes " << fixed(m.keyframeSeconds, 2) << " s, path planning "
                   << fixed(m.pathPlanningSeconds, 2) << " s, post-processing " << fixed(m.postprocessSeconds, 2)
                   << " s, validation " << fixed(m.validationSeconds, 2) << " s, total " << fixed(m.totalSeconds, 2)
-                  << " s\n";
+                  << " s (CPU " << fixed(m.cpuSeconds, 2) << " s, " << m.threads
+                  << (m.threads == 1 ? " thread" : " threads") << ")\n";
         std::cout << "search: " << m.subproblemsTried << " subproblems tried, " << m.subproblemsInfeasible
                   << " infeasible, " << m.backtracks << " backtracks, " << m.keyframeSolves << " keyframe solves, "
                   << m.plannerIterations << " planner iterations";

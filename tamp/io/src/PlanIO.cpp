@@ -313,7 +313,9 @@ namespace stamp::tamp
                                           {"path_planning", m.pathPlanningSeconds},
                                           {"postprocessing", m.postprocessSeconds},
                                           {"validation", m.validationSeconds},
-                                          {"total", m.totalSeconds}};
+                                          {"total", m.totalSeconds},
+                                          {"cpu", m.cpuSeconds}};
+            metrics["threads"] = m.threads;
             ojson busy = ojson::object();
             for (std::size_t r = 0; r < m.busyFraction.size(); ++r)
                 busy[robotName(problem, r)] = m.busyFraction[r];
@@ -856,6 +858,11 @@ namespace stamp::tamp
                 pm.postprocessSeconds = in.number(cs, cp, "postprocessing");
                 pm.validationSeconds = in.number(cs, cp, "validation");
                 pm.totalSeconds = in.number(cs, cp, "total");
+                // Plans written before the checks were shared among threads have neither.
+                if (cs.contains("cpu"))
+                    pm.cpuSeconds = in.number(cs, cp, "cpu");
+                if (m.contains("threads"))
+                    pm.threads = static_cast<unsigned int>(in.number(m, mp, "threads"));
                 const json &busy = in.at(m, mp, "busy_fraction");
                 if (!busy.is_object())
                     in.fail(Reader::sub(mp, "busy_fraction"), "expected an object robot: fraction");

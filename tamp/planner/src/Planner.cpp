@@ -19,6 +19,7 @@
 #include <algorithm>
 #include <thread>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <iomanip>
 #include <limits>
@@ -172,6 +173,7 @@ namespace stamp::tamp
         std::unique_ptr<detail::SegmentPlanner> segments;
         std::vector<scene::Kinematics> lineKinematics;  // per robot, toolLine's workspace
         Clock::time_point started;
+        std::clock_t cpuStarted{0};  // the process's CPU time when the solve started (all threads)
         PlanMetrics metrics;
         std::vector<TaskRecord> tasks;
         std::vector<double> placeTime;  // per part, when it was placed (inf: not yet)
@@ -1647,6 +1649,7 @@ namespace stamp::tamp
         void resetRun()
         {
             started = Clock::now();
+            cpuStarted = std::clock();
             metrics = PlanMetrics{};
             tasks.clear();
             infeasibleLog.clear();
@@ -2034,6 +2037,8 @@ namespace stamp::tamp
                 }
             }
             metrics.totalSeconds = secondsSince(started);
+            metrics.cpuSeconds = static_cast<double>(std::clock() - cpuStarted) / CLOCKS_PER_SEC;
+            metrics.threads = workers ? workers->size() : 1u;
             plan.metrics = metrics;
         }
     };

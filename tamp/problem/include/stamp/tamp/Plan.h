@@ -33,6 +33,8 @@ namespace stamp::tamp
         double postprocessSeconds{0.0};    ///< shortcutting, retiming, smoothing
         double validationSeconds{0.0};     ///< the independent plan validator
         double totalSeconds{0.0};          ///< wall clock of the whole solve
+        double cpuSeconds{0.0};            ///< CPU time of the whole solve, all its threads
+        unsigned int threads{1};           ///< threads that shared the collision checks
         double makespan{0.0};              ///< s, the paper's "execution time": last switch of any robot
         std::vector<double> busyFraction;  ///< per robot: time spent on tasks / makespan
         int subproblemsTried{0};

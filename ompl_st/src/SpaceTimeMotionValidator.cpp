@@ -122,8 +122,45 @@ namespace ompl_st
         return static_cast<unsigned int>(std::min(n, 1e7));
     }
 
+    const std::vector<unsigned int> &SpaceTimeMotionValidator::bisectionOrder(unsigned int n, bool withEnd) const
+    {
+        // Midpoints first, as checkInterpolated's sequential pass visits them.
+        std::vector<unsigned int> &order = orderScratch_;
+        order.clear();
+        if (withEnd)
+            order.push_back(n);
+        std::deque<std::pair<unsigned int, unsigned int>> pending;
+        pending.emplace_back(0u, n);
+        while (!pending.empty())
+        {
+            const auto [lo, hi] = pending.front();
+            pending.pop_front();
+            if (hi - lo < 2)
+                continue;
+            const unsigned int mid = lo + (hi - lo) / 2;
+            order.push_back(mid);
+            pending.emplace_back(lo, mid);
+            pending.emplace_back(mid, hi);
+        }
+        return order;
+    }
+
     bool SpaceTimeMotionValidator::checkMotion(const ob::State *s1, const ob::State *s2) const
     {
+        if (hasParallelChecks() && !clearance_ && stSpace_->isReachable(s1, s2))
+        {
+            const unsigned int n = segmentCount(s1, s2);
+            if (n >= parallel_.minStates)
+            {
+                // The end state shared out with the others: the verdict is the same.
+                const bool ok = parallelFirstInvalid(s1, s2, n, bisectionOrder(n, true), false) == orderScratch_.size();
+                if (ok)
+                    valid_++;
+                else
+                    invalid_++;
+                return ok;
+            }
+        }
         if (!stSpace_->isReachable(s1, s2) || !si_->isValid(s2))
         {
             invalid_++;
@@ -269,25 +306,7 @@ namespace ompl_st
         if (clearance_)
             return checkWithClearance(s1, s2, n);
         if (hasParallelChecks() && n > parallel_.minStates)
-        {
-            // The same bisection order as below, its states shared out among the workers.
-            std::vector<unsigned int> &order = orderScratch_;
-            order.clear();
-            std::deque<std::pair<unsigned int, unsigned int>> pending;
-            pending.emplace_back(0u, n);
-            while (!pending.empty())
-            {
-                const auto [lo, hi] = pending.front();
-                pending.pop_front();
-                if (hi - lo < 2)
-                    continue;
-                const unsigned int mid = lo + (hi - lo) / 2;
-                order.push_back(mid);
-                pending.emplace_back(lo, mid);
-                pending.emplace_back(mid, hi);
-            }
-            return parallelFirstInvalid(s1, s2, n, order, false) == order.size();
-        }
+            return parallelFirstInvalid(s1, s2, n, bisectionOrder(n, false), false) == orderScratch_.size();
         ob::State *test = si_->allocState();
         bool ok = true;
         // Check intermediate states by bisection (midpoints first): a collision is usually found

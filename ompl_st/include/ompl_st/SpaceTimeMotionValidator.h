@@ -112,8 +112,7 @@ namespace ompl_st
             next state of the sequential order until none is left); the answer is the same as
             on one thread: the same valid / invalid verdict, and for the lastValid overload the
             same first invalid state (a call skips states past the earliest invalid one found).
-            The endpoint checks and the clearance-bound walk (setClearance) stay on the calling
-            thread. */
+            The clearance-bound walk (setClearance) stays on the calling thread. */
         struct ParallelChecks
         {
             std::vector<ompl::base::StateValidityCheckerFn> checkers;
@@ -139,6 +138,9 @@ namespace ompl_st
             \a firstOnly false, any invalid k may be returned (the verdict is all that counts). */
         std::size_t parallelFirstInvalid(const ompl::base::State *s1, const ompl::base::State *s2, unsigned int n,
                                          const std::vector<unsigned int> &order, bool firstOnly) const;
+        /** The states checkInterpolated visits, in its order (indices of n; n itself first when
+            \a withEnd), in orderScratch_. */
+        const std::vector<unsigned int> &bisectionOrder(unsigned int n, bool withEnd) const;
         mutable std::vector<ompl::base::State *> workerStates_;  // one scratch state per worker
         mutable std::vector<unsigned int> orderScratch_;
     };

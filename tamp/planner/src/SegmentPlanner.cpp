@@ -52,7 +52,7 @@ namespace stamp::tamp::detail
             (fewer cost less than handing them over). */
         constexpr std::size_t kMinParallelIntervals = 8;
         /** Interpolated states from which a motion check is shared out among the workers. */
-        constexpr unsigned int kMinParallelStates = 6;
+        constexpr unsigned int kMinParallelStates = 4;
 
         void toState(const Eigen::VectorXd &q, double t, ob::State *state)
         {

@@ -50,8 +50,8 @@ namespace ompl_st
     }
 
     std::size_t SpaceTimeMotionValidator::parallelFirstInvalid(const ob::State *s1, const ob::State *s2, unsigned int n,
-                                                               const std::vector<unsigned int> &order,
-                                                               bool firstOnly) const
+                                                               const std::vector<unsigned int> &order, bool firstOnly,
+                                                               bool exactEnd) const
     {
         const std::size_t workers = parallel_.checkers.size();
         for (std::size_t w = 0; w < workers; ++w)
@@ -72,7 +72,12 @@ namespace ompl_st
                 const std::size_t known = firstInvalid.load(std::memory_order_relaxed);
                 if (k >= order.size() || k > known || (!firstOnly && known < order.size()))
                     return;
-                stSpace_->interpolate(s1, s2, static_cast<double>(order[k]) / n, test);
+                // The end state itself where the sequential check tests s2 (interpolating to
+                // fraction 1 may round it off by an ulp, and an ulp can decide a grazing contact).
+                if (exactEnd && order[k] == n)
+                    si_->copyState(test, s2);
+                else
+                    stSpace_->interpolate(s1, s2, static_cast<double>(order[k]) / n, test);
                 if (!valid(test))
                 {
                     std::size_t seen = firstInvalid.load(std::memory_order_relaxed);
@@ -153,7 +158,8 @@ namespace ompl_st
             if (n >= parallel_.minStates)
             {
                 // The end state shared out with the others: the verdict is the same.
-                const bool ok = parallelFirstInvalid(s1, s2, n, bisectionOrder(n, true), false) == orderScratch_.size();
+                const bool ok =
+                    parallelFirstInvalid(s1, s2, n, bisectionOrder(n, true), false, true) == orderScratch_.size();
                 if (ok)
                     valid_++;
                 else
@@ -306,7 +312,7 @@ namespace ompl_st
         if (clearance_)
             return checkWithClearance(s1, s2, n);
         if (hasParallelChecks() && n > parallel_.minStates)
-            return parallelFirstInvalid(s1, s2, n, bisectionOrder(n, false), false) == orderScratch_.size();
+            return parallelFirstInvalid(s1, s2, n, bisectionOrder(n, false), false, false) == orderScratch_.size();
         ob::State *test = si_->allocState();
         bool ok = true;
         // Check intermediate states by bisection (midpoints first): a collision is usually found
@@ -350,7 +356,7 @@ namespace ompl_st
             order.resize(n);
             for (unsigned int j = 1; j <= n; ++j)
                 order[j - 1] = j;
-            const std::size_t k = parallelFirstInvalid(s1, s2, n, order, true);
+            const std::size_t k = parallelFirstInvalid(s1, s2, n, order, true, false);
             if (k == order.size())
             {
                 valid_++;

@@ -246,6 +246,35 @@ TEST_F(SpaceTimeMotionValidatorTest, ParallelChecksGiveTheAnswersOfOneThread)
     EXPECT_FALSE(parallel.hasParallelChecks());
 }
 
+TEST_F(SpaceTimeMotionValidatorTest, ParallelChecksTestTheEndStateItself)
+{
+    // Interpolating a motion to fraction 1 can round its end off by an ulp (0.4 -> 0.1 gives
+    // 0.09999999999999998): a shared check that tested that instead of the end state would judge
+    // another state than the sequential check does (at pavilion m = 8 such an ulp decided a
+    // grazing contact, and the plan changed with the number of threads). A checker that rejects
+    // exactly the rounded state tells them apart.
+    const auto a = st(0.4, 0.0), b = st(0.1, 0.5);
+    ob::ScopedState<> end(space_);
+    space_->interpolate(a.get(), b.get(), 1.0, end.get());
+    const double rounded = end[0];
+    ASSERT_NE(rounded, 0.1) << "this space's interpolation does not round here; pick another motion";
+    const auto rejectsRounded = [rounded](const ob::State *s) {
+        return SpaceTimeStateSpace::getSpaceComponent(s)->as<ob::RealVectorStateSpace::StateType>()->values[0] !=
+               rounded;
+    };
+    si_->setStateValidityChecker(rejectsRounded);
+    si_->setup();
+    SpaceTimeMotionValidator::ParallelChecks checks;
+    checks.checkers = {rejectsRounded, rejectsRounded};
+    checks.run = [](const std::function<void(unsigned int)> &job) { job(0); };  // worker 1 may stay out
+    checks.minStates = 2;
+    SpaceTimeMotionValidator parallel(si_);
+    parallel.setParallelChecks(checks);
+    ASSERT_GE(mv_->segmentCount(a.get(), b.get()), 2u);
+    EXPECT_TRUE(mv_->checkMotion(a.get(), b.get()));
+    EXPECT_TRUE(parallel.checkMotion(a.get(), b.get()));
+}
+
 TEST_F(SpaceTimeMotionValidatorTest, TimeResolutionControlsSegmentCount)
 {
     auto a = st(5, 0), b = st(5, 10);

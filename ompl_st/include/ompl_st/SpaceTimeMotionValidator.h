@@ -112,7 +112,9 @@ namespace ompl_st
             next state of the sequential order until none is left); the answer is the same as
             on one thread: the same valid / invalid verdict, and for the lastValid overload the
             same first invalid state (a call skips states past the earliest invalid one found).
-            The clearance-bound walk (setClearance) stays on the calling thread. */
+            The clearance-bound walk (setClearance) stays on the calling thread. With parallel
+            checks installed the validator keeps scratch states per worker, so one thread at a
+            time may call it (without them it is as thread-safe as its validity checker). */
         struct ParallelChecks
         {
             std::vector<ompl::base::StateValidityCheckerFn> checkers;
@@ -135,9 +137,10 @@ namespace ompl_st
         ParallelChecks parallel_;
         /** Checks states order[k] / n (k in [0, order.size())) of s1 -> s2 on the workers; the
             smallest k whose state is invalid, or order.size() if all are valid. With
-            \a firstOnly false, any invalid k may be returned (the verdict is all that counts). */
+            \a firstOnly false, any invalid k may be returned (the verdict is all that counts).
+            With \a exactEnd, index n is s2 itself rather than the interpolation to it. */
         std::size_t parallelFirstInvalid(const ompl::base::State *s1, const ompl::base::State *s2, unsigned int n,
-                                         const std::vector<unsigned int> &order, bool firstOnly) const;
+                                         const std::vector<unsigned int> &order, bool firstOnly, bool exactEnd) const;
         /** The states checkInterpolated visits, in its order (indices of n; n itself first when
             \a withEnd), in orderScratch_. */
         const std::vector<unsigned int> &bisectionOrder(unsigned int n, bool withEnd) const;

@@ -14,6 +14,32 @@ namespace ob = ompl::base;
 
 namespace ompl_st
 {
+    namespace
+    {
+        /** visit(j) for the interior indices j of 0..n in bisection order (midpoints first: a
+            collision is usually found with fewer checks than by a sweep), each exactly once,
+            until visit returns false; false then. */
+        template <typename Visit>
+        bool forEachBisection(unsigned int n, Visit &&visit)
+        {
+            std::deque<std::pair<unsigned int, unsigned int>> pending;
+            pending.emplace_back(0u, n);
+            while (!pending.empty())
+            {
+                const auto [lo, hi] = pending.front();
+                pending.pop_front();
+                if (hi - lo < 2)
+                    continue;
+                const unsigned int mid = lo + (hi - lo) / 2;
+                if (!visit(mid))
+                    return false;
+                pending.emplace_back(lo, mid);
+                pending.emplace_back(mid, hi);
+            }
+            return true;
+        }
+    }  // namespace
+
     SpaceTimeMotionValidator::SpaceTimeMotionValidator(const ob::SpaceInformationPtr &si) : ob::MotionValidator(si)
     {
         init();
@@ -129,50 +155,31 @@ namespace ompl_st
 
     const std::vector<unsigned int> &SpaceTimeMotionValidator::bisectionOrder(unsigned int n, bool withEnd) const
     {
-        // Midpoints first, as checkInterpolated's sequential pass visits them.
         std::vector<unsigned int> &order = orderScratch_;
         order.clear();
         if (withEnd)
             order.push_back(n);
-        std::deque<std::pair<unsigned int, unsigned int>> pending;
-        pending.emplace_back(0u, n);
-        while (!pending.empty())
-        {
-            const auto [lo, hi] = pending.front();
-            pending.pop_front();
-            if (hi - lo < 2)
-                continue;
-            const unsigned int mid = lo + (hi - lo) / 2;
-            order.push_back(mid);
-            pending.emplace_back(lo, mid);
-            pending.emplace_back(mid, hi);
-        }
+        forEachBisection(n, [&order](unsigned int j) {
+            order.push_back(j);
+            return true;
+        });
         return order;
     }
 
     bool SpaceTimeMotionValidator::checkMotion(const ob::State *s1, const ob::State *s2) const
     {
-        if (hasParallelChecks() && !clearance_ && stSpace_->isReachable(s1, s2))
-        {
-            const unsigned int n = segmentCount(s1, s2);
-            if (n >= parallel_.minStates)
-            {
-                // The end state shared out with the others: the verdict is the same.
-                const bool ok =
-                    parallelFirstInvalid(s1, s2, n, bisectionOrder(n, true), false, true) == orderScratch_.size();
-                if (ok)
-                    valid_++;
-                else
-                    invalid_++;
-                return ok;
-            }
-        }
-        if (!stSpace_->isReachable(s1, s2) || !si_->isValid(s2))
+        if (!stSpace_->isReachable(s1, s2))
         {
             invalid_++;
             return false;
         }
-        const bool ok = checkInterpolated(s1, s2, segmentCount(s1, s2));
+        const unsigned int n = segmentCount(s1, s2);
+        bool ok = false;
+        if (hasParallelChecks() && !clearance_ && n >= parallel_.minStates)
+            // The end state shared out with the others: the verdict is the same.
+            ok = parallelFirstInvalid(s1, s2, n, bisectionOrder(n, true), false, true) == orderScratch_.size();
+        else
+            ok = si_->isValid(s2) && checkInterpolated(s1, s2, n);
         if (ok)
             valid_++;
         else
@@ -314,24 +321,10 @@ namespace ompl_st
         if (hasParallelChecks() && n > parallel_.minStates)
             return parallelFirstInvalid(s1, s2, n, bisectionOrder(n, false), false, false) == orderScratch_.size();
         ob::State *test = si_->allocState();
-        bool ok = true;
-        // Check intermediate states by bisection (midpoints first): a collision is usually found
-        // with fewer checks than by a sweep. Every index 1..n-1 is checked exactly once.
-        std::deque<std::pair<unsigned int, unsigned int>> intervals;
-        intervals.emplace_back(0u, n);
-        while (ok && !intervals.empty())
-        {
-            const auto [lo, hi] = intervals.front();
-            intervals.pop_front();
-            if (hi - lo < 2)
-                continue;
-            const unsigned int mid = lo + (hi - lo) / 2;
-            stSpace_->interpolate(s1, s2, static_cast<double>(mid) / n, test);
-            if (!si_->isValid(test))
-                ok = false;
-            intervals.emplace_back(lo, mid);
-            intervals.emplace_back(mid, hi);
-        }
+        const bool ok = forEachBisection(n, [&](unsigned int j) {
+            stSpace_->interpolate(s1, s2, static_cast<double>(j) / n, test);
+            return si_->isValid(test);
+        });
         si_->freeState(test);
         return ok;
     }

@@ -199,6 +199,12 @@ TEST_F(PlanIO, ReadingErrorsNameFileAndJsonPath)
     j["schedule"][0]["robot"] = "nobody";
     EXPECT_NE(errorOf(j.dump()).find("/schedule/0/robot: no robot named 'nobody'"), std::string::npos);
     j = nlohmann::json::parse(text);
+    j["metrics"]["threads"] = -3;
+    EXPECT_NE(errorOf(j.dump()).find("/metrics/threads: expected a whole number in [1, 64]"), std::string::npos)
+        << errorOf(j.dump());
+    j["metrics"]["threads"] = 2.5;
+    EXPECT_NE(errorOf(j.dump()).find("/metrics/threads: expected a whole number in [1, 64]"), std::string::npos);
+    j = nlohmann::json::parse(text);
     j["parts"][0]["phases"][0].erase("pose");
     EXPECT_NE(errorOf(j.dump()).find("/parts/0/phases/0: missing key 'pose'"), std::string::npos);
     j = nlohmann::json::parse(text);

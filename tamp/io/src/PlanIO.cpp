@@ -862,7 +862,12 @@ namespace stamp::tamp
                 if (cs.contains("cpu"))
                     pm.cpuSeconds = in.number(cs, cp, "cpu");
                 if (m.contains("threads"))
-                    pm.threads = static_cast<unsigned int>(in.number(m, mp, "threads"));
+                {
+                    const double threads = in.number(m, mp, "threads");
+                    if (!(threads >= 1.0 && threads <= 64.0 && threads == std::floor(threads)))
+                        in.fail(Reader::sub(mp, "threads"), "expected a whole number in [1, 64]");
+                    pm.threads = static_cast<unsigned int>(threads);
+                }
                 const json &busy = in.at(m, mp, "busy_fraction");
                 if (!busy.is_object())
                     in.fail(Reader::sub(mp, "busy_fraction"), "expected an object robot: fraction");

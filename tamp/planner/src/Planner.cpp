@@ -17,16 +17,16 @@
 #include <stamp/scene/ToolLine.h>
 
 #include <algorithm>
-#include <thread>
 #include <chrono>
-#include <ctime>
 #include <cmath>
+#include <ctime>
 #include <iomanip>
 #include <limits>
 #include <map>
 #include <numeric>
 #include <set>
 #include <sstream>
+#include <thread>
 
 namespace stamp::tamp
 {

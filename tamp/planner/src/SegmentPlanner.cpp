@@ -305,7 +305,7 @@ namespace stamp::tamp::detail
             syncCopies();
             std::atomic<std::size_t> next{0};
             std::atomic<std::size_t> firstContact{times.size()};
-            std::vector<std::pair<std::size_t, double>> found(pool_->size(), {times.size(), 0.0});
+            std::vector<double> contactAt(times.size(), 0.0);  // per interval, its contact's time
             pool_->run([&](unsigned int w) {
                 DenseCheck check(workerScene(w), options_, r, trajectory);
                 while (true)
@@ -315,7 +315,7 @@ namespace stamp::tamp::detail
                         return;
                     if (const std::optional<double> t = check.contactIn(times, i))
                     {
-                        found[w] = {i, *t};
+                        contactAt[i] = *t;
                         std::size_t seen = firstContact.load(std::memory_order_relaxed);
                         while (i < seen && !firstContact.compare_exchange_weak(seen, i, std::memory_order_relaxed))
                         {}
@@ -323,10 +323,8 @@ namespace stamp::tamp::detail
                     }
                 }
             });
-            const std::size_t first = firstContact.load();
-            for (const auto &[i, t] : found)
-                if (first < times.size() && i == first)
-                    contact = t;
+            if (firstContact.load() < times.size())
+                contact = contactAt[firstContact.load()];
         }
         else
         {

@@ -42,7 +42,7 @@ namespace stamp::tools
     NumberFlag{name, #path, help, \
                [](PlannerOptions &options, double value) { \
                    options.path = static_cast<decltype(options.path)>(value); }, \
-               std::numeric_limits<double>::infinity(), true}
+               kNone, true}
         // clang-format on
         constexpr double kNone = std::numeric_limits<double>::infinity();
         const NumberFlag kNumberFlags[] = {

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -307,6 +308,8 @@ namespace stamp::keyframes
         };
         std::map<std::pair<const RobotModel *, std::string>, CachedInfo> infos;
         std::map<const scene::RobotInstance *, Kinematics> kinematics;
+        /** Per worker w > 0 of Subproblem::parallel (index w - 1): kinematics of its own. */
+        std::vector<std::map<const scene::RobotInstance *, Kinematics>> workerKinematics;
         /** One call of solve(): its state and phases (defined below, after Problem). */
         struct Solve;
 
@@ -318,7 +321,17 @@ namespace stamp::keyframes
                 it = infos.emplace(key, CachedInfo{robot.modelPtr(), analyse(robot.model(), ee)}).first;
             return it->second.info;
         }
-        Kinematics &kin(const scene::RobotInstance &robot)
+        Kinematics &kin(const scene::RobotInstance &robot) { return kin(robot, kinematics); }
+        Kinematics &kin(const scene::RobotInstance &robot, std::size_t worker)
+        {
+            if (worker == 0)
+                return kin(robot);
+            if (workerKinematics.size() < worker)
+                workerKinematics.resize(worker);
+            return kin(robot, workerKinematics[worker - 1]);
+        }
+        static Kinematics &kin(const scene::RobotInstance &robot,
+                               std::map<const scene::RobotInstance *, Kinematics> &kinematics)
         {
             auto it = kinematics.find(&robot);
             // A new instance at a freed instance's address may carry another model: rebuild then.
@@ -417,8 +430,20 @@ namespace stamp::keyframes
             Eigen::MatrixXd Jh, Jg;  // rows = constraints, cols = n
             long evaluations{0};
             Eigen::MatrixXd J6;  // scratch 6 x dof (resized per robot)
-            Eigen::VectorXd gradScratch;
-            std::vector<DistanceResult> pairs;
+
+            /** Where one worker evaluates the collision rows of its keyframes: a view of the world
+                (rowWorkers[0]: the subproblem's own, w > 0: sub->parallel.views[w - 1]), kinematics
+                of its own per robot, its scratch. */
+            struct RowWorker
+            {
+                const WorldView *view{nullptr};
+                std::vector<Kinematics *> kin;
+                std::vector<DistanceResult> pairs;
+                Eigen::MatrixXd J6;
+                Eigen::VectorXd gradient;
+            };
+            std::vector<RowWorker> rowWorkers;
+            std::vector<int> slotRows;  // per ineqSlots entry: its first row of g
 
             Eigen::VectorXd q(const double *x, std::size_t r, std::size_t j) const
             {
@@ -475,14 +500,18 @@ namespace stamp::keyframes
 
             /** Put the world into the state of slot s (time, robots of the subproblem, part, allowed
                 contacts). Returns which tool bodies were allowed to touch the part (to undo). */
-            void stage(const double *x, const Slot &s, bool enable) const
+            void stage(const double *x, const Slot &s, bool enable) const { stage(sub->world, kin, x, s, enable); }
+
+            /** stage() in the world of \a view, posing the robots with \a kins. */
+            void stage(const WorldView &view, const std::vector<Kinematics *> &kins, const double *x, const Slot &s,
+                       bool enable) const
             {
-                CollisionWorld &world = *sub->world.world;
-                if (enable && sub->world.prepareAt)
-                    sub->world.prepareAt(s.time);
+                CollisionWorld &world = *view.world;
+                if (enable && view.prepareAt)
+                    view.prepareAt(s.time);
                 for (std::size_t r = 0; r < sub->robots.size(); ++r)
                 {
-                    const auto *group = sub->world.robotGroups[r];
+                    const auto *group = view.robotGroups[r];
                     // A robot takes part in this keyframe if it has a switch at the same time.
                     int slotHere = -1;
                     if (r == s.robot)
@@ -503,12 +532,12 @@ namespace stamp::keyframes
                     if (!present)
                         continue;
                     const Slot &here = layout->slots[static_cast<std::size_t>(slotHere)];
-                    group->update(world, *kin[r], q(x, r, here.task));
+                    group->update(world, *kins[r], q(x, r, here.task));
                     for (BodyId b : toolBodies[r])
                         world.setAllowedContact(b, partGroup, isContact(here.kind));
                 }
                 if (enable)
-                    world.setBodyPose(sub->world.partBody, partPose(x, s.partAt));
+                    world.setBodyPose(view.partBody, partPose(x, s.partAt));
             }
 
             void evaluate(const double *x)
@@ -632,59 +661,100 @@ namespace stamp::keyframes
                 }
             }
 
-            /** Collision rows g, Jg: signed distance >= margin at every remaining switch (Eq. 4b). */
+            /** Collision rows g, Jg: signed distance >= margin at every remaining switch (Eq. 4b).
+                The keyframes are independent of one another: with copies of the world
+                (Subproblem::parallel) the workers share them out, each row where it would be
+                with one worker, each keyframe answered alike in any copy. */
             void addCollisionRows(const double *x)
             {
-                const int rowsPerSlot = opt->collisionConstraintsPerKeyframe;
                 g.setConstant(-opt->collisionActivation);
-                CollisionWorld &world = *sub->world.world;
+                const std::size_t count = ineqSlots.size();
+                slotRows.resize(count);
                 int row = 0;
-                for (int si : ineqSlots)
+                for (std::size_t i = 0; i < count; ++i)
                 {
-                    const Slot &s = layout->slots[static_cast<std::size_t>(si)];
-                    const std::size_t r = s.robot;
-                    const int dof = kin[r]->model().dof();
-                    stage(x, s, true);
-                    const auto *group = sub->world.robotGroups[r];
-                    pairs = world.distancesBelow(group->group(), opt->collisionMargin + opt->collisionActivation);
-                    // Total order (ties by body ids): the constraint rows must not depend on the
-                    // order in which the broad phase happens to report pairs (determinism).
-                    std::sort(pairs.begin(), pairs.end(), [](const DistanceResult &a, const DistanceResult &b) {
-                        if (a.distance != b.distance)
-                            return a.distance < b.distance;
-                        if (a.bodyA != b.bodyA)
-                            return a.bodyA < b.bodyA;
-                        return a.bodyB < b.bodyB;
-                    });
-                    J6.resize(6, dof);
-                    gradScratch.resize(dof);
-                    // The distance gradients need robot r's kinematics at this slot's configuration.
-                    kin[r]->update(q(x, r, s.task));
-                    for (int k = 0; k < rowsPerSlot && k < static_cast<int>(pairs.size()); ++k)
-                    {
-                        g[row + k] = opt->collisionMargin - pairs[static_cast<std::size_t>(k)].distance;
-                        group->distanceGradient(*kin[r], pairs[static_cast<std::size_t>(k)], gradScratch, J6);
-                        Jg.block(row + k, s.offset, 1, dof) = -gradScratch.transpose();
-                    }
-                    row += rowsPerSlot;
-                    if (s.partAt == PartAt::Handover && handoverOffset >= 0 && s.kind == TaskKind::HandoverGive)
-                    {
-                        // The part in the air must clear the world too; its pose is a variable.
-                        const DistanceResult d =
-                            world.minDistance(sub->world.partBody, opt->collisionMargin + opt->collisionActivation);
-                        if (d.found())
-                        {
-                            g[row] = opt->collisionMargin - d.distance;
-                            const Eigen::Vector3d p_h(x[handoverOffset], x[handoverOffset + 1], x[handoverOffset + 2]);
-                            for (int k = 0; k < 3; ++k)
-                                Jg(row, handoverOffset + k) = -d.normal[k];
-                            Jg(row, handoverOffset + 3) = -d.normal.dot(Eigen::Vector3d::UnitZ().cross(d.pointA - p_h));
-                        }
-                        row += 1;
-                    }
+                    slotRows[i] = row;
+                    row += opt->collisionConstraintsPerKeyframe + (hasPartRow(slotAt(i)) ? 1 : 0);
                 }
-                if (!ineqSlots.empty())
-                    stage(x, layout->slots[static_cast<std::size_t>(ineqSlots.front())], false);
+                const ParallelWorlds &parallel = sub->parallel;
+                if (count < 2 || rowWorkers.size() < 2 || !parallel.run)
+                {
+                    for (std::size_t i = 0; i < count; ++i)
+                        addSlotRows(rowWorkers.front(), x, i);
+                    if (count > 0)
+                        stage(x, slotAt(0), false);
+                    return;
+                }
+                std::atomic<std::size_t> next{0};
+                parallel.run([&](std::size_t w) {
+                    if (w >= rowWorkers.size())
+                        return;
+                    RowWorker &worker = rowWorkers[w];
+                    bool staged = false;
+                    for (std::size_t i = next.fetch_add(1); i < count; i = next.fetch_add(1))
+                    {
+                        addSlotRows(worker, x, i);
+                        staged = true;
+                    }
+                    if (staged)
+                        stage(*worker.view, worker.kin, x, slotAt(0), false);
+                });
+            }
+
+            const Slot &slotAt(std::size_t i) const { return layout->slots[static_cast<std::size_t>(ineqSlots[i])]; }
+
+            /** The part in the air at a give must clear the world too when its pose is a variable. */
+            bool hasPartRow(const Slot &s) const
+            {
+                return s.partAt == PartAt::Handover && handoverOffset >= 0 && s.kind == TaskKind::HandoverGive;
+            }
+
+            /** The rows of the i-th slot of ineqSlots, evaluated in \a worker's world. */
+            void addSlotRows(RowWorker &worker, const double *x, std::size_t i)
+            {
+                const int rowsPerSlot = opt->collisionConstraintsPerKeyframe;
+                const Slot &s = slotAt(i);
+                const int row = slotRows[i];
+                const std::size_t r = s.robot;
+                Kinematics &kinematics = *worker.kin[r];
+                const int dof = kinematics.model().dof();
+                stage(*worker.view, worker.kin, x, s, true);
+                CollisionWorld &world = *worker.view->world;
+                const auto *group = worker.view->robotGroups[r];
+                std::vector<DistanceResult> &pairs = worker.pairs;
+                pairs = world.distancesBelow(group->group(), opt->collisionMargin + opt->collisionActivation);
+                // Total order (ties by body ids): the constraint rows must not depend on the
+                // order in which the broad phase happens to report pairs (determinism).
+                std::sort(pairs.begin(), pairs.end(), [](const DistanceResult &a, const DistanceResult &b) {
+                    if (a.distance != b.distance)
+                        return a.distance < b.distance;
+                    if (a.bodyA != b.bodyA)
+                        return a.bodyA < b.bodyA;
+                    return a.bodyB < b.bodyB;
+                });
+                worker.J6.resize(6, dof);
+                worker.gradient.resize(dof);
+                // The distance gradients need robot r's kinematics at this slot's configuration.
+                kinematics.update(q(x, r, s.task));
+                for (int k = 0; k < rowsPerSlot && k < static_cast<int>(pairs.size()); ++k)
+                {
+                    g[row + k] = opt->collisionMargin - pairs[static_cast<std::size_t>(k)].distance;
+                    group->distanceGradient(kinematics, pairs[static_cast<std::size_t>(k)], worker.gradient, worker.J6);
+                    Jg.block(row + k, s.offset, 1, dof) = -worker.gradient.transpose();
+                }
+                if (!hasPartRow(s))
+                    return;
+                const int partRow = row + rowsPerSlot;
+                const DistanceResult d =
+                    world.minDistance(worker.view->partBody, opt->collisionMargin + opt->collisionActivation);
+                if (d.found())
+                {
+                    g[partRow] = opt->collisionMargin - d.distance;
+                    const Eigen::Vector3d p_h(x[handoverOffset], x[handoverOffset + 1], x[handoverOffset + 2]);
+                    for (int k = 0; k < 3; ++k)
+                        Jg(partRow, handoverOffset + k) = -d.normal[k];
+                    Jg(partRow, handoverOffset + 3) = -d.normal.dot(Eigen::Vector3d::UnitZ().cross(d.pointA - p_h));
+                }
             }
 
             static double objective(unsigned n, const double *x, double *grad, void *data)
@@ -963,8 +1033,42 @@ namespace stamp::keyframes
                 return why;
             if (Failure why = checkGoalFree())
                 return why;
+            setUpRowWorkers();
             limitRestarts();
             return std::nullopt;
+        }
+
+        /** The workers of Problem::addCollisionRows: the subproblem's world, and each copy of
+            Subproblem::parallel (synced now) with kinematics of its own. */
+        void setUpRowWorkers()
+        {
+            problem.rowWorkers.assign(1, Problem::RowWorker{});
+            problem.rowWorkers[0].view = &sub.world;
+            problem.rowWorkers[0].kin = problem.kin;
+            const ParallelWorlds &parallel = sub.parallel;
+            if (parallel.views.empty() || !parallel.run || problem.ineqSlots.size() < 2)
+                return;
+            for (std::size_t w = 1; w <= parallel.views.size(); ++w)
+            {
+                const WorldView &view = parallel.views[w - 1];
+                if (view.world == nullptr || view.world == sub.world.world || view.partBody != sub.world.partBody ||
+                    view.robotGroups.size() != robotCount)
+                    throw std::invalid_argument("keyframes: parallel view " + std::to_string(w - 1) +
+                                                " is not a copy of the subproblem's world");
+                Problem::RowWorker worker;
+                worker.view = &view;
+                for (std::size_t r = 0; r < robotCount; ++r)
+                {
+                    if (view.robotGroups[r] == nullptr ||
+                        view.robotGroups[r]->group() != sub.world.robotGroups[r]->group())
+                        throw std::invalid_argument("keyframes: parallel view " + std::to_string(w - 1) +
+                                                    " has another group for robot " + std::to_string(r));
+                    worker.kin.push_back(&impl.kin(*sub.robots[r].robot, w));
+                }
+                problem.rowWorkers.push_back(std::move(worker));
+            }
+            if (parallel.sync)
+                parallel.sync();
         }
 
         void setUpProblem()

@@ -5,6 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
+#include <memory>
+#include <thread>
 
 using namespace kftest;
 using keyframes::Keyframes;
@@ -118,6 +121,91 @@ TEST(KeyframeSolver, SameSeedSameResult)
     const auto k4 = fresh2.solve(s2.problem, times, d);
     ASSERT_TRUE(k4.has_value());
     expectIdentical(*k1, *k4);
+}
+
+namespace
+{
+    using Job = std::function<void(std::size_t)>;
+
+    /** The solve of brickScene with \a copies copies of its world evaluating keyframes, run by
+        \a run (see keyframes::ParallelWorlds); the copies' syncs are counted in \a syncs. */
+    std::optional<Keyframes> solveWithCopies(std::size_t copies, std::function<void(const Job &)> run, int &syncs)
+    {
+        Scene s;
+        brickScene(s);
+        std::vector<std::unique_ptr<Scene>> worlds;
+        for (std::size_t w = 0; w < copies; ++w)
+        {
+            worlds.push_back(std::make_unique<Scene>());
+            brickScene(*worlds.back());
+            s.problem.parallel.views.push_back(worlds.back()->problem.world);
+        }
+        s.problem.parallel.sync = [&syncs] { ++syncs; };
+        s.problem.parallel.run = std::move(run);
+        KeyframeSolver solver;
+        std::mt19937_64 rng(7);
+        auto kf = solver.solve(s.problem, SwitchTimes{{1, 2, 3}}, rng);
+        if (kf)
+            expectVerified(solver, s.problem, *kf);
+        return kf;
+    }
+}  // namespace
+
+TEST(KeyframeSolver, CopiesOfTheWorldGiveTheSameKeyframes)
+{
+    // Subproblem::parallel: the keyframes' collision rows evaluated in copies of the world, by
+    // threads or by one worker alone, give the keyframes of the world alone, bit for bit.
+    Scene plain;
+    brickScene(plain);
+    KeyframeSolver solver;
+    std::mt19937_64 rng(7);
+    const auto expected = solver.solve(plain.problem, SwitchTimes{{1, 2, 3}}, rng);
+    ASSERT_TRUE(expected.has_value()) << solver.lastStats().failure;
+
+    int syncs = 0;
+    long helperCalls = 0;
+    const auto threads = [&helperCalls](const Job &job) {
+        std::vector<std::thread> helpers;
+        for (std::size_t w = 1; w <= 2; ++w)
+            helpers.emplace_back([&job, w] { job(w); });
+        job(0);
+        for (std::thread &t : helpers)
+            t.join();
+        helperCalls += 2;
+    };
+    const auto withThreads = solveWithCopies(2, threads, syncs);
+    ASSERT_TRUE(withThreads.has_value());
+    expectIdentical(*expected, *withThreads);
+    EXPECT_GT(helperCalls, 0);
+    EXPECT_EQ(syncs, 1);  // once per solve
+
+    // Copy 1 takes every keyframe before the caller comes: all rows from the copy.
+    const auto copyFirst = solveWithCopies(
+        1,
+        [](const Job &job) {
+            job(1);
+            job(0);
+        },
+        syncs);
+    ASSERT_TRUE(copyFirst.has_value());
+    expectIdentical(*expected, *copyFirst);
+
+    // No helper comes: the caller evaluates every keyframe.
+    const auto callerOnly = solveWithCopies(
+        1, [](const Job &job) { job(0); }, syncs);
+    ASSERT_TRUE(callerOnly.has_value());
+    expectIdentical(*expected, *callerOnly);
+}
+
+TEST(KeyframeSolver, ParallelViewMustBeACopy)
+{
+    Scene s;
+    brickScene(s);
+    s.problem.parallel.views.push_back(s.problem.world);  // the world itself, not a copy
+    s.problem.parallel.run = [](const Job &job) { job(0); };
+    KeyframeSolver solver;
+    std::mt19937_64 rng(7);
+    EXPECT_THROW(solver.solve(s.problem, SwitchTimes{{1, 2, 3}}, rng), std::invalid_argument);
 }
 
 TEST(KeyframeSolver, RestartsGoToTheFacesTheToolReaches)

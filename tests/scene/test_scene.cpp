@@ -424,6 +424,11 @@ TEST(SceneCopy, AnswersAsItsSourceAfterEveryChange)
     source.timeline().rollback(start);
     move(2, 0.0);
     check("a rollback and a new append");
+    // Settings changed in the copy's own world (a keyframe solver staging robots there) give
+    // way to the source's at the next sync, though the source's settings did not change.
+    copy.world().setBodyEnabled(copy.toolBody(1), false);
+    copy.world().setAllowedContact(copy.toolBody(2), post, false);
+    check("changes in the copy's own world");
     EXPECT_GT(hits, 100);  // both answers occur
 
     // One copy follows one source; and a copy must be built like its source.

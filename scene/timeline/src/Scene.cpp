@@ -170,11 +170,12 @@ namespace stamp::scene
             syncedTimelineRevision_ = source.timeline_.revision();
         }
         const std::uint64_t settings = source.settingsRevision();
-        if (first || syncedSettingsRevision_ != settings)
+        if (first || syncedSettingsRevision_ != settings || settingsRevision() != ownSettingsRevision_)
         {
             world_.copySettingsFrom(source.world_);
             allowedCarrier_ = source.allowedCarrier_;
             syncedSettingsRevision_ = settings;
+            ownSettingsRevision_ = settingsRevision();
         }
         culling_ = source.culling_;
         syncedFrom_ = &source;

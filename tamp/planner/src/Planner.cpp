@@ -422,6 +422,32 @@ namespace stamp::tamp
                 s->setTime(t);
                 s->invalidatePoses(moved);
             };
+            // The copies of the scene evaluate keyframes at once with it (the same answers).
+            for (const std::unique_ptr<scene::Scene> &copyOwner : sceneCopies)
+            {
+                scene::Scene *copy = copyOwner.get();
+                keyframes::WorldView view;
+                view.world = &copy->world();
+                for (const RobotTasks &rt : sequence.robots)
+                    view.robotGroups.push_back(&copy->robotGroup(rt.robot));
+                view.partBody = copy->partBody(part);
+                view.prepareAt = [copy, moved](double t) {
+                    copy->setTime(t);
+                    copy->invalidatePoses(moved);
+                };
+                sp.parallel.views.push_back(std::move(view));
+            }
+            if (!sp.parallel.views.empty())
+            {
+                sp.parallel.sync = [this] {
+                    for (const std::unique_ptr<scene::Scene> &copy : sceneCopies)
+                        copy->syncFrom(*scene);
+                };
+                detail::WorkerPool *pool = workers.get();
+                sp.parallel.run = [pool](const std::function<void(std::size_t)> &job) {
+                    pool->run([&job](unsigned int w) { job(w); });
+                };
+            }
             return sp;
         }
 

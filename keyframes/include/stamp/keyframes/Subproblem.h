@@ -64,12 +64,32 @@ namespace stamp::keyframes
         std::function<void(double t)> prepareAt;
     };
 
+    /** \brief Copies of the world in which the solver may evaluate the collision constraints
+        of several keyframes at once (optional; without it every keyframe is evaluated in `world`).
+
+        views[w - 1] is worker w's view of its copy: the same bodies and groups, by id, as
+        `world` (copies built alike), its own robot groups, and a prepareAt that puts the copy
+        into the state that `world.prepareAt` puts the world into. The solver calls sync() at the
+        start of every solve; it must bring each copy to the world's state (committed motion,
+        settings). run(job) calls job(0) on the calling thread and job(w) for some of the workers
+        w = 1 .. views.size() at the same time, and returns when all these calls have returned; a
+        worker that does not come leaves its share to the others (the job takes its keyframes from
+        a shared counter). Every copy answers as the world does, so a solve gives the same
+        keyframes with or without copies, on any number of them. */
+    struct ParallelWorlds
+    {
+        std::vector<WorldView> views;
+        std::function<void()> sync;
+        std::function<void(const std::function<void(std::size_t worker)> &job)> run;
+    };
+
     /** \brief One subproblem (o_l, R_l, seq) at the level of its mode switches. */
     struct Subproblem
     {
         PartSpec part;
         std::vector<RobotSpec> robots;
         WorldView world;
+        ParallelWorlds parallel;
     };
 
     /** \brief How a tool holds the part: X_part_tool (tool frame in the part frame; its inverse is

@@ -183,7 +183,8 @@ namespace stamp::scene
             before every batch of queries costs two comparisons when nothing changed. What the
             queries themselves set (the poses, the proximity culling's ignored groups, the
             contact allowed between a carrier's tool and what it carries) each scene keeps for
-            itself. */
+            itself. Settings changed in this scene's own world since the last call (a keyframe
+            solver staging its robots in it directly) are overwritten with the source's. */
         void syncFrom(const Scene &source);
         /** \brief Counts the changes of the world's settings (CollisionWorld::settingsRevision)
             other than the carrier contacts the queries set themselves. */
@@ -276,6 +277,7 @@ namespace stamp::scene
         const Scene *syncedFrom_{nullptr};
         std::uint64_t syncedTimelineRevision_{0};
         std::uint64_t syncedSettingsRevision_{0};
+        std::uint64_t ownSettingsRevision_{0};    // settingsRevision() right after the last sync
         std::uint64_t carrierContactChanges_{0};  // world setting changes by updateCarriedContacts
     };
 }  // namespace stamp::scene

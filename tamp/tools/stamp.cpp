@@ -40,6 +40,7 @@
 #include <iostream>
 #include <optional>
 #include <sstream>
+#include <thread>
 
 namespace fs = std::filesystem;
 using namespace stamp::tamp;
@@ -384,13 +385,14 @@ namespace
                              g(planEnd) + " s, more than " + g(kMaxSamples));
     }
 
-    int runValidate(const std::string &path, bool all, bool timeStepGiven, double timeStep)
+    int runValidate(const std::string &path, bool all, bool timeStepGiven, double timeStep, unsigned int threads)
     {
         if (timeStepGiven)
             checkTimeStep(timeStep, 0.0);
         const PlanFile file = readPlanJson(path);
         ValidationOptions options;
         options.collectAll = all;
+        options.threads = threads > 0 ? threads : std::clamp(std::thread::hardware_concurrency(), 1u, 4u);
         if (timeStepGiven)
         {
             checkTimeStep(timeStep, file.plan.endTime());
@@ -545,6 +547,7 @@ namespace
         std::string planPath;
         bool all{false};
         double timeStep{0.0};
+        unsigned int validateThreads{0};
         CLI::App *validateCommand{nullptr};
         CLI::App *scenesCommand{nullptr};
         std::string robotFile;
@@ -566,6 +569,11 @@ namespace
         validate->add_option("--time-step", commandLine.timeStep,
                              "s, a finer collision check step than the default 0.01, in (0, 0.01] (the sweep is "
                              "certified between its samples at any step)");
+        validate
+            ->add_option("--threads", commandLine.validateThreads,
+                         "threads sharing the collision sweep, in [0, 64]; 0 (default): one per core, at most 4 "
+                         "(the report is the one of one thread)")
+            ->check(CLI::Range(0u, 64u));
         commandLine.validateCommand = validate;
 
         commandLine.scenesCommand = app.add_subcommand("scenes", "list the built-in scenes");
@@ -637,7 +645,7 @@ namespace
             if (fs::is_directory(path, ec))
                 path = (fs::path(path) / "plan.json").string();
             return runValidate(path, commandLine.all, commandLine.validateCommand->count("--time-step") > 0,
-                               commandLine.timeStep);
+                               commandLine.timeStep, commandLine.validateThreads);
         }
         if (commandLine.scenesCommand->parsed())
             return runScenes();

@@ -117,6 +117,11 @@ foreach(step 1000 0.02 0 -1 nan 1e-9)
 endforeach()
 stamp_cli_test(validate_finer_time_step EXPECT_RC 0 ARGS validate|${cli_work}/out_tiny|--time-step|0.001
   EXPECT_OUT "plan valid" FIXTURES_REQUIRED cli_tiny_plan)
+# validate --threads shares the sweep (the one-thread report); outside [0, 64] it is bad input.
+stamp_cli_test(validate_threads EXPECT_RC 0 ARGS validate|${cli_work}/out_tiny|--time-step|0.0005|--threads|3
+  EXPECT_OUT "plan valid" FIXTURES_REQUIRED cli_tiny_plan)
+stamp_cli_test(validate_threads_bad EXPECT_RC 2 ARGS validate|${cli_work}/out_tiny|--threads|65 ONE_LINE_ERR
+  EXPECT_ERR "--threads: " FIXTURES_REQUIRED cli_tiny_plan)
 
 # The README's main job: the default scene (wall, 36 bricks, 4 mobile manipulators, seed 1) plans,
 # validates, and writes its outputs (about a minute of planning).

@@ -654,6 +654,54 @@ TEST(PlanValidator, CatchesAMillimetreOverlapOfTwoBasesBetweenSamples)
     EXPECT_GT(report.timesChecked, 100u + 2u);
 }
 
+TEST(PlanValidator, ThreadsGiveTheOneThreadReport)
+{
+    // ValidationOptions::threads cuts the sweep into stretches: valid plans get the one-thread
+    // counts (times checked, queries: idle stretches included), plans with a collision the
+    // one-thread violations (the sweep falls back to one thread), with or without collectAll.
+    Scenario pillar = pickAndPlace();
+    StaticBody box;
+    box.name = "pillar";
+    scene::PlacedShape shape;
+    shape.shape = scene::Shape::box(Eigen::Vector3d(0.2, 0.2, 1.5));
+    box.shapes = {shape};
+    box.X_world_body = pose(0.6, 0.6, 0.75);
+    pillar.problem.statics.push_back(box);
+    const std::vector<std::pair<std::string, Scenario>> cases = {{"pick and place", pickAndPlace()},
+                                                                 {"handover", handover()},
+                                                                 {"pillar", pillar},
+                                                                 {"bases overlapping", basesPassing()},
+                                                                 {"bases passing", basesPassing(0.005)}};
+    for (const auto &[name, s] : cases)
+        for (const bool all : {false, true})
+        {
+            ValidationOptions one = all ? collectAll() : ValidationOptions{};
+            one.timeStep = s.plan.endTime() / 8500.0;  // enough base times for four threads
+            const ValidationReport expected = validatePlan(s.problem, s.plan, one);
+            EXPECT_EQ(expected.sweepThreads, 1u);
+            for (const std::size_t threads : {2u, 3u, 4u})
+            {
+                ValidationOptions options = one;
+                options.threads = threads;
+                const ValidationReport report = validatePlan(s.problem, s.plan, options);
+                const std::string what = name + (all ? ", all" : "") + ", " + std::to_string(threads) + " threads";
+                EXPECT_EQ(report.ok, expected.ok) << what;
+                EXPECT_EQ(report.sweepThreads, expected.ok ? threads : 1u) << what;
+                EXPECT_EQ(report.timesChecked, expected.timesChecked) << what;
+                EXPECT_EQ(report.collisionQueries, expected.collisionQueries) << what;
+                ASSERT_EQ(report.violations.size(), expected.violations.size()) << what;
+                for (std::size_t i = 0; i < report.violations.size(); ++i)
+                {
+                    EXPECT_EQ(report.violations[i].time, expected.violations[i].time) << what;
+                    EXPECT_EQ(report.violations[i].message, expected.violations[i].message) << what;
+                }
+            }
+        }
+    ValidationOptions bad;
+    bad.threads = 0;
+    EXPECT_THROW(validatePlan(pillar.problem, pillar.plan, bad), std::invalid_argument);
+}
+
 TEST(PlanValidator, FinerTimeStepFindsNothingTheDefaultMissed)
 {
     // The sweep is certified between its checked times: a 10x finer step changes how often it

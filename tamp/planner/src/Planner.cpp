@@ -2054,7 +2054,10 @@ namespace stamp::tamp
             {
                 // Every plan is re-checked by the independent validator before it is a success.
                 const auto t0 = Clock::now();
-                result.validation = validatePlan(problem, plan, options.validation);
+                // On the planner's threads too (the report is the one of one thread).
+                ValidationOptions validation = options.validation;
+                validation.threads = std::max<std::size_t>(validation.threads, workers ? workers->size() : 1u);
+                result.validation = validatePlan(problem, plan, validation);
                 metrics.validationSeconds = secondsSince(t0);
                 if (!result.validation.ok)
                 {

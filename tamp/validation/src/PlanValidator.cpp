@@ -9,15 +9,19 @@
 #include <stamp/scene/RobotInstance.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <iterator>
 #include <limits>
+#include <functional>
 #include <memory>
+#include <mutex>
 #include <set>
 #include <stdexcept>
+#include <thread>
 #include <utility>
 
 namespace stamp::tamp
@@ -67,6 +71,9 @@ namespace stamp::tamp
         using scene::PartPhase;
 
         constexpr double kInf = std::numeric_limits<double>::infinity();
+        /** Base times of the collision sweep per thread below which threads do not pay (each
+            stretch builds on a full query; a thread builds its own world). */
+        constexpr std::size_t kBaseTimesPerThread = 2000;
         constexpr double kPi = 3.14159265358979323846;
 
         std::string fmt(double v, int digits = 3)
@@ -367,7 +374,34 @@ namespace stamp::tamp
                 between two checked times is stepped over. */
             void run(Collector &out, double until, ValidationReport &report)
             {
-                const std::vector<double> base = baseTimes(until);
+                reportedPairs_.clear();
+                Stretch whole;
+                sweep(baseTimes(until), 0, std::numeric_limits<std::size_t>::max(), out, whole);
+                report.timesChecked += whole.timesChecked;
+                report.collisionQueries += whole.queries + (whole.firstQueried ? 1 : 0);
+            }
+
+            /** What one stretch of the sweep found and where it began and ended (for the
+                one-thread counts; see sweep()). */
+            struct Stretch
+            {
+                std::size_t timesChecked{0};
+                std::size_t queries{0};                      // after its first checked time
+                bool firstQueried{false};                    // its first time queries everything
+                bool movesAhead{false};                      // at its first time, something moves in the interval ahead
+                std::vector<Eigen::VectorXd> firstQ, lastQ;  // per robot, at its first / last checked time
+                std::vector<Eigen::Isometry3d> firstPose, lastPose;  // per part, the same
+                bool collided{false};
+            };
+
+            /** The sweep from base[from] on, up to base[stop] exclusive (stop >= base.size(): to
+                the end). Its first checked time queries everything; the one-thread sweep would
+                query only what moved since the checked time before or moves ahead (the extra
+                pairs neither move nor, in a valid plan, overlap, so the checked times stay the
+                same), and \a stretch keeps what is needed to count the one-thread queries. */
+            void sweep(const std::vector<double> &base, std::size_t from, std::size_t stop, Collector &out,
+                       Stretch &stretch)
+            {
                 const std::size_t robotCount = robots_.size();
                 lastQ_.resize(robotCount);
                 lastPose_.resize(parts_.size());
@@ -375,11 +409,11 @@ namespace stamp::tamp
                 motion_.assign(robotCount, 0.0);
 
                 bool first = true;
-                std::size_t next = 1;  // index of the next base time
-                double t = base.front();
+                std::size_t next = from + 1;  // index of the next base time
+                double t = base[from];
                 while (true)
                 {
-                    ++report.timesChecked;
+                    ++stretch.timesChecked;
                     poseAt(t, first);
                     updateContacts();
 
@@ -393,26 +427,128 @@ namespace stamp::tamp
                         maxMotion = std::max(maxMotion, motion_[r]);
                     }
                     const std::vector<scene::GroupId> query = first ? allGroups_ : movingGroups();
-                    first = false;
+                    if (first)
+                    {
+                        stretch.firstQueried = !query.empty();
+                        stretch.movesAhead = !movingGroups(false).empty();
+                        stretch.firstQ = lastQ_;
+                        stretch.firstPose = lastPose_;
+                    }
                     std::vector<scene::CollisionPair> pairs;
                     if (!query.empty())
                     {
-                        ++report.collisionQueries;
+                        stretch.queries += first ? 0 : 1;
                         pairs = world_.collidingPairs(
                             query, options_.clearance + (maxMotion > 0.0 ? 2.0 * maxMotion + kSlack : 0.0));
                     }
+                    first = false;
                     std::vector<ClosePair> close;
-                    if (!measurePairs(pairs, t, out, close))
-                        return;
-                    if (last)
+                    const std::size_t found = out.list().size();
+                    const bool room = measurePairs(pairs, t, out, close);
+                    stretch.collided = stretch.collided || out.list().size() > found;
+                    if (!room || last)
                         break;
                     tNext = certifiedEnd(t, tNext, close);
                     if (tNext >= base[next])
                         ++next;
                     t = tNext;
+                    if (stop < base.size() && t >= base[stop])
+                        break;  // the next stretch's first time
                 }
+                stretch.lastQ = lastQ_;
+                stretch.lastPose = lastPose_;
             }
 
+            /** Whether the one-thread sweep queries at the first time of \a later, which follows
+                \a earlier: something moved since earlier's last checked time, or moves ahead. */
+            static bool queriedAfter(const Stretch &earlier, const Stretch &later)
+            {
+                if (later.movesAhead)
+                    return true;
+                for (std::size_t r = 0; r < later.firstQ.size(); ++r)
+                    if (!(later.firstQ[r] == earlier.lastQ[r]))
+                        return true;
+                for (std::size_t p = 0; p < later.firstPose.size(); ++p)
+                    if (later.firstPose[p].matrix() != earlier.lastPose[p].matrix())
+                        return true;
+                return false;
+            }
+
+        public:
+            /** The sweep of \a base split into stretches among \a threads threads (this sweep is
+                thread 0; the others build their own worlds and kinematics), with the one-thread
+                counts added to \a report. False, and \a report untouched, when some stretch found
+                a collision: the caller then sweeps on one thread for the one-thread report. */
+            bool runInStretches(const std::vector<double> &base, std::size_t threads, ValidationReport &report)
+            {
+                // Several stretches per thread: the work per base time varies along the plan.
+                const std::size_t count = std::min(base.size() / 2, 4 * threads);
+                std::vector<std::size_t> starts;
+                for (std::size_t k = 0; k < count; ++k)
+                    starts.push_back(base.size() * k / count);
+                std::vector<Stretch> stretches(count);
+                std::atomic<std::size_t> nextStretch{0};
+                std::atomic<bool> collided{false};
+                std::exception_ptr failure;
+                std::mutex failureMutex;
+                const auto work = [&](CollisionSweep &sweeper) {
+                    Collector out(options_);
+                    for (std::size_t k = nextStretch.fetch_add(1); k < count && !collided.load();
+                         k = nextStretch.fetch_add(1))
+                    {
+                        sweeper.sweep(base, starts[k], k + 1 < count ? starts[k + 1] : base.size(), out, stretches[k]);
+                        if (stretches[k].collided)
+                            collided = true;
+                    }
+                };
+                const auto guarded = [&](const std::function<void()> &job) {
+                    try
+                    {
+                        job();
+                    }
+                    catch (...)
+                    {
+                        const std::lock_guard<std::mutex> lock(failureMutex);
+                        if (!failure)
+                            failure = std::current_exception();
+                        collided = true;
+                    }
+                };
+                std::vector<std::thread> helpers;
+                for (std::size_t w = 1; w < threads; ++w)
+                    helpers.emplace_back([&] {
+                        guarded([&] {
+                            std::vector<RobotEval> own(robots_.size());
+                            for (std::size_t r = 0; r < robots_.size(); ++r)
+                            {
+                                own[r].setup = robots_[r].setup;
+                                own[r].trajectory = robots_[r].trajectory;
+                                own[r].endEffector = robots_[r].endEffector;
+                                own[r].kinematics = std::make_unique<scene::Kinematics>(robots_[r].setup->model,
+                                                                                        robots_[r].setup->X_world_base);
+                            }
+                            CollisionSweep sweeper(problem_, plan_, options_, own, endTime_);
+                            work(sweeper);
+                        });
+                    });
+                guarded([&] { work(*this); });
+                for (std::thread &helper : helpers)
+                    helper.join();
+                if (failure)
+                    std::rethrow_exception(failure);
+                if (collided)
+                    return false;
+                for (std::size_t k = 0; k < count; ++k)
+                {
+                    report.timesChecked += stretches[k].timesChecked;
+                    const bool firstCounts =
+                        stretches[k].firstQueried && (k == 0 || queriedAfter(stretches[k - 1], stretches[k]));
+                    report.collisionQueries += stretches[k].queries + (firstCounts ? 1 : 0);
+                }
+                return true;
+            }
+
+        private:
         private:
             static constexpr double kSlack = 1e-4;      // m, the narrow phase's distance accuracy
             static constexpr double kMinMotion = 2e-5;  // m, motion below which a pair is not split further
@@ -678,6 +814,7 @@ namespace stamp::tamp
                 return times;
             }
 
+        public:
             /** The sample times, split so that no point of any robot moves more than
                 maxPointMotion between two of them. */
             std::vector<double> baseTimes(double until)
@@ -699,6 +836,7 @@ namespace stamp::tamp
                 return split;
             }
 
+        private:
             /** The farthest any point of robot r moves over [t0, t1]; leaves its travel at t0 and
                 t1 in travelA_ / travelB_. */
             double robotMotion(std::size_t r, double t0, double t1)
@@ -823,15 +961,15 @@ namespace stamp::tamp
 
             /** The groups to query after the first checked time: what moved since the last one
                 or moves in the interval ahead (motion_). */
-            std::vector<scene::GroupId> movingGroups() const
+            std::vector<scene::GroupId> movingGroups(bool withChanged = true) const
             {
                 const std::size_t robotCount = robots_.size();
                 std::vector<scene::GroupId> query;
                 for (std::size_t r = 0; r < robotCount; ++r)
-                    if (changed_[r] || motion_[r] > 0.0)
+                    if ((withChanged && changed_[r]) || motion_[r] > 0.0)
                         query.push_back(robotGroups_[r]->group());
                 for (std::size_t p = 0; p < parts_.size(); ++p)
-                    if (changed_[robotCount + p] ||
+                    if ((withChanged && changed_[robotCount + p]) ||
                         (carrierAt_[p] >= 0 && motion_[static_cast<std::size_t>(carrierAt_[p])] > 0.0))
                         query.push_back(partGroups_[p]);
                 return query;
@@ -1537,7 +1675,21 @@ namespace stamp::tamp
 
             void checkCollisions(Collector &out, double until, ValidationReport &report)
             {
-                CollisionSweep(problem_, plan_, options_, robots_, endTime_).run(out, until, report);
+                CollisionSweep sweep(problem_, plan_, options_, robots_, endTime_);
+                // Stretches only when nothing cheaper found a violation (the sweep then runs to
+                // the end) and each thread gets some thousands of base times.
+                if (options_.threads > 1 && until == kInf)
+                {
+                    const std::vector<double> base = sweep.baseTimes(until);
+                    const std::size_t threads =
+                        std::min<std::size_t>(options_.threads, base.size() / kBaseTimesPerThread);
+                    if (threads > 1 && sweep.runInStretches(base, threads, report))
+                    {
+                        report.sweepThreads = threads;
+                        return;
+                    }
+                }
+                sweep.run(out, until, report);
             }
 
             const Problem &problem_;
@@ -1565,6 +1717,8 @@ namespace stamp::tamp
                 throw std::invalid_argument("ValidationOptions: tolerances must be finite and >= 0");
             if (o.maxViolations < 1)
                 throw std::invalid_argument("ValidationOptions::maxViolations must be >= 1");
+            if (o.threads < 1 || o.threads > 64)
+                throw std::invalid_argument("ValidationOptions::threads must lie in [1, 64]");
         }
     }  // namespace
 

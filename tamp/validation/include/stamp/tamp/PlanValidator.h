@@ -67,6 +67,12 @@ namespace stamp::tamp
         bool collectAll{false};
         /** >= 1: with collectAll, stop after this many violations. */
         std::size_t maxViolations{100};
+        /** [1, 64]: threads that share the collision sweep. It is cut at its base times into
+            stretches, each swept in a collision world of its own thread from a full query. When
+            no stretch finds a collision the report is the one of one thread (the same times
+            checked, the same queries counted); otherwise the sweep is repeated on one thread,
+            so every report is the one-thread report. */
+        std::size_t threads{1};
     };
 
     /** \brief One thing wrong with a plan. */
@@ -112,7 +118,10 @@ namespace stamp::tamp
         std::vector<Violation> violations;
         std::size_t timesChecked{0};      ///< times at which the scene was evaluated for collisions
         std::size_t collisionQueries{0};  ///< broad-phase queries of the collision world
-        double seconds{0.0};              ///< wall-clock time of the validation
+        /** Threads the collision sweep's report came from: 1, or ValidationOptions::threads when
+            its stretches found no collision (fewer for a short plan). */
+        std::size_t sweepThreads{1};
+        double seconds{0.0};  ///< wall-clock time of the validation
 
         /** One line: "plan valid (...)" or "plan invalid: <first message> (+n more)". */
         std::string summary() const;

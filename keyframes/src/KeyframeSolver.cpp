@@ -722,16 +722,11 @@ namespace stamp::keyframes
                 CollisionWorld &world = *worker.view->world;
                 const auto *group = worker.view->robotGroups[r];
                 std::vector<DistanceResult> &pairs = worker.pairs;
-                pairs = world.distancesBelow(group->group(), opt->collisionMargin + opt->collisionActivation);
-                // Total order (ties by body ids): the constraint rows must not depend on the
-                // order in which the broad phase happens to report pairs (determinism).
-                std::sort(pairs.begin(), pairs.end(), [](const DistanceResult &a, const DistanceResult &b) {
-                    if (a.distance != b.distance)
-                        return a.distance < b.distance;
-                    if (a.bodyA != b.bodyA)
-                        return a.bodyA < b.bodyA;
-                    return a.bodyB < b.bodyB;
-                });
+                // The closest pairs in a total order (ties by body ids): the constraint rows must
+                // not depend on the order in which the broad phase happens to report pairs
+                // (determinism).
+                pairs = world.closestBelow(group->group(), opt->collisionMargin + opt->collisionActivation,
+                                           static_cast<std::size_t>(rowsPerSlot));
                 worker.J6.resize(6, dof);
                 worker.gradient.resize(dof);
                 // The distance gradients need robot r's kinematics at this slot's configuration.

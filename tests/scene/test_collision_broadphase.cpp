@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <tuple>
+
 #include <algorithm>
 #include <random>
 #include <set>
@@ -104,6 +106,7 @@ TEST(CollisionBroadPhase, SameAnswersAsBruteForceOnRandomWorld)
     world.setBodyEnabled(parts[3], false);
 
     int collisions = 0;
+    int closestChecked = 0;  // closestBelow calls that left pairs out
     for (int round = 0; round < 40; ++round)
     {
         // Robots move every round; a few parts move too (carried parts).
@@ -175,9 +178,31 @@ TEST(CollisionBroadPhase, SameAnswersAsBruteForceOnRandomWorld)
                 EXPECT_EQ(key(fastBelow[i]), key(slowBelow[i]));
                 EXPECT_DOUBLE_EQ(fastBelow[i].distance, slowBelow[i].distance);
             }
+
+            // closestBelow: exactly the first count of distancesBelow in (distance, ids) order,
+            // witness points included (it skips only shape pairs that cannot be among them).
+            world.setUseBroadPhase(true);
+            auto all = world.distancesBelow(g, 0.2);
+            std::sort(all.begin(), all.end(), [](const DistanceResult &x, const DistanceResult &y) {
+                return std::make_tuple(x.distance, x.bodyA.value, x.bodyB.value) <
+                       std::make_tuple(y.distance, y.bodyA.value, y.bodyB.value);
+            });
+            for (const std::size_t count : {std::size_t{1}, std::size_t{2}, std::size_t{4}, std::size_t{100}})
+            {
+                const auto closest = world.closestBelow(g, 0.2, count);
+                ASSERT_EQ(closest.size(), std::min(count, all.size())) << "round " << round;
+                for (std::size_t i = 0; i < closest.size(); ++i)
+                {
+                    EXPECT_EQ(key(closest[i]), key(all[i])) << "round " << round << " count " << count;
+                    EXPECT_EQ(closest[i].distance, all[i].distance);
+                    EXPECT_TRUE(closest[i].pointA == all[i].pointA && closest[i].normal == all[i].normal);
+                }
+                closestChecked += closest.size() < all.size() ? 1 : 0;
+            }
         }
     }
     // The world must actually exercise both outcomes.
     EXPECT_GT(collisions, 10);
+    EXPECT_GT(closestChecked, 20);
     EXPECT_LT(collisions, 40 * 5 * 2);
 }

@@ -268,6 +268,7 @@ namespace stamp::scene
         // Scratch buffers reused by queries (no allocation per query once warm).
         mutable std::vector<Candidate> candidateScratch;
         mutable std::vector<std::uint32_t> nearbyScratch;
+        mutable std::vector<double> distanceScratch;
         // Stands in for a whole group in broad-phase traversals (only its AABB is read).
         std::unique_ptr<ShapeObject> proxy{std::make_unique<ShapeObject>(std::make_shared<fcl::Sphered>(1.0))};
 
@@ -1028,7 +1029,19 @@ namespace stamp::scene
             return best;
         }
 
-        std::vector<DistanceResult> distancesBelowQuery(const Query &query, double threshold) const
+        /** The body pairs closer than threshold; with \a count, only the count closest by
+            (distance, bodyA, bodyB). A shape pair whose lower bound exceeds the count-th smallest
+            distance found so far is skipped (a positive bound only: boxes that touch bound no
+            penetration depth): the values found so far only fall, so the count-th
+            of the final list is no larger, and a skipped pair can neither enter the list nor
+            lower a member's distance. The members come out exactly as without \a count (the
+            shape pairs are taken in the same order: equal minima keep the same witness). */
+        /** m: a shape pair the separating-axis test puts this much beyond the count-th distance
+            is skipped; the margin covers the narrow phase's accuracy (1e-4 m), so that the test
+            and the distance never disagree about a pair at the count-th. */
+        static constexpr double kCountthMargin = 1e-3;
+        std::vector<DistanceResult> distancesBelowQuery(
+            const Query &query, double threshold, std::size_t count = std::numeric_limits<std::size_t>::max()) const
         {
             if (!std::isfinite(threshold))
                 throw std::invalid_argument("CollisionWorld: distance threshold must be finite");
@@ -1036,11 +1049,15 @@ namespace stamp::scene
             std::vector<DistanceResult> results;
             std::vector<Candidate> &candidates = candidateScratch;
             collectCandidates(query, broadPhase ? std::max(threshold, 0.0) : kInf, candidates);
+            double countth = kInf;  // the count-th smallest distance in results
+            std::vector<double> &smallest = distanceScratch;
             for (const Candidate &c : candidates)
             {
                 if (broadPhase && cannotBeat(c.lowerBound, threshold))
                     continue;
-                if (apartBy(shapes[c.shapeA], shapes[c.shapeB], threshold))
+                if (c.lowerBound > 0.0 && c.lowerBound > countth)
+                    continue;  // (a lower bound of 0, touching boxes, says nothing of penetration)
+                if (apartBy(shapes[c.shapeA], shapes[c.shapeB], std::min(threshold, countth + kCountthMargin)))
                     continue;
                 PairDistance d = distanceBetween(shapes[c.shapeA], shapes[c.shapeB]);
                 d.distance += tolerance(c.bodyA, c.bodyB);
@@ -1054,8 +1071,33 @@ namespace stamp::scene
                 if (it == results.end())
                     it = results.emplace(results.end());
                 keepMin(*it, d, c.bodyA, c.bodyB);
+                if (results.size() >= count)
+                {
+                    smallest.clear();
+                    for (const DistanceResult &r : results)
+                        smallest.push_back(r.distance);
+                    std::nth_element(smallest.begin(), smallest.begin() + static_cast<std::ptrdiff_t>(count - 1),
+                                     smallest.end());
+                    countth = smallest[count - 1];
+                }
+            }
+            if (count != std::numeric_limits<std::size_t>::max())
+            {
+                std::sort(results.begin(), results.end(), closerPair);
+                if (results.size() > count)
+                    results.resize(count);
             }
             return results;
+        }
+
+        /** (distance, bodyA, bodyB): a total order of distance results. */
+        static bool closerPair(const DistanceResult &a, const DistanceResult &b)
+        {
+            if (a.distance != b.distance)
+                return a.distance < b.distance;
+            if (a.bodyA != b.bodyA)
+                return a.bodyA.value < b.bodyA.value;
+            return a.bodyB.value < b.bodyB.value;
         }
     };
 
@@ -1450,6 +1492,12 @@ namespace stamp::scene
     std::vector<DistanceResult> CollisionWorld::distancesBelow(GroupId group, double threshold) const
     {
         return impl_->distancesBelowQuery({impl_->group(group).bodies, &group, 1, true}, threshold);
+    }
+    std::vector<DistanceResult> CollisionWorld::closestBelow(GroupId group, double threshold, std::size_t count) const
+    {
+        if (count == 0)
+            throw std::invalid_argument("CollisionWorld::closestBelow: count must be >= 1");
+        return impl_->distancesBelowQuery({impl_->group(group).bodies, &group, 1, true}, threshold, count);
     }
     std::vector<DistanceResult> CollisionWorld::distancesBelow(const std::vector<GroupId> &groups,
                                                                double threshold) const

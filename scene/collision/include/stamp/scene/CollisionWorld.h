@@ -259,6 +259,10 @@ namespace stamp::scene
         /** \brief One result per body pair (group body as A) with signed distance < threshold:
             the set of active collision constraints for an optimizer. */
         std::vector<DistanceResult> distancesBelow(GroupId group, double threshold) const;
+        /** \brief The \a count (>= 1) closest of distancesBelow(group, threshold) in the order
+            (distance, bodyA, bodyB) by id, exactly those results; cheaper when more pairs are
+            within the threshold (shape pairs that cannot be among them are not measured). */
+        std::vector<DistanceResult> closestBelow(GroupId group, double threshold, std::size_t count) const;
         /** \brief Multi-group versions (see inCollision(const std::vector<GroupId> &, double)). */
         DistanceResult minDistance(const std::vector<GroupId> &groups,
                                    double maxDistance = std::numeric_limits<double>::infinity()) const;

@@ -23,14 +23,17 @@ if [ "${STAMP_SKIP_SANITIZERS:-0}" != "1" ]; then
 fi
 
 if [ "${STAMP_TSAN:-0}" = "1" ]; then
-  # The collision checks shared among threads: the pool, the scene copies, the shared motion
-  # checks and whole plans on 1, 2 and 3 threads.
+  # The work shared among threads: the pool, the scene copies, the shared motion checks, the
+  # keyframe rows in copies of the world, the validator's stretches and whole plans on 1, 2
+  # and 3 threads.
   tsan="${build}-tsan"
   cmake -S "$root" -B "$tsan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSTAMP_SANITIZE=thread \
         -DSTAMP_BUILD_BENCHMARKS=OFF -DSTAMP_WARNINGS_AS_ERRORS=ON
-  cmake --build "$tsan" -j"$jobs" --target tamp_tests scene_tests ompl_st_tests
+  cmake --build "$tsan" -j"$jobs" --target tamp_tests scene_tests ompl_st_tests keyframes_tests
   export TSAN_OPTIONS="halt_on_error=1"
   "$tsan/tests/ompl_st_tests" --gtest_filter='*ParallelChecks*'
   "$tsan/tests/scene_tests" --gtest_filter='SceneCopy.*'
-  "$tsan/tests/tamp_tests" --gtest_filter='WorkerPool.*:Planner.SamePlanOnAnyNumberOfThreads'
+  "$tsan/tests/keyframes_tests" --gtest_filter='KeyframeSolver.CopiesOfTheWorldGiveTheSameKeyframes'
+  "$tsan/tests/tamp_tests" \
+    --gtest_filter='WorkerPool.*:Planner.SamePlanOnAnyNumberOfThreads:PlanValidator.ThreadsGiveTheOneThreadReport'
 fi

@@ -216,17 +216,26 @@ TEST(PlanValidator, AcceptsHandover)
     EXPECT_TRUE(report.ok) << report.summary();
 }
 
+namespace
+{
+    /** pickAndPlace with a pillar where the arm swings the brick round (at 45 deg, t = 5 s). */
+    Scenario pickAndPlaceIntoPillar()
+    {
+        Scenario s = pickAndPlace();
+        StaticBody pillar;
+        pillar.name = "pillar";
+        scene::PlacedShape shape;
+        shape.shape = scene::Shape::box(Eigen::Vector3d(0.2, 0.2, 1.5));
+        pillar.shapes = {shape};
+        pillar.X_world_body = pose(0.6, 0.6, 0.75);
+        s.problem.statics.push_back(pillar);
+        return s;
+    }
+}  // namespace
+
 TEST(PlanValidator, CatchesCollisionWithStaticBox)
 {
-    Scenario s = pickAndPlace();
-    // A pillar where the arm swings the brick round (at 45 deg, t = 5 s).
-    StaticBody pillar;
-    pillar.name = "pillar";
-    scene::PlacedShape shape;
-    shape.shape = scene::Shape::box(Eigen::Vector3d(0.2, 0.2, 1.5));
-    pillar.shapes = {shape};
-    pillar.X_world_body = pose(0.6, 0.6, 0.75);
-    s.problem.statics.push_back(pillar);
+    const Scenario s = pickAndPlaceIntoPillar();
     const ValidationReport report = validatePlan(s.problem, s.plan);
     const Violation v = first(report);
     EXPECT_EQ(v.kind, Kind::Collision) << v.message;
@@ -659,14 +668,7 @@ TEST(PlanValidator, ThreadsGiveTheOneThreadReport)
     // ValidationOptions::threads cuts the sweep into stretches: valid plans get the one-thread
     // counts (times checked, queries: idle stretches included), plans with a collision the
     // one-thread violations (the sweep falls back to one thread), with or without collectAll.
-    Scenario pillar = pickAndPlace();
-    StaticBody box;
-    box.name = "pillar";
-    scene::PlacedShape shape;
-    shape.shape = scene::Shape::box(Eigen::Vector3d(0.2, 0.2, 1.5));
-    box.shapes = {shape};
-    box.X_world_body = pose(0.6, 0.6, 0.75);
-    pillar.problem.statics.push_back(box);
+    const Scenario pillar = pickAndPlaceIntoPillar();
     const std::vector<std::pair<std::string, Scenario>> cases = {{"pick and place", pickAndPlace()},
                                                                  {"handover", handover()},
                                                                  {"pillar", pillar},

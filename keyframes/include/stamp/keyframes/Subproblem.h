@@ -69,9 +69,9 @@ namespace stamp::keyframes
 
         views[w - 1] is worker w's view of its copy: the same bodies and groups, by id, as
         `world` (copies built alike), its own robot groups, and a prepareAt that puts the copy
-        into the state that `world.prepareAt` puts the world into. The solver calls sync() at the
-        start of every solve; it must bring each copy to the world's state (committed motion,
-        settings). run(job) calls job(0) on the calling thread and job(w) for some of the workers
+        into the state that `world.prepareAt` puts the world into. A solve that uses the copies
+        calls sync() once, before its first evaluation; sync() must bring each copy to the
+        world's state (committed motion, settings). run(job) calls job(0) on the calling thread and job(w) for some of the workers
         w = 1 .. views.size() at the same time, and returns when all these calls have returned; a
         worker that does not come leaves its share to the others (the job takes its keyframes from
         a shared counter). Every copy answers as the world does, so a solve gives the same

@@ -40,7 +40,6 @@
 #include <iostream>
 #include <optional>
 #include <sstream>
-#include <thread>
 
 namespace fs = std::filesystem;
 using namespace stamp::tamp;
@@ -392,7 +391,7 @@ namespace
         const PlanFile file = readPlanJson(path);
         ValidationOptions options;
         options.collectAll = all;
-        options.threads = threads > 0 ? threads : std::clamp(std::thread::hardware_concurrency(), 1u, 4u);
+        options.threads = resolvedThreads(threads);
         if (timeStepGiven)
         {
             checkTimeStep(timeStep, file.plan.endTime());

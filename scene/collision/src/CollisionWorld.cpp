@@ -1029,6 +1029,10 @@ namespace stamp::scene
             return best;
         }
 
+        /** m: a shape pair the separating-axis test puts this much beyond the count-th distance
+            is skipped; the margin covers the narrow phase's accuracy (1e-4 m), so that the test
+            and the distance never disagree about a pair at the count-th. */
+        static constexpr double kCountthMargin = 1e-3;
         /** The body pairs closer than threshold; with \a count, only the count closest by
             (distance, bodyA, bodyB). A shape pair whose lower bound exceeds the count-th smallest
             distance found so far is skipped (a positive bound only: boxes that touch bound no
@@ -1036,10 +1040,6 @@ namespace stamp::scene
             of the final list is no larger, and a skipped pair can neither enter the list nor
             lower a member's distance. The members come out exactly as without \a count (the
             shape pairs are taken in the same order: equal minima keep the same witness). */
-        /** m: a shape pair the separating-axis test puts this much beyond the count-th distance
-            is skipped; the margin covers the narrow phase's accuracy (1e-4 m), so that the test
-            and the distance never disagree about a pair at the count-th. */
-        static constexpr double kCountthMargin = 1e-3;
         std::vector<DistanceResult> distancesBelowQuery(
             const Query &query, double threshold, std::size_t count = std::numeric_limits<std::size_t>::max()) const
         {

@@ -90,15 +90,6 @@ namespace stamp::tamp
         using detail::secondsSince;
         constexpr double kInf = std::numeric_limits<double>::infinity();
 
-        /** PlannerOptions::threads: 0 is one per core, at most 4 (the checks of one motion are
-            a few dozen states; more workers only wait for each other). */
-        unsigned int resolvedThreads(unsigned int threads)
-        {
-            if (threads > 0)
-                return threads;
-            return std::clamp(std::thread::hardware_concurrency(), 1u, 4u);
-        }
-
         /** s a move may wait, beyond its shortest travel time, for committed motion to pass its
             goal (SegmentGoal::maxHoldWait): a robot waiting to arrive takes no new task. */
         constexpr double kMoveHoldWait = 0.5;
@@ -412,29 +403,27 @@ namespace stamp::tamp
             }
             sp.world.world = &scene->world();
             sp.world.partBody = scene->partBody(part);
-            scene::Scene *s = scene.get();
             // The solver poses its own robots and the part in the world after this: the scene must not
             // trust what it last put there for them (the other robots it leaves alone).
             std::vector<std::size_t> moved;
             for (const RobotTasks &rt : sequence.robots)
                 moved.push_back(rt.robot);
-            sp.world.prepareAt = [s, moved](double t) {
-                s->setTime(t);
-                s->invalidatePoses(moved);
+            const auto prepareAt = [&moved](scene::Scene *s) {
+                return [s, moved](double t) {
+                    s->setTime(t);
+                    s->invalidatePoses(moved);
+                };
             };
+            sp.world.prepareAt = prepareAt(scene.get());
             // The copies of the scene evaluate keyframes at once with it (the same answers).
-            for (const std::unique_ptr<scene::Scene> &copyOwner : sceneCopies)
+            for (const std::unique_ptr<scene::Scene> &copy : sceneCopies)
             {
-                scene::Scene *copy = copyOwner.get();
                 keyframes::WorldView view;
                 view.world = &copy->world();
                 for (const RobotTasks &rt : sequence.robots)
                     view.robotGroups.push_back(&copy->robotGroup(rt.robot));
                 view.partBody = copy->partBody(part);
-                view.prepareAt = [copy, moved](double t) {
-                    copy->setTime(t);
-                    copy->invalidatePoses(moved);
-                };
+                view.prepareAt = prepareAt(copy.get());
                 sp.parallel.views.push_back(std::move(view));
             }
             if (!sp.parallel.views.empty())
@@ -2092,6 +2081,13 @@ namespace stamp::tamp
     PlanResult Planner::solve()
     {
         return impl_->run();
+    }
+
+    unsigned int resolvedThreads(unsigned int threads)
+    {
+        if (threads > 0)
+            return threads;
+        return std::clamp(std::thread::hardware_concurrency(), 1u, 4u);
     }
 
     PlanResult plan(const Problem &problem, const PlannerOptions &options)

@@ -15,8 +15,8 @@
 #include <cstdint>
 #include <cstdio>
 #include <iterator>
-#include <limits>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <set>
@@ -243,6 +243,17 @@ namespace stamp::tamp
             std::vector<std::string> jointNames;   // qualified
             std::vector<const char *> jointUnits;  // "m" (prismatic) or "rad"
 
+            /** The same robot with kinematics of its own (the sweep poses through them). */
+            RobotEval forAnotherThread() const
+            {
+                RobotEval copy;
+                copy.setup = setup;
+                copy.trajectory = trajectory;
+                copy.endEffector = endEffector;
+                copy.kinematics = std::make_unique<scene::Kinematics>(setup->model, setup->X_world_base);
+                return copy;
+            }
+
             Eigen::Isometry3d toolPoseAt(double t, Eigen::VectorXd &q)
             {
                 scene::interpolate(*trajectory, t, q);
@@ -372,11 +383,11 @@ namespace stamp::tamp
                 could reach an overlap t' moves halfway closer, until each pair is certified clear
                 up to t' (conservative advancement) or moves less than kMinMotion. Nothing
                 between two checked times is stepped over. */
-            void run(Collector &out, double until, ValidationReport &report)
+            void run(Collector &out, const std::vector<double> &base, ValidationReport &report)
             {
                 reportedPairs_.clear();
                 Stretch whole;
-                sweep(baseTimes(until), 0, std::numeric_limits<std::size_t>::max(), out, whole);
+                sweep(base, 0, std::numeric_limits<std::size_t>::max(), out, whole);
                 report.timesChecked += whole.timesChecked;
                 report.collisionQueries += whole.queries + (whole.firstQueried ? 1 : 0);
             }
@@ -518,15 +529,9 @@ namespace stamp::tamp
                 for (std::size_t w = 1; w < threads; ++w)
                     helpers.emplace_back([&] {
                         guarded([&] {
-                            std::vector<RobotEval> own(robots_.size());
-                            for (std::size_t r = 0; r < robots_.size(); ++r)
-                            {
-                                own[r].setup = robots_[r].setup;
-                                own[r].trajectory = robots_[r].trajectory;
-                                own[r].endEffector = robots_[r].endEffector;
-                                own[r].kinematics = std::make_unique<scene::Kinematics>(robots_[r].setup->model,
-                                                                                        robots_[r].setup->X_world_base);
-                            }
+                            std::vector<RobotEval> own;
+                            for (const RobotEval &robot : robots_)
+                                own.push_back(robot.forAnotherThread());
                             CollisionSweep sweeper(problem_, plan_, options_, own, endTime_);
                             work(sweeper);
                         });
@@ -548,7 +553,6 @@ namespace stamp::tamp
                 return true;
             }
 
-        private:
         private:
             static constexpr double kSlack = 1e-4;      // m, the narrow phase's distance accuracy
             static constexpr double kMinMotion = 2e-5;  // m, motion below which a pair is not split further
@@ -1676,20 +1680,17 @@ namespace stamp::tamp
             void checkCollisions(Collector &out, double until, ValidationReport &report)
             {
                 CollisionSweep sweep(problem_, plan_, options_, robots_, endTime_);
+                const std::vector<double> base = sweep.baseTimes(until);
                 // Stretches only when nothing cheaper found a violation (the sweep then runs to
                 // the end) and each thread gets some thousands of base times.
-                if (options_.threads > 1 && until == kInf)
+                const std::size_t threads =
+                    until == kInf ? std::min<std::size_t>(options_.threads, base.size() / kBaseTimesPerThread) : 1;
+                if (threads > 1 && sweep.runInStretches(base, threads, report))
                 {
-                    const std::vector<double> base = sweep.baseTimes(until);
-                    const std::size_t threads =
-                        std::min<std::size_t>(options_.threads, base.size() / kBaseTimesPerThread);
-                    if (threads > 1 && sweep.runInStretches(base, threads, report))
-                    {
-                        report.sweepThreads = threads;
-                        return;
-                    }
+                    report.sweepThreads = threads;
+                    return;
                 }
-                sweep.run(out, until, report);
+                sweep.run(out, base, report);
             }
 
             const Problem &problem_;

@@ -313,6 +313,11 @@ namespace stamp::tamp
         std::unique_ptr<Impl> impl_;
     };
 
+    /** \brief The threads a `threads` option of 0 stands for: one per core, at most 4 (the checks
+        of one motion are a few dozen states; more workers only wait for each other); any other
+        value is itself. PlannerOptions::threads and `stamp validate --threads` mean this. */
+    unsigned int resolvedThreads(unsigned int threads);
+
     /** \brief One-call convenience: Planner(problem, options).solve().
         \throws what Planner's constructor and solve() throw. */
     PlanResult plan(const Problem &problem, const PlannerOptions &options = {});

@@ -390,7 +390,8 @@ namespace stamp::tamp::detail
         return tFrom;
     }
 
-    SegmentPlanner::PairsOver SegmentPlanner::pairsOver(const std::vector<scene::DistanceResult> &pairs,
+    SegmentPlanner::PairsOver SegmentPlanner::pairsOver(const scene::Scene &scene,
+                                                        const std::vector<scene::DistanceResult> &pairs,
                                                         const std::vector<double> &motion, int self) const
     {
         PairsOver verdict = PairsOver::Clear;
@@ -398,7 +399,7 @@ namespace stamp::tamp::detail
         {
             if (pair.distance < options_.search.clearance)
                 return PairsOver::Touching;
-            const int a = scene_.bodyMover(pair.bodyA), b = scene_.bodyMover(pair.bodyB);
+            const int a = scene.bodyMover(pair.bodyA), b = scene.bodyMover(pair.bodyB);
             const int mover = a == self ? b : a;
             if (mover >= 0 && mover != self &&
                 motion[static_cast<std::size_t>(mover)] > pair.distance - options_.search.clearance - kHoldSlack)
@@ -509,28 +510,64 @@ namespace stamp::tamp::detail
         // just laid on it (tower m = 15 seed 1: 1 um at t = 12.732 s, between two samples,
         // rejected by the validator).
         constexpr double kFinest = 1e-4;
-        const scene::GroupId group = scene_.partGroup(part);
         const double clearance = options_.search.clearance;
-        std::vector<double> motion(scene_.numRobots(), 0.0);
-        std::function<bool(double, double)> clearOver = [&](double t0, double t1) {
-            double most = 0.0;
-            for (std::size_t k = 0; k < scene_.numRobots(); ++k)
-                most = std::max(most, motion[k] = t1 > t0 ? scene_.timelineMotion(k, t0, t1) : 0.0);
-            scene_.setTime(t0);
-            if (!scene_.world().inCollision(group, clearance + most + kHoldSlack))
-                return true;
-            // The part rests (its mover is -1): only the others' motion counts.
-            const PairsOver verdict =
-                pairsOver(scene_.world().distancesBelow(group, clearance + most + kHoldSlack), motion, -1);
-            if (verdict != PairsOver::Unsure)
-                return verdict == PairsOver::Clear;
-            if (t1 - t0 <= kFinest)
-                return false;
-            const double tMid = 0.5 * (t0 + t1);
-            return clearOver(t0, tMid) && clearOver(tMid, t1);
+        // One interval [times[i], times[i + 1]] (a point check at the last time) in scene s.
+        struct RestCheck
+        {
+            const SegmentPlanner &planner;
+            scene::Scene &s;
+            scene::GroupId group;
+            double clearance;
+            std::vector<double> motion;
+            bool clearOver(double t0, double t1)
+            {
+                double most = 0.0;
+                for (std::size_t k = 0; k < s.numRobots(); ++k)
+                    most = std::max(most, motion[k] = t1 > t0 ? s.timelineMotion(k, t0, t1) : 0.0);
+                s.setTime(t0);
+                if (!s.world().inCollision(group, clearance + most + kHoldSlack))
+                    return true;
+                // The part rests (its mover is -1): only the others' motion counts.
+                const PairsOver verdict =
+                    planner.pairsOver(s, s.world().distancesBelow(group, clearance + most + kHoldSlack), motion, -1);
+                if (verdict != PairsOver::Unsure)
+                    return verdict == PairsOver::Clear;
+                if (t1 - t0 <= kFinest)
+                    return false;
+                const double tMid = 0.5 * (t0 + t1);
+                return clearOver(t0, tMid) && clearOver(tMid, t1);
+            }
+            bool interval(const std::vector<double> &times, std::size_t i)
+            {
+                return clearOver(times[i], i + 1 < times.size() ? times[i + 1] : times[i]);
+            }
         };
+        const auto checkIn = [&](scene::Scene &s) {
+            return RestCheck{*this, s, s.partGroup(part), clearance, std::vector<double>(s.numRobots(), 0.0)};
+        };
+        if (parallel() && times.size() >= kMinParallelIntervals)
+        {
+            // The intervals shared out among the scene's copies (the verdict is the conjunction
+            // of theirs, whoever checks which); all stop at the first one that fails.
+            syncCopies();
+            std::atomic<std::size_t> next{0};
+            std::atomic<bool> blocked{false};
+            pool_->run([&](unsigned int w) {
+                RestCheck check = checkIn(workerScene(w));
+                while (!blocked.load(std::memory_order_relaxed))
+                {
+                    const std::size_t i = next.fetch_add(1, std::memory_order_relaxed);
+                    if (i >= times.size())
+                        return;
+                    if (!check.interval(times, i))
+                        blocked.store(true, std::memory_order_relaxed);
+                }
+            });
+            return !blocked.load();
+        }
+        RestCheck check = checkIn(scene_);
         for (std::size_t i = 0; i < times.size(); ++i)
-            if (!clearOver(times[i], i + 1 < times.size() ? times[i + 1] : times[i]))
+            if (!check.interval(times, i))
                 return false;
         return true;
     }

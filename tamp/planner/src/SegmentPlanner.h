@@ -228,7 +228,13 @@ namespace stamp::tamp::detail
             Touching
         };
         PairsOver pairsOver(const std::vector<scene::DistanceResult> &pairs, const std::vector<double> &motion,
-                            int self) const;
+                            int self) const
+        {
+            return pairsOver(scene_, pairs, motion, self);
+        }
+        /** The same with the bodies' movers looked up in \a scene (a worker's copy). */
+        PairsOver pairsOver(const scene::Scene &scene, const std::vector<scene::DistanceResult> &pairs,
+                            const std::vector<double> &motion, int self) const;
         /** The step of trajectoryValid()'s hold check: the validator's grid, else half the
             planner's time resolution. */
         double holdTimeStep() const;

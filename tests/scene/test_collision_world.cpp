@@ -522,6 +522,50 @@ TEST(CollisionWorld, MovedBodiesAreSeenByTheBroadPhase)
     EXPECT_EQ(world.minDistance(link).bodyB, ids[3]);
 }
 
+TEST(CollisionWorld, PairsComeOutInOneOrderWhateverMovedBefore)
+{
+    // Two worlds with the same bodies at the same poses, one of which saw its parts carried
+    // around and put back: the queries list the same pairs in the same order (the planner's
+    // decisions and messages may follow the first pair reported).
+    const auto build = [](CollisionWorld &world) {
+        const GroupId robot = world.addGroup("robot", BodyKind::RobotLink);
+        std::vector<BodyId> parts;
+        for (int i = 0; i < 30; ++i)
+        {
+            const GroupId g = world.addGroup("part" + std::to_string(i), BodyKind::Part);
+            parts.push_back(world.addBody(g, "p", {box(0.3, 0.3, 0.3)}, at(0.05 * i, 0.02 * (i % 5), 0)));
+        }
+        world.addBody(robot, "link", {capsule(0.2, 1.0)}, at(0.7, 0, 0));
+        return std::make_pair(robot, parts);
+    };
+    CollisionWorld fresh, moved;
+    const auto [robotA, partsA] = build(fresh);
+    const auto [robotB, partsB] = build(moved);
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> far(5.0, 20.0);
+    for (int round = 0; round < 200; ++round)
+    {
+        const BodyId p = partsB[static_cast<std::size_t>(round * 7) % partsB.size()];
+        const Eigen::Isometry3d back = moved.bodyPose(p);
+        moved.setBodyPose(p, at(far(rng), far(rng), 0));
+        EXPECT_FALSE(moved.collidingPairs(robotB, 0.0).empty());
+        moved.setBodyPose(p, back);
+    }
+    const auto bodies = [](const std::vector<CollisionPair> &pairs) {
+        std::vector<std::pair<std::uint32_t, std::uint32_t>> out;
+        for (const CollisionPair &pair : pairs)
+            out.emplace_back(pair.a.value, pair.b.value);
+        return out;
+    };
+    ASSERT_GT(fresh.collidingPairs(robotA, 0.0).size(), 5u);
+    EXPECT_EQ(bodies(fresh.collidingPairs(robotA, 0.0)), bodies(moved.collidingPairs(robotB, 0.0)));
+    const auto distancesA = fresh.distancesBelow(robotA, 0.5);
+    const auto distancesB = moved.distancesBelow(robotB, 0.5);
+    ASSERT_EQ(distancesA.size(), distancesB.size());
+    for (std::size_t k = 0; k < distancesA.size(); ++k)
+        EXPECT_EQ(distancesA[k].bodyB.value, distancesB[k].bodyB.value) << k;
+}
+
 TEST(CollisionWorld, MeshBodies)
 {
     // A unit cube as OBJ, read through assimp into a BVH model.

@@ -184,9 +184,9 @@ namespace stamp::scene
             BodyId body;
             GroupId group;
             // Robot links (true) are found through their group's box; static bodies and parts
-            // (false) through the tree.
+            // (false) through fixedBoxes, at fixedSlot.
             bool moving{false};
-            mutable bool dirty{false};  // moved since the tree last saw it (cleared by queries)
+            std::uint32_t fixedSlot{0};
             // Spheres and capsules are swept segments: their distance is computed exactly here
             // (cheaper than GJK/EPA, and EPA on curved surfaces only converges to a tolerance).
             bool sweptSphere{false};
@@ -218,30 +218,19 @@ namespace stamp::scene
             mutable bool aabbDirty{true};
         };
 
-        struct Tree
-        {
-            Tree()
-            {
-                // FCL rebalances the tree by 10 leaf re-insertions after every update that moved
-                // a leaf: with carried parts moving in every query, that was ~11 % of a 10-robot
-                // plan (perf). The tree holds tens of parts and statics, whose insertion order
-                // keeps it shallow enough; a badly skewed tree is still rebuilt top-down by
-                // FCL's own height check.
-                manager.tree_incremental_balance_pass = 0;
-            }
-            fcl::DynamicAABBTreeCollisionManagerd manager;
-            std::vector<fcl::CollisionObjectd *> dirty;
-            std::size_t size{0};
-            bool needsSetup{false};
-        };
-
         std::vector<ShapeEntry> shapes;
         std::vector<Body> bodies;
         std::vector<Group> groups;
         std::unordered_map<std::string, std::uint32_t> groupByName;
         detail::MeshCache meshes;
-        // Trees are refreshed lazily by queries, hence mutable.
-        mutable Tree fixedTree;
+        // Broad phase of the static bodies and parts: their shapes' boxes side by side, scanned
+        // in shape order by every query. A few dozen to a few hundred boxes: a scan is as quick
+        // as a tree's traversal, and a part carried in every query costs one box write instead
+        // of a tree update (FCL's dynamic tree re-inserted the leaf and walked the whole tree for
+        // its height after each one: ~9 % of a 10-robot plan, perf). The candidates also come out
+        // in one order whatever moved before.
+        std::vector<std::uint32_t> fixedShapes;  // shape indices, ascending
+        std::vector<fcl::AABBd> fixedBoxes;      // their boxes, at ShapeEntry::fixedSlot
         // Broad phase of the robots: their links move with every query, and one robot's links
         // stay together, so a box per robot (then per link) beats keeping a dynamic tree of all
         // links refitted and rebalanced per query. A handful to a few dozen robots: a list.
@@ -269,8 +258,6 @@ namespace stamp::scene
         mutable std::vector<Candidate> candidateScratch;
         mutable std::vector<std::uint32_t> nearbyScratch;
         mutable std::vector<double> distanceScratch;
-        // Stands in for a whole group in broad-phase traversals (only its AABB is read).
-        std::unique_ptr<ShapeObject> proxy{std::make_unique<ShapeObject>(std::make_shared<fcl::Sphered>(1.0))};
 
         // ---- helpers ---------------------------------------------------------------------------
 
@@ -302,36 +289,9 @@ namespace stamp::scene
             }
             if (entry.moving)
                 groups[entry.group.value].aabbDirty = true;
-            else if (!entry.dirty)
-            {
-                entry.dirty = true;
-                fixedTree.dirty.push_back(entry.object.get());
-            }
+            else
+                fixedBoxes[entry.fixedSlot] = entry.object->box();
         }
-
-        void syncTree(Tree &tree) const
-        {
-            if (!tree.dirty.empty())
-            {
-                // Refitting the whole tree is cheaper than re-inserting most leaves one by one;
-                // the usual case is a few moved (carried) parts, which are re-inserted.
-                if (4 * tree.dirty.size() > tree.size)
-                    tree.manager.update();
-                else
-                    tree.manager.update(tree.dirty);
-                for (fcl::CollisionObjectd *object : tree.dirty)
-                    shapes[reinterpret_cast<std::uintptr_t>(object->getUserData())].dirty = false;
-                tree.dirty.clear();
-                tree.needsSetup = false;
-            }
-            if (tree.needsSetup)
-            {
-                tree.manager.setup();
-                tree.needsSetup = false;
-            }
-        }
-
-        void sync() const { syncTree(fixedTree); }
 
         /** Allowed-contact lookup in the hot loops: a dense symmetric bit matrix over bodies,
             rebuilt lazily from the rule sets after any change (a rebuild costs one clear plus the
@@ -752,8 +712,9 @@ namespace stamp::scene
         }
 
         /** Indices of the enabled shapes outside the query's groups whose AABBs overlap the union
-            of the query bodies' AABBs grown by `grow` (all of them without the broad phase). One
-            tree traversal for the whole query: far cheaper than one per link, and the per-link
+            of the query bodies' AABBs grown by `grow` (all of them without the broad phase), in
+            ascending order of shape index among the static bodies and parts, then robot by robot.
+            One scan for the whole query: far cheaper than one per link, and the per-link
             filtering afterwards is a short loop of box tests. */
         void gatherNearby(const Query &query, double grow, std::vector<std::uint32_t> &out) const
         {
@@ -791,21 +752,10 @@ namespace stamp::scene
             }
             if (empty)
                 return;
-            // The trees only read the query object's AABB: a proxy carries the grown union.
-            proxy->setAabb(inflated(all, grow));
-            struct Data
-            {
-                const fcl::CollisionObjectd *proxy;
-                decltype(keep) *keepShape;
-            } data{proxy.get(), &keep};
-            auto callback = [](fcl::CollisionObjectd *o1, fcl::CollisionObjectd *o2, void *raw) -> bool {
-                auto &d = *static_cast<Data *>(raw);
-                const fcl::CollisionObjectd *other = o1 == d.proxy ? o2 : o1;
-                (*d.keepShape)(static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(other->getUserData())));
-                return false;
-            };
-            const fcl::AABBd &region = proxy->box();
-            fixedTree.manager.collide(proxy.get(), &data, callback);
+            const fcl::AABBd region = inflated(all, grow);
+            for (std::size_t k = 0; k < fixedShapes.size(); ++k)
+                if (boxesOverlap(region, fixedBoxes[k]))
+                    keep(fixedShapes[k]);
             for (GroupId gid : robotGroups)
             {
                 if (query.contains(gid))
@@ -876,7 +826,6 @@ namespace stamp::scene
         {
             if (!std::isfinite(margin) || margin < 0.0)
                 throw std::invalid_argument("CollisionWorld: margin must be finite and >= 0");
-            sync();
             std::unordered_set<std::uint64_t> seen;
             bool any = false;
             auto record = [&](BodyId a, BodyId b) {
@@ -990,7 +939,6 @@ namespace stamp::scene
         {
             if (std::isnan(maxDistance))
                 throw std::invalid_argument("CollisionWorld: maxDistance is NaN");
-            sync();
             DistanceResult best;
             best.distance = maxDistance;
             // Search growing neighbourhoods: pairs whose AABBs are farther apart than `grow` (on
@@ -1045,7 +993,6 @@ namespace stamp::scene
         {
             if (!std::isfinite(threshold))
                 throw std::invalid_argument("CollisionWorld: distance threshold must be finite");
-            sync();
             std::vector<DistanceResult> results;
             std::vector<Candidate> &candidates = candidateScratch;
             collectCandidates(query, broadPhase ? std::max(threshold, 0.0) : kInf, candidates);
@@ -1169,7 +1116,6 @@ namespace stamp::scene
         body.X_world_body = X_world_body;
         body.shapes = shapes;
         const bool moving = g.kind == BodyKind::RobotLink;
-        Impl::Tree &tree = impl_->fixedTree;
         for (std::size_t i = 0; i < shapes.size(); ++i)
         {
             Impl::ShapeEntry entry;
@@ -1183,22 +1129,15 @@ namespace stamp::scene
                 shapes[i].shape.type == Shape::Type::Sphere || shapes[i].shape.type == Shape::Type::Capsule;
             entry.isBox = shapes[i].shape.type == Shape::Type::Box;
             const auto index = static_cast<std::uint32_t>(impl_->shapes.size());
-            entry.object->setUserData(reinterpret_cast<void *>(static_cast<std::uintptr_t>(index)));
-            // Marked dirty only while placing so that placeShape does not queue a tree update:
-            // the object is registered with its final AABB right below.
-            entry.dirty = true;
-            impl_->placeShape(entry, X_world_body);
-            entry.dirty = false;
             if (moving)
-            {
                 g.shapeIndices.push_back(index);
-            }
             else
             {
-                tree.manager.registerObject(entry.object.get());
-                ++tree.size;
-                tree.needsSetup = true;
+                entry.fixedSlot = static_cast<std::uint32_t>(impl_->fixedShapes.size());
+                impl_->fixedShapes.push_back(index);
+                impl_->fixedBoxes.emplace_back();
             }
+            impl_->placeShape(entry, X_world_body);
             body.shapeIndices.push_back(index);
             impl_->shapes.push_back(std::move(entry));
         }

@@ -44,11 +44,12 @@ namespace stamp::scene
         friend bool operator<(GroupId a, GroupId b) { return a.value < b.value; }
     };
 
-    /** \brief What a group's bodies are, which decides their broad phase. Static bodies and parts
-        share one FCL dynamic AABB tree that changes rarely (only moved, i.e. carried, parts are
-        re-inserted, lazily before the next query). Robot links move with every configuration but
-        stay together per robot, so they are found through one box per robot, then per link,
-        with nothing to rebuild. A query traverses the tree once for the whole queried group. */
+    /** \brief What a group's bodies are, which decides their broad phase. The shapes of static
+        bodies and parts keep their world boxes side by side (a moved, i.e. carried, part rewrites
+        its own), and a query scans them once for the whole queried group, in shape order. Robot
+        links move with every configuration but stay together per robot, so they are found
+        through one box per robot, then per link. Either way the candidates of a query come out
+        in one order whatever moved before. */
     enum class BodyKind
     {
         Static,    // ground, fences, scaffolding

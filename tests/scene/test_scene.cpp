@@ -345,6 +345,34 @@ TEST(Scene, InvalidatingTheMovedRobotsOnlyPosesThemAgain)
     EXPECT_EQ(scene.queryCounters().posedRobots, 2u);
 }
 
+TEST(Scene, SetTimeExceptLeavesTheStagedRobotAndPartToTheCaller)
+{
+    // A keyframe solver stages mm0 and the part in the world itself right after
+    // setTimeExcept(t, {mm0}, part): mm0 is not posed by it, and the next query sets mm0 and the
+    // part where the timeline has them again.
+    auto model = mobileManipulator();
+    const int baseX = model->variableIndex("base_x");
+    ASSERT_GE(baseX, 0);
+    Scene scene;
+    const std::size_t r0 = scene.addRobot(RobotInstance("mm0", model, at(0, 0, 0)), model->home());
+    const std::size_t r2 = scene.addRobot(RobotInstance("mm2", model, at(2, 0, 0)), model->home());
+    const std::size_t part =
+        scene.addPart("box", {PlacedShape{Shape::box({0.3, 0.3, 0.3}), Eigen::Isometry3d::Identity()}}, at(6, 6, 0.15));
+    scene.setProximityCulling(false);
+    ASSERT_FALSE(scene.robotInCollisionAt(r2, model->home(), 1.0));
+    Eigen::VectorXd q0 = model->home();
+    q0[baseX] = 1.9;  // into mm2
+    Kinematics kinematics = scene.robot(r0).makeKinematics();
+    scene.robotGroup(r0).update(scene.world(), kinematics, q0);
+    const BodyId base = scene.world().groupBodies(scene.robotGroup(r0).group()).front();
+    const Eigen::Isometry3d staged = scene.world().bodyPose(base);
+    scene.setTimeExcept(1.0, {r0}, part);
+    EXPECT_TRUE(scene.world().bodyPose(base).isApprox(staged, 0.0));  // left to the caller
+    scene.world().setBodyPose(scene.partBody(part), at(2, 0, 0.5));   // the part into mm2 too
+    EXPECT_FALSE(scene.robotInCollisionAt(r2, model->home(), 1.0));
+    EXPECT_TRUE(scene.world().bodyPose(scene.partBody(part)).isApprox(at(6, 6, 0.15)));
+}
+
 namespace
 {
     /** Four mobile manipulators on a line 1.6 m apart, a bar and a post, built the same way

@@ -186,6 +186,25 @@ namespace stamp::scene
         applyTime(t, robots_.size());
     }
 
+    void Scene::setTimeExcept(double t, const std::vector<std::size_t> &posedElsewhere, std::size_t partPosedElsewhere)
+    {
+        std::vector<char> &skip = freshKinematics_;  // scratch of the queries, free here
+        skip.assign(robots_.size(), 0);
+        for (std::size_t r : posedElsewhere)
+            skip.at(r) = 1;
+        phasesCurrent_ = false;  // parts may be posed anywhere now
+        timeline_.stateAt(t, state_);
+        for (std::size_t r = 0; r < robots_.size(); ++r)
+            if (skip[r])
+                worldConfigurations_[r].resize(0);
+            else
+                poseRobot(r);
+        for (std::size_t p = 0; p < parts_.size(); ++p)
+            posePart(p, state_.partPoses[p]);
+        updateCarriedContacts();
+        worldPartPoseKnown_.at(partPosedElsewhere) = false;
+    }
+
     void Scene::invalidatePoses()
     {
         for (Eigen::VectorXd &q : worldConfigurations_)

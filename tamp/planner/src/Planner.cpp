@@ -408,11 +408,8 @@ namespace stamp::tamp
             std::vector<std::size_t> moved;
             for (const RobotTasks &rt : sequence.robots)
                 moved.push_back(rt.robot);
-            const auto prepareAt = [&moved](scene::Scene *s) {
-                return [s, moved](double t) {
-                    s->setTime(t);
-                    s->invalidatePoses(moved);
-                };
+            const auto prepareAt = [&moved, part](scene::Scene *s) {
+                return [s, moved, part](double t) { s->setTimeExcept(t, moved, part); };
             };
             sp.world.prepareAt = prepareAt(scene.get());
             // The copies of the scene evaluate keyframes at once with it (the same answers).

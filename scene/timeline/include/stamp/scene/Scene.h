@@ -86,6 +86,12 @@ namespace stamp::scene
 
         /** \brief Every robot and part as the timeline says at time t. */
         void setTime(double t);
+        /** \brief setTime(t) for a caller that poses the robots \a posedElsewhere and the part
+            \a partPosedElsewhere in world() itself right after (a keyframe solver staging its
+            subproblem): those robots are not posed, and their poses and the part's are forgotten
+            as by invalidatePoses(), so the next setTime() or query sets them again. Everything
+            else is as setTime(t) leaves it. */
+        void setTimeExcept(double t, const std::vector<std::size_t> &posedElsewhere, std::size_t partPosedElsewhere);
         /** \brief The timeline state of the last setTime() (a query since fills it only for
             the robots and parts it posed). */
         const SceneState &state() const { return state_; }
@@ -141,8 +147,7 @@ namespace stamp::scene
             directly, e.g. a keyframe solver posing its subproblem's robots and part: forgets their
             poses and those of every part, and keeps what the world holds for the other robots, so
             that the next setTime() or query poses only those of them whose configuration
-            changed (with many robots, most wait). Every part is set again as after
-            invalidatePoses(), so the world's part tree sees the same updates. */
+            changed (with many robots, most wait); every part is set again. */
         void invalidatePoses(const std::vector<std::size_t> &moved);
 
         /** \brief Robot r at configuration q at time t (with the part it carries then) in

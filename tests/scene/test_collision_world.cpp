@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <set>
 
 #include <fcl/fcl.h>
 
@@ -520,6 +521,63 @@ TEST(CollisionWorld, MovedBodiesAreSeenByTheBroadPhase)
     world.setBodyPose(ids[3], at(7, 0.1, 0));
     EXPECT_TRUE(world.inCollision(robot));
     EXPECT_EQ(world.minDistance(link).bodyB, ids[3]);
+}
+
+TEST(CollisionWorld, AllowedContactsKeptCurrentThroughEveryKindOfRule)
+{
+    // Rules of all three kinds switched on and off in random order, with queries in between (so
+    // that the pair matrix is current when the next rule changes): every pair is allowed exactly
+    // when some rule allows it.
+    CollisionWorld world;
+    std::vector<GroupId> groups;
+    std::vector<BodyId> bodies;
+    for (int g = 0; g < 3; ++g)
+    {
+        groups.push_back(world.addGroup("g" + std::to_string(g), g == 0 ? BodyKind::RobotLink : BodyKind::Part));
+        for (int b = 0; b < 4; ++b)
+            bodies.push_back(world.addBody(groups.back(), "b" + std::to_string(b), {box(0.1, 0.1, 0.1)}, at(g, b, 0)));
+    }
+    std::set<std::pair<std::uint32_t, std::uint32_t>> bodyRules, groupRules;  // unordered pairs
+    std::set<std::pair<std::uint32_t, std::uint32_t>> bodyGroupRules;         // (body, group)
+    const auto unordered = [](std::uint32_t a, std::uint32_t b) {
+        return std::make_pair(std::min(a, b), std::max(a, b));
+    };
+    const auto expected = [&](BodyId a, BodyId b) {
+        const std::uint32_t ga = world.bodyGroup(a).value, gb = world.bodyGroup(b).value;
+        return bodyRules.count(unordered(a.value, b.value)) != 0 || bodyGroupRules.count({a.value, gb}) != 0 ||
+               bodyGroupRules.count({b.value, ga}) != 0 || groupRules.count(unordered(ga, gb)) != 0;
+    };
+    std::mt19937 rng(11);
+    const auto pick = [&](std::size_t n) { return std::uniform_int_distribution<std::size_t>(0, n - 1)(rng); };
+    for (int step = 0; step < 400; ++step)
+    {
+        const bool on = pick(2) == 0;
+        const BodyId a = bodies[pick(bodies.size())];
+        const std::size_t kind = pick(5);  // body-group rules (the carriers' switch) most often
+        if (kind == 0)
+        {
+            const BodyId b = bodies[pick(bodies.size())];
+            world.setAllowedContact(a, b, on);
+            on ? (void)bodyRules.insert(unordered(a.value, b.value))
+               : (void)bodyRules.erase(unordered(a.value, b.value));
+        }
+        else if (kind == 1)
+        {
+            const GroupId g = groups[pick(groups.size())], h = groups[pick(groups.size())];
+            world.setAllowedContact(g, h, on);
+            on ? (void)groupRules.insert(unordered(g.value, h.value))
+               : (void)groupRules.erase(unordered(g.value, h.value));
+        }
+        else
+        {
+            const GroupId g = groups[pick(groups.size())];
+            world.setAllowedContact(a, g, on);
+            on ? (void)bodyGroupRules.insert({a.value, g.value}) : (void)bodyGroupRules.erase({a.value, g.value});
+        }
+        for (const BodyId x : bodies)
+            for (const BodyId y : bodies)
+                ASSERT_EQ(world.isContactAllowed(x, y), expected(x, y)) << "step " << step;
+    }
 }
 
 TEST(CollisionWorld, PairsComeOutInOneOrderWhateverMovedBefore)

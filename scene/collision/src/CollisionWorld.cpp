@@ -353,6 +353,39 @@ namespace stamp::scene
                 allowedBits[k >> 6] |= std::uint64_t{1} << (k & 63);
         }
 
+        /** Whether some rule allows the pair (a, b): what rebuildAllowedBits() sets for it. */
+        bool ruleAllows(std::uint32_t a, std::uint32_t b) const
+        {
+            const std::uint32_t ga = bodies[a].group.value, gb = bodies[b].group.value;
+            return allowedBodies.count(pairKey(a, b)) != 0 || allowedBodyGroup.count(orderedKey(a, gb)) != 0 ||
+                   allowedBodyGroup.count(orderedKey(b, ga)) != 0 || allowedGroups.count(pairKey(ga, gb)) != 0;
+        }
+
+        /** The bits of the pairs (a, b) for b in \a others after a rule about them changed: kept
+            current in place when the matrix is (a carried part's tool contact is switched at
+            many queries; a rebuild expands every rule), else left for the next rebuild. */
+        template <typename Bodies>
+        void refreshAllowedBits(std::uint32_t a, const Bodies &others)
+        {
+            if (!allowedBitsValid || allowedBitsSize != bodies.size())
+            {
+                allowedBitsValid = false;
+                return;
+            }
+            for (const auto &other : others)
+            {
+                const std::uint32_t b = bodyIndex(other);
+                if (ruleAllows(a, b))
+                    setAllowedBit(a, b);
+                else
+                    for (const std::size_t k : {static_cast<std::size_t>(a) * allowedBitsSize + b,
+                                                static_cast<std::size_t>(b) * allowedBitsSize + a})
+                        allowedBits[k >> 6] &= ~(std::uint64_t{1} << (k & 63));
+            }
+        }
+        static std::uint32_t bodyIndex(BodyId b) { return b.value; }
+        static std::uint32_t bodyIndex(std::uint32_t b) { return b; }
+
         void rebuildAllowedBits() const
         {
             allowedBitsSize = bodies.size();
@@ -1265,16 +1298,16 @@ namespace stamp::scene
         ++impl_->settingsRevision;
         impl_->body(a);
         impl_->body(b);
-        impl_->allowedBitsValid = false;
         setMembership(impl_->allowedBodies, pairKey(a.value, b.value), allowed);
+        impl_->refreshAllowedBits(a.value, std::array<BodyId, 1>{b});
     }
     void CollisionWorld::setAllowedContact(BodyId body, GroupId group, bool allowed)
     {
         ++impl_->settingsRevision;
         impl_->body(body);
         impl_->group(group);
-        impl_->allowedBitsValid = false;
         setMembership(impl_->allowedBodyGroup, orderedKey(body.value, group.value), allowed);
+        impl_->refreshAllowedBits(body.value, impl_->groups[group.value].bodies);
     }
     void CollisionWorld::setAllowedContact(GroupId a, GroupId b, bool allowed)
     {

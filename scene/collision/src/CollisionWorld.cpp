@@ -346,11 +346,14 @@ namespace stamp::scene
             return distanceBetween(a, b).distance < effective;
         }
 
-        void setAllowedBit(std::uint32_t a, std::uint32_t b) const
+        void setAllowedBit(std::uint32_t a, std::uint32_t b, bool allowed = true) const
         {
             for (const std::size_t k :
                  {static_cast<std::size_t>(a) * allowedBitsSize + b, static_cast<std::size_t>(b) * allowedBitsSize + a})
-                allowedBits[k >> 6] |= std::uint64_t{1} << (k & 63);
+                if (allowed)
+                    allowedBits[k >> 6] |= std::uint64_t{1} << (k & 63);
+                else
+                    allowedBits[k >> 6] &= ~(std::uint64_t{1} << (k & 63));
         }
 
         /** Whether some rule allows the pair (a, b): what rebuildAllowedBits() sets for it. */
@@ -372,19 +375,9 @@ namespace stamp::scene
                 allowedBitsValid = false;
                 return;
             }
-            for (const auto &other : others)
-            {
-                const std::uint32_t b = bodyIndex(other);
-                if (ruleAllows(a, b))
-                    setAllowedBit(a, b);
-                else
-                    for (const std::size_t k : {static_cast<std::size_t>(a) * allowedBitsSize + b,
-                                                static_cast<std::size_t>(b) * allowedBitsSize + a})
-                        allowedBits[k >> 6] &= ~(std::uint64_t{1} << (k & 63));
-            }
+            for (const BodyId b : others)
+                setAllowedBit(a, b.value, ruleAllows(a, b.value));
         }
-        static std::uint32_t bodyIndex(BodyId b) { return b.value; }
-        static std::uint32_t bodyIndex(std::uint32_t b) { return b; }
 
         void rebuildAllowedBits() const
         {

@@ -192,17 +192,22 @@ namespace stamp::scene
         skip.assign(robots_.size(), 0);
         for (std::size_t r : posedElsewhere)
             skip.at(r) = 1;
+        poseEverything(t, &skip);
+        worldPartPoseKnown_.at(partPosedElsewhere) = false;
+    }
+
+    void Scene::poseEverything(double t, const std::vector<char> *skip)
+    {
         phasesCurrent_ = false;  // parts may be posed anywhere now
         timeline_.stateAt(t, state_);
         for (std::size_t r = 0; r < robots_.size(); ++r)
-            if (skip[r])
-                worldConfigurations_[r].resize(0);
+            if (skip != nullptr && (*skip)[r])
+                worldConfigurations_[r].resize(0);  // the caller's to pose: forgotten
             else
                 poseRobot(r);
         for (std::size_t p = 0; p < parts_.size(); ++p)
             posePart(p, state_.partPoses[p]);
         updateCarriedContacts();
-        worldPartPoseKnown_.at(partPosedElsewhere) = false;
     }
 
     void Scene::invalidatePoses()
@@ -233,13 +238,7 @@ namespace stamp::scene
         const bool query = q_skip != nullptr && skip < robots_.size();
         if (!query)
         {
-            phasesCurrent_ = false;  // parts may be posed anywhere now
-            timeline_.stateAt(t, state_);
-            for (std::size_t r = 0; r < robots_.size(); ++r)
-                poseRobot(r);
-            for (std::size_t p = 0; p < parts_.size(); ++p)
-                posePart(p, state_.partPoses[p]);
-            updateCarriedContacts();
+            poseEverything(t, nullptr);
             return;
         }
         // A query for robot skip: who carries what comes from the phases alone; configurations

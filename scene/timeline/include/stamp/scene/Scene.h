@@ -224,6 +224,9 @@ namespace stamp::scene
             that cannot reach it there, and what they carry, are ignored instead of posed (see
             culled_; restoreCulled() undoes that). */
         void applyTime(double t, std::size_t skip, const Eigen::VectorXd *q_skip = nullptr, double margin = 0.0);
+        /** Every robot and part at time t as the timeline says, except the robots marked in
+            \a skip (if given), whose poses are forgotten instead (the caller poses them). */
+        void poseEverything(double t, const std::vector<char> *skip);
         /** Takes back the robots and parts the last culled query ignored. */
         void restoreCulled();
         /** Puts robot r at state_'s configuration unless the world has it there; true if it

@@ -234,6 +234,39 @@ namespace stamp::tamp::detail
             copy->syncFrom(scene_);
     }
 
+    template <typename MakeCheck>
+    std::size_t SegmentPlanner::firstFailingInterval(std::size_t n, const MakeCheck &makeCheck)
+    {
+        if (!parallel() || n < kMinParallelIntervals)
+        {
+            auto fails = makeCheck(scene_);
+            for (std::size_t i = 0; i < n; ++i)
+                if (fails(i))
+                    return i;
+            return n;
+        }
+        syncCopies();
+        std::atomic<std::size_t> next{0};
+        std::atomic<std::size_t> first{n};
+        pool_->run([&](unsigned int w) {
+            auto fails = makeCheck(workerScene(w));
+            while (true)
+            {
+                const std::size_t i = next.fetch_add(1, std::memory_order_relaxed);
+                if (i >= n || i > first.load(std::memory_order_relaxed))
+                    return;
+                if (fails(i))
+                {
+                    std::size_t seen = first.load(std::memory_order_relaxed);
+                    while (i < seen && !first.compare_exchange_weak(seen, i, std::memory_order_relaxed))
+                    {}
+                    return;
+                }
+            }
+        });
+        return first.load();
+    }
+
     double SegmentPlanner::minTravelTime(std::size_t r, const Eigen::VectorXd &a, const Eigen::VectorXd &b) const
     {
         const Eigen::VectorXd &vmax = scene_.robot(r).model().velocityLimits();
@@ -296,42 +329,19 @@ namespace stamp::tamp::detail
                                          bool checkHold)
     {
         const std::vector<double> times = checkedTimes(r, trajectory, checkHold);
+        // The contact reported is the one a pass in order finds first.
+        std::vector<double> contactAt(times.size(), 0.0);  // per interval, its contact's time
+        const std::size_t first = firstFailingInterval(times.size(), [&](scene::Scene &s) {
+            return [&contactAt, &times, check = DenseCheck(s, options_, r, trajectory)](std::size_t i) mutable {
+                const std::optional<double> t = check.contactIn(times, i);
+                if (t)
+                    contactAt[i] = *t;
+                return t.has_value();
+            };
+        });
         std::optional<double> contact;
-        if (parallel() && times.size() >= kMinParallelIntervals)
-        {
-            // The intervals shared out among the scene's copies, each call taking the next one;
-            // a call stops past the earliest interval with a contact found so far, so the
-            // contact reported is the one a pass in order finds first.
-            syncCopies();
-            std::atomic<std::size_t> next{0};
-            std::atomic<std::size_t> firstContact{times.size()};
-            std::vector<double> contactAt(times.size(), 0.0);  // per interval, its contact's time
-            pool_->run([&](unsigned int w) {
-                DenseCheck check(workerScene(w), options_, r, trajectory);
-                while (true)
-                {
-                    const std::size_t i = next.fetch_add(1, std::memory_order_relaxed);
-                    if (i >= times.size() || i > firstContact.load(std::memory_order_relaxed))
-                        return;
-                    if (const std::optional<double> t = check.contactIn(times, i))
-                    {
-                        contactAt[i] = *t;
-                        std::size_t seen = firstContact.load(std::memory_order_relaxed);
-                        while (i < seen && !firstContact.compare_exchange_weak(seen, i, std::memory_order_relaxed))
-                        {}
-                        return;
-                    }
-                }
-            });
-            if (firstContact.load() < times.size())
-                contact = contactAt[firstContact.load()];
-        }
-        else
-        {
-            DenseCheck check(scene_, options_, r, trajectory);
-            for (std::size_t i = 0; i < times.size() && !contact; ++i)
-                contact = check.contactIn(times, i);
-        }
+        if (first < times.size())
+            contact = contactAt[first];
         if (!contact)
             return true;
         if (why != nullptr)
@@ -545,31 +555,9 @@ namespace stamp::tamp::detail
         const auto checkIn = [&](scene::Scene &s) {
             return RestCheck{*this, s, s.partGroup(part), clearance, std::vector<double>(s.numRobots(), 0.0)};
         };
-        if (parallel() && times.size() >= kMinParallelIntervals)
-        {
-            // The intervals shared out among the scene's copies (the verdict is the conjunction
-            // of theirs, whoever checks which); all stop at the first one that fails.
-            syncCopies();
-            std::atomic<std::size_t> next{0};
-            std::atomic<bool> blocked{false};
-            pool_->run([&](unsigned int w) {
-                RestCheck check = checkIn(workerScene(w));
-                while (!blocked.load(std::memory_order_relaxed))
-                {
-                    const std::size_t i = next.fetch_add(1, std::memory_order_relaxed);
-                    if (i >= times.size())
-                        return;
-                    if (!check.interval(times, i))
-                        blocked.store(true, std::memory_order_relaxed);
-                }
-            });
-            return !blocked.load();
-        }
-        RestCheck check = checkIn(scene_);
-        for (std::size_t i = 0; i < times.size(); ++i)
-            if (!check.interval(times, i))
-                return false;
-        return true;
+        return firstFailingInterval(times.size(), [&](scene::Scene &s) {
+                   return [&times, check = checkIn(s)](std::size_t i) mutable { return !check.interval(times, i); };
+               }) == times.size();
     }
 
     GoalClearance SegmentPlanner::goalClearFrom(std::size_t part, const Eigen::Isometry3d &X_goal, double tFrom,

@@ -279,6 +279,13 @@ namespace stamp::tamp::detail
         scene::Scene &workerScene(unsigned int w) { return w == 0 ? scene_ : *copies_[w - 1]; }
         /** Brings the copies up to date with the scene (cheap when nothing changed). */
         void syncCopies();
+        /** The smallest i < n with fails(i) for the check makeCheck(scene) gives (n when none):
+            on the pool, each worker with its own check in its scene copy, takes the next index
+            and stops past the smallest failure found so far, so every index before the one
+            returned is checked, as by a pass in order (which runs instead without the pool or
+            below kMinParallelIntervals indices). */
+        template <typename MakeCheck>
+        std::size_t firstFailingInterval(std::size_t n, const MakeCheck &makeCheck);
 
         scene::Scene &scene_;
         const PlannerOptions &options_;

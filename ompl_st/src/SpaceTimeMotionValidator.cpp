@@ -83,32 +83,40 @@ namespace ompl_st
         for (std::size_t w = 0; w < workers; ++w)
             if (workerStates_[w] == nullptr)
                 workerStates_[w] = si_->allocState();
-        // Each call takes the next k in order; it stops at a k past the smallest invalid one
-        // found so far (any one, when only the verdict counts), so every k before the smallest
-        // invalid one is checked and that one is the k a sequential pass would find first,
-        // whichever worker checks what.
-        std::atomic<std::size_t> next{0};
-        std::atomic<std::size_t> firstInvalid{order.size()};
+        // Each call takes the next kClaim k's in order and checks them one by one; it stops at a
+        // k past the smallest invalid one found so far (any one, when only the verdict counts),
+        // so every k before the smallest invalid one is checked and that one is the k a
+        // sequential pass would find first, whichever worker checks what. Claiming several at a
+        // time: one claim per state made the workers pass the counter's cache line back and
+        // forth at every state (measured 2026-12-25, 327854a, wall m = 10: ~4 % of both threads'
+        // samples on the claim's locked add).
+        constexpr std::size_t kClaim = 4;
+        alignas(64) std::atomic<std::size_t> next{0};
+        alignas(64) std::atomic<std::size_t> firstInvalid{order.size()};
         const std::function<void(unsigned int)> job = [&](unsigned int w) {
             ob::State *test = workerStates_[w];
             const ob::StateValidityCheckerFn &valid = parallel_.checkers[w];
             while (true)
             {
-                const std::size_t k = next.fetch_add(1, std::memory_order_relaxed);
-                const std::size_t known = firstInvalid.load(std::memory_order_relaxed);
-                if (k >= order.size() || k > known || (!firstOnly && known < order.size()))
-                    return;
-                // The end state itself where the sequential check tests s2 (interpolating to
-                // fraction 1 may round it off by an ulp, and an ulp can decide a grazing contact).
-                if (exactEnd && order[k] == n)
-                    si_->copyState(test, s2);
-                else
-                    stSpace_->interpolate(s1, s2, static_cast<double>(order[k]) / n, test);
-                if (!valid(test))
+                const std::size_t claimed = next.fetch_add(kClaim, std::memory_order_relaxed);
+                for (std::size_t k = claimed; k < claimed + kClaim; ++k)
                 {
-                    std::size_t seen = firstInvalid.load(std::memory_order_relaxed);
-                    while (k < seen && !firstInvalid.compare_exchange_weak(seen, k, std::memory_order_relaxed))
-                    {}
+                    const std::size_t known = firstInvalid.load(std::memory_order_relaxed);
+                    if (k >= order.size() || k > known || (!firstOnly && known < order.size()))
+                        return;
+                    // The end state itself where the sequential check tests s2 (interpolating to
+                    // fraction 1 may round it off by an ulp, and an ulp can decide a grazing
+                    // contact).
+                    if (exactEnd && order[k] == n)
+                        si_->copyState(test, s2);
+                    else
+                        stSpace_->interpolate(s1, s2, static_cast<double>(order[k]) / n, test);
+                    if (!valid(test))
+                    {
+                        std::size_t seen = firstInvalid.load(std::memory_order_relaxed);
+                        while (k < seen && !firstInvalid.compare_exchange_weak(seen, k, std::memory_order_relaxed))
+                        {}
+                    }
                 }
             }
         };

@@ -7,6 +7,7 @@
 #include "GoalRecorder.h"
 #include "PlannerSupport.h"
 #include "SegmentPlanner.h"
+#include "ToolContacts.h"
 
 #include <stamp/tamp/AssemblyGraph.h>
 #include <stamp/tamp/BoxGeometry.h>
@@ -552,72 +553,6 @@ namespace stamp::tamp
             return {up->rbegin(), up->rend()};
         }
 
-        /** While a subproblem is planned, the tools of its robots may touch its part by the
-            contact tolerance (a tool at the face it grasps: the approach to a pick or a take,
-            the way back from a place or a give); no other robot part pair may. */
-        class ToolContacts
-        {
-        public:
-            ToolContacts(scene::Scene &scene, std::size_t part, const TaskSequence &sequence, double tolerance)
-              : scene_(scene), part_(scene.partBody(part)), part_index_(part)
-            {
-                for (const RobotTasks &rt : sequence.robots)
-                {
-                    const scene::BodyId tool = scene.robotGroup(rt.robot).linkBody(scene.endEffector(rt.robot).link);
-                    if (tool.valid())
-                    {
-                        scene.world().setContactTolerance(tool, part_, tolerance);
-                        tools_.push_back(tool);
-                        robots_.push_back(rt.robot);
-                    }
-                }
-            }
-            ~ToolContacts()
-            {
-                if (!keep_)
-                    for (scene::BodyId tool : tools_)
-                        scene_.world().setContactTolerance(tool, part_, 0.0);
-            }
-            /** The subproblem is committed: from now on each tool may touch the part only near
-                where the two were at its grasps and releases (\a tasks: this subproblem's
-                switches; within half the designed-contact reach and angle, so that their
-                relative pose stays within the validator's "tool on the face it grasps"), not
-                anywhere: later searches of the same robot pass the placed part in its true shape.
-                Contact stays allowed at the switch times themselves, which later checks sample. */
-            void keep(const std::vector<TaskRecord> &tasks, double tolerance, double reach, double reachAngle)
-            {
-                keep_ = true;
-                for (std::size_t k = 0; k < tools_.size(); ++k)
-                {
-                    std::vector<scene::ContactPose> where;
-                    for (const TaskRecord &task : tasks)
-                    {
-                        if (task.robot != robots_[k] || task.kind == TaskKind::Retract)
-                            continue;
-                        scene::ContactPose at;
-                        const Eigen::VectorXd q = scene_.timeline().robotConfigurationAt(task.robot, task.end);
-                        at.X_world_a =
-                            scene_.toolPose(task.robot, q) * scene_.endEffector(task.robot).X_link_tool.inverse();
-                        at.withB = true;
-                        at.X_world_b = scene_.timeline().partPoseAt(part_index_, task.end);
-                        where.push_back(at);
-                    }
-                    scene_.world().setContactTolerance(tools_[k], part_, tolerance, std::move(where), 0.5 * reach,
-                                                       0.5 * reachAngle);
-                }
-            }
-            ToolContacts(const ToolContacts &) = delete;
-            ToolContacts &operator=(const ToolContacts &) = delete;
-
-        private:
-            scene::Scene &scene_;
-            scene::BodyId part_;
-            std::size_t part_index_;
-            std::vector<scene::BodyId> tools_;
-            std::vector<std::size_t> robots_;  // per tool
-            bool keep_{false};
-        };
-
         /** What one subproblem's solve (Alg. 2) carries from switch to switch. */
         struct SubproblemSolve
         {
@@ -750,7 +685,7 @@ namespace stamp::tamp
         {
             Attempt attempt;
             const std::size_t tasksBefore = tasks.size();
-            ToolContacts toolContacts(*scene, part, sequence, problem.contactTolerance);
+            detail::ToolContacts toolContacts(*scene, part, sequence, problem.contactTolerance);
             SubproblemSolve solve;
             solve.subproblem = makeSubproblem(part, sequence);
             const std::size_t n = sequence.robots.size();

@@ -1,0 +1,48 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Which robot tools may touch a subproblem's part, and where, while the subproblem is planned
+// and after it is committed (private to tamp; tamp/planner/src/Planner.cpp uses it).
+#pragma once
+
+#include <stamp/scene/Scene.h>
+#include <stamp/tamp/Plan.h>
+#include <stamp/tamp/TaskSequences.h>
+
+#include <cstddef>
+#include <vector>
+
+namespace stamp::tamp::detail
+{
+    /** \brief While a subproblem is planned, the tools of its robots may touch its part by the
+        contact tolerance (a tool at the face it grasps: the approach to a pick or a take, the
+        way back from a place or a give); no other robot part pair may. Unless kept, the
+        tolerances are taken back when the object goes. */
+    class ToolContacts
+    {
+    public:
+        ToolContacts(scene::Scene &scene, std::size_t part, const TaskSequence &sequence, double tolerance);
+        ~ToolContacts();
+        ToolContacts(const ToolContacts &) = delete;
+        ToolContacts &operator=(const ToolContacts &) = delete;
+
+        /** The subproblem is committed: from now on each tool may touch the part only near
+            where the two were at its grasps and releases (\a tasks: this subproblem's switches;
+            within half the designed-contact reach and angle, so that their relative pose stays
+            within the validator's "tool on the face it grasps"), not anywhere: later searches
+            of the same robot pass the placed part in its true shape. Contact stays allowed at
+            the switch times themselves, which later checks sample. */
+        void keep(const std::vector<TaskRecord> &tasks, double tolerance, double reach, double reachAngle);
+
+    private:
+        /** Tool k's tolerance with the part only near its poses at the ends of its grasps and
+            releases in \a tasks (none there: no tolerance anywhere). */
+        void allowNearSwitches(std::size_t k, const std::vector<TaskRecord> &tasks, double tolerance, double reach,
+                               double reachAngle);
+
+        scene::Scene &scene_;
+        scene::BodyId part_;
+        std::size_t partIndex_;
+        std::vector<scene::BodyId> tools_;
+        std::vector<std::size_t> robots_;  // per tool
+        bool keep_{false};
+    };
+}  // namespace stamp::tamp::detail

@@ -720,6 +720,10 @@ namespace stamp::tamp
                     attempt.stage = "stopped";
                     return attempt;
                 }
+                toolContacts.allowOnlyOwn(
+                    sequence.robots[i].robot,
+                    std::vector<TaskRecord>(tasks.begin() + static_cast<std::ptrdiff_t>(tasksBefore), tasks.end()),
+                    problem.contactTolerance, problem.designedContactReach, problem.designedContactAngle);
                 if (!planSwitch(part, sequence, i, j, solve, attempt))
                     return attempt;
             }

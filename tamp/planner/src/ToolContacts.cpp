@@ -27,6 +27,18 @@ namespace stamp::tamp::detail
                 scene_.world().setContactTolerance(tool, part_, 0.0);
     }
 
+    void ToolContacts::allowOnlyOwn(std::size_t robot, const std::vector<TaskRecord> &tasks, double tolerance,
+                                    double reach, double reachAngle)
+    {
+        for (std::size_t k = 0; k < tools_.size(); ++k)
+        {
+            if (robots_[k] == robot)
+                scene_.world().setContactTolerance(tools_[k], part_, tolerance);
+            else
+                allowNearSwitches(k, tasks, tolerance, reach, reachAngle);
+        }
+    }
+
     void ToolContacts::keep(const std::vector<TaskRecord> &tasks, double tolerance, double reach, double reachAngle)
     {
         keep_ = true;
@@ -49,7 +61,8 @@ namespace stamp::tamp::detail
             at.X_world_b = scene_.timeline().partPoseAt(partIndex_, task.end);
             where.push_back(at);
         }
-        scene_.world().setContactTolerance(tools_[k], part_, tolerance, std::move(where), 0.5 * reach,
-                                           0.5 * reachAngle);
+        // No poses at all would be a tolerance anywhere (CollisionWorld::setContactTolerance).
+        const double value = where.empty() ? 0.0 : tolerance;
+        scene_.world().setContactTolerance(tools_[k], part_, value, std::move(where), 0.5 * reach, 0.5 * reachAngle);
     }
 }  // namespace stamp::tamp::detail

@@ -24,6 +24,18 @@ namespace stamp::tamp::detail
         ToolContacts(const ToolContacts &) = delete;
         ToolContacts &operator=(const ToolContacts &) = delete;
 
+        /** Before a segment of \a robot: its own tool may touch the part anywhere (its search;
+            the segment's dense re-check narrows that to the grasp, SegmentPlanner's
+            GraspWindow), each other tool only near where it grasped or released the part in
+            \a tasks (this subproblem's switches so far), as after the commit (keep), and a tool
+            that has not reached the part yet not at all. With anywhere for all of them a carrier
+            could move the part into a tool that had let go of it: on handover_tower seed 2 with
+            early goal times (2026-12-25) the crane's place ran the part within 0.1 mm of the
+            giver's retracting tool, off the face it had held, and the validator refused the
+            plan. A subproblem of one robot is unchanged by this; handover_tower's plans are
+            longer by 7 % in the median of seeds 1-10 (HISTORY.md, "A released tool"). */
+        void allowOnlyOwn(std::size_t robot, const std::vector<TaskRecord> &tasks, double tolerance, double reach,
+                          double reachAngle);
         /** The subproblem is committed: from now on each tool may touch the part only near
             where the two were at its grasps and releases (\a tasks: this subproblem's switches;
             within half the designed-contact reach and angle, so that their relative pose stays

@@ -218,7 +218,8 @@ namespace stamp::scene
         void setContactTolerance(BodyId a, BodyId b, double tolerance);
         /** \brief The same, but only while body a is within \a reach (m) and \a reachAngle
             (rad) of one of the poses \a where (and body b of that entry's X_world_b if it has
-            one): a part near the pose where it touches its support by design, not anywhere. */
+            one): a part near the pose where it touches its support by design, not anywhere.
+            An empty \a where is the tolerance anywhere, as above. */
         void setContactTolerance(BodyId a, BodyId b, double tolerance, std::vector<ContactPose> where, double reach,
                                  double reachAngle);
         /** \brief The pair's tolerance as the bodies are posed now (0 outside its poses). */

@@ -41,14 +41,16 @@ namespace
             taker = scene.addRobot(scene::RobotInstance("taker", model, at(3.0, 0.0)), model->home());
             Eigen::Isometry3d X_tool_part = Eigen::Isometry3d::Identity();
             X_tool_part.translation() = Eigen::Vector3d(0.0, 0.0, 0.05);  // the tool's z points into the box
-            part = scene.addPart("box",
-                                 {scene::PlacedShape{scene::Shape::box({0.1, 0.1, 0.1}), Eigen::Isometry3d::Identity()}},
-                                 scene.toolPose(giver, model->home()) * X_tool_part);
+            part = scene.addPart(
+                "box", {scene::PlacedShape{scene::Shape::box({0.1, 0.1, 0.1}), Eigen::Isometry3d::Identity()}},
+                scene.toolPose(giver, model->home()) * X_tool_part);
             scene.timeline().attachPart(part, 1.0, giver, X_tool_part);
             scene.timeline().appendWait(giver, 2.0);
-            sequence.robots = {{giver, {scene::TaskKind::Pick, scene::TaskKind::HandoverGive, scene::TaskKind::Retract}},
-                               {taker, {scene::TaskKind::HandoverTake, scene::TaskKind::Place, scene::TaskKind::Retract}}};
-            tasks = {{part, giver, scene::TaskKind::Pick, 0.0, 1.0}, {part, giver, scene::TaskKind::HandoverGive, 1.0, 2.0}};
+            sequence.robots = {
+                {giver, {scene::TaskKind::Pick, scene::TaskKind::HandoverGive, scene::TaskKind::Retract}},
+                {taker, {scene::TaskKind::HandoverTake, scene::TaskKind::Place, scene::TaskKind::Retract}}};
+            tasks = {{part, giver, scene::TaskKind::Pick, 0.0, 1.0},
+                     {part, giver, scene::TaskKind::HandoverGive, 1.0, 2.0}};
         }
 
         scene::BodyId tool(std::size_t r) const { return scene.robotGroup(r).linkBody(scene.endEffector(r).link); }

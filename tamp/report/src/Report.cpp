@@ -143,58 +143,31 @@ namespace stamp::tamp
             return out;
         }
 
-        const char *kindClass(TaskKind kind)
+        /** How the schedule draws a task kind: its CSS class (report.js filters on it), its
+            legend label and its bar colour. */
+        struct KindStyle
         {
-            switch (kind)
-            {
-                case TaskKind::Pick:
-                    return "pick";
-                case TaskKind::Place:
-                    return "place";
-                case TaskKind::Retract:
-                    return "retract";
-                case TaskKind::HandoverGive:
-                    return "handover-give";
-                case TaskKind::HandoverTake:
-                    return "handover-take";
-            }
-            return "other";
-        }
+            const char *cssClass;
+            const char *label;
+            const char *colour;
+        };
 
-        const char *kindLabel(TaskKind kind)
+        KindStyle kindStyle(TaskKind kind)
         {
             switch (kind)
             {
                 case TaskKind::Pick:
-                    return "pick";
+                    return {"pick", "pick", "#6baed6"};
                 case TaskKind::Place:
-                    return "place";
+                    return {"place", "place", "#74c476"};
                 case TaskKind::Retract:
-                    return "retract";
+                    return {"retract", "retract", "#bdbdbd"};
                 case TaskKind::HandoverGive:
-                    return "handover (give)";
+                    return {"handover-give", "handover (give)", "#fd8d3c"};
                 case TaskKind::HandoverTake:
-                    return "handover (take)";
+                    return {"handover-take", "handover (take)", "#f2b134"};
             }
-            return "other";
-        }
-
-        const char *kindColour(TaskKind kind)
-        {
-            switch (kind)
-            {
-                case TaskKind::Pick:
-                    return "#6baed6";
-                case TaskKind::Place:
-                    return "#74c476";
-                case TaskKind::Retract:
-                    return "#bdbdbd";
-                case TaskKind::HandoverGive:
-                    return "#fd8d3c";
-                case TaskKind::HandoverTake:
-                    return "#f2b134";
-            }
-            return "#ffffff";
+            return {"other", "other", "#ffffff"};
         }
 
         /** 1, 2 or 5 times a power of ten, so the axis has at most about 10 ticks. */
@@ -707,7 +680,10 @@ namespace stamp::tamp
             };
             for (TaskKind kind :
                  {TaskKind::Pick, TaskKind::Place, TaskKind::HandoverGive, TaskKind::HandoverTake, TaskKind::Retract})
-                entry(kindLabel(kind), kindColour(kind), kindClass(kind));
+            {
+                const KindStyle style = kindStyle(kind);
+                entry(style.label, style.colour, style.cssClass);
+            }
             entry("idle / other", "#ffffff", "idle");
             s += "<g class=\"legend handover\"><line x1=\"" + num(lx) + "\" y1=\"16\" x2=\"" + num(lx + 14) +
                  "\" y2=\"16\" stroke=\"#c0392b\" stroke-width=\"2\"/><text x=\"" + num(lx + 18) +
@@ -750,13 +726,13 @@ namespace stamp::tamp
             const double by = top + laneHeight * static_cast<double>(task.robot) + 5.0;
             const double bh = laneHeight - 10.0;
             const std::string &partName = problem.building.parts[task.part].name;
-            s += "<rect class=\"task " + std::string(kindClass(task.kind)) + "\" data-robot=\"" +
-                 std::to_string(task.robot) + "\" data-part=\"" + std::to_string(task.part) + "\" x=\"" + num(bx) +
-                 "\" y=\"" + num(by) + "\" width=\"" + num(bw) + "\" height=\"" + num(bh) + "\" fill=\"" +
-                 kindColour(task.kind) + "\" stroke=\"#444\" stroke-width=\"0.5\"><title>" +
-                 xmlEscape(std::string(kindLabel(task.kind)) + " " + partName + " by " +
-                           problem.robots[task.robot].name + ": " + num(task.start, 2) + " - " + num(task.end, 2) +
-                           " s") +
+            const KindStyle style = kindStyle(task.kind);
+            s += "<rect class=\"task " + std::string(style.cssClass) + "\" data-robot=\"" + std::to_string(task.robot) +
+                 "\" data-part=\"" + std::to_string(task.part) + "\" x=\"" + num(bx) + "\" y=\"" + num(by) +
+                 "\" width=\"" + num(bw) + "\" height=\"" + num(bh) + "\" fill=\"" + style.colour +
+                 "\" stroke=\"#444\" stroke-width=\"0.5\"><title>" +
+                 xmlEscape(std::string(style.label) + " " + partName + " by " + problem.robots[task.robot].name + ": " +
+                           num(task.start, 2) + " - " + num(task.end, 2) + " s") +
                  "</title></rect>\n";
             // Roughly 6 px per character at font size 10.
             if (bw >= 6.0 * static_cast<double>(partName.size()) + 6.0)

@@ -109,7 +109,8 @@ namespace stamp::tools
         placeFromAbove_ = defaults.search.placeFromAbove;
         command.add_flag(kPlaceFromAbove, placeFromAbove_,
                          "approach every place from above: the search ends with the part its height + 2 cm over its "
-                         "goal, the tool comes straight down (experimental)");
+                         "goal, the tool comes straight down (experimental; not for parts laid against a placed "
+                         "neighbour, such as the wall's bricks)");
         useStandby_ = !defaults.standbyInReserve;
         command.add_flag(kUseStandby, useStandby_,
                          "offer parts to the robots on standby (a ring's outer circle, `standby: true`) like to the "

@@ -125,7 +125,11 @@ namespace stamp::tamp
         /** Approach every place from above: the space-time search ends with the part its height
             + 2 cm over its goal, then the tool comes straight down (scene::toolLine; the
             solution's retract configuration when the arm cannot reach that high). Default (off)
-            measured in benchmarks/HISTORY.md, "assembly benchmark: larger teams, the well ...". */
+            measured in benchmarks/HISTORY.md, "assembly benchmark: larger teams, the well ...".
+            Not for parts laid against a neighbour already in place: coming straight down, a
+            brick slides along the laid one's face higher than a designed contact reaches, and
+            the true-shape checks refuse that (wall m = 4 seeds 1-5: infeasible, "the straight
+            move down from above is blocked"; measured 2026-12-25, 5b5edb9). */
         bool placeFromAbove{false};
         /** rad or m, the ST-RRT's motion check step in joint space [1e-3, 0.1]. A found path is
             re-checked densely at half this step and on the validator's time grid before it is

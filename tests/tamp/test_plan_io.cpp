@@ -368,6 +368,7 @@ TEST(PlanIORunOptions, KeepTheirFlatKeysWithTheOptionsGrouped)
                                                "arrival_improvement",
                                                "move_arrival_improvement",
                                                "place_from_above",
+                                               "early_goal_times",
                                                "attempts_per_choice",
                                                "max_backtracks",
                                                "allow_handovers",

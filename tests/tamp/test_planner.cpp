@@ -407,6 +407,19 @@ TEST(Planner, YawSampleWindowReachesTheSearchAndIsChecked)
     expectRefused(problem, options, &SearchOptions::yawSampleMargin, {-0.1, 3.5, std::nan("")});
 }
 
+TEST(Planner, EarlyGoalTimesReachTheSearch)
+{
+    // The searches' time draws log-uniform below the bound, or at the bound (the default): both
+    // plans solved and valid, and different.
+    const Problem problem = smallWall(2);
+    PlannerOptions options;
+    options.seed = 11;
+    const PlanResult atBound = plan(problem, options);
+    options.search.earlyGoalTimes = true;
+    const PlanResult early = plan(problem, options);
+    expectBothValidAndDifferent(atBound, early);
+}
+
 TEST(Planner, ArrivalImprovementReachesTheSearchAndIsChecked)
 {
     // Tasks' searches returning their first solutions and going on for twice their iterations

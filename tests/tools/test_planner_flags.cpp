@@ -60,7 +60,7 @@ TEST(PlannerFlags, EachFlagSetsItsField)
     const tamp::PlannerOptions options =
         parseFlags({"--time-limit", "30", "--period", "3.5", "--range-scale", "0.25", "--collision-resolution", "0.01",
                     "--arrival-improvement", "1.5", "--threads", "3", "--robot-order", "availability",
-                    "--place-from-above", "--use-standby"});
+                    "--place-from-above", "--early-goal-times", "--use-standby"});
     EXPECT_EQ(options.budgets.timeLimit, 30.0);
     EXPECT_EQ(options.fixedPeriod, 3.5);
     EXPECT_EQ(options.search.rangeScale, 0.25);
@@ -69,9 +69,11 @@ TEST(PlannerFlags, EachFlagSetsItsField)
     EXPECT_EQ(options.threads, 3u);
     EXPECT_EQ(options.robotOrder, tamp::RobotOrder::Availability);
     EXPECT_TRUE(options.search.placeFromAbove);
+    EXPECT_TRUE(options.search.earlyGoalTimes);
+    EXPECT_FALSE(parseFlags({}).search.earlyGoalTimes);
     EXPECT_FALSE(options.standbyInReserve);
     EXPECT_TRUE(parseFlags({}).standbyInReserve);
-    EXPECT_EQ(PlannerFlags::names().size(), 9u);
+    EXPECT_EQ(PlannerFlags::names().size(), 10u);
 }
 
 TEST(PlannerFlags, FlagsNotGivenKeepTheDefaults)

@@ -27,6 +27,7 @@ namespace stamp::tamp
                        {"arrival_improvement", options.search.arrivalImprovement},
                        {"move_arrival_improvement", options.search.moveArrivalImprovement},
                        {"place_from_above", options.search.placeFromAbove},
+                       {"early_goal_times", options.search.earlyGoalTimes},
                        {"attempts_per_choice", static_cast<std::int64_t>(options.budgets.attemptsPerChoice)},
                        {"max_backtracks", static_cast<std::int64_t>(options.budgets.maxBacktracks)},
                        {"allow_handovers", options.allowHandovers},

@@ -901,12 +901,13 @@ namespace stamp::tamp::detail
         planner.setSeed(seed);
         // ompl_st's batch schedule and path certification as they were before its issue 28 (whose
         // new defaults would change these plans): tamp re-checks every found path densely itself
-        // (trajectoryValid) and validates every plan, and its measured results use these.
+        // (trajectoryValid) and validates every plan, and its measured results use these. Early
+        // goal times only on request (SearchOptions::earlyGoalTimes).
         planner.setInitialTimeBoundFactor(1.2);
         planner.setTimeBoundGrowth(1.2);
         planner.setBatchSize(32);
         planner.setBatchTreeFactor(0.0);
-        planner.setSampleEarlyTimes(false);
+        planner.setSampleEarlyTimes(options_.search.earlyGoalTimes);
         planner.setCertificationFactor(1);
         planner.setTimeClearance(0.0);
         planner.setShortcutSolutions(false);

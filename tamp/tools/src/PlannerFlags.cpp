@@ -85,6 +85,7 @@ namespace stamp::tools
 
         constexpr const char *kRobotOrder = "--robot-order";
         constexpr const char *kPlaceFromAbove = "--place-from-above";
+        constexpr const char *kEarlyGoalTimes = "--early-goal-times";
         constexpr const char *kUseStandby = "--use-standby";
     }  // namespace
 
@@ -111,6 +112,11 @@ namespace stamp::tools
                          "approach every place from above: the search ends with the part its height + 2 cm over its "
                          "goal, the tool comes straight down (experimental; not for parts laid against a placed "
                          "neighbour, such as the wall's bricks)");
+        earlyGoalTimes_ = defaults.search.earlyGoalTimes;
+        command.add_flag(kEarlyGoalTimes, earlyGoalTimes_,
+                         "the searches draw arrival times log-uniformly below their bound, early ones keeping their "
+                         "weight (shorter plans on the wall and the pavilion, longer on the well; measured in "
+                         "benchmarks/HISTORY.md)");
         useStandby_ = !defaults.standbyInReserve;
         command.add_flag(kUseStandby, useStandby_,
                          "offer parts to the robots on standby (a ring's outer circle, `standby: true`) like to the "
@@ -143,6 +149,8 @@ namespace stamp::tools
         }
         if (given(kPlaceFromAbove))
             options.search.placeFromAbove = placeFromAbove_;
+        if (given(kEarlyGoalTimes))
+            options.search.earlyGoalTimes = earlyGoalTimes_;
         if (given(kUseStandby))
             options.standbyInReserve = !useStandby_;
         return options;
@@ -160,6 +168,7 @@ namespace stamp::tools
             names.push_back(flag.name);
         names.push_back(kRobotOrder);
         names.push_back(kPlaceFromAbove);
+        names.push_back(kEarlyGoalTimes);
         names.push_back(kUseStandby);
         return names;
     }

@@ -131,6 +131,14 @@ namespace stamp::tamp
             the true-shape checks refuse that (wall m = 4 seeds 1-5: infeasible, "the straight
             move down from above is blocked"; measured 2026-12-25, 5b5edb9). */
         bool placeFromAbove{false};
+        /** Each segment search draws its samples' and goal roots' time bounds log-uniformly below
+            the batch's bound (ompl_st::STRRT::setSampleEarlyTimes) instead of at the bound, so
+            that early arrivals keep their weight while the bound grows. Off by default:
+            measured against the default, medians (benchmarks/HISTORY.md, "A released tool;
+            ... early goal times measured", with arrivalImprovement 1), wall m = 10 makespan
+            53.1 -> 48.4 s at 6.63 -> 5.63 s and the pavilion m = 8 320.9 -> 294.9 s, but the
+            well m = 5 106.8 -> 128.0 s. */
+        bool earlyGoalTimes{false};
         /** rad or m, the ST-RRT's motion check step in joint space [1e-3, 0.1]. A found path is
             re-checked densely at half this step and on the validator's time grid before it is
             used. Default measured in benchmarks/HISTORY.md, "The searches' motion check step". */

@@ -25,7 +25,7 @@ namespace stamp::tools
 
     /** \brief The planner flags on a CLI11 command: --time-limit S, --period S, --robot-order O,
         --range-scale F, --collision-resolution F, --arrival-improvement F, --threads N,
-        --place-from-above, --use-standby.
+        --place-from-above, --early-goal-times, --use-standby.
         CLI11 writes into this object while it parses: keep it alive and in place until
         options() has been called. */
     class PlannerFlags
@@ -55,6 +55,7 @@ namespace stamp::tools
         std::vector<double> numbers_;  ///< one per number flag, in the table's order
         std::string robotOrder_;
         bool placeFromAbove_{false};
+        bool earlyGoalTimes_{false};
         bool useStandby_{false};
     };
 }  // namespace stamp::tools

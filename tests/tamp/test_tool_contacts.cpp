@@ -71,9 +71,9 @@ namespace
 TEST(ToolContacts, AToolThatLetGoTouchesThePartOnlyWhereItHeldIt)
 {
     Handover h;
-    tamp::detail::ToolContacts contacts(h.scene, h.part, h.sequence, kTolerance);
+    tamp::detail::ToolContacts contacts(h.scene, h.part, h.sequence, kTolerance, kReach, kReachAngle);
     // The taker's segment: its own tool anywhere (its dense re-check narrows that itself) ...
-    contacts.allowOnlyOwn(h.taker, h.tasks, kTolerance, kReach, kReachAngle);
+    contacts.allowOnlyOwn(h.taker, h.tasks);
     h.poseAtGiveWithPartMovedBy(0.0);
     EXPECT_EQ(h.tolerance(h.taker), kTolerance);
     // ... the giver's only with the part where it gave it, within half the reach.
@@ -85,7 +85,7 @@ TEST(ToolContacts, AToolThatLetGoTouchesThePartOnlyWhereItHeldIt)
     EXPECT_EQ(h.tolerance(h.giver), 0.0);
     EXPECT_EQ(h.tolerance(h.taker), kTolerance);
     // A tool with no grasp or release of the part yet may not touch it anywhere.
-    contacts.allowOnlyOwn(h.giver, h.tasks, kTolerance, kReach, kReachAngle);
+    contacts.allowOnlyOwn(h.giver, h.tasks);
     h.poseAtGiveWithPartMovedBy(0.0);
     EXPECT_EQ(h.tolerance(h.taker), 0.0);
     // The giver's own segment (its retract): its tool anywhere again.
@@ -97,7 +97,7 @@ TEST(ToolContacts, TakenBackUnlessKeptAndKeptOnlyNearTheSwitches)
 {
     Handover h;
     {
-        tamp::detail::ToolContacts contacts(h.scene, h.part, h.sequence, kTolerance);
+        tamp::detail::ToolContacts contacts(h.scene, h.part, h.sequence, kTolerance, kReach, kReachAngle);
         h.poseAtGiveWithPartMovedBy(0.6 * kReach);
         EXPECT_EQ(h.tolerance(h.giver), kTolerance);  // while planned, before any segment: anywhere
         EXPECT_EQ(h.tolerance(h.taker), kTolerance);
@@ -105,8 +105,8 @@ TEST(ToolContacts, TakenBackUnlessKeptAndKeptOnlyNearTheSwitches)
     EXPECT_EQ(h.tolerance(h.giver), 0.0);  // a subproblem given up
     EXPECT_EQ(h.tolerance(h.taker), 0.0);
     {
-        tamp::detail::ToolContacts contacts(h.scene, h.part, h.sequence, kTolerance);
-        contacts.keep(h.tasks, kTolerance, kReach, kReachAngle);
+        tamp::detail::ToolContacts contacts(h.scene, h.part, h.sequence, kTolerance, kReach, kReachAngle);
+        contacts.keep(h.tasks);
     }
     h.poseAtGiveWithPartMovedBy(0.0);
     EXPECT_EQ(h.tolerance(h.giver), kTolerance);  // committed: near where it grasped and gave

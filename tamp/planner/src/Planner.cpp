@@ -685,7 +685,12 @@ namespace stamp::tamp
         {
             Attempt attempt;
             const std::size_t tasksBefore = tasks.size();
-            detail::ToolContacts toolContacts(*scene, part, sequence, problem.contactTolerance);
+            detail::ToolContacts toolContacts(*scene, part, sequence, problem.contactTolerance,
+                                              problem.designedContactReach, problem.designedContactAngle);
+            // This subproblem's switches planned so far.
+            const auto tasksSoFar = [this, tasksBefore] {
+                return std::vector<TaskRecord>(tasks.begin() + static_cast<std::ptrdiff_t>(tasksBefore), tasks.end());
+            };
             SubproblemSolve solve;
             solve.subproblem = makeSubproblem(part, sequence);
             const std::size_t n = sequence.robots.size();
@@ -720,17 +725,12 @@ namespace stamp::tamp
                     attempt.stage = "stopped";
                     return attempt;
                 }
-                toolContacts.allowOnlyOwn(
-                    sequence.robots[i].robot,
-                    std::vector<TaskRecord>(tasks.begin() + static_cast<std::ptrdiff_t>(tasksBefore), tasks.end()),
-                    problem.contactTolerance, problem.designedContactReach, problem.designedContactAngle);
+                toolContacts.allowOnlyOwn(sequence.robots[i].robot, tasksSoFar());
                 if (!planSwitch(part, sequence, i, j, solve, attempt))
                     return attempt;
             }
             attempt.ok = true;
-            toolContacts.keep(
-                std::vector<TaskRecord>(tasks.begin() + static_cast<std::ptrdiff_t>(tasksBefore), tasks.end()),
-                problem.contactTolerance, problem.designedContactReach, problem.designedContactAngle);
+            toolContacts.keep(tasksSoFar());
             return attempt;
         }
 

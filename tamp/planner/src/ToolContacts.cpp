@@ -5,8 +5,14 @@
 
 namespace stamp::tamp::detail
 {
-    ToolContacts::ToolContacts(scene::Scene &scene, std::size_t part, const TaskSequence &sequence, double tolerance)
-      : scene_(scene), part_(scene.partBody(part)), partIndex_(part)
+    ToolContacts::ToolContacts(scene::Scene &scene, std::size_t part, const TaskSequence &sequence, double tolerance,
+                               double reach, double reachAngle)
+      : scene_(scene)
+      , tolerance_(tolerance)
+      , reach_(reach)
+      , reachAngle_(reachAngle)
+      , part_(scene.partBody(part))
+      , partIndex_(part)
     {
         for (const RobotTasks &rt : sequence.robots)
         {
@@ -27,27 +33,29 @@ namespace stamp::tamp::detail
                 scene_.world().setContactTolerance(tool, part_, 0.0);
     }
 
-    void ToolContacts::allowOnlyOwn(std::size_t robot, const std::vector<TaskRecord> &tasks, double tolerance,
-                                    double reach, double reachAngle)
+    void ToolContacts::allowOnlyOwn(std::size_t robot, const std::vector<TaskRecord> &tasks)
     {
+        // One tool: it is the searching robot's, which has kept its tolerance anywhere since the
+        // constructor (setting it again would only make the scene copies sync for nothing).
+        if (tools_.size() <= 1)
+            return;
         for (std::size_t k = 0; k < tools_.size(); ++k)
         {
             if (robots_[k] == robot)
-                scene_.world().setContactTolerance(tools_[k], part_, tolerance);
+                scene_.world().setContactTolerance(tools_[k], part_, tolerance_);
             else
-                allowNearSwitches(k, tasks, tolerance, reach, reachAngle);
+                allowNearSwitches(k, tasks);
         }
     }
 
-    void ToolContacts::keep(const std::vector<TaskRecord> &tasks, double tolerance, double reach, double reachAngle)
+    void ToolContacts::keep(const std::vector<TaskRecord> &tasks)
     {
         keep_ = true;
         for (std::size_t k = 0; k < tools_.size(); ++k)
-            allowNearSwitches(k, tasks, tolerance, reach, reachAngle);
+            allowNearSwitches(k, tasks);
     }
 
-    void ToolContacts::allowNearSwitches(std::size_t k, const std::vector<TaskRecord> &tasks, double tolerance,
-                                         double reach, double reachAngle)
+    void ToolContacts::allowNearSwitches(std::size_t k, const std::vector<TaskRecord> &tasks)
     {
         std::vector<scene::ContactPose> where;
         for (const TaskRecord &task : tasks)
@@ -62,7 +70,7 @@ namespace stamp::tamp::detail
             where.push_back(at);
         }
         // No poses at all would be a tolerance anywhere (CollisionWorld::setContactTolerance).
-        const double value = where.empty() ? 0.0 : tolerance;
-        scene_.world().setContactTolerance(tools_[k], part_, value, std::move(where), 0.5 * reach, 0.5 * reachAngle);
+        const double value = where.empty() ? 0.0 : tolerance_;
+        scene_.world().setContactTolerance(tools_[k], part_, value, std::move(where), 0.5 * reach_, 0.5 * reachAngle_);
     }
 }  // namespace stamp::tamp::detail

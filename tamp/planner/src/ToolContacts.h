@@ -19,7 +19,10 @@ namespace stamp::tamp::detail
     class ToolContacts
     {
     public:
-        ToolContacts(scene::Scene &scene, std::size_t part, const TaskSequence &sequence, double tolerance);
+        /** \a tolerance: the contact tolerance (m); \a reach and \a reachAngle: the designed
+            contacts' reach (m, rad), of which half bounds a tool's pose near a switch. */
+        ToolContacts(scene::Scene &scene, std::size_t part, const TaskSequence &sequence, double tolerance,
+                     double reach, double reachAngle);
         ~ToolContacts();
         ToolContacts(const ToolContacts &) = delete;
         ToolContacts &operator=(const ToolContacts &) = delete;
@@ -34,23 +37,22 @@ namespace stamp::tamp::detail
             giver's retracting tool, off the face it had held, and the validator refused the
             plan. A subproblem of one robot is unchanged by this; handover_tower's plans are
             longer by 7 % in the median of seeds 1-10 (HISTORY.md, "A released tool"). */
-        void allowOnlyOwn(std::size_t robot, const std::vector<TaskRecord> &tasks, double tolerance, double reach,
-                          double reachAngle);
+        void allowOnlyOwn(std::size_t robot, const std::vector<TaskRecord> &tasks);
         /** The subproblem is committed: from now on each tool may touch the part only near
             where the two were at its grasps and releases (\a tasks: this subproblem's switches;
             within half the designed-contact reach and angle, so that their relative pose stays
             within the validator's "tool on the face it grasps"), not anywhere: later searches
             of the same robot pass the placed part in its true shape. Contact stays allowed at
             the switch times themselves, which later checks sample. */
-        void keep(const std::vector<TaskRecord> &tasks, double tolerance, double reach, double reachAngle);
+        void keep(const std::vector<TaskRecord> &tasks);
 
     private:
         /** Tool k's tolerance with the part only near its poses at the ends of its grasps and
             releases in \a tasks (none there: no tolerance anywhere). */
-        void allowNearSwitches(std::size_t k, const std::vector<TaskRecord> &tasks, double tolerance, double reach,
-                               double reachAngle);
+        void allowNearSwitches(std::size_t k, const std::vector<TaskRecord> &tasks);
 
         scene::Scene &scene_;
+        double tolerance_, reach_, reachAngle_;
         scene::BodyId part_;
         std::size_t partIndex_;
         std::vector<scene::BodyId> tools_;
